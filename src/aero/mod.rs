@@ -1,0 +1,24 @@
+//! Section aerodynamics: Theodorsen's function, Sears and Horlock admittances, the 18 flutter
+//! derivatives (flat plate, quasi-steady, tabulated) and static coefficients (thesis §1.4.3,
+//! §2.2; SPEC-NOTES §3).
+//!
+//! Reduced frequency K = Bω/U (Eq. 6); k = K/2 = bω/U; reduced velocity U/(nB) = 2π/K.
+
+pub mod admittance;
+pub mod derivatives;
+pub mod section;
+pub mod static_coeffs;
+pub mod table;
+pub mod theodorsen;
+
+pub use admittance::{Admittance, AdmittanceSet};
+pub use derivatives::{ApparentMass, DerivativeSource, FlutterDerivatives};
+pub use section::SectionAero;
+pub use static_coeffs::{GlobalCoefficients, StaticCoefficients};
+pub use table::Table1d;
+pub use theodorsen::{horlock, sears, theodorsen};
+
+/// Reduced velocity U/(nB) from the reduced frequency K = Bω/U.
+pub fn reduced_velocity(k_reduced: f64) -> f64 {
+    2.0 * std::f64::consts::PI / k_reduced
+}

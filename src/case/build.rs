@@ -1,0 +1,805 @@
+//! From the schema to the validated model.
+
+use super::csvio::{read_numeric, NumericCsv};
+use super::problems::{CaseError, Problems};
+use super::schema::*;
+use super::{Analysis, Case};
+use crate::aero::{
+    Admittance, AdmittanceSet, ApparentMass, DerivativeSource, GlobalCoefficients, SectionAero,
+    StaticCoefficients, Table1d,
+};
+use crate::structure::geometry::{cable_interference, line_interference};
+use crate::structure::modes::{mass_normalise, member_mass_weights, modal_mass};
+use crate::structure::{Member, MemberKind, ModalMass, Model, Modes, Node, WindFrame};
+use crate::wind::{CoherenceModel, Profile, Site, TurbulenceModel, UwModel};
+use nalgebra::DMatrix;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// Loads a case from TOML text; `path` names the file in messages and anchors relative paths.
+pub fn load_str(text: &str, path: &Path) -> Result<Case, CaseError> {
+    let mut unknown = Vec::new();
+    let de = toml::Deserializer::parse(text).map_err(|e| toml_error(path, text, e))?;
+    let file: CaseFile = serde_ignored::deserialize(de, |p| unknown.push(p.to_string()))
+        .map_err(|e| toml_error(path, text, e))?;
+    let mut pr = Problems::default();
+    for u in unknown {
+        pr.push(path, &u, "unknown key; expected one of the keys documented in the README's \"Case files\" section");
+    }
+    let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let ctx = Ctx { path, base };
+
+    let (site, frame) = ctx.site(&file.site, &mut pr);
+    let nodes_all = ctx.nodes(&file.nodes, &mut pr);
+    let members_raw = ctx.members(&file.members, &nodes_all, &frame, &mut pr);
+    let output_ids = file.analysis.output_nodes.clone().unwrap_or_default();
+    for (i, id) in output_ids.iter().enumerate() {
+        if !nodes_all.iter().any(|n| n.id == *id) {
+            pr.push(path, format!("analysis.output_nodes[{i}]"), format!("node {id} is not defined; expected a node id of [nodes]"));
+        }
+    }
+    if !pr.is_empty() {
+        return Err(CaseError { problems: pr.list });
+    }
+
+    // Keep only the nodes that are loaded or reported (thesis §2.4), in their original order.
+    let mut used = vec![false; nodes_all.len()];
+    for m in &members_raw {
+        for &k in &m.nodes {
+            used[k] = true;
+        }
+    }
+    for id in &output_ids {
+        if let Some(k) = nodes_all.iter().position(|n| n.id == *id) {
+            used[k] = true;
+        }
+    }
+    let mut remap = vec![usize::MAX; nodes_all.len()];
+    let mut nodes = Vec::new();
+    for (k, n) in nodes_all.iter().enumerate() {
+        if used[k] {
+            remap[k] = nodes.len();
+            nodes.push(n.clone());
+        }
+    }
+    let members: Vec<Member> = members_raw
+        .into_iter()
+        .map(|mut m| {
+            m.nodes.iter_mut().for_each(|k| *k = remap[*k]);
+            m
+        })
+        .collect();
+    let modes = ctx.modes(&file.modes, &nodes, &members, &mut pr);
+    let analysis = ctx.analysis(&file.analysis, &nodes, &output_ids, &mut pr);
+    let model = Model { nodes, members, modes, frame };
+    let title = file.title.unwrap_or_else(|| path.display().to_string());
+    pr.finish(Case { title, path: path.to_path_buf(), site, model, analysis })
+}
+
+fn toml_error(path: &Path, text: &str, e: toml::de::Error) -> CaseError {
+    let field = match e.span() {
+        Some(s) => {
+            let line = text[..s.start.min(text.len())].matches('\n').count() + 1;
+            format!("line {line}")
+        }
+        None => "syntax".into(),
+    };
+    let msg = e.message().trim().replace('\n', " ");
+    CaseError::single(path, field, format!("{msg}; expected a valid case file (see the README's \"Case files\")"))
+}
+
+struct Ctx<'a> {
+    path: &'a Path,
+    base: PathBuf,
+}
+
+impl Ctx<'_> {
+    fn resolve(&self, rel: &str) -> PathBuf {
+        let p = Path::new(rel);
+        if p.is_absolute() {
+            p.to_path_buf()
+        } else {
+            self.base.join(p)
+        }
+    }
+
+    /// Reads a CSV named in field `field`, recording a problem if it is missing or bad.
+    fn csv(&self, rel: &str, field: &str, pr: &mut Problems) -> Option<(PathBuf, NumericCsv)> {
+        let p = self.resolve(rel);
+        if !p.is_file() {
+            pr.push(self.path, field, format!("file '{}' does not exist; expected a CSV file (relative paths start at the case file's folder)", p.display()));
+            return None;
+        }
+        match read_numeric(&p) {
+            Ok(t) => Some((p, t)),
+            Err(e) => {
+                pr.extend(e);
+                None
+            }
+        }
+    }
+
+    fn site(&self, s: &SiteFile, pr: &mut Problems) -> (Site, WindFrame) {
+        let f = self.path;
+        pr.check(s.latitude_deg > 0.0 && s.latitude_deg <= 90.0, f, "site.latitude_deg", s.latitude_deg, "degrees in (0, 90] (the Coriolis parameter needs a non-zero latitude)");
+        pr.positive(f, "site.reference_height_m", s.reference_height_m, "m");
+        pr.check(s.air_density_kg_m3 > 0.5 && s.air_density_kg_m3 < 2.0, f, "site.air_density_kg_m3", s.air_density_kg_m3, "kg/m³ between 0.5 and 2 (air is about 1.25)");
+        let profile = match s.z0_m {
+            Some(z0) => {
+                pr.check(z0 > 0.0 && z0 < 5.0, f, "site.z0_m", z0, "a roughness length in m between 0 and 5 (open sea 0.003, open country 0.05)");
+                if z0 > 0.0 && z0 < s.reference_height_m {
+                    Profile::Log { z0_m: z0 }
+                } else {
+                    if z0 >= s.reference_height_m {
+                        pr.push(f, "site.z0_m", format!("{z0} m is not below the reference height {} m; expected z0 much smaller than the heights", s.reference_height_m));
+                    }
+                    Profile::Uniform
+                }
+            }
+            None => Profile::Uniform,
+        };
+        let along_axis = match s.wind_along.as_str() {
+            "x" => 0,
+            "y" => 1,
+            other => {
+                pr.push(f, "site.wind_along", format!("'{other}'; expected \"x\" or \"y\", the horizontal axis the mean wind blows along"));
+                0
+            }
+        };
+        let uw = match s.uw_cospectrum.as_str() {
+            "kaimal" => UwModel::Kaimal,
+            "none" => UwModel::None,
+            other => {
+                pr.push(f, "site.uw_cospectrum", format!("'{other}'; expected \"kaimal\" (Eq. 41) or \"none\""));
+                UwModel::None
+            }
+        };
+        let t = &s.turbulence;
+        let turbulence = match t.model.as_str() {
+            "esdu85020" => {
+                if s.z0_m.is_none() {
+                    pr.push(f, "site.turbulence.model", "esdu85020 needs the log profile; expected site.z0_m to be given");
+                }
+                TurbulenceModel::Esdu85020
+            }
+            m @ ("von_karman" | "kaimal") => {
+                let mut need = |v: Option<f64>, key: &str, what: &str| -> f64 {
+                    match v {
+                        Some(x) if x.is_finite() && x > 0.0 => x,
+                        Some(x) => {
+                            pr.push(f, format!("site.turbulence.{key}"), format!("{x} is out of range; expected {what}"));
+                            1.0
+                        }
+                        None => {
+                            pr.push(f, format!("site.turbulence.{key}"), format!("missing; the {m} model needs {what}"));
+                            1.0
+                        }
+                    }
+                };
+                let iu = need(t.iu, "iu", "a turbulence intensity as a fraction (0.1 = 10 %)");
+                let iw = need(t.iw, "iw", "a turbulence intensity as a fraction (0.1 = 10 %)");
+                let xlu_m = need(t.xlu_m, "xlu_m", "a length scale in m");
+                let xlw_m = need(t.xlw_m, "xlw_m", "a length scale in m");
+                for (v, k) in [(iu, "iu"), (iw, "iw")] {
+                    if v >= 1.0 {
+                        pr.push(f, format!("site.turbulence.{k}"), format!("{v} is out of range; expected a fraction below 1 (was it given in per cent?)"));
+                    }
+                }
+                if m == "kaimal" {
+                    TurbulenceModel::Kaimal { iu, iw, xlu_m, xlw_m }
+                } else {
+                    TurbulenceModel::VonKarman { iu, iw, xlu_m, xlw_m }
+                }
+            }
+            other => {
+                pr.push(f, "site.turbulence.model", format!("'{other}'; expected \"esdu85020\", \"von_karman\" or \"kaimal\""));
+                TurbulenceModel::Esdu85020
+            }
+        };
+        let c = &s.coherence;
+        let coherence = match c.model.as_str() {
+            "esdu86010" => CoherenceModel::Esdu86010,
+            "exponential" => {
+                let mut three = |v: &Option<Vec<f64>>, key: &str| -> [f64; 3] {
+                    match v {
+                        Some(v) if v.len() == 3 && v.iter().all(|x| x.is_finite() && *x >= 0.0) => [v[0], v[1], v[2]],
+                        Some(v) => {
+                            pr.push(f, format!("site.coherence.{key}"), format!("{v:?}; expected three non-negative decay coefficients [c_x, c_y, c_z]"));
+                            [0.0; 3]
+                        }
+                        None => {
+                            pr.push(f, format!("site.coherence.{key}"), "missing; the exponential model (Eq. 44) needs [c_x, c_y, c_z]");
+                            [0.0; 3]
+                        }
+                    }
+                };
+                let cu = three(&c.cu, "cu");
+                let cw = three(&c.cw, "cw");
+                CoherenceModel::Exponential { cu, cw }
+            }
+            other => {
+                pr.push(f, "site.coherence.model", format!("'{other}'; expected \"esdu86010\" or \"exponential\""));
+                CoherenceModel::Esdu86010
+            }
+        };
+        if let Some(us) = s.ustar_m_s {
+            pr.positive(f, "site.ustar_m_s", us, "m/s");
+        }
+        let site = Site {
+            latitude_deg: s.latitude_deg,
+            profile,
+            reference_height_m: s.reference_height_m,
+            turbulence,
+            coherence,
+            uw,
+            air_density: s.air_density_kg_m3,
+            ustar_override: s.ustar_m_s,
+        };
+        (site, WindFrame { along_axis, ground_z_m: s.ground_z_m })
+    }
+
+    fn nodes(&self, n: &NodesFile, pr: &mut Problems) -> Vec<Node> {
+        let f = self.path;
+        let mut out = Vec::new();
+        match (&n.file, &n.points) {
+            (Some(rel), None) => {
+                if let Some((p, t)) = self.csv(rel, "nodes.file", pr) {
+                    let cols: Vec<Option<usize>> =
+                        [n.id_column.as_str(), "x", "y", "z"].iter().map(|c| t.column(c)).collect();
+                    for (c, name) in cols.iter().zip([n.id_column.as_str(), "x", "y", "z"]) {
+                        if c.is_none() {
+                            pr.push(&p, format!("column {name}"), format!("missing; expected columns {}, x, y, z (m)", n.id_column));
+                        }
+                    }
+                    if let [Some(i), Some(x), Some(y), Some(z)] = cols[..] {
+                        let clean = [i, x, y, z].iter().fold(true, |ok, c| t.require(*c, &p, pr) && ok);
+                        if !clean {
+                            return out;
+                        }
+                        for r in &t.rows {
+                            out.push(Node { id: r[i].round() as i64, position: [r[x], r[y], r[z]] });
+                        }
+                    }
+                }
+            }
+            (None, Some(points)) => {
+                for (k, p) in points.iter().enumerate() {
+                    if p.len() != 4 || p.iter().any(|v| !v.is_finite()) {
+                        pr.push(f, format!("nodes.points[{k}]"), format!("{p:?}; expected [id, x, y, z] with coordinates in m"));
+                    } else {
+                        out.push(Node { id: p[0].round() as i64, position: [p[1], p[2], p[3]] });
+                    }
+                }
+            }
+            _ => pr.push(f, "nodes", "expected exactly one of nodes.file (CSV with id, x, y, z) or nodes.points"),
+        }
+        let mut seen = HashMap::new();
+        for n in &out {
+            if seen.insert(n.id, ()).is_some() {
+                pr.push(f, "nodes", format!("node id {} appears twice; expected unique ids", n.id));
+            }
+        }
+        out
+    }
+
+    fn members(&self, ms: &[MemberFile], nodes: &[Node], frame: &WindFrame, pr: &mut Problems) -> Vec<Member> {
+        let f = self.path;
+        if ms.is_empty() {
+            pr.push(f, "members", "no members; expected at least one [[members]] table");
+        }
+        let index: HashMap<i64, usize> = nodes.iter().enumerate().map(|(k, n)| (n.id, k)).collect();
+        let mut out = Vec::new();
+        for (mi, m) in ms.iter().enumerate() {
+            let key = |s: &str| format!("members[{mi}].{s}");
+            let kind = match m.kind.as_str() {
+                "deck" => MemberKind::Deck,
+                "pylon" => MemberKind::Pylon,
+                "cable" => MemberKind::Cable,
+                other => {
+                    pr.push(f, key("kind"), format!("'{other}'; expected \"deck\", \"pylon\" or \"cable\""));
+                    continue;
+                }
+            };
+            let ids: Vec<i64> = match (&m.nodes, &m.node_range) {
+                (Some(v), None) => v.clone(),
+                (None, Some(r)) if r.len() == 2 && r[0] <= r[1] => {
+                    nodes.iter().map(|n| n.id).filter(|id| *id >= r[0] && *id <= r[1]).collect()
+                }
+                (None, Some(r)) => {
+                    pr.push(f, key("node_range"), format!("{r:?}; expected [first_id, last_id] with first ≤ last"));
+                    continue;
+                }
+                _ => {
+                    pr.push(f, key("nodes"), "expected exactly one of nodes = [ids] or node_range = [first, last]");
+                    continue;
+                }
+            };
+            let mut idx = Vec::new();
+            for id in &ids {
+                match index.get(id) {
+                    Some(k) => idx.push(*k),
+                    None => pr.push(f, key("nodes"), format!("node {id} is not defined; expected ids of [nodes]")),
+                }
+            }
+            let min_nodes = if kind == MemberKind::Cable { 2 } else { 1 };
+            if kind == MemberKind::Cable && ids.len() != 2 {
+                pr.push(f, key("nodes"), format!("a cable has {} nodes; expected its two end nodes", ids.len()));
+            } else if ids.len() < min_nodes {
+                pr.push(f, key("nodes"), "no nodes; expected at least one");
+            }
+            pr.positive(f, &key("width_m"), m.width_m, "m");
+            if let Some(d) = m.depth_m {
+                pr.positive(f, &key("depth_m"), d, "m");
+            }
+            for (v, k) in [(m.mass_kg_m, "mass_kg_m"), (m.inertia_kg_m2_m, "inertia_kg_m2_m")] {
+                if let Some(v) = v {
+                    pr.check(v.is_finite() && v > 0.0, f, &key(k), v, "a positive mass per length (kg/m, kg m²/m)");
+                }
+            }
+            if idx.len() != ids.len() {
+                continue;
+            }
+            let pts: Vec<[f64; 3]> = idx.iter().map(|k| nodes[*k].position).collect();
+            let interference = match &m.interference_lengths_m {
+                Some(l) => {
+                    if l.len() != idx.len() {
+                        pr.push(f, key("interference_lengths_m"), format!("{} values for {} nodes; expected one per node", l.len(), idx.len()));
+                    }
+                    for (k, v) in l.iter().enumerate() {
+                        pr.check(v.is_finite() && *v >= 0.0, f, &format!("{}[{k}]", key("interference_lengths_m")), *v, "a length ≥ 0 in m");
+                    }
+                    l.clone()
+                }
+                None if kind == MemberKind::Cable && pts.len() == 2 => cable_interference(&pts[0], &pts[1], frame).to_vec(),
+                None => {
+                    let l = line_interference(&pts, frame);
+                    if pts.len() > 1 && l.iter().sum::<f64>() <= 0.0 {
+                        pr.push(f, key("nodes"), "the member has no length normal to the wind; expected nodes spread across the wind (check site.wind_along) or interference_lengths_m");
+                    }
+                    l
+                }
+            };
+            let coefficients = self.coefficients(&m.coefficients, &key("coefficients"), kind, pr);
+            let derivatives = self.flutter(&m.flutter, &key("flutter"), &coefficients, pr);
+            let admittance = self.admittance(&m.admittance, &key("admittance"), pr);
+            out.push(Member {
+                name: m.name.clone().unwrap_or_else(|| format!("{}{}", kind.name(), mi + 1)),
+                kind,
+                nodes: idx,
+                interference_m: interference,
+                depth_m: m.depth_m.unwrap_or(m.width_m),
+                mass_kg_m: m.mass_kg_m,
+                inertia_kg_m2_m: m.inertia_kg_m2_m,
+                aero: SectionAero { width_m: m.width_m, coefficients, derivatives, admittance },
+            });
+        }
+        out
+    }
+
+    fn coefficients(&self, c: &CoefficientsFile, key: &str, kind: MemberKind, pr: &mut Problems) -> StaticCoefficients {
+        let f = self.path;
+        let v = |x: Option<f64>| x.unwrap_or(0.0);
+        let wind_keys = [c.cd, c.dcd, c.cl, c.dcl].iter().any(|x| x.is_some());
+        let global_keys = [c.ch, c.dch, c.cv, c.dcv].iter().any(|x| x.is_some());
+        let axes = c.axes.clone().unwrap_or_else(|| if global_keys { "global".into() } else { "wind".into() });
+        let s = match axes.as_str() {
+            "wind" => {
+                if global_keys {
+                    pr.push(f, key, "ch/cv/dch/dcv given with axes = \"wind\"; expected cd, dcd, cl, dcl (lift up) or axes = \"global\"");
+                }
+                StaticCoefficients { cd: v(c.cd), dcd: v(c.dcd), cl: v(c.cl), dcl: v(c.dcl), cm: v(c.cm), dcm: v(c.dcm) }
+            }
+            "global" => {
+                if wind_keys {
+                    pr.push(f, key, "cd/cl/dcd/dcl given with axes = \"global\"; expected ch, dch, cv, dcv (V down) or axes = \"wind\"");
+                }
+                StaticCoefficients::from_global(GlobalCoefficients {
+                    ch: v(c.ch),
+                    cv: v(c.cv),
+                    cm: v(c.cm),
+                    dch: v(c.dch),
+                    dcv: v(c.dcv),
+                    dcm: v(c.dcm),
+                })
+            }
+            other => {
+                pr.push(f, format!("{key}.axes"), format!("'{other}'; expected \"wind\" (C_D, C_L up, C_M) or \"global\" (thesis C_H, C_V down, C_M)"));
+                StaticCoefficients::default()
+            }
+        };
+        for (x, n) in [(s.cd, "drag"), (s.dcd, "dC_D/dα"), (s.cl, "lift"), (s.dcl, "dC_L/dα"), (s.cm, "moment"), (s.dcm, "dC_M/dα")] {
+            if !x.is_finite() || x.abs() > 50.0 {
+                pr.push(f, key, format!("{n} coefficient {x}; expected a finite coefficient per radian (|value| < 50; was a slope given per degree?)"));
+            }
+        }
+        if kind != MemberKind::Deck && s.cd <= 0.0 {
+            pr.push(f, format!("{key}.cd"), format!("{} has no drag; expected a positive drag coefficient for a {} member", s.cd, kind.name()));
+        }
+        s
+    }
+
+    fn flutter(&self, fl: &FlutterFile, key: &str, s: &StaticCoefficients, pr: &mut Problems) -> DerivativeSource {
+        let f = self.path;
+        match fl.source.as_str() {
+            "none" => DerivativeSource::None,
+            "quasi_steady" => DerivativeSource::QuasiSteady(*s),
+            "flat_plate" => {
+                let am = match fl.apparent_mass.as_deref().unwrap_or("full") {
+                    "full" => ApparentMass::Full,
+                    "no_pi64" => ApparentMass::WithoutPi64,
+                    "none" => ApparentMass::None,
+                    other => {
+                        pr.push(f, format!("{key}.apparent_mass"), format!("'{other}'; expected \"full\", \"no_pi64\" or \"none\""));
+                        ApparentMass::Full
+                    }
+                };
+                DerivativeSource::FlatPlate(am)
+            }
+            "table" => {
+                let Some(rel) = &fl.file else {
+                    pr.push(f, format!("{key}.file"), "missing; a table source needs a CSV of reduced_velocity and P1..P6, H1..H6, A1..A6");
+                    return DerivativeSource::None;
+                };
+                let Some((p, t)) = self.csv(rel, &format!("{key}.file"), pr) else {
+                    return DerivativeSource::None;
+                };
+                let mut names = vec!["reduced_velocity".to_string()];
+                for g in ["P", "H", "A"] {
+                    for i in 1..=6 {
+                        names.push(format!("{g}{i}"));
+                    }
+                }
+                let idx: Vec<Option<usize>> = names.iter().map(|n| t.column(n)).collect();
+                let missing: Vec<&str> = names.iter().zip(&idx).filter(|(_, i)| i.is_none()).map(|(n, _)| n.as_str()).collect();
+                if !missing.is_empty() {
+                    pr.push(&p, "header", format!("missing columns {}; expected reduced_velocity, P1..P6, H1..H6, A1..A6 (U/(nB) and all 18 derivatives)", missing.join(", ")));
+                    return DerivativeSource::None;
+                }
+                if !idx.iter().fold(true, |ok, c| t.require(c.unwrap_or(0), &p, pr) && ok) {
+                    return DerivativeSource::None;
+                }
+                let cols: Vec<Vec<f64>> = idx[1..].iter().map(|i| t.values(i.unwrap_or(0))).collect();
+                let x = t.values(idx[0].unwrap_or(0));
+                if x.iter().any(|v| *v <= 0.0) {
+                    pr.push(&p, "column reduced_velocity", "non-positive value; expected U/(nB) > 0");
+                }
+                match Table1d::new(x, cols) {
+                    Ok(table) if fl.quasi_steady_p1 => DerivativeSource::TableWithQuasiSteadyP1 { table, ch: s.cd },
+                    Ok(table) => DerivativeSource::Table(table),
+                    Err(e) => {
+                        pr.push(&p, "table", format!("{e}"));
+                        DerivativeSource::None
+                    }
+                }
+            }
+            other => {
+                pr.push(f, format!("{key}.source"), format!("'{other}'; expected \"flat_plate\", \"quasi_steady\", \"table\" or \"none\""));
+                DerivativeSource::None
+            }
+        }
+    }
+
+    fn admittance(&self, a: &AdmittanceFile, key: &str, pr: &mut Problems) -> AdmittanceSet {
+        let f = self.path;
+        match a.model.as_str() {
+            "unity" => AdmittanceSet::unity(),
+            "sears_horlock" => AdmittanceSet::sears_horlock(),
+            "sears" => AdmittanceSet { vw: Admittance::Sears, mw: Admittance::Sears, ..AdmittanceSet::unity() },
+            "davenport" => match a.decay {
+                Some(d) if d > 0.0 && d.is_finite() => AdmittanceSet::all(Admittance::Davenport { decay: d }),
+                other => {
+                    pr.push(f, format!("{key}.decay"), format!("{other:?}; expected a positive decay constant c of λ = c n B/U (about 7-8)"));
+                    AdmittanceSet::unity()
+                }
+            },
+            "table" => {
+                let Some(rel) = &a.file else {
+                    pr.push(f, format!("{key}.file"), "missing; a table admittance needs a CSV of reduced_velocity, modulus, argument_rad");
+                    return AdmittanceSet::unity();
+                };
+                let Some((p, t)) = self.csv(rel, &format!("{key}.file"), pr) else {
+                    return AdmittanceSet::unity();
+                };
+                let (Some(x), Some(m), Some(g)) = (t.column("reduced_velocity"), t.column("modulus"), t.column("argument_rad")) else {
+                    pr.push(&p, "header", "expected columns reduced_velocity, modulus, argument_rad");
+                    return AdmittanceSet::unity();
+                };
+                if ![x, m, g].iter().fold(true, |ok, c| t.require(*c, &p, pr) && ok) {
+                    return AdmittanceSet::unity();
+                }
+                let table = match Table1d::new(t.values(x), vec![t.values(m), t.values(g)]) {
+                    Ok(t) => Admittance::Table(t),
+                    Err(e) => {
+                        pr.push(&p, "table", format!("{e}"));
+                        return AdmittanceSet::unity();
+                    }
+                };
+                let comps = a.components.clone().unwrap_or_else(|| vec!["vu".into(), "vw".into(), "mu".into(), "mw".into()]);
+                let mut set = AdmittanceSet::unity();
+                for c in comps {
+                    let slot = match c.as_str() {
+                        "hu" => &mut set.hu,
+                        "hw" => &mut set.hw,
+                        "vu" => &mut set.vu,
+                        "vw" => &mut set.vw,
+                        "mu" => &mut set.mu,
+                        "mw" => &mut set.mw,
+                        other => {
+                            pr.push(f, format!("{key}.components"), format!("'{other}'; expected hu, hw, vu, vw, mu or mw"));
+                            continue;
+                        }
+                    };
+                    *slot = table.clone();
+                }
+                set
+            }
+            other => {
+                pr.push(f, format!("{key}.model"), format!("'{other}'; expected \"unity\", \"sears_horlock\", \"sears\", \"davenport\" or \"table\""));
+                AdmittanceSet::unity()
+            }
+        }
+    }
+
+    fn modes(&self, m: &ModesFile, nodes: &[Node], members: &[Member], pr: &mut Problems) -> Modes {
+        let f = self.path;
+        let empty = Modes { frequencies_hz: vec![], damping: vec![], shapes: DMatrix::zeros(3 * nodes.len(), 0), modal_masses_as_read: vec![] };
+        // Mode numbers, frequencies, and optional masses and damping from the properties table.
+        let numbers: Vec<usize>;
+        let freqs: Vec<f64>;
+        let mut table_mass: Option<Vec<f64>> = None;
+        let mut table_damping: Option<Vec<f64>> = None;
+        let mut prop_path = f.to_path_buf();
+        match (&m.properties, &m.frequencies_hz) {
+            (Some(rel), None) => {
+                let Some((p, t)) = self.csv(rel, "modes.properties", pr) else { return empty };
+                prop_path = p.clone();
+                let (Some(cm), Some(cf)) = (t.column("mode"), t.column("frequency_hz")) else {
+                    pr.push(&p, "header", "expected columns mode and frequency_hz (and modal_mass, damping_ratio if used)");
+                    return empty;
+                };
+                let mut used = vec![cm, cf];
+                used.extend(t.column("modal_mass"));
+                used.extend(t.column("damping_ratio"));
+                if !used.iter().fold(true, |ok, c| t.require(*c, &p, pr) && ok) {
+                    return empty;
+                }
+                numbers = t.values(cm).iter().map(|v| v.round().max(0.0) as usize).collect();
+                freqs = t.values(cf);
+                table_mass = t.column("modal_mass").map(|c| t.values(c));
+                table_damping = t.column("damping_ratio").map(|c| t.values(c));
+            }
+            (None, Some(v)) => {
+                numbers = (1..=v.len()).collect();
+                freqs = v.clone();
+            }
+            _ => {
+                pr.push(f, "modes", "expected exactly one of modes.properties (CSV) or modes.frequencies_hz");
+                return empty;
+            }
+        }
+        for (k, fr) in freqs.iter().enumerate() {
+            if !(fr.is_finite() && *fr > 0.0 && *fr < 50.0) {
+                pr.push(&prop_path, format!("mode {} frequency_hz", numbers[k]), format!("{fr} is out of range; expected a natural frequency in Hz between 0 and 50 (was it given in rad/s?)"));
+            }
+        }
+        let n_all = numbers.len();
+        let damping: Vec<f64> = match (&m.damping_ratios, m.damping_ratio, &table_damping) {
+            (Some(v), None, _) if v.len() == n_all => v.clone(),
+            (Some(v), None, _) => {
+                pr.push(f, "modes.damping_ratios", format!("{} values for {n_all} modes; expected one per mode", v.len()));
+                vec![0.0; n_all]
+            }
+            (None, Some(z), _) => vec![z; n_all],
+            (None, None, Some(v)) => v.clone(),
+            (Some(_), Some(_), _) => {
+                pr.push(f, "modes.damping_ratio", "both damping_ratio and damping_ratios given; expected one");
+                vec![0.0; n_all]
+            }
+            (None, None, None) => {
+                pr.push(f, "modes.damping_ratio", "missing; expected a damping ratio (fraction of critical, e.g. 0.005) for all modes, damping_ratios per mode, or a damping_ratio column");
+                vec![0.0; n_all]
+            }
+        };
+        for (k, z) in damping.iter().enumerate() {
+            if !(z.is_finite() && *z >= 0.0 && *z < 0.5) {
+                pr.push(f, format!("modes.damping_ratio (mode {})", numbers.get(k).copied().unwrap_or(k + 1)), format!("{z} is out of range; expected a fraction of critical in [0, 0.5) (was it given in per cent?)"));
+            }
+        }
+        let modal = match &m.modal_mass {
+            None if table_mass.is_some() => ModalMass::Given(table_mass.clone().unwrap_or_default()),
+            Some(ModalMassFile::Word(w)) if w == "table" => match &table_mass {
+                Some(v) => ModalMass::Given(v.clone()),
+                None => {
+                    pr.push(f, "modes.modal_mass", "\"table\" but the properties table has no modal_mass column; expected that column");
+                    ModalMass::MassNormalised
+                }
+            },
+            Some(ModalMassFile::Word(w)) if w == "mass-normalised" || w == "mass-normalized" => ModalMass::MassNormalised,
+            Some(ModalMassFile::Word(w)) if w == "from-members" => ModalMass::FromMembers,
+            Some(ModalMassFile::Word(w)) => {
+                pr.push(f, "modes.modal_mass", format!("'{w}'; expected \"table\", \"mass-normalised\", \"from-members\" or a list of masses"));
+                ModalMass::MassNormalised
+            }
+            Some(ModalMassFile::List(v)) if v.len() == n_all => ModalMass::Given(v.clone()),
+            Some(ModalMassFile::List(v)) => {
+                pr.push(f, "modes.modal_mass", format!("{} values for {n_all} modes; expected one per mode", v.len()));
+                ModalMass::MassNormalised
+            }
+            None => {
+                pr.push(f, "modes.modal_mass", "missing; expected \"mass-normalised\", \"from-members\", a list, or a modal_mass column in modes.properties");
+                ModalMass::MassNormalised
+            }
+        };
+        if let ModalMass::Given(v) = &modal {
+            for (k, x) in v.iter().enumerate() {
+                if !(x.is_finite() && *x > 0.0) {
+                    pr.push(&prop_path, format!("mode {} modal_mass", numbers.get(k).copied().unwrap_or(k + 1)), format!("{x} is not positive; expected a modal mass > 0 (kg, or kg m² for torsion)"));
+                }
+            }
+        }
+        if modal == ModalMass::FromMembers && members.iter().any(|m| m.mass_kg_m.is_none()) {
+            pr.push(f, "modes.modal_mass", "\"from-members\" but a member has no mass_kg_m; expected mass_kg_m (and inertia_kg_m2_m) on every member");
+        }
+        // Which modes to keep.
+        let keep: Vec<usize> = match &m.select {
+            Some(sel) => {
+                let mut k = Vec::new();
+                for s in sel {
+                    match numbers.iter().position(|n| n == s) {
+                        Some(i) => k.push(i),
+                        None => pr.push(f, "modes.select", format!("mode {s} is not listed; expected mode numbers of the properties")),
+                    }
+                }
+                k
+            }
+            None => (0..n_all).collect(),
+        };
+        if keep.is_empty() {
+            pr.push(f, "modes", "no modes selected; expected at least one");
+        }
+        // Shapes.
+        let Some((sp, t)) = self.csv(&m.shapes, "modes.shapes", pr) else { return empty };
+        let Some(nc) = t.column(&m.node_column) else {
+            pr.push(&sp, format!("column {}", m.node_column), "missing; expected the node-id column named by modes.node_column");
+            return empty;
+        };
+        if !t.require(nc, &sp, pr) {
+            return empty;
+        }
+        let node_index: HashMap<i64, usize> = nodes.iter().enumerate().map(|(k, n)| (n.id, k)).collect();
+        let mut row_of: HashMap<usize, usize> = HashMap::new();
+        for (r, row) in t.rows.iter().enumerate() {
+            let id = row[nc].round() as i64;
+            if let Some(k) = node_index.get(&id) {
+                row_of.insert(*k, r);
+            }
+        }
+        for (k, n) in nodes.iter().enumerate() {
+            if !row_of.contains_key(&k) {
+                pr.push(&sp, format!("column {}", m.node_column), format!("node {} of the model has no row; expected a mode-shape row for every node of the members", n.id));
+            }
+        }
+        let maps: Vec<(String, Option<(String, f64)>)> = [("xi", &m.xi), ("eta", &m.eta), ("theta", &m.theta)]
+            .iter()
+            .map(|(k, spec)| (k.to_string(), parse_component(spec)))
+            .collect();
+        let mut shapes = DMatrix::zeros(3 * nodes.len(), keep.len());
+        for (j, &mi) in keep.iter().enumerate() {
+            for (d, (key, spec)) in maps.iter().enumerate() {
+                let Some((comp, sign)) = spec else { continue };
+                let col_name = m.column.replace("{mode}", &numbers[mi].to_string()).replace("{dof}", comp);
+                let Some(c) = t.column(&col_name) else {
+                    pr.push(&sp, format!("column {col_name}"), format!("missing (modes.{key} = \"{}\", modes.column = \"{}\"); expected a column for mode {}", spec_str(spec), m.column, numbers[mi]));
+                    continue;
+                };
+                if !t.require(c, &sp, pr) {
+                    continue;
+                }
+                for (k, r) in &row_of {
+                    shapes[(3 * k + d, j)] = sign * t.rows[*r][c];
+                }
+            }
+            if shapes.column(j).iter().all(|v| *v == 0.0) && !row_of.is_empty() {
+                pr.push(&sp, format!("mode {}", numbers[mi]), "the shape is zero at every node of the members; expected a non-zero mode shape");
+            }
+        }
+        let masses: Vec<f64> = match &modal {
+            ModalMass::Given(v) => keep.iter().map(|i| v.get(*i).copied().unwrap_or(1.0)).collect(),
+            ModalMass::MassNormalised => vec![1.0; keep.len()],
+            ModalMass::FromMembers => {
+                let w = member_mass_weights(members, nodes.len());
+                (0..keep.len()).map(|j| modal_mass(shapes.column(j).as_slice(), &w)).collect()
+            }
+        };
+        if masses.iter().any(|m| !(m.is_finite() && *m > 0.0)) {
+            return empty;
+        }
+        Modes {
+            frequencies_hz: keep.iter().map(|i| freqs[*i]).collect(),
+            damping: keep.iter().map(|i| damping.get(*i).copied().unwrap_or(0.0)).collect(),
+            shapes: mass_normalise(&shapes, &masses),
+            modal_masses_as_read: masses,
+        }
+    }
+
+    fn analysis(&self, a: &AnalysisFile, nodes: &[Node], output_ids: &[i64], pr: &mut Problems) -> Analysis {
+        let f = self.path;
+        let speeds = match (&a.wind_speeds_m_s, &a.wind_speeds) {
+            (Some(v), None) => v.clone(),
+            (None, Some(s)) => match parse_range(s) {
+                Some(v) => v,
+                None => {
+                    pr.push(f, "analysis.wind_speeds", format!("'{s}'; expected FROM:TO:STEP in m/s, e.g. \"10:80:2\""));
+                    vec![]
+                }
+            },
+            (None, None) => vec![],
+            _ => {
+                pr.push(f, "analysis.wind_speeds", "both wind_speeds and wind_speeds_m_s given; expected one");
+                vec![]
+            }
+        };
+        for (k, u) in speeds.iter().enumerate() {
+            if !(u.is_finite() && *u > 0.0 && *u < 300.0) {
+                pr.push(f, format!("analysis.wind_speeds_m_s[{k}]"), format!("{u} is out of range; expected a mean speed in m/s between 0 and 300"));
+            }
+            if k > 0 && *u <= speeds[k - 1] {
+                pr.push(f, format!("analysis.wind_speeds_m_s[{k}]"), format!("{u} is not above the speed before it; expected ascending speeds (the static state is carried from one to the next)"));
+            }
+        }
+        let fmin = a.frequency_min_hz.unwrap_or(0.0005);
+        let fmax = a.frequency_max_hz.unwrap_or(2.0);
+        let fstep = a.frequency_step_hz.unwrap_or(0.005);
+        let rstep = a.resonance_step_hz.unwrap_or(0.001);
+        pr.positive(f, "analysis.frequency_min_hz", fmin, "Hz");
+        pr.check(fmax > fmin, f, "analysis.frequency_max_hz", fmax, "a frequency in Hz above frequency_min_hz");
+        pr.positive(f, "analysis.frequency_step_hz", fstep, "Hz");
+        pr.positive(f, "analysis.resonance_step_hz", rstep, "Hz");
+        if fstep > 0.0 && fmax > fmin && (fmax - fmin) / fstep > 2.0e6 {
+            pr.push(f, "analysis.frequency_step_hz", format!("{fstep} Hz gives more than two million frequencies; expected a coarser background step"));
+        }
+        let t = a.averaging_time_s.unwrap_or(600.0);
+        pr.positive(f, "analysis.averaging_time_s", t, "s");
+        let output_nodes = output_ids.iter().filter_map(|id| nodes.iter().position(|n| n.id == *id)).collect();
+        Analysis {
+            wind_speeds_m_s: speeds,
+            frequency_min_hz: fmin,
+            frequency_max_hz: fmax,
+            frequency_step_hz: fstep,
+            resonance_step_hz: rstep,
+            output_nodes,
+            averaging_time_s: t,
+        }
+    }
+}
+
+/// "uy" → ("uy", +1), "-uz" → ("uz", −1), "0" → none (the DOF is zero).
+fn parse_component(spec: &str) -> Option<(String, f64)> {
+    let s = spec.trim();
+    if s == "0" || s.is_empty() {
+        return None;
+    }
+    match s.strip_prefix('-') {
+        Some(rest) => Some((rest.trim().to_string(), -1.0)),
+        None => Some((s.trim_start_matches('+').to_string(), 1.0)),
+    }
+}
+
+fn spec_str(spec: &Option<(String, f64)>) -> String {
+    match spec {
+        Some((c, s)) if *s < 0.0 => format!("-{c}"),
+        Some((c, _)) => c.clone(),
+        None => "0".into(),
+    }
+}
+
+/// "FROM:TO:STEP" → [FROM, FROM+STEP, …, ≤ TO].
+pub fn parse_range(s: &str) -> Option<Vec<f64>> {
+    let p: Vec<f64> = s.split(':').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().ok()?;
+    let [a, b, st] = p[..] else { return None };
+    if !(st > 0.0 && b >= a && a.is_finite() && b.is_finite()) || (b - a) / st > 1e5 {
+        return None;
+    }
+    let n = ((b - a) / st + 1e-9).floor() as usize;
+    Some((0..=n).map(|i| a + i as f64 * st).collect())
+}

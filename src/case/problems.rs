@@ -1,0 +1,91 @@
+//! Located, explained input problems: `file: field: what is wrong; what was expected`.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// One problem found in an input file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Problem {
+    pub file: PathBuf,
+    /// The field, as a dotted path (`members[2].width_m`), a CSV column, or a row.
+    pub field: String,
+    /// What is wrong and what was expected.
+    pub message: String,
+}
+
+impl fmt::Display for Problem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}: {}", self.file.display(), self.field, self.message)
+    }
+}
+
+/// Every problem found while loading a case; loading fails if there is at least one.
+#[derive(Clone, Debug, Default, PartialEq, thiserror::Error)]
+pub struct CaseError {
+    pub problems: Vec<Problem>,
+}
+
+impl fmt::Display for CaseError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (i, p) in self.problems.iter().enumerate() {
+            if i > 0 {
+                writeln!(f)?;
+            }
+            write!(f, "{p}")?;
+        }
+        Ok(())
+    }
+}
+
+impl CaseError {
+    /// A single problem.
+    pub fn single(file: &Path, field: impl Into<String>, message: impl Into<String>) -> Self {
+        CaseError {
+            problems: vec![Problem { file: file.to_path_buf(), field: field.into(), message: message.into() }],
+        }
+    }
+}
+
+/// Collects problems during loading.
+#[derive(Debug, Default)]
+pub struct Problems {
+    pub list: Vec<Problem>,
+}
+
+impl Problems {
+    /// Records a problem.
+    pub fn push(&mut self, file: &Path, field: impl Into<String>, message: impl Into<String>) {
+        self.list.push(Problem { file: file.to_path_buf(), field: field.into(), message: message.into() });
+    }
+
+    /// Records every problem of a [`CaseError`].
+    pub fn extend(&mut self, e: CaseError) {
+        self.list.extend(e.problems);
+    }
+
+    /// Checks `lo < v < hi` style ranges and records a problem if `ok` is false.
+    pub fn check(&mut self, ok: bool, file: &Path, field: &str, value: f64, expected: &str) {
+        if !ok {
+            self.push(file, field, format!("{value} is out of range; expected {expected}"));
+        }
+    }
+
+    /// A positive finite number.
+    pub fn positive(&mut self, file: &Path, field: &str, value: f64, unit: &str) {
+        self.check(value.is_finite() && value > 0.0, file, field, value, &format!("a positive number in {unit}"));
+    }
+
+    /// Whether nothing was recorded.
+    pub fn is_empty(&self) -> bool {
+        self.list.is_empty()
+    }
+
+    /// Ends loading: `Ok(value)` if there were no problems.
+    pub fn finish<T>(self, value: T) -> Result<T, CaseError> {
+        if self.list.is_empty() {
+            Ok(value)
+        } else {
+            Err(CaseError { problems: self.list })
+        }
+    }
+}

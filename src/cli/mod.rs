@@ -1,0 +1,57 @@
+//! Subcommands. Each one reads its inputs, calls the library and writes its outputs; all the
+//! physics is in the library.
+
+mod check;
+mod wind;
+
+use clap::{Parser, Subcommand};
+
+/// Wind-induced vibration and aeroelastic stability of long-span bridges.
+///
+/// spanwind predicts buffeting, flutter onset, static divergence and vortex-induced response of
+/// bridges from a modal model, section aerodynamics and a site's turbulence, after the
+/// frequency-domain method of the thesis in ../shared/thesis. Units are SI throughout.
+#[derive(Parser, Debug)]
+#[command(name = "spanwind", version, about, long_about, propagate_version = true)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    Wind(wind::WindArgs),
+    Check(check::CheckArgs),
+}
+
+/// Runs the command line; returns the process exit code (0 ok, 1 a failed check, 2 bad input).
+pub fn run() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return code;
+        }
+    };
+    let result = match cli.command {
+        Command::Wind(a) => wind::run(a),
+        Command::Check(a) => check::run(a),
+    };
+    match result {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("{e}");
+            2
+        }
+    }
+}
+
+/// Errors the command line reports: the message is complete and located.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    #[error("{0}")]
+    Case(#[from] spanwind::case::CaseError),
+    #[error("{0}")]
+    Input(String),
+}

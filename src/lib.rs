@@ -1,0 +1,23 @@
+//! # spanwind
+//!
+//! Wind-induced vibration and aeroelastic stability of long-span bridges, after the
+//! frequency-domain method of the thesis (`../shared/thesis`): buffeting with all 18 flutter
+//! derivatives, flutter onset, static response and divergence, vortex shedding and signature
+//! turbulence; with a time-domain cross-check and a section-model rig and identifier.
+//!
+//! Where to find things:
+//!
+//! | module | what |
+//! |---|---|
+//! | [`case`] | TOML case files, CSV mode shapes and tables, located validation errors |
+//! | [`wind`] | mean profile (Eq. 22-23), ESDU 85020 / von Kármán / Kaimal spectra, u-w co-spectrum (Eq. 41), coherence (Eq. 43-47), two-point cross-spectra (Eq. 42, 48) |
+//! | [`aero`] | Theodorsen, Sears, Horlock (Eq. 5, 26), flutter derivatives (Eq. 17-20), static coefficients, admittances |
+//! | [`structure`] | nodes, members, mode shapes and mass normalisation, interference lengths, load-lumping correction (app. A) |
+//!
+//! Conventions: DOFs (ξ, η, θ) along-wind, vertical **down**, rotation nose-up (SPEC-NOTES §1);
+//! K = Bω/U; one-sided spectra per hertz; SI units throughout.
+
+pub mod aero;
+pub mod case;
+pub mod structure;
+pub mod wind;
