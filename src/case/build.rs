@@ -38,10 +38,6 @@ pub fn load_str(text: &str, path: &Path) -> Result<Case, CaseError> {
             pr.push(path, format!("analysis.output_nodes[{i}]"), format!("node {id} is not defined; expected a node id of [nodes]"));
         }
     }
-    if !pr.is_empty() {
-        return Err(CaseError { problems: pr.list });
-    }
-
     // Keep only the nodes that are loaded or reported (thesis §2.4), in their original order.
     let mut used = vec![false; nodes_all.len()];
     for m in &members_raw {

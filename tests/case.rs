@@ -1,0 +1,177 @@
+//! Case loading: the bundled case, invariance of the mass-normalised shapes, and one test per
+//! kind of bad input asserting the located message.
+
+use spanwind::case;
+use std::fs;
+use std::path::{Path, PathBuf};
+
+const CASE: &str = r#"
+title = "three-node test deck"
+[site]
+latitude_deg = 60.0
+z0_m = 0.05
+reference_height_m = 20.0
+wind_along = "y"
+[nodes]
+file = "shapes.csv"
+[[members]]
+kind = "deck"
+nodes = [1, 2, 3]
+width_m = 20.0
+mass_kg_m = 10000.0
+inertia_kg_m2_m = 500000.0
+[members.coefficients]
+cd = 0.1
+dcl = 5.0
+dcm = 1.2
+[modes]
+shapes = "shapes.csv"
+xi = "0"
+eta = "-uz"
+theta = "rx"
+frequencies_hz = [0.2, 0.5]
+damping_ratio = 0.005
+modal_mass = [MASSES]
+[analysis]
+wind_speeds_m_s = [10.0, 20.0]
+output_nodes = [2]
+"#;
+
+fn shapes_csv(scale: f64) -> String {
+    let mut s = String::from("node,x,y,z,mode1_uz,mode1_rx,mode2_uz,mode2_rx\n");
+    for (id, x, a, b) in [(1, 0.0, 0.5, 0.0), (2, 50.0, 1.0, 0.01), (3, 100.0, 0.5, 0.0)] {
+        s += &format!("{id},{x},0,20,{},{},{},{}\n", a * scale, b * scale, 0.1 * a * scale, 0.02 * scale);
+    }
+    s
+}
+
+fn write_case(dir: &Path, case_text: &str, shapes: &str) -> PathBuf {
+    fs::write(dir.join("shapes.csv"), shapes).unwrap();
+    let p = dir.join("case.toml");
+    fs::write(&p, case_text).unwrap();
+    p
+}
+
+fn errors_of(case_text: &str, shapes: &str) -> Vec<String> {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write_case(dir.path(), case_text, shapes);
+    match case::load(&p) {
+        Ok(_) => vec![],
+        Err(e) => e.problems.iter().map(|p| format!("{}: {}: {}", p.file.file_name().unwrap().to_string_lossy(), p.field, p.message)).collect(),
+    }
+}
+
+fn good() -> String {
+    CASE.replace("MASSES", "1.0e6, 2.0e6")
+}
+
+#[test]
+fn the_bundled_case_loads_and_its_dominant_components_match_the_source() {
+    let c = case::load(Path::new("data/suspension-12-modes/case.toml")).unwrap();
+    assert_eq!(c.model.modes.len(), 12);
+    assert_eq!(c.model.nodes.len(), 71);
+    // modes.csv's `dominant` column is independent of our mass-normalisation and DOF mapping.
+    let text = fs::read_to_string("data/suspension-12-modes/modes.csv").unwrap();
+    let dominant: Vec<&str> = text.lines().skip(1).map(|l| l.split(',').nth(3).unwrap()).collect();
+    let mut w = vec![1.0; 3 * c.model.nodes.len()];
+    for k in 0..c.model.nodes.len() {
+        w[3 * k + 2] = 15.5f64.powi(2);
+    }
+    for (i, want) in dominant.iter().enumerate() {
+        let got = ["lateral", "vertical", "torsion"][c.model.modes.dominant_dof(i, &w)];
+        assert_eq!(&got, want, "mode {}", i + 1);
+    }
+    // Mass normalisation: the torsion mode 9 (modal mass 1.68e9 kg m² as stored) has
+    // θ_max = max|rx| / √M.
+    let raw_max = 1.0; // mode_shapes.csv normalises every shape to a unit peak component
+    let theta_max = (0..71).map(|k| c.model.modes.shapes[(3 * k + 2, 8)].abs()).fold(0.0, f64::max);
+    assert!((theta_max - raw_max / 1.68e9f64.sqrt()).abs() / theta_max < 0.05, "{theta_max}");
+}
+
+#[test]
+fn scaling_a_mode_shape_leaves_the_normalised_shape_unchanged() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = case::load(&write_case(dir.path(), &good(), &shapes_csv(1.0))).unwrap();
+    // Given modal masses scale with the square of the shape.
+    let a = 7.5;
+    let scaled_text = CASE.replace("MASSES", &format!("{:e}, {:e}", 1.0e6 * a * a, 2.0e6 * a * a));
+    let scaled = case::load(&write_case(dir.path(), &scaled_text, &shapes_csv(a))).unwrap();
+    let d = (&base.model.modes.shapes - &scaled.model.modes.shapes).abs().max();
+    assert!(d < 1e-15, "{d}");
+    // Masses computed from the members follow the shape by themselves.
+    let fm = CASE.replace("modal_mass = [MASSES]", "modal_mass = \"from-members\"");
+    let m1 = case::load(&write_case(dir.path(), &fm, &shapes_csv(1.0))).unwrap();
+    let m2 = case::load(&write_case(dir.path(), &fm, &shapes_csv(-0.01))).unwrap();
+    let d = (m1.model.modes.shapes.abs() - m2.model.modes.shapes.abs()).abs().max();
+    assert!(d < 1e-15, "{d}");
+}
+
+fn assert_has(errors: &[String], needle: &str) {
+    assert!(errors.iter().any(|e| e.contains(needle)), "no error containing {needle:?} in {errors:#?}");
+}
+
+#[test]
+fn unknown_keys_are_named() {
+    let e = errors_of(&good().replace("width_m = 20.0", "width_m = 20.0\nwidht = 3"), &shapes_csv(1.0));
+    assert_has(&e, "case.toml: members.0.widht: unknown key");
+}
+
+#[test]
+fn missing_files_are_named() {
+    let e = errors_of(&good().replace("shapes = \"shapes.csv\"", "shapes = \"nothere.csv\""), &shapes_csv(1.0));
+    assert_has(&e, "case.toml: modes.shapes: file '");
+    assert_has(&e, "nothere.csv' does not exist");
+}
+
+#[test]
+fn out_of_range_values_say_what_was_expected() {
+    let t = good().replace("width_m = 20.0", "width_m = -2.0").replace("damping_ratio = 0.005", "damping_ratio = 0.5");
+    let e = errors_of(&t, &shapes_csv(1.0));
+    assert_has(&e, "case.toml: members[0].width_m: -2 is out of range; expected a positive number in m");
+    assert_has(&e, "was it given in per cent?");
+}
+
+#[test]
+fn wrong_units_are_suspected() {
+    let e = errors_of(&good().replace("[0.2, 0.5]", "[1.26, 314.0]"), &shapes_csv(1.0));
+    assert_has(&e, "mode 2 frequency_hz: 314 is out of range; expected a natural frequency in Hz between 0 and 50 (was it given in rad/s?)");
+}
+
+#[test]
+fn node_ids_that_do_not_match_are_reported() {
+    let e = errors_of(&good().replace("nodes = [1, 2, 3]", "nodes = [1, 2, 3, 9]"), &shapes_csv(1.0));
+    assert_has(&e, "case.toml: members[0].nodes: node 9 is not defined");
+    // A shapes file without a row for a member's node.
+    let mut t = good().replace("[nodes]\nfile = \"shapes.csv\"", "[nodes]\npoints = [[1, 0, 0, 20], [2, 50, 0, 20], [3, 100, 0, 20], [4, 150, 0, 20]]");
+    t = t.replace("nodes = [1, 2, 3]", "nodes = [1, 2, 3, 4]");
+    let e = errors_of(&t, &shapes_csv(1.0));
+    assert_has(&e, "shapes.csv: column node: node 4 of the model has no row");
+}
+
+#[test]
+fn non_positive_masses_are_rejected() {
+    let e = errors_of(&CASE.replace("MASSES", "1.0e6, 0.0"), &shapes_csv(1.0));
+    assert_has(&e, "mode 2 modal_mass: 0 is not positive; expected a modal mass > 0");
+    let e = errors_of(&good().replace("mass_kg_m = 10000.0", "mass_kg_m = -1.0"), &shapes_csv(1.0));
+    assert_has(&e, "members[0].mass_kg_m: -1 is out of range");
+}
+
+#[test]
+fn nan_in_tables_is_located() {
+    let shapes = shapes_csv(1.0).replace("2,50,0,20,1,", "2,50,0,20,NaN,");
+    let e = errors_of(&good(), &shapes);
+    assert_has(&e, "shapes.csv: row 3, column mode1_uz: 'NaN' is not a finite number");
+}
+
+#[test]
+fn syntax_errors_give_the_line() {
+    let e = errors_of(&good().replace("cd = 0.1", "cd = = 0.1"), &shapes_csv(1.0));
+    assert_has(&e, "case.toml: line ");
+}
+
+#[test]
+fn every_problem_is_reported_at_once() {
+    let t = good().replace("width_m = 20.0", "width_m = 0.0").replace("latitude_deg = 60.0", "latitude_deg = 0.0").replace("z0_m = 0.05", "z0_m = 0.05\nroughness = 1");
+    let e = errors_of(&t, &shapes_csv(1.0));
+    assert!(e.len() >= 3, "{e:#?}");
+}

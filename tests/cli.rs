@@ -1,0 +1,51 @@
+//! The command line as a user meets it.
+
+use std::process::Command;
+
+fn spanwind(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_spanwind")).args(args).output().unwrap()
+}
+
+#[test]
+fn wind_json_has_the_documented_keys() {
+    let o = spanwind(&["wind", "--z0", "0.05", "--height", "20", "--speed", "15", "--latitude", "62.1", "--frequency", "0.4646", "--json"]);
+    assert!(o.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for k in ["ustar", "boundary_layer_height", "iu", "iw", "xlu", "xlw", "ylu", "zlu", "ylw", "zlw", "suu", "sww", "suw"] {
+        assert!(v[k].is_number(), "key {k} in {v}");
+    }
+    // Eq. 23 by hand: u* = κ (U − 34.5 f z/κ)/ln(z/z0).
+    let f = 2.0 * 72.9e-6 * 62.1f64.to_radians().sin();
+    let us = 0.4 * (15.0 - 34.5 * f * 20.0 / 0.4) / (20.0f64 / 0.05).ln();
+    assert!((v["ustar"].as_f64().unwrap() - us).abs() < 1e-12);
+}
+
+#[test]
+fn wind_rejects_bad_arguments_with_a_message() {
+    let o = spanwind(&["wind", "--z0=-1", "--height", "20", "--speed", "15", "--latitude", "62"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--z0: -1 is out of range"));
+}
+
+#[test]
+fn check_accepts_the_bundled_case_and_rejects_a_missing_one() {
+    let o = spanwind(&["check", "data/suspension-12-modes/case.toml"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("0.27840 Hz") && out.contains("torsion"));
+    let o = spanwind(&["check", "no/such/case.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no/such/case.toml: file: cannot be read"));
+}
+
+#[test]
+fn help_is_complete() {
+    let o = spanwind(&["--help"]);
+    let h = String::from_utf8_lossy(&o.stdout);
+    assert!(h.contains("wind") && h.contains("check"));
+    for sub in ["wind", "check"] {
+        let o = spanwind(&[sub, "--help"]);
+        assert!(o.status.success());
+        assert!(String::from_utf8_lossy(&o.stdout).len() > 200);
+    }
+}
