@@ -39,8 +39,18 @@ output_nodes = [2]
 
 fn shapes_csv(scale: f64) -> String {
     let mut s = String::from("node,x,y,z,mode1_uz,mode1_rx,mode2_uz,mode2_rx\n");
-    for (id, x, a, b) in [(1, 0.0, 0.5, 0.0), (2, 50.0, 1.0, 0.01), (3, 100.0, 0.5, 0.0)] {
-        s += &format!("{id},{x},0,20,{},{},{},{}\n", a * scale, b * scale, 0.1 * a * scale, 0.02 * scale);
+    for (id, x, a, b) in [
+        (1, 0.0, 0.5, 0.0),
+        (2, 50.0, 1.0, 0.01),
+        (3, 100.0, 0.5, 0.0),
+    ] {
+        s += &format!(
+            "{id},{x},0,20,{},{},{},{}\n",
+            a * scale,
+            b * scale,
+            0.1 * a * scale,
+            0.02 * scale
+        );
     }
     s
 }
@@ -57,7 +67,18 @@ fn errors_of(case_text: &str, shapes: &str) -> Vec<String> {
     let p = write_case(dir.path(), case_text, shapes);
     match case::load(&p) {
         Ok(_) => vec![],
-        Err(e) => e.problems.iter().map(|p| format!("{}: {}: {}", p.file.file_name().unwrap().to_string_lossy(), p.field, p.message)).collect(),
+        Err(e) => e
+            .problems
+            .iter()
+            .map(|p| {
+                format!(
+                    "{}: {}: {}",
+                    p.file.file_name().unwrap().to_string_lossy(),
+                    p.field,
+                    p.message
+                )
+            })
+            .collect(),
     }
 }
 
@@ -72,7 +93,11 @@ fn the_bundled_case_loads_and_its_dominant_components_match_the_source() {
     assert_eq!(c.model.nodes.len(), 71);
     // modes.csv's `dominant` column is independent of our mass-normalisation and DOF mapping.
     let text = fs::read_to_string("data/suspension-12-modes/modes.csv").unwrap();
-    let dominant: Vec<&str> = text.lines().skip(1).map(|l| l.split(',').nth(3).unwrap()).collect();
+    let dominant: Vec<&str> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(3).unwrap())
+        .collect();
     let mut w = vec![1.0; 3 * c.model.nodes.len()];
     for k in 0..c.model.nodes.len() {
         w[3 * k + 2] = 15.5f64.powi(2);
@@ -84,8 +109,13 @@ fn the_bundled_case_loads_and_its_dominant_components_match_the_source() {
     // Mass normalisation: the torsion mode 9 (modal mass 1.68e9 kg m² as stored) has
     // θ_max = max|rx| / √M.
     let raw_max = 1.0; // mode_shapes.csv normalises every shape to a unit peak component
-    let theta_max = (0..71).map(|k| c.model.modes.shapes[(3 * k + 2, 8)].abs()).fold(0.0, f64::max);
-    assert!((theta_max - raw_max / 1.68e9f64.sqrt()).abs() / theta_max < 0.05, "{theta_max}");
+    let theta_max = (0..71)
+        .map(|k| c.model.modes.shapes[(3 * k + 2, 8)].abs())
+        .fold(0.0, f64::max);
+    assert!(
+        (theta_max - raw_max / 1.68e9f64.sqrt()).abs() / theta_max < 0.05,
+        "{theta_max}"
+    );
 }
 
 #[test]
@@ -94,65 +124,104 @@ fn scaling_a_mode_shape_leaves_the_normalised_shape_unchanged() {
     let base = case::load(&write_case(dir.path(), &good(), &shapes_csv(1.0))).unwrap();
     // Given modal masses scale with the square of the shape.
     let a = 7.5;
-    let scaled_text = CASE.replace("MASSES", &format!("{:e}, {:e}", 1.0e6 * a * a, 2.0e6 * a * a));
+    let scaled_text = CASE.replace(
+        "MASSES",
+        &format!("{:e}, {:e}", 1.0e6 * a * a, 2.0e6 * a * a),
+    );
     let scaled = case::load(&write_case(dir.path(), &scaled_text, &shapes_csv(a))).unwrap();
-    let d = (&base.model.modes.shapes - &scaled.model.modes.shapes).abs().max();
+    let d = (&base.model.modes.shapes - &scaled.model.modes.shapes)
+        .abs()
+        .max();
     assert!(d < 1e-15, "{d}");
     // Masses computed from the members follow the shape by themselves.
     let fm = CASE.replace("modal_mass = [MASSES]", "modal_mass = \"from-members\"");
     let m1 = case::load(&write_case(dir.path(), &fm, &shapes_csv(1.0))).unwrap();
     let m2 = case::load(&write_case(dir.path(), &fm, &shapes_csv(-0.01))).unwrap();
-    let d = (m1.model.modes.shapes.abs() - m2.model.modes.shapes.abs()).abs().max();
+    let d = (m1.model.modes.shapes.abs() - m2.model.modes.shapes.abs())
+        .abs()
+        .max();
     assert!(d < 1e-15, "{d}");
 }
 
 fn assert_has(errors: &[String], needle: &str) {
-    assert!(errors.iter().any(|e| e.contains(needle)), "no error containing {needle:?} in {errors:#?}");
+    assert!(
+        errors.iter().any(|e| e.contains(needle)),
+        "no error containing {needle:?} in {errors:#?}"
+    );
 }
 
 #[test]
 fn unknown_keys_are_named() {
-    let e = errors_of(&good().replace("width_m = 20.0", "width_m = 20.0\nwidht = 3"), &shapes_csv(1.0));
+    let e = errors_of(
+        &good().replace("width_m = 20.0", "width_m = 20.0\nwidht = 3"),
+        &shapes_csv(1.0),
+    );
     assert_has(&e, "case.toml: members.0.widht: unknown key");
 }
 
 #[test]
 fn missing_files_are_named() {
-    let e = errors_of(&good().replace("shapes = \"shapes.csv\"", "shapes = \"nothere.csv\""), &shapes_csv(1.0));
+    let e = errors_of(
+        &good().replace("shapes = \"shapes.csv\"", "shapes = \"nothere.csv\""),
+        &shapes_csv(1.0),
+    );
     assert_has(&e, "case.toml: modes.shapes: file '");
     assert_has(&e, "nothere.csv' does not exist");
 }
 
 #[test]
 fn out_of_range_values_say_what_was_expected() {
-    let t = good().replace("width_m = 20.0", "width_m = -2.0").replace("damping_ratio = 0.005", "damping_ratio = 0.5");
+    let t = good()
+        .replace("width_m = 20.0", "width_m = -2.0")
+        .replace("damping_ratio = 0.005", "damping_ratio = 0.5");
     let e = errors_of(&t, &shapes_csv(1.0));
-    assert_has(&e, "case.toml: members[0].width_m: -2 is out of range; expected a positive number in m");
+    assert_has(
+        &e,
+        "case.toml: members[0].width_m: -2 is out of range; expected a positive number in m",
+    );
     assert_has(&e, "was it given in per cent?");
 }
 
 #[test]
 fn wrong_units_are_suspected() {
-    let e = errors_of(&good().replace("[0.2, 0.5]", "[1.26, 314.0]"), &shapes_csv(1.0));
+    let e = errors_of(
+        &good().replace("[0.2, 0.5]", "[1.26, 314.0]"),
+        &shapes_csv(1.0),
+    );
     assert_has(&e, "mode 2 frequency_hz: 314 is out of range; expected a natural frequency in Hz between 0 and 50 (was it given in rad/s?)");
 }
 
 #[test]
 fn node_ids_that_do_not_match_are_reported() {
-    let e = errors_of(&good().replace("nodes = [1, 2, 3]", "nodes = [1, 2, 3, 9]"), &shapes_csv(1.0));
+    let e = errors_of(
+        &good().replace("nodes = [1, 2, 3]", "nodes = [1, 2, 3, 9]"),
+        &shapes_csv(1.0),
+    );
     assert_has(&e, "case.toml: members[0].nodes: node 9 is not defined");
     // A shapes file without a row for a member's node.
-    let mut t = good().replace("[nodes]\nfile = \"shapes.csv\"", "[nodes]\npoints = [[1, 0, 0, 20], [2, 50, 0, 20], [3, 100, 0, 20], [4, 150, 0, 20]]");
+    let mut t = good().replace(
+        "[nodes]\nfile = \"shapes.csv\"",
+        "[nodes]\npoints = [[1, 0, 0, 20], [2, 50, 0, 20], [3, 100, 0, 20], [4, 150, 0, 20]]",
+    );
     t = t.replace("nodes = [1, 2, 3]", "nodes = [1, 2, 3, 4]");
     let e = errors_of(&t, &shapes_csv(1.0));
-    assert_has(&e, "shapes.csv: column node: node 4 of the model has no row");
+    assert_has(
+        &e,
+        "shapes.csv: column node: node 4 of the model has no row",
+    );
 }
 
 #[test]
 fn non_positive_masses_are_rejected() {
     let e = errors_of(&CASE.replace("MASSES", "1.0e6, 0.0"), &shapes_csv(1.0));
-    assert_has(&e, "mode 2 modal_mass: 0 is not positive; expected a modal mass > 0");
-    let e = errors_of(&good().replace("mass_kg_m = 10000.0", "mass_kg_m = -1.0"), &shapes_csv(1.0));
+    assert_has(
+        &e,
+        "mode 2 modal_mass: 0 is not positive; expected a modal mass > 0",
+    );
+    let e = errors_of(
+        &good().replace("mass_kg_m = 10000.0", "mass_kg_m = -1.0"),
+        &shapes_csv(1.0),
+    );
     assert_has(&e, "members[0].mass_kg_m: -1 is out of range");
 }
 
@@ -160,7 +229,10 @@ fn non_positive_masses_are_rejected() {
 fn nan_in_tables_is_located() {
     let shapes = shapes_csv(1.0).replace("2,50,0,20,1,", "2,50,0,20,NaN,");
     let e = errors_of(&good(), &shapes);
-    assert_has(&e, "shapes.csv: row 3, column mode1_uz: 'NaN' is not a finite number");
+    assert_has(
+        &e,
+        "shapes.csv: row 3, column mode1_uz: 'NaN' is not a finite number",
+    );
 }
 
 #[test]
@@ -171,7 +243,10 @@ fn syntax_errors_give_the_line() {
 
 #[test]
 fn every_problem_is_reported_at_once() {
-    let t = good().replace("width_m = 20.0", "width_m = 0.0").replace("latitude_deg = 60.0", "latitude_deg = 0.0").replace("z0_m = 0.05", "z0_m = 0.05\nroughness = 1");
+    let t = good()
+        .replace("width_m = 20.0", "width_m = 0.0")
+        .replace("latitude_deg = 60.0", "latitude_deg = 0.0")
+        .replace("z0_m = 0.05", "z0_m = 0.05\nroughness = 1");
     let e = errors_of(&t, &shapes_csv(1.0));
     assert!(e.len() >= 3, "{e:#?}");
 }

@@ -3,15 +3,45 @@
 use std::process::Command;
 
 fn spanwind(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_spanwind")).args(args).output().unwrap()
+    Command::new(env!("CARGO_BIN_EXE_spanwind"))
+        .args(args)
+        .output()
+        .unwrap()
 }
 
 #[test]
 fn wind_json_has_the_documented_keys() {
-    let o = spanwind(&["wind", "--z0", "0.05", "--height", "20", "--speed", "15", "--latitude", "62.1", "--frequency", "0.4646", "--json"]);
+    let o = spanwind(&[
+        "wind",
+        "--z0",
+        "0.05",
+        "--height",
+        "20",
+        "--speed",
+        "15",
+        "--latitude",
+        "62.1",
+        "--frequency",
+        "0.4646",
+        "--json",
+    ]);
     assert!(o.status.success());
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    for k in ["ustar", "boundary_layer_height", "iu", "iw", "xlu", "xlw", "ylu", "zlu", "ylw", "zlw", "suu", "sww", "suw"] {
+    for k in [
+        "ustar",
+        "boundary_layer_height",
+        "iu",
+        "iw",
+        "xlu",
+        "xlw",
+        "ylu",
+        "zlu",
+        "ylw",
+        "zlw",
+        "suu",
+        "sww",
+        "suw",
+    ] {
         assert!(v[k].is_number(), "key {k} in {v}");
     }
     // Eq. 23 by hand: u* = κ (U − 34.5 f z/κ)/ln(z/z0).
@@ -22,7 +52,16 @@ fn wind_json_has_the_documented_keys() {
 
 #[test]
 fn wind_rejects_bad_arguments_with_a_message() {
-    let o = spanwind(&["wind", "--z0=-1", "--height", "20", "--speed", "15", "--latitude", "62"]);
+    let o = spanwind(&[
+        "wind",
+        "--z0=-1",
+        "--height",
+        "20",
+        "--speed",
+        "15",
+        "--latitude",
+        "62",
+    ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--z0: -1 is out of range"));
 }

@@ -37,7 +37,12 @@ fn integrate_log(f: impl Fn(f64) -> f64) -> f64 {
 fn eq37_esdu_spectra_are_normalised() {
     // Eq. 37: ∫ G(n)/n dn = 1, for the u and w forms at several heights and roughnesses.
     let f = coriolis_parameter(60.0);
-    for (z0, z, u) in [(0.003, 10.0, 20.0), (0.05, 20.0, 15.0), (0.05, 60.0, 30.0), (0.3, 150.0, 40.0)] {
+    for (z0, z, u) in [
+        (0.003, 10.0, 20.0),
+        (0.05, 20.0, 15.0),
+        (0.05, 60.0, 30.0),
+        (0.3, 150.0, 40.0),
+    ] {
         let us = spanwind::wind::profile::friction_velocity(u, z, z0, f);
         let e = Esdu85020::new(z, z0, us, f);
         let iu = integrate_log(|n| u_spectrum_normalised(n, e.xlu, u, e.alpha, e.beta1) / n);
@@ -51,17 +56,40 @@ fn eq37_esdu_spectra_are_normalised() {
 fn every_one_point_spectrum_integrates_to_its_variance() {
     let models = [
         TurbulenceModel::Esdu85020,
-        TurbulenceModel::VonKarman { iu: 0.12, iw: 0.06, xlu_m: 150.0, xlw_m: 15.0 },
-        TurbulenceModel::Kaimal { iu: 0.12, iw: 0.06, xlu_m: 340.0, xlw_m: 27.0 },
+        TurbulenceModel::VonKarman {
+            iu: 0.12,
+            iw: 0.06,
+            xlu_m: 150.0,
+            xlw_m: 15.0,
+        },
+        TurbulenceModel::Kaimal {
+            iu: 0.12,
+            iw: 0.06,
+            xlu_m: 340.0,
+            xlw_m: 27.0,
+        },
     ];
     for t in models {
-        let site = Site { turbulence: t, ..esdu_site(0.05, 60.0, 30.0) };
+        let site = Site {
+            turbulence: t,
+            ..esdu_site(0.05, 60.0, 30.0)
+        };
         let p = site.point(30.0, 25.0);
         let vu = integrate_log(|n| p.s_uu(n));
         let vw = integrate_log(|n| p.s_ww(n));
-        let tol = if matches!(t, TurbulenceModel::Esdu85020) { 0.005 } else { 0.001 };
-        assert!((vu / (p.sigma_u * p.sigma_u) - 1.0).abs() < tol, "{t:?} u: {vu}");
-        assert!((vw / (p.sigma_w * p.sigma_w) - 1.0).abs() < tol, "{t:?} w: {vw}");
+        let tol = if matches!(t, TurbulenceModel::Esdu85020) {
+            0.005
+        } else {
+            0.001
+        };
+        assert!(
+            (vu / (p.sigma_u * p.sigma_u) - 1.0).abs() < tol,
+            "{t:?} u: {vu}"
+        );
+        assert!(
+            (vw / (p.sigma_w * p.sigma_w) - 1.0).abs() < tol,
+            "{t:?} w: {vw}"
+        );
     }
 }
 
@@ -93,21 +121,54 @@ fn thesis_table_3_wind_parameters() {
         sww: f64,
     }
     let rows = [
-        Row { z0: 0.003, z: 27.5, lat: 63.2, n1: 0.4215, iu: 0.112, iw: 0.061, xlu: 133.0, xlw: 11.0, suu: 0.4, sww: 0.4 },
-        Row { z0: 0.05, z: 20.0, lat: 62.1, n1: 0.4646, iu: 0.180, iw: 0.099, xlu: 146.0, xlw: 12.0, suu: 0.8, sww: 0.9 },
+        Row {
+            z0: 0.003,
+            z: 27.5,
+            lat: 63.2,
+            n1: 0.4215,
+            iu: 0.112,
+            iw: 0.061,
+            xlu: 133.0,
+            xlw: 11.0,
+            suu: 0.4,
+            sww: 0.4,
+        },
+        Row {
+            z0: 0.05,
+            z: 20.0,
+            lat: 62.1,
+            n1: 0.4646,
+            iu: 0.180,
+            iw: 0.099,
+            xlu: 146.0,
+            xlw: 12.0,
+            suu: 0.8,
+            sww: 0.9,
+        },
     ];
     for r in rows {
         let p = esdu_site(r.z0, r.lat, r.z).point(r.z, 15.0);
         let close = |got: f64, want: f64, tol: f64, what: &str| {
-            assert!((got / want - 1.0).abs() <= tol, "z0 = {}: {what} = {got}, thesis {want}", r.z0);
+            assert!(
+                (got / want - 1.0).abs() <= tol,
+                "z0 = {}: {what} = {got}, thesis {want}",
+                r.z0
+            );
         };
         close(p.iu(), r.iu, 0.05, "I_u");
         close(p.iw(), r.iw, 0.05, "I_w");
         close(p.xlu, r.xlu, 0.05, "xL_u");
         close(p.xlw, r.xlw, 0.05, "xL_w");
-        for (got, want, what) in [(p.s_uu(r.n1), r.suu, "S_uu(n1)"), (p.s_ww(r.n1), r.sww, "S_ww(n1)")] {
+        for (got, want, what) in [
+            (p.s_uu(r.n1), r.suu, "S_uu(n1)"),
+            (p.s_ww(r.n1), r.sww, "S_ww(n1)"),
+        ] {
             let tol = (0.1 * want).max(0.05);
-            assert!((got - want).abs() <= tol, "z0 = {}: {what} = {got}, thesis {want}", r.z0);
+            assert!(
+                (got - want).abs() <= tol,
+                "z0 = {}: {what} = {got}, thesis {want}",
+                r.z0
+            );
         }
     }
 }
@@ -124,13 +185,20 @@ fn fig6_best_exponential_fit_to_esdu_coherence_is_about_six() {
         let err = |c: f64| -> f64 {
             (1..=100)
                 .map(|d| {
-                    let s = Separation { dx: 0.0, dy: d as f64, dz: 0.0 };
+                    let s = Separation {
+                        dx: 0.0,
+                        dy: d as f64,
+                        dz: 0.0,
+                    };
                     let chi = esdu86010(comp, omega, 30.0, yl, zl, s);
                     (chi - (-c * n * d as f64 / 30.0).exp()).powi(2)
                 })
                 .sum()
         };
-        let best = (100..2000).map(|i| i as f64 * 0.01).min_by(|a, b| err(*a).total_cmp(&err(*b))).unwrap();
+        let best = (100..2000)
+            .map(|i| i as f64 * 0.01)
+            .min_by(|a, b| err(*a).total_cmp(&err(*b)))
+            .unwrap();
         assert!((5.0..=9.0).contains(&best), "{comp:?}: best decay {best}");
     }
 }
@@ -144,7 +212,11 @@ fn cross_spectrum_reduces_to_one_point_spectra_at_zero_separation() {
     assert!((s[1][1] - p.s_ww(0.2)).abs() < 1e-12);
     assert!((s[0][1] - p.s_uw(0.2)).abs() < 1e-12 && s[0][1] < 0.0);
     // Points at different heights: the magnitude is the geometric mean times the coherence.
-    let sep = Separation { dx: 0.0, dy: 0.0, dz: 20.0 };
+    let sep = Separation {
+        dx: 0.0,
+        dy: 0.0,
+        dz: 20.0,
+    };
     let s2 = site.cross_spectrum(20.0, 40.0, sep, 0.2, 25.0);
     let (a, b) = (site.point(20.0, 25.0), site.point(40.0, 25.0));
     let bound = (a.s_ww(0.2) * b.s_ww(0.2)).sqrt();

@@ -37,7 +37,13 @@ impl FlutterDerivatives {
     /// Aeroelastic damping and stiffness matrices per unit length, `(c, k)` with the forces
     /// (H, V, M) = c·(ξ', η', θ') + k·(ξ, η, θ) (Eq. 18-20 divided by the length l), for air
     /// density `rho`, width `b_m`, speed `u` and reduced frequency `k_reduced` = Bω/U.
-    pub fn matrices(&self, rho: f64, b_m: f64, u: f64, k_reduced: f64) -> ([[f64; 3]; 3], [[f64; 3]; 3]) {
+    pub fn matrices(
+        &self,
+        rho: f64,
+        b_m: f64,
+        u: f64,
+        k_reduced: f64,
+    ) -> ([[f64; 3]; 3], [[f64; 3]; 3]) {
         let q = 0.5 * rho * u * u;
         let kk = k_reduced;
         let cf = q * b_m * kk / u;
@@ -75,8 +81,16 @@ pub fn flat_plate(k_reduced: f64, apparent: ApparentMass) -> FlutterDerivatives 
     let kk = k_reduced;
     let c = theodorsen(kk / 2.0);
     let (f, g) = (c.re, c.im);
-    let one = if apparent == ApparentMass::None { 0.0 } else { 1.0 };
-    let pi64 = if apparent == ApparentMass::Full { PI / 64.0 } else { 0.0 };
+    let one = if apparent == ApparentMass::None {
+        0.0
+    } else {
+        1.0
+    };
+    let pi64 = if apparent == ApparentMass::Full {
+        PI / 64.0
+    } else {
+        0.0
+    };
     let mut d = FlutterDerivatives::default();
     d.h[0] = -2.0 * PI * f / kk;
     d.h[1] = -(PI / (2.0 * kk)) * (one + f + 4.0 * g / kk);
@@ -168,14 +182,30 @@ mod tests {
     fn flat_plate_table_of_spec_notes() {
         // SPEC-NOTES §3, to the three decimals printed.
         let rows: [(f64, [f64; 8]); 4] = [
-            (4.0, [-2.222, -1.255, -1.533, 1.099, 0.556, -0.186, 0.432, 0.118]),
-            (8.0, [-5.019, -1.563, -6.723, 0.242, 1.255, -0.609, 1.730, 0.332]),
-            (12.0, [-8.225, -0.839, -16.262, -0.637, 2.056, -1.290, 4.114, 0.552]),
-            (20.0, [-15.313, 3.095, -49.679, -2.175, 3.828, -3.274, 12.469, 0.936]),
+            (
+                4.0,
+                [-2.222, -1.255, -1.533, 1.099, 0.556, -0.186, 0.432, 0.118],
+            ),
+            (
+                8.0,
+                [-5.019, -1.563, -6.723, 0.242, 1.255, -0.609, 1.730, 0.332],
+            ),
+            (
+                12.0,
+                [-8.225, -0.839, -16.262, -0.637, 2.056, -1.290, 4.114, 0.552],
+            ),
+            (
+                20.0,
+                [
+                    -15.313, 3.095, -49.679, -2.175, 3.828, -3.274, 12.469, 0.936,
+                ],
+            ),
         ];
         for (vr, want) in rows {
             let d = flat_plate(2.0 * PI / vr, ApparentMass::Full);
-            let got = [d.h[0], d.h[1], d.h[2], d.h[3], d.a[0], d.a[1], d.a[2], d.a[3]];
+            let got = [
+                d.h[0], d.h[1], d.h[2], d.h[3], d.a[0], d.a[1], d.a[2], d.a[3],
+            ];
             for (g, w) in got.iter().zip(want) {
                 assert!((g - w).abs() <= 0.0006, "U/(nB) = {vr}: {g} vs {w}");
             }
@@ -184,11 +214,20 @@ mod tests {
 
     #[test]
     fn quasi_steady_is_the_low_frequency_limit_of_the_plate() {
-        let plate = StaticCoefficients { dcl: 2.0 * PI, dcm: PI / 2.0, ..Default::default() };
+        let plate = StaticCoefficients {
+            dcl: 2.0 * PI,
+            dcm: PI / 2.0,
+            ..Default::default()
+        };
         let k = 2e-4;
         let fp = flat_plate(k, ApparentMass::None);
         let qs = quasi_steady(k, &plate);
-        for (a, b) in [(fp.h[0], qs.h[0]), (fp.h[2], qs.h[2]), (fp.a[0], qs.a[0]), (fp.a[2], qs.a[2])] {
+        for (a, b) in [
+            (fp.h[0], qs.h[0]),
+            (fp.h[2], qs.h[2]),
+            (fp.a[0], qs.a[0]),
+            (fp.a[2], qs.a[2]),
+        ] {
             assert!((a / b - 1.0).abs() < 0.01, "{a} vs {b}");
         }
     }

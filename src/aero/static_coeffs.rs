@@ -49,7 +49,14 @@ impl StaticCoefficients {
     pub fn from_global(g: GlobalCoefficients) -> Self {
         let cd = g.ch;
         let cl = -g.cv;
-        StaticCoefficients { cd, dcd: g.dch + cl, cl, dcl: -g.dcv - cd, cm: g.cm, dcm: g.dcm }
+        StaticCoefficients {
+            cd,
+            dcd: g.dch + cl,
+            cl,
+            dcl: -g.dcv - cd,
+            cm: g.cm,
+            dcm: g.dcm,
+        }
     }
 
     /// Coefficients at a static twist `theta_rad` (nose-up) added to the angle of attack, with
@@ -70,7 +77,14 @@ mod tests {
 
     #[test]
     fn global_round_trip_and_signs() {
-        let s = StaticCoefficients { cd: 0.08, dcd: 0.3, cl: 0.1, dcl: 4.4, cm: 0.03, dcm: 1.2 };
+        let s = StaticCoefficients {
+            cd: 0.08,
+            dcd: 0.3,
+            cl: 0.1,
+            dcl: 4.4,
+            cm: 0.03,
+            dcm: 1.2,
+        };
         let g = s.global();
         assert_eq!(g.cv, -0.1);
         assert!((g.dcv + 4.48).abs() < 1e-12);
@@ -80,7 +94,14 @@ mod tests {
 
     #[test]
     fn slopes_match_finite_differences_of_the_rotation() {
-        let s = StaticCoefficients { cd: 0.08, dcd: 0.3, cl: 0.1, dcl: 4.4, cm: 0.03, dcm: 1.2 };
+        let s = StaticCoefficients {
+            cd: 0.08,
+            dcd: 0.3,
+            cl: 0.1,
+            dcl: 4.4,
+            cm: 0.03,
+            dcm: 1.2,
+        };
         let ch = |a: f64| (s.cd + s.dcd * a) * a.cos() - (s.cl + s.dcl * a) * a.sin();
         let cv = |a: f64| -((s.cl + s.dcl * a) * a.cos() + (s.cd + s.dcd * a) * a.sin());
         let h = 1e-6;

@@ -18,9 +18,17 @@ pub enum TableError {
     #[error("row {row}: the abscissa {value} is not larger than the one before; expected strictly ascending values")]
     NotAscending { row: usize, value: f64 },
     #[error("row {row}, column {column}: {value} is not a finite number")]
-    NotFinite { row: usize, column: usize, value: f64 },
+    NotFinite {
+        row: usize,
+        column: usize,
+        value: f64,
+    },
     #[error("column {column} has {got} values; expected {expected}")]
-    Length { column: usize, got: usize, expected: usize },
+    Length {
+        column: usize,
+        got: usize,
+        expected: usize,
+    },
 }
 
 impl Table1d {
@@ -31,18 +39,33 @@ impl Table1d {
         }
         for (row, v) in x.iter().enumerate() {
             if !v.is_finite() {
-                return Err(TableError::NotFinite { row: row + 1, column: 0, value: *v });
+                return Err(TableError::NotFinite {
+                    row: row + 1,
+                    column: 0,
+                    value: *v,
+                });
             }
             if row > 0 && *v <= x[row - 1] {
-                return Err(TableError::NotAscending { row: row + 1, value: *v });
+                return Err(TableError::NotAscending {
+                    row: row + 1,
+                    value: *v,
+                });
             }
         }
         for (c, col) in columns.iter().enumerate() {
             if col.len() != x.len() {
-                return Err(TableError::Length { column: c + 1, got: col.len(), expected: x.len() });
+                return Err(TableError::Length {
+                    column: c + 1,
+                    got: col.len(),
+                    expected: x.len(),
+                });
             }
             if let Some((row, v)) = col.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-                return Err(TableError::NotFinite { row: row + 1, column: c + 1, value: *v });
+                return Err(TableError::NotFinite {
+                    row: row + 1,
+                    column: c + 1,
+                    value: *v,
+                });
             }
         }
         Ok(Table1d { x, columns })
@@ -78,7 +101,11 @@ impl Table1d {
     pub fn all_at(&self, x: f64, out: &mut [f64]) {
         let (i, t) = self.locate(x);
         for (o, c) in out.iter_mut().zip(&self.columns) {
-            *o = if t == 0.0 { c[i] } else { c[i] + t * (c[i + 1] - c[i]) };
+            *o = if t == 0.0 {
+                c[i]
+            } else {
+                c[i] + t * (c[i + 1] - c[i])
+            };
         }
     }
 
@@ -117,7 +144,11 @@ mod tests {
         );
         assert!(matches!(
             Table1d::new(vec![1.0, 2.0], vec![vec![1.0, f64::NAN]]),
-            Err(TableError::NotFinite { row: 2, column: 1, .. })
+            Err(TableError::NotFinite {
+                row: 2,
+                column: 1,
+                ..
+            })
         ));
     }
 }

@@ -35,7 +35,11 @@ pub fn load_str(text: &str, path: &Path) -> Result<Case, CaseError> {
     let output_ids = file.analysis.output_nodes.clone().unwrap_or_default();
     for (i, id) in output_ids.iter().enumerate() {
         if !nodes_all.iter().any(|n| n.id == *id) {
-            pr.push(path, format!("analysis.output_nodes[{i}]"), format!("node {id} is not defined; expected a node id of [nodes]"));
+            pr.push(
+                path,
+                format!("analysis.output_nodes[{i}]"),
+                format!("node {id} is not defined; expected a node id of [nodes]"),
+            );
         }
     }
     // Keep only the nodes that are loaded or reported (thesis §2.4), in their original order.
@@ -67,9 +71,20 @@ pub fn load_str(text: &str, path: &Path) -> Result<Case, CaseError> {
         .collect();
     let modes = ctx.modes(&file.modes, &nodes, &members, &mut pr);
     let analysis = ctx.analysis(&file.analysis, &nodes, &output_ids, &mut pr);
-    let model = Model { nodes, members, modes, frame };
+    let model = Model {
+        nodes,
+        members,
+        modes,
+        frame,
+    };
     let title = file.title.unwrap_or_else(|| path.display().to_string());
-    pr.finish(Case { title, path: path.to_path_buf(), site, model, analysis })
+    pr.finish(Case {
+        title,
+        path: path.to_path_buf(),
+        site,
+        model,
+        analysis,
+    })
 }
 
 fn toml_error(path: &Path, text: &str, e: toml::de::Error) -> CaseError {
@@ -81,7 +96,11 @@ fn toml_error(path: &Path, text: &str, e: toml::de::Error) -> CaseError {
         None => "syntax".into(),
     };
     let msg = e.message().trim().replace('\n', " ");
-    CaseError::single(path, field, format!("{msg}; expected a valid case file (see the README's \"Case files\")"))
+    CaseError::single(
+        path,
+        field,
+        format!("{msg}; expected a valid case file (see the README's \"Case files\")"),
+    )
 }
 
 struct Ctx<'a> {
@@ -117,12 +136,30 @@ impl Ctx<'_> {
 
     fn site(&self, s: &SiteFile, pr: &mut Problems) -> (Site, WindFrame) {
         let f = self.path;
-        pr.check(s.latitude_deg > 0.0 && s.latitude_deg <= 90.0, f, "site.latitude_deg", s.latitude_deg, "degrees in (0, 90] (the Coriolis parameter needs a non-zero latitude)");
+        pr.check(
+            s.latitude_deg > 0.0 && s.latitude_deg <= 90.0,
+            f,
+            "site.latitude_deg",
+            s.latitude_deg,
+            "degrees in (0, 90] (the Coriolis parameter needs a non-zero latitude)",
+        );
         pr.positive(f, "site.reference_height_m", s.reference_height_m, "m");
-        pr.check(s.air_density_kg_m3 > 0.5 && s.air_density_kg_m3 < 2.0, f, "site.air_density_kg_m3", s.air_density_kg_m3, "kg/m³ between 0.5 and 2 (air is about 1.25)");
+        pr.check(
+            s.air_density_kg_m3 > 0.5 && s.air_density_kg_m3 < 2.0,
+            f,
+            "site.air_density_kg_m3",
+            s.air_density_kg_m3,
+            "kg/m³ between 0.5 and 2 (air is about 1.25)",
+        );
         let profile = match s.z0_m {
             Some(z0) => {
-                pr.check(z0 > 0.0 && z0 < 5.0, f, "site.z0_m", z0, "a roughness length in m between 0 and 5 (open sea 0.003, open country 0.05)");
+                pr.check(
+                    z0 > 0.0 && z0 < 5.0,
+                    f,
+                    "site.z0_m",
+                    z0,
+                    "a roughness length in m between 0 and 5 (open sea 0.003, open country 0.05)",
+                );
                 if z0 > 0.0 && z0 < s.reference_height_m {
                     Profile::Log { z0_m: z0 }
                 } else {
@@ -146,7 +183,11 @@ impl Ctx<'_> {
             "kaimal" => UwModel::Kaimal,
             "none" => UwModel::None,
             other => {
-                pr.push(f, "site.uw_cospectrum", format!("'{other}'; expected \"kaimal\" (Eq. 41) or \"none\""));
+                pr.push(
+                    f,
+                    "site.uw_cospectrum",
+                    format!("'{other}'; expected \"kaimal\" (Eq. 41) or \"none\""),
+                );
                 UwModel::None
             }
         };
@@ -154,7 +195,11 @@ impl Ctx<'_> {
         let turbulence = match t.model.as_str() {
             "esdu85020" => {
                 if s.z0_m.is_none() {
-                    pr.push(f, "site.turbulence.model", "esdu85020 needs the log profile; expected site.z0_m to be given");
+                    pr.push(
+                        f,
+                        "site.turbulence.model",
+                        "esdu85020 needs the log profile; expected site.z0_m to be given",
+                    );
                 }
                 TurbulenceModel::Esdu85020
             }
@@ -163,17 +208,33 @@ impl Ctx<'_> {
                     match v {
                         Some(x) if x.is_finite() && x > 0.0 => x,
                         Some(x) => {
-                            pr.push(f, format!("site.turbulence.{key}"), format!("{x} is out of range; expected {what}"));
+                            pr.push(
+                                f,
+                                format!("site.turbulence.{key}"),
+                                format!("{x} is out of range; expected {what}"),
+                            );
                             1.0
                         }
                         None => {
-                            pr.push(f, format!("site.turbulence.{key}"), format!("missing; the {m} model needs {what}"));
+                            pr.push(
+                                f,
+                                format!("site.turbulence.{key}"),
+                                format!("missing; the {m} model needs {what}"),
+                            );
                             1.0
                         }
                     }
                 };
-                let iu = need(t.iu, "iu", "a turbulence intensity as a fraction (0.1 = 10 %)");
-                let iw = need(t.iw, "iw", "a turbulence intensity as a fraction (0.1 = 10 %)");
+                let iu = need(
+                    t.iu,
+                    "iu",
+                    "a turbulence intensity as a fraction (0.1 = 10 %)",
+                );
+                let iw = need(
+                    t.iw,
+                    "iw",
+                    "a turbulence intensity as a fraction (0.1 = 10 %)",
+                );
                 let xlu_m = need(t.xlu_m, "xlu_m", "a length scale in m");
                 let xlw_m = need(t.xlw_m, "xlw_m", "a length scale in m");
                 for (v, k) in [(iu, "iu"), (iw, "iw")] {
@@ -182,13 +243,27 @@ impl Ctx<'_> {
                     }
                 }
                 if m == "kaimal" {
-                    TurbulenceModel::Kaimal { iu, iw, xlu_m, xlw_m }
+                    TurbulenceModel::Kaimal {
+                        iu,
+                        iw,
+                        xlu_m,
+                        xlw_m,
+                    }
                 } else {
-                    TurbulenceModel::VonKarman { iu, iw, xlu_m, xlw_m }
+                    TurbulenceModel::VonKarman {
+                        iu,
+                        iw,
+                        xlu_m,
+                        xlw_m,
+                    }
                 }
             }
             other => {
-                pr.push(f, "site.turbulence.model", format!("'{other}'; expected \"esdu85020\", \"von_karman\" or \"kaimal\""));
+                pr.push(
+                    f,
+                    "site.turbulence.model",
+                    format!("'{other}'; expected \"esdu85020\", \"von_karman\" or \"kaimal\""),
+                );
                 TurbulenceModel::Esdu85020
             }
         };
@@ -198,13 +273,19 @@ impl Ctx<'_> {
             "exponential" => {
                 let mut three = |v: &Option<Vec<f64>>, key: &str| -> [f64; 3] {
                     match v {
-                        Some(v) if v.len() == 3 && v.iter().all(|x| x.is_finite() && *x >= 0.0) => [v[0], v[1], v[2]],
+                        Some(v) if v.len() == 3 && v.iter().all(|x| x.is_finite() && *x >= 0.0) => {
+                            [v[0], v[1], v[2]]
+                        }
                         Some(v) => {
                             pr.push(f, format!("site.coherence.{key}"), format!("{v:?}; expected three non-negative decay coefficients [c_x, c_y, c_z]"));
                             [0.0; 3]
                         }
                         None => {
-                            pr.push(f, format!("site.coherence.{key}"), "missing; the exponential model (Eq. 44) needs [c_x, c_y, c_z]");
+                            pr.push(
+                                f,
+                                format!("site.coherence.{key}"),
+                                "missing; the exponential model (Eq. 44) needs [c_x, c_y, c_z]",
+                            );
                             [0.0; 3]
                         }
                     }
@@ -214,7 +295,11 @@ impl Ctx<'_> {
                 CoherenceModel::Exponential { cu, cw }
             }
             other => {
-                pr.push(f, "site.coherence.model", format!("'{other}'; expected \"esdu86010\" or \"exponential\""));
+                pr.push(
+                    f,
+                    "site.coherence.model",
+                    format!("'{other}'; expected \"esdu86010\" or \"exponential\""),
+                );
                 CoherenceModel::Esdu86010
             }
         };
@@ -231,7 +316,13 @@ impl Ctx<'_> {
             air_density: s.air_density_kg_m3,
             ustar_override: s.ustar_m_s,
         };
-        (site, WindFrame { along_axis, ground_z_m: s.ground_z_m })
+        (
+            site,
+            WindFrame {
+                along_axis,
+                ground_z_m: s.ground_z_m,
+            },
+        )
     }
 
     fn nodes(&self, n: &NodesFile, pr: &mut Problems) -> Vec<Node> {
@@ -240,20 +331,29 @@ impl Ctx<'_> {
         match (&n.file, &n.points) {
             (Some(rel), None) => {
                 if let Some((p, t)) = self.csv(rel, "nodes.file", pr) {
-                    let cols: Vec<Option<usize>> =
-                        [n.id_column.as_str(), "x", "y", "z"].iter().map(|c| t.column(c)).collect();
+                    let cols: Vec<Option<usize>> = [n.id_column.as_str(), "x", "y", "z"]
+                        .iter()
+                        .map(|c| t.column(c))
+                        .collect();
                     for (c, name) in cols.iter().zip([n.id_column.as_str(), "x", "y", "z"]) {
                         if c.is_none() {
-                            pr.push(&p, format!("column {name}"), format!("missing; expected columns {}, x, y, z (m)", n.id_column));
+                            pr.push(
+                                &p,
+                                format!("column {name}"),
+                                format!("missing; expected columns {}, x, y, z (m)", n.id_column),
+                            );
                         }
                     }
                     if let [Some(i), Some(x), Some(y), Some(z)] = cols[..] {
-                        let clean = [i, x, y, z].iter().fold(true, |ok, c| t.require(*c, &p, pr) && ok);
+                        let clean = all_clean(&t, &[i, x, y, z], &p, pr);
                         if !clean {
                             return out;
                         }
                         for r in &t.rows {
-                            out.push(Node { id: r[i].round() as i64, position: [r[x], r[y], r[z]] });
+                            out.push(Node {
+                                id: r[i].round() as i64,
+                                position: [r[x], r[y], r[z]],
+                            });
                         }
                     }
                 }
@@ -261,27 +361,52 @@ impl Ctx<'_> {
             (None, Some(points)) => {
                 for (k, p) in points.iter().enumerate() {
                     if p.len() != 4 || p.iter().any(|v| !v.is_finite()) {
-                        pr.push(f, format!("nodes.points[{k}]"), format!("{p:?}; expected [id, x, y, z] with coordinates in m"));
+                        pr.push(
+                            f,
+                            format!("nodes.points[{k}]"),
+                            format!("{p:?}; expected [id, x, y, z] with coordinates in m"),
+                        );
                     } else {
-                        out.push(Node { id: p[0].round() as i64, position: [p[1], p[2], p[3]] });
+                        out.push(Node {
+                            id: p[0].round() as i64,
+                            position: [p[1], p[2], p[3]],
+                        });
                     }
                 }
             }
-            _ => pr.push(f, "nodes", "expected exactly one of nodes.file (CSV with id, x, y, z) or nodes.points"),
+            _ => pr.push(
+                f,
+                "nodes",
+                "expected exactly one of nodes.file (CSV with id, x, y, z) or nodes.points",
+            ),
         }
         let mut seen = HashMap::new();
         for n in &out {
             if seen.insert(n.id, ()).is_some() {
-                pr.push(f, "nodes", format!("node id {} appears twice; expected unique ids", n.id));
+                pr.push(
+                    f,
+                    "nodes",
+                    format!("node id {} appears twice; expected unique ids", n.id),
+                );
             }
         }
         out
     }
 
-    fn members(&self, ms: &[MemberFile], nodes: &[Node], frame: &WindFrame, pr: &mut Problems) -> Vec<Member> {
+    fn members(
+        &self,
+        ms: &[MemberFile],
+        nodes: &[Node],
+        frame: &WindFrame,
+        pr: &mut Problems,
+    ) -> Vec<Member> {
         let f = self.path;
         if ms.is_empty() {
-            pr.push(f, "members", "no members; expected at least one [[members]] table");
+            pr.push(
+                f,
+                "members",
+                "no members; expected at least one [[members]] table",
+            );
         }
         let index: HashMap<i64, usize> = nodes.iter().enumerate().map(|(k, n)| (n.id, k)).collect();
         let mut out = Vec::new();
@@ -292,21 +417,35 @@ impl Ctx<'_> {
                 "pylon" => MemberKind::Pylon,
                 "cable" => MemberKind::Cable,
                 other => {
-                    pr.push(f, key("kind"), format!("'{other}'; expected \"deck\", \"pylon\" or \"cable\""));
+                    pr.push(
+                        f,
+                        key("kind"),
+                        format!("'{other}'; expected \"deck\", \"pylon\" or \"cable\""),
+                    );
                     continue;
                 }
             };
             let ids: Vec<i64> = match (&m.nodes, &m.node_range) {
                 (Some(v), None) => v.clone(),
-                (None, Some(r)) if r.len() == 2 && r[0] <= r[1] => {
-                    nodes.iter().map(|n| n.id).filter(|id| *id >= r[0] && *id <= r[1]).collect()
-                }
+                (None, Some(r)) if r.len() == 2 && r[0] <= r[1] => nodes
+                    .iter()
+                    .map(|n| n.id)
+                    .filter(|id| *id >= r[0] && *id <= r[1])
+                    .collect(),
                 (None, Some(r)) => {
-                    pr.push(f, key("node_range"), format!("{r:?}; expected [first_id, last_id] with first ≤ last"));
+                    pr.push(
+                        f,
+                        key("node_range"),
+                        format!("{r:?}; expected [first_id, last_id] with first ≤ last"),
+                    );
                     continue;
                 }
                 _ => {
-                    pr.push(f, key("nodes"), "expected exactly one of nodes = [ids] or node_range = [first, last]");
+                    pr.push(
+                        f,
+                        key("nodes"),
+                        "expected exactly one of nodes = [ids] or node_range = [first, last]",
+                    );
                     continue;
                 }
             };
@@ -314,12 +453,23 @@ impl Ctx<'_> {
             for id in &ids {
                 match index.get(id) {
                     Some(k) => idx.push(*k),
-                    None => pr.push(f, key("nodes"), format!("node {id} is not defined; expected ids of [nodes]")),
+                    None => pr.push(
+                        f,
+                        key("nodes"),
+                        format!("node {id} is not defined; expected ids of [nodes]"),
+                    ),
                 }
             }
             let min_nodes = if kind == MemberKind::Cable { 2 } else { 1 };
             if kind == MemberKind::Cable && ids.len() != 2 {
-                pr.push(f, key("nodes"), format!("a cable has {} nodes; expected its two end nodes", ids.len()));
+                pr.push(
+                    f,
+                    key("nodes"),
+                    format!(
+                        "a cable has {} nodes; expected its two end nodes",
+                        ids.len()
+                    ),
+                );
             } else if ids.len() < min_nodes {
                 pr.push(f, key("nodes"), "no nodes; expected at least one");
             }
@@ -327,9 +477,18 @@ impl Ctx<'_> {
             if let Some(d) = m.depth_m {
                 pr.positive(f, &key("depth_m"), d, "m");
             }
-            for (v, k) in [(m.mass_kg_m, "mass_kg_m"), (m.inertia_kg_m2_m, "inertia_kg_m2_m")] {
+            for (v, k) in [
+                (m.mass_kg_m, "mass_kg_m"),
+                (m.inertia_kg_m2_m, "inertia_kg_m2_m"),
+            ] {
                 if let Some(v) = v {
-                    pr.check(v.is_finite() && v > 0.0, f, &key(k), v, "a positive mass per length (kg/m, kg m²/m)");
+                    pr.check(
+                        v.is_finite() && v > 0.0,
+                        f,
+                        &key(k),
+                        v,
+                        "a positive mass per length (kg/m, kg m²/m)",
+                    );
                 }
             }
             if idx.len() != ids.len() {
@@ -339,14 +498,30 @@ impl Ctx<'_> {
             let interference = match &m.interference_lengths_m {
                 Some(l) => {
                     if l.len() != idx.len() {
-                        pr.push(f, key("interference_lengths_m"), format!("{} values for {} nodes; expected one per node", l.len(), idx.len()));
+                        pr.push(
+                            f,
+                            key("interference_lengths_m"),
+                            format!(
+                                "{} values for {} nodes; expected one per node",
+                                l.len(),
+                                idx.len()
+                            ),
+                        );
                     }
                     for (k, v) in l.iter().enumerate() {
-                        pr.check(v.is_finite() && *v >= 0.0, f, &format!("{}[{k}]", key("interference_lengths_m")), *v, "a length ≥ 0 in m");
+                        pr.check(
+                            v.is_finite() && *v >= 0.0,
+                            f,
+                            &format!("{}[{k}]", key("interference_lengths_m")),
+                            *v,
+                            "a length ≥ 0 in m",
+                        );
                     }
                     l.clone()
                 }
-                None if kind == MemberKind::Cable && pts.len() == 2 => cable_interference(&pts[0], &pts[1], frame).to_vec(),
+                None if kind == MemberKind::Cable && pts.len() == 2 => {
+                    cable_interference(&pts[0], &pts[1], frame).to_vec()
+                }
                 None => {
                     let l = line_interference(&pts, frame);
                     if pts.len() > 1 && l.iter().sum::<f64>() <= 0.0 {
@@ -359,31 +534,58 @@ impl Ctx<'_> {
             let derivatives = self.flutter(&m.flutter, &key("flutter"), &coefficients, pr);
             let admittance = self.admittance(&m.admittance, &key("admittance"), pr);
             out.push(Member {
-                name: m.name.clone().unwrap_or_else(|| format!("{}{}", kind.name(), mi + 1)),
+                name: m
+                    .name
+                    .clone()
+                    .unwrap_or_else(|| format!("{}{}", kind.name(), mi + 1)),
                 kind,
                 nodes: idx,
                 interference_m: interference,
                 depth_m: m.depth_m.unwrap_or(m.width_m),
                 mass_kg_m: m.mass_kg_m,
                 inertia_kg_m2_m: m.inertia_kg_m2_m,
-                aero: SectionAero { width_m: m.width_m, coefficients, derivatives, admittance },
+                aero: SectionAero {
+                    width_m: m.width_m,
+                    coefficients,
+                    derivatives,
+                    admittance,
+                },
             });
         }
         out
     }
 
-    fn coefficients(&self, c: &CoefficientsFile, key: &str, kind: MemberKind, pr: &mut Problems) -> StaticCoefficients {
+    fn coefficients(
+        &self,
+        c: &CoefficientsFile,
+        key: &str,
+        kind: MemberKind,
+        pr: &mut Problems,
+    ) -> StaticCoefficients {
         let f = self.path;
         let v = |x: Option<f64>| x.unwrap_or(0.0);
         let wind_keys = [c.cd, c.dcd, c.cl, c.dcl].iter().any(|x| x.is_some());
         let global_keys = [c.ch, c.dch, c.cv, c.dcv].iter().any(|x| x.is_some());
-        let axes = c.axes.clone().unwrap_or_else(|| if global_keys { "global".into() } else { "wind".into() });
+        let axes = c.axes.clone().unwrap_or_else(|| {
+            if global_keys {
+                "global".into()
+            } else {
+                "wind".into()
+            }
+        });
         let s = match axes.as_str() {
             "wind" => {
                 if global_keys {
                     pr.push(f, key, "ch/cv/dch/dcv given with axes = \"wind\"; expected cd, dcd, cl, dcl (lift up) or axes = \"global\"");
                 }
-                StaticCoefficients { cd: v(c.cd), dcd: v(c.dcd), cl: v(c.cl), dcl: v(c.dcl), cm: v(c.cm), dcm: v(c.dcm) }
+                StaticCoefficients {
+                    cd: v(c.cd),
+                    dcd: v(c.dcd),
+                    cl: v(c.cl),
+                    dcl: v(c.dcl),
+                    cm: v(c.cm),
+                    dcm: v(c.dcm),
+                }
             }
             "global" => {
                 if wind_keys {
@@ -403,18 +605,39 @@ impl Ctx<'_> {
                 StaticCoefficients::default()
             }
         };
-        for (x, n) in [(s.cd, "drag"), (s.dcd, "dC_D/dα"), (s.cl, "lift"), (s.dcl, "dC_L/dα"), (s.cm, "moment"), (s.dcm, "dC_M/dα")] {
+        for (x, n) in [
+            (s.cd, "drag"),
+            (s.dcd, "dC_D/dα"),
+            (s.cl, "lift"),
+            (s.dcl, "dC_L/dα"),
+            (s.cm, "moment"),
+            (s.dcm, "dC_M/dα"),
+        ] {
             if !x.is_finite() || x.abs() > 50.0 {
                 pr.push(f, key, format!("{n} coefficient {x}; expected a finite coefficient per radian (|value| < 50; was a slope given per degree?)"));
             }
         }
         if kind != MemberKind::Deck && s.cd <= 0.0 {
-            pr.push(f, format!("{key}.cd"), format!("{} has no drag; expected a positive drag coefficient for a {} member", s.cd, kind.name()));
+            pr.push(
+                f,
+                format!("{key}.cd"),
+                format!(
+                    "{} has no drag; expected a positive drag coefficient for a {} member",
+                    s.cd,
+                    kind.name()
+                ),
+            );
         }
         s
     }
 
-    fn flutter(&self, fl: &FlutterFile, key: &str, s: &StaticCoefficients, pr: &mut Problems) -> DerivativeSource {
+    fn flutter(
+        &self,
+        fl: &FlutterFile,
+        key: &str,
+        s: &StaticCoefficients,
+        pr: &mut Problems,
+    ) -> DerivativeSource {
         let f = self.path;
         match fl.source.as_str() {
             "none" => DerivativeSource::None,
@@ -425,7 +648,11 @@ impl Ctx<'_> {
                     "no_pi64" => ApparentMass::WithoutPi64,
                     "none" => ApparentMass::None,
                     other => {
-                        pr.push(f, format!("{key}.apparent_mass"), format!("'{other}'; expected \"full\", \"no_pi64\" or \"none\""));
+                        pr.push(
+                            f,
+                            format!("{key}.apparent_mass"),
+                            format!("'{other}'; expected \"full\", \"no_pi64\" or \"none\""),
+                        );
                         ApparentMass::Full
                     }
                 };
@@ -446,21 +673,38 @@ impl Ctx<'_> {
                     }
                 }
                 let idx: Vec<Option<usize>> = names.iter().map(|n| t.column(n)).collect();
-                let missing: Vec<&str> = names.iter().zip(&idx).filter(|(_, i)| i.is_none()).map(|(n, _)| n.as_str()).collect();
+                let missing: Vec<&str> = names
+                    .iter()
+                    .zip(&idx)
+                    .filter(|(_, i)| i.is_none())
+                    .map(|(n, _)| n.as_str())
+                    .collect();
                 if !missing.is_empty() {
                     pr.push(&p, "header", format!("missing columns {}; expected reduced_velocity, P1..P6, H1..H6, A1..A6 (U/(nB) and all 18 derivatives)", missing.join(", ")));
                     return DerivativeSource::None;
                 }
-                if !idx.iter().fold(true, |ok, c| t.require(c.unwrap_or(0), &p, pr) && ok) {
+                if !all_clean(
+                    &t,
+                    &idx.iter().map(|c| c.unwrap_or(0)).collect::<Vec<_>>(),
+                    &p,
+                    pr,
+                ) {
                     return DerivativeSource::None;
                 }
-                let cols: Vec<Vec<f64>> = idx[1..].iter().map(|i| t.values(i.unwrap_or(0))).collect();
+                let cols: Vec<Vec<f64>> =
+                    idx[1..].iter().map(|i| t.values(i.unwrap_or(0))).collect();
                 let x = t.values(idx[0].unwrap_or(0));
                 if x.iter().any(|v| *v <= 0.0) {
-                    pr.push(&p, "column reduced_velocity", "non-positive value; expected U/(nB) > 0");
+                    pr.push(
+                        &p,
+                        "column reduced_velocity",
+                        "non-positive value; expected U/(nB) > 0",
+                    );
                 }
                 match Table1d::new(x, cols) {
-                    Ok(table) if fl.quasi_steady_p1 => DerivativeSource::TableWithQuasiSteadyP1 { table, ch: s.cd },
+                    Ok(table) if fl.quasi_steady_p1 => {
+                        DerivativeSource::TableWithQuasiSteadyP1 { table, ch: s.cd }
+                    }
                     Ok(table) => DerivativeSource::Table(table),
                     Err(e) => {
                         pr.push(&p, "table", format!("{e}"));
@@ -480,9 +724,15 @@ impl Ctx<'_> {
         match a.model.as_str() {
             "unity" => AdmittanceSet::unity(),
             "sears_horlock" => AdmittanceSet::sears_horlock(),
-            "sears" => AdmittanceSet { vw: Admittance::Sears, mw: Admittance::Sears, ..AdmittanceSet::unity() },
+            "sears" => AdmittanceSet {
+                vw: Admittance::Sears,
+                mw: Admittance::Sears,
+                ..AdmittanceSet::unity()
+            },
             "davenport" => match a.decay {
-                Some(d) if d > 0.0 && d.is_finite() => AdmittanceSet::all(Admittance::Davenport { decay: d }),
+                Some(d) if d > 0.0 && d.is_finite() => {
+                    AdmittanceSet::all(Admittance::Davenport { decay: d })
+                }
                 other => {
                     pr.push(f, format!("{key}.decay"), format!("{other:?}; expected a positive decay constant c of λ = c n B/U (about 7-8)"));
                     AdmittanceSet::unity()
@@ -496,11 +746,19 @@ impl Ctx<'_> {
                 let Some((p, t)) = self.csv(rel, &format!("{key}.file"), pr) else {
                     return AdmittanceSet::unity();
                 };
-                let (Some(x), Some(m), Some(g)) = (t.column("reduced_velocity"), t.column("modulus"), t.column("argument_rad")) else {
-                    pr.push(&p, "header", "expected columns reduced_velocity, modulus, argument_rad");
+                let (Some(x), Some(m), Some(g)) = (
+                    t.column("reduced_velocity"),
+                    t.column("modulus"),
+                    t.column("argument_rad"),
+                ) else {
+                    pr.push(
+                        &p,
+                        "header",
+                        "expected columns reduced_velocity, modulus, argument_rad",
+                    );
                     return AdmittanceSet::unity();
                 };
-                if ![x, m, g].iter().fold(true, |ok, c| t.require(*c, &p, pr) && ok) {
+                if !all_clean(&t, &[x, m, g], &p, pr) {
                     return AdmittanceSet::unity();
                 }
                 let table = match Table1d::new(t.values(x), vec![t.values(m), t.values(g)]) {
@@ -510,7 +768,10 @@ impl Ctx<'_> {
                         return AdmittanceSet::unity();
                     }
                 };
-                let comps = a.components.clone().unwrap_or_else(|| vec!["vu".into(), "vw".into(), "mu".into(), "mw".into()]);
+                let comps = a
+                    .components
+                    .clone()
+                    .unwrap_or_else(|| vec!["vu".into(), "vw".into(), "mu".into(), "mw".into()]);
                 let mut set = AdmittanceSet::unity();
                 for c in comps {
                     let slot = match c.as_str() {
@@ -521,7 +782,11 @@ impl Ctx<'_> {
                         "mu" => &mut set.mu,
                         "mw" => &mut set.mw,
                         other => {
-                            pr.push(f, format!("{key}.components"), format!("'{other}'; expected hu, hw, vu, vw, mu or mw"));
+                            pr.push(
+                                f,
+                                format!("{key}.components"),
+                                format!("'{other}'; expected hu, hw, vu, vw, mu or mw"),
+                            );
                             continue;
                         }
                     };
@@ -538,7 +803,12 @@ impl Ctx<'_> {
 
     fn modes(&self, m: &ModesFile, nodes: &[Node], members: &[Member], pr: &mut Problems) -> Modes {
         let f = self.path;
-        let empty = Modes { frequencies_hz: vec![], damping: vec![], shapes: DMatrix::zeros(3 * nodes.len(), 0), modal_masses_as_read: vec![] };
+        let empty = Modes {
+            frequencies_hz: vec![],
+            damping: vec![],
+            shapes: DMatrix::zeros(3 * nodes.len(), 0),
+            modal_masses_as_read: vec![],
+        };
         // Mode numbers, frequencies, and optional masses and damping from the properties table.
         let numbers: Vec<usize>;
         let freqs: Vec<f64>;
@@ -547,7 +817,9 @@ impl Ctx<'_> {
         let mut prop_path = f.to_path_buf();
         match (&m.properties, &m.frequencies_hz) {
             (Some(rel), None) => {
-                let Some((p, t)) = self.csv(rel, "modes.properties", pr) else { return empty };
+                let Some((p, t)) = self.csv(rel, "modes.properties", pr) else {
+                    return empty;
+                };
                 prop_path = p.clone();
                 let (Some(cm), Some(cf)) = (t.column("mode"), t.column("frequency_hz")) else {
                     pr.push(&p, "header", "expected columns mode and frequency_hz (and modal_mass, damping_ratio if used)");
@@ -556,10 +828,14 @@ impl Ctx<'_> {
                 let mut used = vec![cm, cf];
                 used.extend(t.column("modal_mass"));
                 used.extend(t.column("damping_ratio"));
-                if !used.iter().fold(true, |ok, c| t.require(*c, &p, pr) && ok) {
+                if !all_clean(&t, &used, &p, pr) {
                     return empty;
                 }
-                numbers = t.values(cm).iter().map(|v| v.round().max(0.0) as usize).collect();
+                numbers = t
+                    .values(cm)
+                    .iter()
+                    .map(|v| v.round().max(0.0) as usize)
+                    .collect();
                 freqs = t.values(cf);
                 table_mass = t.column("modal_mass").map(|c| t.values(c));
                 table_damping = t.column("damping_ratio").map(|c| t.values(c));
@@ -569,7 +845,11 @@ impl Ctx<'_> {
                 freqs = v.clone();
             }
             _ => {
-                pr.push(f, "modes", "expected exactly one of modes.properties (CSV) or modes.frequencies_hz");
+                pr.push(
+                    f,
+                    "modes",
+                    "expected exactly one of modes.properties (CSV) or modes.frequencies_hz",
+                );
                 return empty;
             }
         }
@@ -582,13 +862,24 @@ impl Ctx<'_> {
         let damping: Vec<f64> = match (&m.damping_ratios, m.damping_ratio, &table_damping) {
             (Some(v), None, _) if v.len() == n_all => v.clone(),
             (Some(v), None, _) => {
-                pr.push(f, "modes.damping_ratios", format!("{} values for {n_all} modes; expected one per mode", v.len()));
+                pr.push(
+                    f,
+                    "modes.damping_ratios",
+                    format!(
+                        "{} values for {n_all} modes; expected one per mode",
+                        v.len()
+                    ),
+                );
                 vec![0.0; n_all]
             }
             (None, Some(z), _) => vec![z; n_all],
             (None, None, Some(v)) => v.clone(),
             (Some(_), Some(_), _) => {
-                pr.push(f, "modes.damping_ratio", "both damping_ratio and damping_ratios given; expected one");
+                pr.push(
+                    f,
+                    "modes.damping_ratio",
+                    "both damping_ratio and damping_ratios given; expected one",
+                );
                 vec![0.0; n_all]
             }
             (None, None, None) => {
@@ -602,7 +893,9 @@ impl Ctx<'_> {
             }
         }
         let modal = match &m.modal_mass {
-            None if table_mass.is_some() => ModalMass::Given(table_mass.clone().unwrap_or_default()),
+            None if table_mass.is_some() => {
+                ModalMass::Given(table_mass.clone().unwrap_or_default())
+            }
             Some(ModalMassFile::Word(w)) if w == "table" => match &table_mass {
                 Some(v) => ModalMass::Given(v.clone()),
                 None => {
@@ -610,7 +903,9 @@ impl Ctx<'_> {
                     ModalMass::MassNormalised
                 }
             },
-            Some(ModalMassFile::Word(w)) if w == "mass-normalised" || w == "mass-normalized" => ModalMass::MassNormalised,
+            Some(ModalMassFile::Word(w)) if w == "mass-normalised" || w == "mass-normalized" => {
+                ModalMass::MassNormalised
+            }
             Some(ModalMassFile::Word(w)) if w == "from-members" => ModalMass::FromMembers,
             Some(ModalMassFile::Word(w)) => {
                 pr.push(f, "modes.modal_mass", format!("'{w}'; expected \"table\", \"mass-normalised\", \"from-members\" or a list of masses"));
@@ -618,7 +913,14 @@ impl Ctx<'_> {
             }
             Some(ModalMassFile::List(v)) if v.len() == n_all => ModalMass::Given(v.clone()),
             Some(ModalMassFile::List(v)) => {
-                pr.push(f, "modes.modal_mass", format!("{} values for {n_all} modes; expected one per mode", v.len()));
+                pr.push(
+                    f,
+                    "modes.modal_mass",
+                    format!(
+                        "{} values for {n_all} modes; expected one per mode",
+                        v.len()
+                    ),
+                );
                 ModalMass::MassNormalised
             }
             None => {
@@ -643,7 +945,13 @@ impl Ctx<'_> {
                 for s in sel {
                     match numbers.iter().position(|n| n == s) {
                         Some(i) => k.push(i),
-                        None => pr.push(f, "modes.select", format!("mode {s} is not listed; expected mode numbers of the properties")),
+                        None => pr.push(
+                            f,
+                            "modes.select",
+                            format!(
+                                "mode {s} is not listed; expected mode numbers of the properties"
+                            ),
+                        ),
                     }
                 }
                 k
@@ -654,15 +962,22 @@ impl Ctx<'_> {
             pr.push(f, "modes", "no modes selected; expected at least one");
         }
         // Shapes.
-        let Some((sp, t)) = self.csv(&m.shapes, "modes.shapes", pr) else { return empty };
+        let Some((sp, t)) = self.csv(&m.shapes, "modes.shapes", pr) else {
+            return empty;
+        };
         let Some(nc) = t.column(&m.node_column) else {
-            pr.push(&sp, format!("column {}", m.node_column), "missing; expected the node-id column named by modes.node_column");
+            pr.push(
+                &sp,
+                format!("column {}", m.node_column),
+                "missing; expected the node-id column named by modes.node_column",
+            );
             return empty;
         };
         if !t.require(nc, &sp, pr) {
             return empty;
         }
-        let node_index: HashMap<i64, usize> = nodes.iter().enumerate().map(|(k, n)| (n.id, k)).collect();
+        let node_index: HashMap<i64, usize> =
+            nodes.iter().enumerate().map(|(k, n)| (n.id, k)).collect();
         let mut row_of: HashMap<usize, usize> = HashMap::new();
         for (r, row) in t.rows.iter().enumerate() {
             let id = row[nc].round() as i64;
@@ -675,15 +990,19 @@ impl Ctx<'_> {
                 pr.push(&sp, format!("column {}", m.node_column), format!("node {} of the model has no row; expected a mode-shape row for every node of the members", n.id));
             }
         }
-        let maps: Vec<(String, Option<(String, f64)>)> = [("xi", &m.xi), ("eta", &m.eta), ("theta", &m.theta)]
-            .iter()
-            .map(|(k, spec)| (k.to_string(), parse_component(spec)))
-            .collect();
+        let maps: Vec<(String, Option<(String, f64)>)> =
+            [("xi", &m.xi), ("eta", &m.eta), ("theta", &m.theta)]
+                .iter()
+                .map(|(k, spec)| (k.to_string(), parse_component(spec)))
+                .collect();
         let mut shapes = DMatrix::zeros(3 * nodes.len(), keep.len());
         for (j, &mi) in keep.iter().enumerate() {
             for (d, (key, spec)) in maps.iter().enumerate() {
                 let Some((comp, sign)) = spec else { continue };
-                let col_name = m.column.replace("{mode}", &numbers[mi].to_string()).replace("{dof}", comp);
+                let col_name = m
+                    .column
+                    .replace("{mode}", &numbers[mi].to_string())
+                    .replace("{dof}", comp);
                 let Some(c) = t.column(&col_name) else {
                     pr.push(&sp, format!("column {col_name}"), format!("missing (modes.{key} = \"{}\", modes.column = \"{}\"); expected a column for mode {}", spec_str(spec), m.column, numbers[mi]));
                     continue;
@@ -700,11 +1019,16 @@ impl Ctx<'_> {
             }
         }
         let masses: Vec<f64> = match &modal {
-            ModalMass::Given(v) => keep.iter().map(|i| v.get(*i).copied().unwrap_or(1.0)).collect(),
+            ModalMass::Given(v) => keep
+                .iter()
+                .map(|i| v.get(*i).copied().unwrap_or(1.0))
+                .collect(),
             ModalMass::MassNormalised => vec![1.0; keep.len()],
             ModalMass::FromMembers => {
                 let w = member_mass_weights(members, nodes.len());
-                (0..keep.len()).map(|j| modal_mass(shapes.column(j).as_slice(), &w)).collect()
+                (0..keep.len())
+                    .map(|j| modal_mass(shapes.column(j).as_slice(), &w))
+                    .collect()
             }
         };
         if masses.iter().any(|m| !(m.is_finite() && *m > 0.0)) {
@@ -712,32 +1036,53 @@ impl Ctx<'_> {
         }
         Modes {
             frequencies_hz: keep.iter().map(|i| freqs[*i]).collect(),
-            damping: keep.iter().map(|i| damping.get(*i).copied().unwrap_or(0.0)).collect(),
+            damping: keep
+                .iter()
+                .map(|i| damping.get(*i).copied().unwrap_or(0.0))
+                .collect(),
             shapes: mass_normalise(&shapes, &masses),
             modal_masses_as_read: masses,
         }
     }
 
-    fn analysis(&self, a: &AnalysisFile, nodes: &[Node], output_ids: &[i64], pr: &mut Problems) -> Analysis {
+    fn analysis(
+        &self,
+        a: &AnalysisFile,
+        nodes: &[Node],
+        output_ids: &[i64],
+        pr: &mut Problems,
+    ) -> Analysis {
         let f = self.path;
         let speeds = match (&a.wind_speeds_m_s, &a.wind_speeds) {
             (Some(v), None) => v.clone(),
             (None, Some(s)) => match parse_range(s) {
                 Some(v) => v,
                 None => {
-                    pr.push(f, "analysis.wind_speeds", format!("'{s}'; expected FROM:TO:STEP in m/s, e.g. \"10:80:2\""));
+                    pr.push(
+                        f,
+                        "analysis.wind_speeds",
+                        format!("'{s}'; expected FROM:TO:STEP in m/s, e.g. \"10:80:2\""),
+                    );
                     vec![]
                 }
             },
             (None, None) => vec![],
             _ => {
-                pr.push(f, "analysis.wind_speeds", "both wind_speeds and wind_speeds_m_s given; expected one");
+                pr.push(
+                    f,
+                    "analysis.wind_speeds",
+                    "both wind_speeds and wind_speeds_m_s given; expected one",
+                );
                 vec![]
             }
         };
         for (k, u) in speeds.iter().enumerate() {
             if !(u.is_finite() && *u > 0.0 && *u < 300.0) {
-                pr.push(f, format!("analysis.wind_speeds_m_s[{k}]"), format!("{u} is out of range; expected a mean speed in m/s between 0 and 300"));
+                pr.push(
+                    f,
+                    format!("analysis.wind_speeds_m_s[{k}]"),
+                    format!("{u} is out of range; expected a mean speed in m/s between 0 and 300"),
+                );
             }
             if k > 0 && *u <= speeds[k - 1] {
                 pr.push(f, format!("analysis.wind_speeds_m_s[{k}]"), format!("{u} is not above the speed before it; expected ascending speeds (the static state is carried from one to the next)"));
@@ -748,7 +1093,13 @@ impl Ctx<'_> {
         let fstep = a.frequency_step_hz.unwrap_or(0.005);
         let rstep = a.resonance_step_hz.unwrap_or(0.001);
         pr.positive(f, "analysis.frequency_min_hz", fmin, "Hz");
-        pr.check(fmax > fmin, f, "analysis.frequency_max_hz", fmax, "a frequency in Hz above frequency_min_hz");
+        pr.check(
+            fmax > fmin,
+            f,
+            "analysis.frequency_max_hz",
+            fmax,
+            "a frequency in Hz above frequency_min_hz",
+        );
         pr.positive(f, "analysis.frequency_step_hz", fstep, "Hz");
         pr.positive(f, "analysis.resonance_step_hz", rstep, "Hz");
         if fstep > 0.0 && fmax > fmin && (fmax - fmin) / fstep > 2.0e6 {
@@ -756,7 +1107,10 @@ impl Ctx<'_> {
         }
         let t = a.averaging_time_s.unwrap_or(600.0);
         pr.positive(f, "analysis.averaging_time_s", t, "s");
-        let output_nodes = output_ids.iter().filter_map(|id| nodes.iter().position(|n| n.id == *id)).collect();
+        let output_nodes = output_ids
+            .iter()
+            .filter_map(|id| nodes.iter().position(|n| n.id == *id))
+            .collect();
         Analysis {
             wind_speeds_m_s: speeds,
             frequency_min_hz: fmin,
@@ -767,6 +1121,15 @@ impl Ctx<'_> {
             averaging_time_s: t,
         }
     }
+}
+
+/// Checks every listed column (reporting all bad cells, not just the first column's).
+fn all_clean(t: &NumericCsv, cols: &[usize], p: &Path, pr: &mut Problems) -> bool {
+    let mut ok = true;
+    for c in cols {
+        ok &= t.require(*c, p, pr);
+    }
+    ok
 }
 
 /// "uy" → ("uy", +1), "-uz" → ("uz", −1), "0" → none (the DOF is zero).
@@ -791,7 +1154,11 @@ fn spec_str(spec: &Option<(String, f64)>) -> String {
 
 /// "FROM:TO:STEP" → [FROM, FROM+STEP, …, ≤ TO].
 pub fn parse_range(s: &str) -> Option<Vec<f64>> {
-    let p: Vec<f64> = s.split(':').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().ok()?;
+    let p: Vec<f64> = s
+        .split(':')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .ok()?;
     let [a, b, st] = p[..] else { return None };
     if !(st > 0.0 && b >= a && a.is_finite() && b.is_finite()) || (b - a) / st > 1e5 {
         return None;

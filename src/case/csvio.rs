@@ -47,9 +47,16 @@ impl NumericCsv {
 /// reported as `file: row R, column NAME: ...`.
 pub fn read_numeric(path: &Path) -> Result<NumericCsv, CaseError> {
     let text = std::fs::read_to_string(path).map_err(|e| {
-        CaseError::single(path, "file", format!("cannot be read ({e}); expected a CSV file"))
+        CaseError::single(
+            path,
+            "file",
+            format!("cannot be read ({e}); expected a CSV file"),
+        )
     })?;
-    let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).comment(Some(b'#')).from_reader(text.as_bytes());
+    let mut rdr = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .comment(Some(b'#'))
+        .from_reader(text.as_bytes());
     let headers: Vec<String> = rdr
         .headers()
         .map_err(|e| CaseError::single(path, "header", format!("{e}; expected a header row")))?
@@ -64,7 +71,9 @@ pub fn read_numeric(path: &Path) -> Result<NumericCsv, CaseError> {
         let rec = match rec {
             Ok(r) => r,
             Err(e) => {
-                err.problems.extend(CaseError::single(path, format!("row {row_no}"), format!("{e}")).problems);
+                err.problems.extend(
+                    CaseError::single(path, format!("row {row_no}"), format!("{e}")).problems,
+                );
                 continue;
             }
         };
@@ -73,7 +82,11 @@ pub fn read_numeric(path: &Path) -> Result<NumericCsv, CaseError> {
                 CaseError::single(
                     path,
                     format!("row {row_no}"),
-                    format!("has {} cells; expected {} as in the header", rec.len(), headers.len()),
+                    format!(
+                        "has {} cells; expected {} as in the header",
+                        rec.len(),
+                        headers.len()
+                    ),
                 )
                 .problems,
             );
@@ -92,7 +105,11 @@ pub fn read_numeric(path: &Path) -> Result<NumericCsv, CaseError> {
         rows.push(row);
     }
     if rows.is_empty() && err.problems.is_empty() {
-        return Err(CaseError::single(path, "rows", "the table has no data rows; expected at least one"));
+        return Err(CaseError::single(
+            path,
+            "rows",
+            "the table has no data rows; expected at least one",
+        ));
     }
     if err.problems.is_empty() {
         Ok(NumericCsv { headers, rows, bad })

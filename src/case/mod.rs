@@ -49,7 +49,11 @@ pub struct Case {
 /// Loads and validates a case file.
 pub fn load(path: &Path) -> Result<Case, CaseError> {
     let text = std::fs::read_to_string(path).map_err(|e| {
-        CaseError::single(path, "file", format!("cannot be read ({e}); expected a TOML case file"))
+        CaseError::single(
+            path,
+            "file",
+            format!("cannot be read ({e}); expected a TOML case file"),
+        )
     })?;
     load_str(&text, path)
 }

@@ -15,7 +15,13 @@ pub struct Problem {
 
 impl fmt::Display for Problem {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}: {}: {}", self.file.display(), self.field, self.message)
+        write!(
+            f,
+            "{}: {}: {}",
+            self.file.display(),
+            self.field,
+            self.message
+        )
     }
 }
 
@@ -41,7 +47,11 @@ impl CaseError {
     /// A single problem.
     pub fn single(file: &Path, field: impl Into<String>, message: impl Into<String>) -> Self {
         CaseError {
-            problems: vec![Problem { file: file.to_path_buf(), field: field.into(), message: message.into() }],
+            problems: vec![Problem {
+                file: file.to_path_buf(),
+                field: field.into(),
+                message: message.into(),
+            }],
         }
     }
 }
@@ -55,7 +65,11 @@ pub struct Problems {
 impl Problems {
     /// Records a problem.
     pub fn push(&mut self, file: &Path, field: impl Into<String>, message: impl Into<String>) {
-        self.list.push(Problem { file: file.to_path_buf(), field: field.into(), message: message.into() });
+        self.list.push(Problem {
+            file: file.to_path_buf(),
+            field: field.into(),
+            message: message.into(),
+        });
     }
 
     /// Records every problem of a [`CaseError`].
@@ -66,13 +80,23 @@ impl Problems {
     /// Checks `lo < v < hi` style ranges and records a problem if `ok` is false.
     pub fn check(&mut self, ok: bool, file: &Path, field: &str, value: f64, expected: &str) {
         if !ok {
-            self.push(file, field, format!("{value} is out of range; expected {expected}"));
+            self.push(
+                file,
+                field,
+                format!("{value} is out of range; expected {expected}"),
+            );
         }
     }
 
     /// A positive finite number.
     pub fn positive(&mut self, file: &Path, field: &str, value: f64, unit: &str) {
-        self.check(value.is_finite() && value > 0.0, file, field, value, &format!("a positive number in {unit}"));
+        self.check(
+            value.is_finite() && value > 0.0,
+            file,
+            field,
+            value,
+            &format!("a positive number in {unit}"),
+        );
     }
 
     /// Whether nothing was recorded.
@@ -85,7 +109,9 @@ impl Problems {
         if self.list.is_empty() {
             Ok(value)
         } else {
-            Err(CaseError { problems: self.list })
+            Err(CaseError {
+                problems: self.list,
+            })
         }
     }
 }

@@ -56,7 +56,13 @@ pub struct TurbulenceFile {
 
 impl Default for TurbulenceFile {
     fn default() -> Self {
-        TurbulenceFile { model: "esdu85020".into(), iu: None, iw: None, xlu_m: None, xlw_m: None }
+        TurbulenceFile {
+            model: "esdu85020".into(),
+            iu: None,
+            iw: None,
+            xlu_m: None,
+            xlw_m: None,
+        }
     }
 }
 
@@ -69,7 +75,11 @@ pub struct CoherenceFile {
 
 impl Default for CoherenceFile {
     fn default() -> Self {
-        CoherenceFile { model: "esdu86010".into(), cu: None, cw: None }
+        CoherenceFile {
+            model: "esdu86010".into(),
+            cu: None,
+            cw: None,
+        }
     }
 }
 
@@ -130,7 +140,12 @@ pub struct FlutterFile {
 
 impl Default for FlutterFile {
     fn default() -> Self {
-        FlutterFile { source: "quasi_steady".into(), file: None, apparent_mass: None, quasi_steady_p1: false }
+        FlutterFile {
+            source: "quasi_steady".into(),
+            file: None,
+            apparent_mass: None,
+            quasi_steady_p1: false,
+        }
     }
 }
 
@@ -144,7 +159,12 @@ pub struct AdmittanceFile {
 
 impl Default for AdmittanceFile {
     fn default() -> Self {
-        AdmittanceFile { model: "unity".into(), decay: None, file: None, components: None }
+        AdmittanceFile {
+            model: "unity".into(),
+            decay: None,
+            file: None,
+            components: None,
+        }
     }
 }
 

@@ -24,7 +24,10 @@ pub fn run(a: CheckArgs) -> Result<(), CliError> {
         "  site: latitude {}°, {:?}, reference height {} m, ρ = {} kg/m³",
         s.latitude_deg, s.profile, s.reference_height_m, s.air_density
     );
-    println!("        turbulence {:?}; coherence {:?}; u-w {:?}", s.turbulence, s.coherence, s.uw);
+    println!(
+        "        turbulence {:?}; coherence {:?}; u-w {:?}",
+        s.turbulence, s.coherence, s.uw
+    );
     println!("  nodes: {} (loaded or reported)", m.nodes.len());
     println!("  members:");
     for mem in &m.members {

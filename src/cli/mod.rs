@@ -12,7 +12,13 @@ use clap::{Parser, Subcommand};
 /// bridges from a modal model, section aerodynamics and a site's turbulence, after the
 /// frequency-domain method of the thesis in ../shared/thesis. Units are SI throughout.
 #[derive(Parser, Debug)]
-#[command(name = "spanwind", version, about, long_about, propagate_version = true)]
+#[command(
+    name = "spanwind",
+    version,
+    about,
+    long_about,
+    propagate_version = true
+)]
 pub struct Cli {
     #[command(subcommand)]
     command: Command,

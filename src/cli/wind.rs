@@ -32,15 +32,25 @@ pub struct WindArgs {
 }
 
 pub fn run(a: WindArgs) -> Result<(), CliError> {
-    let bad = |name: &str, v: f64, what: &str| CliError::Input(format!("--{name}: {v} is out of range; expected {what}"));
+    let bad = |name: &str, v: f64, what: &str| {
+        CliError::Input(format!("--{name}: {v} is out of range; expected {what}"))
+    };
     if !(a.z0 > 0.0 && a.z0 < 5.0) {
         return Err(bad("z0", a.z0, "a roughness length in m between 0 and 5"));
     }
     if !(a.height > a.z0 && a.height < 1000.0) {
-        return Err(bad("height", a.height, "a height in m above z0 and below 1000"));
+        return Err(bad(
+            "height",
+            a.height,
+            "a height in m above z0 and below 1000",
+        ));
     }
     if !(a.speed > 0.0 && a.speed < 200.0) {
-        return Err(bad("speed", a.speed, "a mean speed in m/s between 0 and 200"));
+        return Err(bad(
+            "speed",
+            a.speed,
+            "a mean speed in m/s between 0 and 200",
+        ));
     }
     if !(a.latitude > 0.0 && a.latitude <= 90.0) {
         return Err(bad("latitude", a.latitude, "degrees in (0, 90]"));
@@ -85,16 +95,40 @@ pub fn run(a: WindArgs) -> Result<(), CliError> {
         println!("{obj}");
         return Ok(());
     }
-    println!("ESDU 85020 at z = {} m, U = {} m/s, z0 = {} m, latitude {}°", a.height, a.speed, a.z0, a.latitude);
+    println!(
+        "ESDU 85020 at z = {} m, U = {} m/s, z0 = {} m, latitude {}°",
+        a.height, a.speed, a.z0, a.latitude
+    );
     println!("  friction velocity u*       {:10.4} m/s", ustar);
-    println!("  boundary-layer height h    {:10.1} m", p.boundary_layer_height.unwrap_or(f64::NAN));
-    println!("  intensity I_u, I_w         {:10.4} {:10.4}", p.iu(), p.iw());
-    println!("  xL_u, xL_w                 {:10.2} {:10.2} m", p.xlu, p.xlw);
-    println!("  yL_u, zL_u                 {:10.2} {:10.2} m", p.ylu, p.zlu);
-    println!("  yL_w, zL_w                 {:10.2} {:10.2} m", p.ylw, p.zlw);
+    println!(
+        "  boundary-layer height h    {:10.1} m",
+        p.boundary_layer_height.unwrap_or(f64::NAN)
+    );
+    println!(
+        "  intensity I_u, I_w         {:10.4} {:10.4}",
+        p.iu(),
+        p.iw()
+    );
+    println!(
+        "  xL_u, xL_w                 {:10.2} {:10.2} m",
+        p.xlu, p.xlw
+    );
+    println!(
+        "  yL_u, zL_u                 {:10.2} {:10.2} m",
+        p.ylu, p.zlu
+    );
+    println!(
+        "  yL_w, zL_w                 {:10.2} {:10.2} m",
+        p.ylw, p.zlw
+    );
     if let Some(n) = a.frequency {
         println!("  at n = {n} Hz (one-sided):");
-        println!("  S_uu, S_ww, S_uw           {:10.4} {:10.4} {:10.4} m²/s", p.s_uu(n), p.s_ww(n), p.s_uw(n));
+        println!(
+            "  S_uu, S_ww, S_uw           {:10.4} {:10.4} {:10.4} m²/s",
+            p.s_uu(n),
+            p.s_ww(n),
+            p.s_uw(n)
+        );
     }
     Ok(())
 }

@@ -15,7 +15,10 @@ pub struct WindFrame {
 
 impl Default for WindFrame {
     fn default() -> Self {
-        WindFrame { along_axis: 0, ground_z_m: 0.0 }
+        WindFrame {
+            along_axis: 0,
+            ground_z_m: 0.0,
+        }
     }
 }
 

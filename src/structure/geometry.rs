@@ -30,12 +30,21 @@ mod tests {
 
     #[test]
     fn line_lengths_sum_to_the_member_length() {
-        let f = WindFrame { along_axis: 1, ground_z_m: 0.0 };
-        let pts: Vec<[f64; 3]> = [0.0, 10.0, 30.0, 60.0].iter().map(|x| [*x, 0.0, 20.0]).collect();
+        let f = WindFrame {
+            along_axis: 1,
+            ground_z_m: 0.0,
+        };
+        let pts: Vec<[f64; 3]> = [0.0, 10.0, 30.0, 60.0]
+            .iter()
+            .map(|x| [*x, 0.0, 20.0])
+            .collect();
         let l = line_interference(&pts, &f);
         assert_eq!(l, vec![5.0, 15.0, 25.0, 15.0]);
         // Along-wind extent does not load a member: wind along x, member along x.
-        let g = WindFrame { along_axis: 0, ground_z_m: 0.0 };
+        let g = WindFrame {
+            along_axis: 0,
+            ground_z_m: 0.0,
+        };
         assert_eq!(line_interference(&pts, &g).iter().sum::<f64>(), 0.0);
     }
 }

@@ -66,11 +66,18 @@ mod tests {
 
     #[test]
     fn j_pair_matches_double_integration() {
-        for (c, la, lb, ds) in [(0.05, 14.0, 10.0, 12.0), (0.3, 5.0, 5.0, 5.0), (0.1, 8.0, 2.0, 40.0)] {
+        for (c, la, lb, ds) in [
+            (0.05, 14.0, 10.0, 12.0),
+            (0.3, 5.0, 5.0, 5.0),
+            (0.1, 8.0, 2.0, 40.0),
+        ] {
             let a = (-la / 2.0, la / 2.0);
             let b = (ds - lb / 2.0, ds + lb / 2.0);
             let want = double_integral(c, a, b) / (la * lb * (-c * ds).exp());
-            assert!((j_pair(c, la, lb) - want).abs() < 1e-5, "{c} {la} {lb} {ds}");
+            assert!(
+                (j_pair(c, la, lb) - want).abs() < 1e-5,
+                "{c} {la} {lb} {ds}"
+            );
         }
     }
 

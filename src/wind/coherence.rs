@@ -82,7 +82,11 @@ mod tests {
 
     #[test]
     fn exponential_reduces_to_n_c_dy_over_u() {
-        let s = Separation { dx: 0.0, dy: 30.0, dz: 0.0 };
+        let s = Separation {
+            dx: 0.0,
+            dy: 30.0,
+            dz: 0.0,
+        };
         let n = 0.4;
         let chi = exponential(2.0 * PI * n, 30.0, 30.0, [0.0, 6.0, 0.0], s);
         assert!((chi - (-6.0 * n * 30.0 / 30.0f64).exp()).abs() < 1e-14);
@@ -94,7 +98,11 @@ mod tests {
         assert_eq!(esdu86010(Component::U, 1.0, 30.0, 60.0, 50.0, z), 1.0);
         let mut last = 1.0;
         for dy in [5.0, 20.0, 50.0, 100.0, 300.0] {
-            let s = Separation { dx: 0.0, dy, dz: 0.0 };
+            let s = Separation {
+                dx: 0.0,
+                dy,
+                dz: 0.0,
+            };
             let c = esdu86010(Component::W, 2.5, 30.0, 10.0, 8.0, s);
             assert!(c < last && c > 0.0);
             last = c;

@@ -64,7 +64,10 @@ impl Esdu85020 {
 
 /// σ_w/σ_u = I_w/I_u = 1 − 0.45 cos⁴(π z/(2 h_B)) (Eq. 46; SPEC-NOTES §4).
 pub fn w_over_u_ratio(height_m: f64, boundary_layer_height: f64) -> f64 {
-    1.0 - 0.45 * (PI * height_m / (2.0 * boundary_layer_height)).cos().powi(4)
+    1.0 - 0.45
+        * (PI * height_m / (2.0 * boundary_layer_height))
+            .cos()
+            .powi(4)
 }
 
 /// Normalised ESDU u spectrum n S_u/σ_u² (Eq. 36 with SPEC-NOTES §4), n in Hz, U in m/s.

@@ -23,9 +23,19 @@ pub enum TurbulenceModel {
     Esdu85020,
     /// Von Kármán spectra with explicit intensities and along-wind scales (m), the same at
     /// every height.
-    VonKarman { iu: f64, iw: f64, xlu_m: f64, xlw_m: f64 },
+    VonKarman {
+        iu: f64,
+        iw: f64,
+        xlu_m: f64,
+        xlw_m: f64,
+    },
     /// Kaimal (IEC 61400-1 form) with explicit intensities and scale parameters (m).
-    Kaimal { iu: f64, iw: f64, xlu_m: f64, xlw_m: f64 },
+    Kaimal {
+        iu: f64,
+        iw: f64,
+        xlu_m: f64,
+        xlw_m: f64,
+    },
 }
 
 /// How the u-w co-spectrum is modelled.
@@ -113,12 +123,31 @@ impl Site {
                     zlu,
                     ylw,
                     zlw,
-                    shape: SpectrumShape::Esdu { alpha: e.alpha, beta1: e.beta1 },
+                    shape: SpectrumShape::Esdu {
+                        alpha: e.alpha,
+                        beta1: e.beta1,
+                    },
                     uw_cospectrum,
                 }
             }
-            (TurbulenceModel::VonKarman { iu, iw, xlu_m, xlw_m }, _)
-            | (TurbulenceModel::Kaimal { iu, iw, xlu_m, xlw_m }, _) => {
+            (
+                TurbulenceModel::VonKarman {
+                    iu,
+                    iw,
+                    xlu_m,
+                    xlw_m,
+                },
+                _,
+            )
+            | (
+                TurbulenceModel::Kaimal {
+                    iu,
+                    iw,
+                    xlu_m,
+                    xlw_m,
+                },
+                _,
+            ) => {
                 let shape = match self.turbulence {
                     TurbulenceModel::Kaimal { .. } => SpectrumShape::Kaimal,
                     _ => SpectrumShape::VonKarman,
