@@ -21,3 +21,4 @@ pub mod aero;
 pub mod case;
 pub mod structure;
 pub mod wind;
+pub mod freq;

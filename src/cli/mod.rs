@@ -2,6 +2,8 @@
 //! physics is in the library.
 
 mod check;
+mod flutter;
+mod progress;
 mod wind;
 
 use clap::{Parser, Subcommand};
@@ -28,6 +30,7 @@ pub struct Cli {
 enum Command {
     Wind(wind::WindArgs),
     Check(check::CheckArgs),
+    Flutter(flutter::FlutterArgs),
 }
 
 /// Runs the command line; returns the process exit code (0 ok, 1 a failed check, 2 bad input).
@@ -43,6 +46,7 @@ pub fn run() -> i32 {
     let result = match cli.command {
         Command::Wind(a) => wind::run(a),
         Command::Check(a) => check::run(a),
+        Command::Flutter(a) => flutter::run(a),
     };
     match result {
         Ok(()) => 0,

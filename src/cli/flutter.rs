@@ -1,0 +1,96 @@
+//! `spanwind flutter`: the flutter onset only, by both methods.
+
+use super::progress::Progress;
+use super::CliError;
+use clap::Args;
+use spanwind::case;
+use spanwind::freq::sweep::{flutter, SweepOptions};
+use std::path::PathBuf;
+
+/// Flutter onset of a case by two independent methods: (a) the thesis's spectral-peak method
+/// (the half-power width of each modal response peak goes to zero as U rises) and (b) a p-k
+/// complex-eigenvalue iteration with modes tracked by eigenvector continuity. Prints the flutter
+/// speed, frequency and mode, and every mode's in-wind frequency and damping ratio at each of
+/// the case's wind speeds.
+#[derive(Args, Debug)]
+pub struct FlutterArgs {
+    /// The case file (TOML).
+    case: PathBuf,
+    /// Print one JSON object: speed_m_s, frequency_hz, mode (1-based), method (both results),
+    /// agreement_percent and modes (per mode the in-wind frequency and damping at each speed).
+    #[arg(long)]
+    json: bool,
+    /// Largest speed step of the p-k mode tracking, m/s.
+    #[arg(long, default_value_t = 0.25)]
+    pk_step: f64,
+    /// Skip the spectral-peak method (a) and report the p-k result only (faster).
+    #[arg(long)]
+    pk_only: bool,
+}
+
+pub fn run(a: FlutterArgs) -> Result<(), CliError> {
+    let c = case::load(&a.case)?;
+    if c.analysis.wind_speeds_m_s.is_empty() {
+        return Err(CliError::Input(format!("{}: analysis.wind_speeds: empty; expected the speeds to sweep", a.case.display())));
+    }
+    if !(a.pk_step > 0.0) {
+        return Err(CliError::Input(format!("--pk-step: {} is out of range; expected a positive step in m/s", a.pk_step)));
+    }
+    let opt = SweepOptions { pk_step_m_s: a.pk_step, spectral_peak: !a.pk_only, ..Default::default() };
+    let mut bar = Progress::new();
+    let (pk, fl) = flutter(&c, &opt, |stage, i, n| bar.set(stage, i, n));
+    bar.finish();
+    let m = c.model.modes.len();
+    let modes: Vec<serde_json::Value> = (0..m)
+        .map(|i| {
+            serde_json::json!({
+                "mode": i + 1,
+                "still_air_frequency_hz": c.model.modes.frequencies_hz[i],
+                "speeds_m_s": pk.speeds_m_s,
+                "frequency_hz": pk.frequency_hz.iter().map(|r| r[i]).collect::<Vec<_>>(),
+                "damping_ratio": pk.damping.iter().map(|r| r[i]).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    let obj = serde_json::json!({
+        "title": c.title,
+        "speed_m_s": fl.speed_m_s,
+        "frequency_hz": fl.frequency_hz,
+        "mode": fl.mode,
+        "method": fl.method,
+        "agreement_percent": fl.agreement_percent,
+        "modes": modes,
+    });
+    if a.json {
+        println!("{obj}");
+        return Ok(());
+    }
+    println!("{}", c.title);
+    match (fl.speed_m_s, fl.frequency_hz, fl.mode) {
+        (Some(u), Some(f), Some(md)) => println!("  flutter onset: U = {u:.3} m/s, n = {f:.4} Hz, mode {md}"),
+        _ => println!("  no flutter below {:.1} m/s", c.analysis.wind_speeds_m_s.last().copied().unwrap_or(0.0)),
+    }
+    for (name, o) in [("spectral peak (a)", fl.method.spectral_peak), ("p-k eigenvalue (b)", fl.method.pk_eigen)] {
+        match o {
+            Some(o) => println!("    {name:<20} U = {:.3} m/s, n = {:.4} Hz, mode {}", o.speed_m_s, o.frequency_hz, o.mode),
+            None => println!("    {name:<20} none found"),
+        }
+    }
+    if let Some(p) = fl.agreement_percent {
+        println!("    agreement {p:.3} %");
+    }
+    println!("  in-wind frequency (Hz) / damping ratio:");
+    print!("    {:>7}", "U m/s");
+    for i in 0..m {
+        print!(" {:>16}", format!("mode {}", i + 1));
+    }
+    println!();
+    for (s, u) in pk.speeds_m_s.iter().enumerate() {
+        print!("    {u:>7.2}");
+        for i in 0..m {
+            print!(" {:>8.4}/{:<7.4}", pk.frequency_hz[s][i], pk.damping[s][i]);
+        }
+        println!();
+    }
+    Ok(())
+}

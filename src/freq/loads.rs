@@ -1,0 +1,434 @@
+//! Modal buffeting-load cross-spectra S_Q(n) (thesis Eq. 25, 34-35, 42-48, 56; appendix A).
+//!
+//! For every loaded node a, the buffeting force of Eq. 25 is f_a = A_a [u_a, w_a]ᵀ with the
+//! 3 × 2 complex matrix A_a = (q̄Bl/Ū)_a [[2C_H Θ_Hu, C_H' Θ_Hw], [2C_V Θ_Vu, C_V' Θ_Vw],
+//! [2BC_M Θ_Mu, BC_M' Θ_Mw]]. The modal load is Q = Φᵀ f, so
+//! S_Q = Σ_ab Φ_aᵀ A_a S_ab A_bᴴ Φ_b (Eq. 56 with Eq. 34-35), where S_ab is the two-point 2 × 2
+//! cross-spectrum of Eq. 42/48 times the nodal-load correlation correction J (app. A). It is
+//! evaluated as four products X_kᵀ C_kl X̄_l with the coherence-and-correction matrices C_kl,
+//! which for exponential coherence along a straight member are applied in O(N) (semiseparable;
+//! [`super::semisep`]) and otherwise densely.
+
+use super::semisep::exp_kernel_apply;
+use crate::aero::StaticCoefficients;
+use crate::structure::lumping::{j_pair, j_self};
+use crate::structure::{MemberKind, Model};
+use crate::wind::{CoherenceModel, PointTurbulence, Site};
+use nalgebra::DMatrix;
+use num_complex::Complex64;
+use std::f64::consts::PI;
+
+/// How the coherence products are computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CoherencePath {
+    /// O(N) recursion where a member qualifies (exponential coherence, straight, level), dense
+    /// elsewhere.
+    Fast,
+    /// Dense everywhere (the test oracle).
+    Dense,
+}
+
+/// One loaded node of one member.
+#[derive(Clone, Debug)]
+pub struct LoadNode {
+    pub member: usize,
+    /// Index into the model's nodes.
+    pub node: usize,
+    /// Interference length l in m.
+    pub l: f64,
+}
+
+/// A member's contiguous range of load nodes.
+#[derive(Clone, Debug)]
+struct Block {
+    start: usize,
+    end: usize,
+    /// Sorted lateral coordinates if the member qualifies for the O(N) path.
+    line: Option<Vec<f64>>,
+    /// Unit vector (wind frame components) along the member, for the J_ii decay (Eq. A6).
+    unit: crate::wind::Separation,
+}
+
+/// The load model of a case for one wind speed: nodes, their turbulence, coefficients and the
+/// precomputed pair geometry.
+pub struct LoadState<'a> {
+    model: &'a Model,
+    site: &'a Site,
+    pub nodes: Vec<LoadNode>,
+    blocks: Vec<Block>,
+    /// Mean speed Ū_a at each load node, m/s.
+    pub speed: Vec<f64>,
+    /// Turbulence at each load node.
+    pub turb: Vec<PointTurbulence>,
+    /// Static coefficients at each load node (after the static twist).
+    pub coef: Vec<StaticCoefficients>,
+    /// Mode shapes at the load nodes: rows 3·a + dof.
+    phi: DMatrix<f64>,
+    /// Admittance groups: (member, speed) with the load nodes' group index.
+    groups: Vec<(usize, f64)>,
+    group_of: Vec<usize>,
+    dense_pairs: Vec<Pair>,
+    any_dense: bool,
+}
+
+/// Geometry of a pair of load nodes for the dense path.
+#[derive(Clone, Copy, Debug)]
+struct Pair {
+    a: usize,
+    b: usize,
+    same_member: bool,
+    /// Separation length used for c_Eq (Eq. A6), m.
+    ds: f64,
+    sep: crate::wind::Separation,
+    /// Mean speed at the mean height and ESDU length scales there.
+    u_mid: f64,
+    sum_speed: f64,
+    esdu_u: EsduPair,
+    esdu_w: EsduPair,
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+struct EsduPair {
+    base: f64,
+    b: f64,
+    c0: f64,
+}
+
+impl EsduPair {
+    fn new(yl: f64, zl: f64, s: &crate::wind::Separation) -> Self {
+        let d2 = s.dy * s.dy + s.dz * s.dz;
+        if d2 <= 0.0 {
+            return EsduPair::default();
+        }
+        let r = d2 / (2.0 * ((yl * s.dy).powi(2) + (zl * s.dz).powi(2)).sqrt());
+        EsduPair { base: (0.747 * r).powi(2), b: 0.175 * r.powf(0.2), c0: 1.6 * r.powf(0.13) }
+    }
+
+    /// ln χ of Eq. 45 for ω²Δ²/Ū_m² = `w2`; (k, p) = (1.15, 0.75) for u, (0.65, 0.65) for w.
+    fn ln_chi(&self, w2: f64, k: f64, p: f64) -> f64 {
+        if self.c0 == 0.0 {
+            return 0.0;
+        }
+        let c = (self.c0 / (self.base + w2).powf(self.b)).max(1.0);
+        -k * (self.base + c * c * w2).powf(p)
+    }
+}
+
+/// Per-thread scratch for one frequency.
+pub struct Workspace {
+    x: DMatrix<f64>,
+    y: DMatrix<f64>,
+    cuu: DMatrix<f64>,
+    cww: DMatrix<f64>,
+    cuw: DMatrix<f64>,
+    g: DMatrix<f64>,
+    scratch: Vec<f64>,
+    tmp_in: Vec<f64>,
+    tmp_out: Vec<f64>,
+}
+
+impl<'a> LoadState<'a> {
+    /// Prepares the loads at reference speed `speed` (m/s) with the static twist `twist_rad`
+    /// per model node (nose-up) added to each member's angle of attack.
+    pub fn new(model: &'a Model, site: &'a Site, speed: f64, twist_rad: &[f64], path: CoherencePath) -> Self {
+        let frame = &model.frame;
+        let mut nodes = Vec::new();
+        let mut blocks = Vec::new();
+        for (mi, m) in model.members.iter().enumerate() {
+            let start = nodes.len();
+            let mut idx: Vec<usize> = (0..m.nodes.len()).collect();
+            let pts: Vec<[f64; 3]> = m.nodes.iter().map(|k| model.nodes[*k].position).collect();
+            let lat = 1 - frame.along_axis;
+            let level = pts.iter().all(|p| (p[2] - pts[0][2]).abs() < 1e-6 && (p[frame.along_axis] - pts[0][frame.along_axis]).abs() < 1e-6);
+            let qualifies = path == CoherencePath::Fast
+                && level
+                && m.kind != MemberKind::Cable
+                && matches!(site.coherence, CoherenceModel::Exponential { .. })
+                && pts.len() > 1;
+            if qualifies {
+                idx.sort_by(|a, b| pts[*a][lat].total_cmp(&pts[*b][lat]));
+            }
+            for &k in &idx {
+                nodes.push(LoadNode { member: mi, node: m.nodes[k], l: m.interference_m[k] });
+            }
+            let line = qualifies.then(|| idx.iter().map(|k| pts[*k][lat]).collect());
+            // Unit separation along the member (its first segment), or lateral.
+            let unit = if pts.len() > 1 {
+                let s = frame.separation(&pts[0], &pts[pts.len() - 1]);
+                let len = (s.dy * s.dy + s.dz * s.dz).sqrt().max(1e-9);
+                crate::wind::Separation { dx: 0.0, dy: s.dy / len, dz: s.dz / len }
+            } else {
+                crate::wind::Separation { dx: 0.0, dy: 1.0, dz: 0.0 }
+            };
+            blocks.push(Block { start, end: nodes.len(), line, unit });
+        }
+        let nl = nodes.len();
+        let heights: Vec<f64> = nodes.iter().map(|n| frame.height(&model.nodes[n.node].position)).collect();
+        let speed_a: Vec<f64> = heights.iter().map(|z| site.mean_speed(*z, speed)).collect();
+        let turb: Vec<PointTurbulence> = heights.iter().map(|z| site.point(*z, speed)).collect();
+        let coef = nodes
+            .iter()
+            .map(|n| model.members[n.member].aero.coefficients.at_twist(twist_rad.get(n.node).copied().unwrap_or(0.0)))
+            .collect();
+        // Admittance groups: one per member and speed bucket of 0.25 %.
+        let mut groups: Vec<(usize, f64)> = Vec::new();
+        let mut keys: Vec<(usize, i64)> = Vec::new();
+        let mut group_of = Vec::with_capacity(nl);
+        for (a, n) in nodes.iter().enumerate() {
+            let key = (n.member, ((speed_a[a] / speed).ln() / 0.0025).round() as i64);
+            let g = match keys.iter().position(|k| *k == key) {
+                Some(g) => g,
+                None => {
+                    keys.push(key);
+                    groups.push((n.member, speed_a[a]));
+                    groups.len() - 1
+                }
+            };
+            group_of.push(g);
+        }
+        let m = model.modes.len();
+        let mut phi = DMatrix::zeros(3 * nl, m);
+        for (a, n) in nodes.iter().enumerate() {
+            for d in 0..3 {
+                for i in 0..m {
+                    phi[(3 * a + d, i)] = model.modes.shapes[(3 * n.node + d, i)];
+                }
+            }
+        }
+        // Dense pairs: every pair not inside one O(N) block.
+        let block_of: Vec<usize> = nodes.iter().map(|n| n.member).collect();
+        let mut dense_pairs = Vec::new();
+        for a in 0..nl {
+            for b in a..nl {
+                let same = block_of[a] == block_of[b];
+                if same && blocks[block_of[a]].line.is_some() {
+                    continue;
+                }
+                let pa = model.nodes[nodes[a].node].position;
+                let pb = model.nodes[nodes[b].node].position;
+                let sep = frame.separation(&pa, &pb);
+                let mid = site.point(0.5 * (heights[a] + heights[b]), speed);
+                dense_pairs.push(Pair {
+                    a,
+                    b,
+                    same_member: same,
+                    ds: (sep.dy * sep.dy + sep.dz * sep.dz).sqrt(),
+                    sep,
+                    u_mid: mid.mean_speed,
+                    sum_speed: speed_a[a] + speed_a[b],
+                    esdu_u: EsduPair::new(mid.ylu, mid.zlu, &sep),
+                    esdu_w: EsduPair::new(mid.ylw, mid.zlw, &sep),
+                });
+            }
+        }
+        let any_dense = !dense_pairs.is_empty();
+        LoadState { model, site, nodes, blocks, speed: speed_a, turb, coef, phi, groups, group_of, dense_pairs, any_dense }
+    }
+
+    /// Number of load nodes.
+    pub fn len(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// Whether there are no load nodes.
+    pub fn is_empty(&self) -> bool {
+        self.nodes.is_empty()
+    }
+
+    /// A workspace sized for this model.
+    pub fn workspace(&self) -> Workspace {
+        let nl = self.nodes.len();
+        let m2 = 2 * self.model.modes.len();
+        let dense = if self.any_dense { nl } else { 0 };
+        Workspace {
+            x: DMatrix::zeros(4 * nl, m2),
+            y: DMatrix::zeros(4 * nl, m2),
+            cuu: DMatrix::zeros(dense, dense),
+            cww: DMatrix::zeros(dense, dense),
+            cuw: DMatrix::zeros(dense, dense),
+            g: DMatrix::zeros(m2, m2),
+            scratch: vec![0.0; nl.max(1)],
+            tmp_in: vec![0.0; nl * m2],
+            tmp_out: vec![0.0; nl * m2],
+        }
+    }
+
+    /// ln of the root coherences (u, w) of a dense pair at ω (Eq. 43-45).
+    fn ln_coherence(&self, p: &Pair, omega: f64) -> (f64, f64) {
+        match self.site.coherence {
+            CoherenceModel::Exponential { cu, cw } => {
+                let d = |c: [f64; 3]| ((c[0] * p.sep.dx).powi(2) + (c[1] * p.sep.dy).powi(2) + (c[2] * p.sep.dz).powi(2)).sqrt();
+                let f = -omega / (PI * p.sum_speed);
+                (f * d(cu), f * d(cw))
+            }
+            CoherenceModel::Esdu86010 => {
+                let w2 = omega * omega / (p.u_mid * p.u_mid) * (p.sep.dy * p.sep.dy + p.sep.dz * p.sep.dz);
+                (p.esdu_u.ln_chi(w2, 1.15, 0.75), p.esdu_w.ln_chi(w2, 0.65, 0.65))
+            }
+        }
+    }
+
+    /// Equivalent decays (u, w) per metre along the member of load node `a` (Eq. A6 at unit
+    /// separation, as the thesis does for J_ii).
+    fn unit_decay(&self, a: usize, omega: f64) -> (f64, f64) {
+        let blk = &self.blocks[self.nodes[a].member];
+        let t = &self.turb[a];
+        let u = self.speed[a];
+        match self.site.coherence {
+            CoherenceModel::Exponential { cu, cw } => {
+                let d = |c: [f64; 3]| ((c[1] * blk.unit.dy).powi(2) + (c[2] * blk.unit.dz).powi(2)).sqrt();
+                let f = omega / (2.0 * PI * u);
+                (f * d(cu), f * d(cw))
+            }
+            CoherenceModel::Esdu86010 => {
+                let eu = EsduPair::new(t.ylu, t.zlu, &blk.unit);
+                let ew = EsduPair::new(t.ylw, t.zlw, &blk.unit);
+                let w2 = omega * omega / (u * u);
+                (-eu.ln_chi(w2, 1.15, 0.75), -ew.ln_chi(w2, 0.65, 0.65))
+            }
+        }
+    }
+
+    /// The modal load cross-spectral matrix S_Q(n) (one-sided, per Hz; N² or N²m² per Hz) at
+    /// frequency `n_hz` into `out` (M × M, Hermitian).
+    pub fn modal_spectrum(&self, n_hz: f64, ws: &mut Workspace, out: &mut DMatrix<Complex64>) {
+        let nl = self.nodes.len();
+        let m = self.model.modes.len();
+        let omega = 2.0 * PI * n_hz;
+        let rho = self.site.air_density;
+        // Admittances per group (Eq. 25-26).
+        let theta: Vec<[[Complex64; 2]; 3]> = self
+            .groups
+            .iter()
+            .map(|(mi, u)| {
+                let sec = &self.model.members[*mi].aero;
+                sec.admittance.at(sec.width_m * omega / u)
+            })
+            .collect();
+        // Fill the four stacked real matrices X = [U; W; CU; CW], each nl × [Re | Im].
+        ws.x.fill(0.0);
+        for a in 0..nl {
+            let mem = &self.model.members[self.nodes[a].member];
+            let b = mem.aero.width_m;
+            let g = self.coef[a].global();
+            let th = &theta[self.group_of[a]];
+            let s = 0.5 * rho * self.speed[a] * b * self.nodes[a].l; // q̄Bl/Ū
+            // Pylons and cables carry drag only (thesis §5.1).
+            let lift_moment = mem.kind == MemberKind::Deck;
+            let au = [
+                th[0][0] * (2.0 * g.ch * s),
+                if lift_moment { th[1][0] * (2.0 * g.cv * s) } else { Complex64::new(0.0, 0.0) },
+                if lift_moment { th[2][0] * (2.0 * b * g.cm * s) } else { Complex64::new(0.0, 0.0) },
+            ];
+            let aw = [
+                th[0][1] * (g.dch * s),
+                if lift_moment { th[1][1] * (g.dcv * s) } else { Complex64::new(0.0, 0.0) },
+                if lift_moment { th[2][1] * (b * g.dcm * s) } else { Complex64::new(0.0, 0.0) },
+            ];
+            let t = &self.turb[a];
+            let su = t.s_uu(n_hz).sqrt();
+            let sw = t.s_ww(n_hz).sqrt();
+            let sc = t.s_uw(n_hz).abs().sqrt();
+            for i in 0..m {
+                let mut bu = Complex64::new(0.0, 0.0);
+                let mut bw = Complex64::new(0.0, 0.0);
+                for d in 0..3 {
+                    let p = self.phi[(3 * a + d, i)];
+                    bu += au[d] * p;
+                    bw += aw[d] * p;
+                }
+                let rows = [(0, bu * su), (nl, bw * sw), (2 * nl, bu * sc), (3 * nl, bw * sc)];
+                for (off, v) in rows {
+                    ws.x[(off + a, i)] = v.re;
+                    ws.x[(off + a, m + i)] = v.im;
+                }
+            }
+        }
+        // Y = C X for each of the four terms: [C_uu U; C_ww W; −C_uw CW; −C_uw CU].
+        ws.y.fill(0.0);
+        if self.any_dense {
+            ws.cuu.fill(0.0);
+            ws.cww.fill(0.0);
+            ws.cuw.fill(0.0);
+            for p in &self.dense_pairs {
+                let (lu, lw) = self.ln_coherence(p, omega);
+                let luw = 0.5 * (lu + lw); // Eq. 47
+                let (ju, jw, juw) = if p.a == p.b {
+                    let (du, dw) = self.unit_decay(p.a, omega);
+                    let l = self.nodes[p.a].l;
+                    (j_self(du, l), j_self(dw, l), j_self(0.5 * (du + dw), l))
+                } else if p.same_member && p.ds > 0.0 {
+                    let (la, lb) = (self.nodes[p.a].l, self.nodes[p.b].l);
+                    (j_pair(-lu / p.ds, la, lb), j_pair(-lw / p.ds, la, lb), j_pair(-luw / p.ds, la, lb))
+                } else {
+                    (1.0, 1.0, 1.0)
+                };
+                let (vu, vw, vuw) = (lu.exp() * ju, lw.exp() * jw, luw.exp() * juw);
+                for (mat, v) in [(&mut ws.cuu, vu), (&mut ws.cww, vw), (&mut ws.cuw, vuw)] {
+                    mat[(p.a, p.b)] = v;
+                    mat[(p.b, p.a)] = v;
+                }
+            }
+            let Workspace { x, y, cuu, cww, cuw, .. } = ws;
+            for (row, c, src, sign) in [(0, &*cuu, 0, 1.0), (nl, &*cww, nl, 1.0), (2 * nl, &*cuw, 3 * nl, -1.0), (3 * nl, &*cuw, 2 * nl, -1.0)] {
+                let xs = x.rows(src, nl);
+                y.rows_mut(row, nl).gemm(sign, c, &xs, 1.0);
+            }
+        }
+        for blk in &self.blocks {
+            let Some(line) = &blk.line else { continue };
+            self.apply_line(blk, line, omega, ws);
+        }
+        // S_Q = Xᵀ Ȳ in real blocks: Re = XrᵀYr + XiᵀYi, Im = XiᵀYr − XrᵀYi.
+        ws.g.gemm_tr(1.0, &ws.x, &ws.y, 0.0);
+        for i in 0..m {
+            for j in 0..m {
+                let re = ws.g[(i, j)] + ws.g[(m + i, m + j)];
+                let im = ws.g[(m + i, j)] - ws.g[(i, m + j)];
+                out[(i, j)] = Complex64::new(re, im);
+            }
+        }
+        // Exact Hermitian symmetry (removes round-off asymmetry).
+        for i in 0..m {
+            out[(i, i)].im = 0.0;
+            for j in 0..i {
+                let v = 0.5 * (out[(i, j)] + out[(j, i)].conj());
+                out[(i, j)] = v;
+                out[(j, i)] = v.conj();
+            }
+        }
+    }
+
+    /// The O(N) product for one straight, level member with exponential coherence:
+    /// C = D E D + diag(J_ii − shc²) with E_ab = e^(−a|s_a − s_b|), D = diag(sinh(al/2)/(al/2)),
+    /// which is J_AB (Eq. A5) off the diagonal and J_ii (Eq. A4) on it.
+    fn apply_line(&self, blk: &Block, line: &[f64], omega: f64, ws: &mut Workspace) {
+        let CoherenceModel::Exponential { cu, cw } = self.site.coherence else { return };
+        let n = blk.end - blk.start;
+        let nl = self.nodes.len();
+        let cols = ws.x.ncols();
+        let u = self.speed[blk.start];
+        let f = omega / (2.0 * PI * u);
+        let (au, aw) = (f * cu[1], f * cw[1]);
+        let terms = [(0usize, 0usize, au, 1.0), (nl, nl, aw, 1.0), (2 * nl, 3 * nl, 0.5 * (au + aw), -1.0), (3 * nl, 2 * nl, 0.5 * (au + aw), -1.0)];
+        for (dst, src, a, sign) in terms {
+            let shc: Vec<f64> = (blk.start..blk.end).map(|k| {
+                let x = 0.5 * a * self.nodes[k].l;
+                if x.abs() < 1e-4 { 1.0 + x * x / 6.0 } else { x.sinh() / x }
+            }).collect();
+            for c in 0..cols {
+                for k in 0..n {
+                    ws.tmp_in[c * n + k] = shc[k] * ws.x[(src + blk.start + k, c)];
+                }
+            }
+            exp_kernel_apply(line, a, &ws.tmp_in[..n * cols], &mut ws.tmp_out[..n * cols], cols, &mut ws.scratch);
+            for c in 0..cols {
+                for k in 0..n {
+                    let xa = ws.x[(src + blk.start + k, c)];
+                    let diag = j_self(a, self.nodes[blk.start + k].l) - shc[k] * shc[k];
+                    ws.y[(dst + blk.start + k, c)] += sign * (shc[k] * ws.tmp_out[c * n + k] + diag * xa);
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,12 @@
+//! The frequency-domain solver of thesis ch. 2: modal load cross-spectra, modal impedance with
+//! all 18 flutter derivatives, response spectra and covariances, peak factors, static response
+//! and divergence, flutter onset, and the sweep over wind speeds.
+
+pub mod flutter;
+pub mod grid;
+pub mod impedance;
+pub mod loads;
+pub mod response;
+pub mod semisep;
+pub mod static_resp;
+pub mod sweep;

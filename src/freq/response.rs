@@ -1,0 +1,177 @@
+//! Buffeting response: S_q = H̃ S_Q H̃ᴴ (Eq. 58), covariances of displacement, velocity,
+//! acceleration (Eq. 57, 59), modal correlation (Eq. 60), nodal RMS (Eq. 61-62), zero
+//! up-crossing rates and peak factors (Eq. 63-64).
+
+use super::grid::Grid;
+use super::impedance::Aeroelastic;
+use super::loads::LoadState;
+use nalgebra::DMatrix;
+use num_complex::Complex64;
+use std::f64::consts::PI;
+
+/// Covariances of the modal coordinates and their derivatives, and the response spectra of the
+/// requested DOFs.
+#[derive(Clone, Debug)]
+pub struct Buffeting {
+    /// σ²_(γ) for γ = 0, 1, 2, 3 (displacement, velocity, acceleration, jerk), M × M (Eq. 57,
+    /// 59), from one-sided spectra: σ² = ∫₀^∞ ω^(2γ) Re S_q(n) dn.
+    pub cov: [DMatrix<f64>; 4],
+    /// One-sided displacement spectra S_x(n) (unit²/Hz) of the requested DOF rows, on the grid.
+    pub spectra: Vec<Vec<f64>>,
+}
+
+/// Integrates the buffeting response over the grid (Eq. 55-59), in parallel over frequencies.
+/// `rows` are the mode-shape rows (3·node + dof) whose spectra are kept.
+pub fn buffeting(loads: &LoadState, aero: &Aeroelastic, shapes: &DMatrix<f64>, grid: &Grid, rows: &[usize]) -> Buffeting {
+    let m = shapes.ncols();
+    let nf = grid.n_hz.len();
+    let chunk = 32;
+    let chunks: Vec<usize> = (0..nf.div_ceil(chunk)).collect();
+    let work = |ci: &usize| {
+        let mut ws = loads.workspace();
+        let mut sq = DMatrix::<Complex64>::zeros(m, m);
+        let mut b = DMatrix::<Complex64>::zeros(m, m);
+        let (mut c, mut k) = (DMatrix::zeros(m, m), DMatrix::zeros(m, m));
+        let mut cov: [DMatrix<f64>; 4] = std::array::from_fn(|_| DMatrix::zeros(m, m));
+        let mut spec = Vec::new();
+        for f in ci * chunk..((ci + 1) * chunk).min(nf) {
+            let n = grid.n_hz[f];
+            let omega = 2.0 * PI * n;
+            loads.modal_spectrum(n, &mut ws, &mut sq);
+            aero.impedance(omega, &mut b, &mut c, &mut k);
+            let s = response_spectrum(&b, &sq);
+            let w = grid.weight_hz[f];
+            let mut p = w;
+            for g in cov.iter_mut() {
+                for i in 0..m {
+                    for j in 0..m {
+                        g[(i, j)] += p * s[(i, j)].re;
+                    }
+                }
+                p *= omega * omega;
+            }
+            let vals: Vec<f64> = rows.iter().map(|r| quad(shapes, *r, &s)).collect();
+            spec.push((f, vals));
+        }
+        (cov, spec)
+    };
+    #[cfg(feature = "parallel")]
+    let parts: Vec<_> = {
+        use rayon::prelude::*;
+        chunks.par_iter().map(work).collect()
+    };
+    #[cfg(not(feature = "parallel"))]
+    let parts: Vec<_> = chunks.iter().map(work).collect();
+    let mut cov: [DMatrix<f64>; 4] = std::array::from_fn(|_| DMatrix::zeros(m, m));
+    let mut spectra = vec![vec![0.0; nf]; rows.len()];
+    for (c, s) in parts {
+        for g in 0..4 {
+            cov[g] += &c[g];
+        }
+        for (f, vals) in s {
+            for (r, v) in vals.into_iter().enumerate() {
+                spectra[r][f] = v;
+            }
+        }
+    }
+    for g in cov.iter_mut() {
+        let t = g.transpose();
+        *g = 0.5 * (&*g + t);
+    }
+    Buffeting { cov, spectra }
+}
+
+/// S_q = B⁻¹ S_Q B⁻ᴴ (Eq. 58 with H̃ = B̃⁻¹, Eq. 53).
+pub fn response_spectrum(b: &DMatrix<Complex64>, sq: &DMatrix<Complex64>) -> DMatrix<Complex64> {
+    let lu = b.clone().lu();
+    let x = lu.solve(sq).unwrap_or_else(|| DMatrix::from_element(sq.nrows(), sq.ncols(), Complex64::new(f64::INFINITY, 0.0)));
+    let y = lu.solve(&x.adjoint()).unwrap_or(x);
+    y.adjoint()
+}
+
+/// φ_rᵀ Re(S) φ_r for mode-shape row `r`.
+fn quad(shapes: &DMatrix<f64>, r: usize, s: &DMatrix<Complex64>) -> f64 {
+    let m = shapes.ncols();
+    let mut acc = 0.0;
+    for i in 0..m {
+        let pi = shapes[(r, i)];
+        if pi == 0.0 {
+            continue;
+        }
+        for j in 0..m {
+            acc += pi * shapes[(r, j)] * s[(i, j)].re;
+        }
+    }
+    acc
+}
+
+/// Modal correlation coefficients μ_ij = σ²_ij/√(σ²_ii σ²_jj) (Eq. 60).
+pub fn correlation(cov: &DMatrix<f64>) -> DMatrix<f64> {
+    let m = cov.nrows();
+    DMatrix::from_fn(m, m, |i, j| {
+        let d = (cov[(i, i)] * cov[(j, j)]).sqrt();
+        if d > 0.0 {
+            cov[(i, j)] / d
+        } else if i == j {
+            1.0
+        } else {
+            0.0
+        }
+    })
+}
+
+/// Variance of a DOF by Eq. 61-62: σ²_x = Σ_i Σ_j sign(φ_xi φ_xj) μ_ij σ_xi σ_xj with
+/// σ_xi = √(φ_xi² σ²_ii). Identical to φᵀ σ² φ; kept as the thesis writes it.
+pub fn nodal_variance_eq61(phi: &[f64], cov: &DMatrix<f64>) -> f64 {
+    let mu = correlation(cov);
+    let m = phi.len();
+    let sx: Vec<f64> = (0..m).map(|i| (phi[i] * phi[i] * cov[(i, i)]).sqrt()).collect();
+    let mut v = 0.0;
+    for i in 0..m {
+        for j in 0..m {
+            v += (phi[i] * phi[j]).signum() * mu[(i, j)] * sx[i] * sx[j];
+        }
+    }
+    v
+}
+
+/// Davenport's peak factor g = √(2 ln νT) + 0.5772/√(2 ln νT) (Eq. 63) for the zero
+/// up-crossing rate ν (Hz) and averaging time T (s). Below νT = e the formula loses meaning;
+/// νT is then taken as e (g ≈ 1.82).
+pub fn peak_factor(nu_hz: f64, t_s: f64) -> f64 {
+    let x = (2.0 * (nu_hz * t_s).max(std::f64::consts::E).ln()).sqrt();
+    x + 0.5772 / x
+}
+
+/// Statistics of one DOF: RMS of displacement, velocity and acceleration, their zero
+/// up-crossing rates (Rice, Eq. 64) and peak factors (Eq. 63).
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct DofStats {
+    /// σ_(γ), γ = 0, 1, 2: m (or rad), m/s, m/s².
+    pub rms: [f64; 3],
+    /// ν_(γ) in Hz.
+    pub upcrossing_hz: [f64; 3],
+    /// g_(γ).
+    pub peak_factor: [f64; 3],
+    /// g_(γ) σ_(γ): the dynamic peak.
+    pub peak: [f64; 3],
+}
+
+/// [`DofStats`] of the DOF whose modal shape row is `phi`.
+pub fn dof_stats(phi: &[f64], cov: &[DMatrix<f64>; 4], t_s: f64) -> DofStats {
+    let sig: Vec<f64> = cov
+        .iter()
+        .map(|c| {
+            let v = nalgebra::DVector::from_column_slice(phi);
+            (v.dot(&(c * &v))).max(0.0).sqrt()
+        })
+        .collect();
+    let mut s = DofStats::default();
+    for g in 0..3 {
+        s.rms[g] = sig[g];
+        s.upcrossing_hz[g] = if sig[g] > 0.0 { sig[g + 1] / (2.0 * PI * sig[g]) } else { 0.0 };
+        s.peak_factor[g] = peak_factor(s.upcrossing_hz[g], t_s);
+        s.peak[g] = s.peak_factor[g] * sig[g];
+    }
+    s
+}

@@ -1,0 +1,214 @@
+//! The wind-speed sweep of a case (thesis §2.4, Fig. 7): for each speed in ascending order the
+//! static state (with twist feedback and the divergence check), the in-wind modes (p-k), the
+//! frequency grid, and the buffeting response with its statistics; and the flutter onset by
+//! both methods.
+
+use super::flutter::{pk_sweep, spectral_peak_onset, Onset, PkSweep};
+use super::grid::{self, Grid};
+use super::impedance::Aeroelastic;
+use super::loads::{CoherencePath, LoadState};
+use super::response::{buffeting, correlation, dof_stats, DofStats};
+use super::static_resp::{divergence_speed, static_modal};
+use crate::case::Case;
+use nalgebra::DMatrix;
+use serde::Serialize;
+
+/// Options of a sweep.
+#[derive(Clone, Copy, Debug)]
+pub struct SweepOptions {
+    pub path: CoherencePath,
+    /// Divides every grid spacing (1 = as the case says; 2 for a convergence check).
+    pub grid_refine: f64,
+    /// Largest speed step of the p-k tracking, m/s.
+    pub pk_step_m_s: f64,
+    /// Whether to run the spectral-peak flutter method too.
+    pub spectral_peak: bool,
+}
+
+impl Default for SweepOptions {
+    fn default() -> Self {
+        SweepOptions { path: CoherencePath::Fast, grid_refine: 1.0, pk_step_m_s: 0.25, spectral_peak: true }
+    }
+}
+
+/// Both flutter methods and their agreement.
+#[derive(Clone, Debug, Serialize)]
+pub struct FlutterSummary {
+    /// The p-k onset (or the spectral-peak one if p-k found none): speed, frequency, mode
+    /// (1-based in JSON).
+    pub speed_m_s: Option<f64>,
+    pub frequency_hz: Option<f64>,
+    pub mode: Option<usize>,
+    pub method: FlutterMethods,
+    /// |U_a − U_b|/U_b in per cent, when both found an onset.
+    pub agreement_percent: Option<f64>,
+}
+
+/// The onsets found by each method (mode 1-based).
+#[derive(Clone, Debug, Serialize)]
+pub struct FlutterMethods {
+    pub spectral_peak: Option<Onset>,
+    pub pk_eigen: Option<Onset>,
+}
+
+/// Static response of a node (m, m, rad).
+#[derive(Clone, Debug, Serialize)]
+pub struct NodeStatic {
+    pub node: i64,
+    pub xi: f64,
+    pub eta: f64,
+    pub theta: f64,
+}
+
+/// Buffeting statistics of a node: ξ, η, θ.
+#[derive(Clone, Debug, Serialize)]
+pub struct NodeResponse {
+    pub node: i64,
+    pub xi: DofStats,
+    pub eta: DofStats,
+    pub theta: DofStats,
+}
+
+/// Results at one wind speed.
+#[derive(Clone, Debug, Serialize)]
+pub struct SpeedResult {
+    pub speed_m_s: f64,
+    /// False at or above the flutter or divergence speed: no buffeting response is computed.
+    pub stable: bool,
+    pub static_response: Vec<NodeStatic>,
+    pub nodes: Vec<NodeResponse>,
+    /// Modal correlation matrices μ_(γ) (Eq. 60) for displacement, velocity, acceleration.
+    pub modal_correlation: Vec<Vec<Vec<f64>>>,
+    /// RMS of each modal coordinate (Eq. 57).
+    pub modal_rms: Vec<f64>,
+    pub inwind_frequency_hz: Vec<f64>,
+    pub inwind_damping: Vec<f64>,
+    pub grid_points: usize,
+    /// Displacement spectra of the output DOFs (node-major ξ, η, θ), one-sided, on `grid_hz`.
+    #[serde(skip)]
+    pub spectra: Vec<Vec<f64>>,
+    #[serde(skip)]
+    pub grid_hz: Vec<f64>,
+}
+
+/// Results of a whole sweep.
+#[derive(Clone, Debug, Serialize)]
+pub struct Sweep {
+    pub title: String,
+    pub flutter: FlutterSummary,
+    pub divergence_speed_m_s: Option<f64>,
+    pub modes: PkSweep,
+    pub speeds: Vec<SpeedResult>,
+}
+
+/// The flutter onset by both methods over the case's speeds (extended by 30 % above the top
+/// speed so that an onset at the top is bracketed).
+pub fn flutter(case: &Case, opt: &SweepOptions, mut progress: impl FnMut(&str, usize, usize)) -> (PkSweep, FlutterSummary) {
+    let model = &case.model;
+    let site = &case.site;
+    let speeds = &case.analysis.wind_speeds_m_s;
+    let n = speeds.len();
+    let (pk, pk_onset) = pk_sweep(model, site, speeds, opt.pk_step_m_s, |i| progress("p-k", i + 1, n));
+    let sp = if opt.spectral_peak && !speeds.is_empty() {
+        let top = speeds[n - 1] * 1.3;
+        let lo = speeds[0].min(0.2 * top);
+        let k = 40;
+        let grid: Vec<f64> = (0..=k).map(|i| lo + (top - lo) * i as f64 / k as f64).collect();
+        spectral_peak_onset(model, site, &grid, |i| progress("spectral peaks", i + 1, k + 1)).1
+    } else {
+        None
+    };
+    let main = pk_onset.or(sp);
+    let agreement = match (pk_onset, sp) {
+        (Some(a), Some(b)) => Some(100.0 * (b.speed_m_s - a.speed_m_s).abs() / a.speed_m_s),
+        _ => None,
+    };
+    let one = |o: Option<Onset>| o.map(|o| Onset { mode: o.mode + 1, ..o });
+    let summary = FlutterSummary {
+        speed_m_s: main.map(|o| o.speed_m_s),
+        frequency_hz: main.map(|o| o.frequency_hz),
+        mode: main.map(|o| o.mode + 1),
+        method: FlutterMethods { spectral_peak: one(sp), pk_eigen: one(pk_onset) },
+        agreement_percent: agreement,
+    };
+    (pk, summary)
+}
+
+/// Buffeting at one speed with the given in-wind modes (frequency Hz, damping ratio) and
+/// static twist per model node.
+pub fn buffeting_at(case: &Case, speed: f64, twist: &[f64], inwind: &[(f64, f64)], opt: &SweepOptions) -> (Grid, super::response::Buffeting) {
+    let model = &case.model;
+    let a = &case.analysis;
+    let loads = LoadState::new(model, &case.site, speed, twist, opt.path);
+    let aero = Aeroelastic::new(model, &case.site, speed);
+    let g = grid::build(a.frequency_min_hz, a.frequency_max_hz, a.frequency_step_hz, a.resonance_step_hz, inwind, opt.grid_refine);
+    let rows: Vec<usize> = a.output_nodes.iter().flat_map(|k| [3 * k, 3 * k + 1, 3 * k + 2]).collect();
+    let b = buffeting(&loads, &aero, &model.modes.shapes, &g, &rows);
+    (g, b)
+}
+
+/// Runs the whole sweep of a case.
+pub fn run(case: &Case, opt: &SweepOptions, mut progress: impl FnMut(&str, usize, usize)) -> Sweep {
+    let model = &case.model;
+    let a = &case.analysis;
+    let (pk, fl) = flutter(case, opt, &mut progress);
+    let top = a.wind_speeds_m_s.last().copied().unwrap_or(0.0);
+    let div = divergence_speed(model, &case.site, top);
+    let limit = fl.speed_m_s.unwrap_or(f64::INFINITY).min(div.unwrap_or(f64::INFINITY));
+    let m = model.modes.len();
+    let mut speeds = Vec::new();
+    for (si, &u) in a.wind_speeds_m_s.iter().enumerate() {
+        progress("buffeting", si + 1, a.wind_speeds_m_s.len());
+        let inwind: Vec<(f64, f64)> = (0..m).map(|i| (pk.frequency_hz[si][i], pk.damping[si][i])).collect();
+        let stable = u < limit;
+        let q = if stable { static_modal(model, &case.site, u) } else { None };
+        let x_static = q.as_ref().map(|q| &model.modes.shapes * q);
+        let twist: Vec<f64> = (0..model.nodes.len()).map(|k| x_static.as_ref().map_or(0.0, |x| x[3 * k + 2])).collect();
+        let static_response = a
+            .output_nodes
+            .iter()
+            .map(|&k| {
+                let x = |d: usize| x_static.as_ref().map_or(f64::NAN, |x| x[3 * k + d]);
+                NodeStatic { node: model.nodes[k].id, xi: x(0), eta: x(1), theta: x(2) }
+            })
+            .collect();
+        let mut res = SpeedResult {
+            speed_m_s: u,
+            stable,
+            static_response,
+            nodes: vec![],
+            modal_correlation: vec![],
+            modal_rms: vec![],
+            inwind_frequency_hz: inwind.iter().map(|x| x.0).collect(),
+            inwind_damping: inwind.iter().map(|x| x.1).collect(),
+            grid_points: 0,
+            spectra: vec![],
+            grid_hz: vec![],
+        };
+        if stable {
+            let (g, b) = buffeting_at(case, u, &twist, &inwind, opt);
+            res.nodes = a
+                .output_nodes
+                .iter()
+                .map(|&k| {
+                    let st = |d: usize| {
+                        let phi: Vec<f64> = model.modes.shapes.row(3 * k + d).iter().copied().collect();
+                        dof_stats(&phi, &b.cov, a.averaging_time_s)
+                    };
+                    NodeResponse { node: model.nodes[k].id, xi: st(0), eta: st(1), theta: st(2) }
+                })
+                .collect();
+            res.modal_correlation = (0..3).map(|gm| to_rows(&correlation(&b.cov[gm]))).collect();
+            res.modal_rms = (0..m).map(|i| b.cov[0][(i, i)].max(0.0).sqrt()).collect();
+            res.grid_points = g.n_hz.len();
+            res.spectra = b.spectra;
+            res.grid_hz = g.n_hz;
+        }
+        speeds.push(res);
+    }
+    Sweep { title: case.title.clone(), flutter: fl, divergence_speed_m_s: div, modes: pk, speeds }
+}
+
+fn to_rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    (0..m.nrows()).map(|i| m.row(i).iter().copied().collect()).collect()
+}
