@@ -22,3 +22,4 @@ pub mod case;
 pub mod structure;
 pub mod wind;
 pub mod freq;
+pub mod report;

@@ -4,6 +4,7 @@
 mod check;
 mod flutter;
 mod progress;
+mod run;
 mod wind;
 
 use clap::{Parser, Subcommand};
@@ -30,6 +31,7 @@ pub struct Cli {
 enum Command {
     Wind(wind::WindArgs),
     Check(check::CheckArgs),
+    Run(run::RunArgs),
     Flutter(flutter::FlutterArgs),
 }
 
@@ -47,6 +49,7 @@ pub fn run() -> i32 {
         Command::Wind(a) => wind::run(a),
         Command::Check(a) => check::run(a),
         Command::Flutter(a) => flutter::run(a),
+        Command::Run(a) => run::run(a),
     };
     match result {
         Ok(()) => 0,

@@ -9,9 +9,9 @@ pub struct Grid {
 }
 
 /// Builds the grid on [f_min, f_max]: background spacing `step_hz`; around each resonance
-/// (frequency n_i in Hz, total damping ratio ζ_i) a band of ±max(25 ζ_i n_i, 3·step) refined to
-/// min(`resonance_step_hz`, ζ_i n_i/4) so that every half-power band holds at least eight
-/// points. `refine` divides every spacing (2 halves them, for convergence checks).
+/// (frequency n_i in Hz, total damping ratio ζ_i) a band of ±min(max(10 ζ_i n_i, 3·step), 0.3 n_i)
+/// refined to min(`resonance_step_hz`, ζ_i n_i/4), so that every half-power band holds at
+/// least eight points. `refine` divides every spacing (2 halves them, for convergence checks).
 pub fn build(f_min: f64, f_max: f64, step_hz: f64, resonance_step_hz: f64, resonances: &[(f64, f64)], refine: f64) -> Grid {
     let step = step_hz / refine;
     let mut pts: Vec<f64> = Vec::new();
@@ -24,7 +24,7 @@ pub fn build(f_min: f64, f_max: f64, step_hz: f64, resonance_step_hz: f64, reson
             continue;
         }
         let z = z.abs().max(2e-4);
-        let half = (25.0 * z * n).max(3.0 * step_hz);
+        let half = (10.0 * z * n).max(3.0 * step_hz).min(0.3 * n);
         let h = resonance_step_hz.min(z * n / 4.0) / refine;
         let (a, b) = ((n - half).max(f_min), (n + half).min(f_max));
         let k = ((b - a) / h).ceil() as usize;

@@ -7,7 +7,11 @@ use crate::wind::Site;
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 
-/// One group of load nodes of a member that share a mean speed (within 0.25 %): its modal
+/// Width of the speed buckets that group a member's nodes (relative).
+pub const SPEED_BUCKET: f64 = 0.01;
+
+/// One group of load nodes of a member that share a mean speed (within 1 %; the group's speed
+/// is the loaded-length-weighted mean of its nodes', so the error is second order): its modal
 /// shape products G^(rs)_ij = Σ_a l_a φ_ia,r φ_ja,s (r, s ∈ ξ, η, θ).
 struct AeroGroup {
     member: usize,
@@ -29,6 +33,7 @@ impl<'a> Aeroelastic<'a> {
         let m = model.modes.len();
         let mut groups: Vec<AeroGroup> = Vec::new();
         let mut keys: Vec<(usize, i64)> = Vec::new();
+        let mut weights: Vec<f64> = Vec::new();
         for (mi, mem) in model.members.iter().enumerate() {
             if mem.aero.derivatives == DerivativeSource::None {
                 continue;
@@ -36,16 +41,19 @@ impl<'a> Aeroelastic<'a> {
             for (k, &node) in mem.nodes.iter().enumerate() {
                 let z = model.frame.height(&model.nodes[node].position);
                 let u = site.mean_speed(z, speed);
-                let key = (mi, ((u / speed).ln() / 0.0025).round() as i64);
+                let key = (mi, ((u / speed).ln() / SPEED_BUCKET).round() as i64);
                 let gi = match keys.iter().position(|x| *x == key) {
                     Some(g) => g,
                     None => {
                         keys.push(key);
-                        groups.push(AeroGroup { member: mi, speed: u, g: vec![DMatrix::zeros(m, m); 9] });
+                        groups.push(AeroGroup { member: mi, speed: 0.0, g: vec![DMatrix::zeros(m, m); 9] });
+                        weights.push(0.0);
                         groups.len() - 1
                     }
                 };
                 let l = mem.interference_m[k];
+                groups[gi].speed += l * u;
+                weights[gi] += l;
                 let row = |d: usize| model.modes.shapes.row(3 * node + d);
                 for r in 0..3 {
                     for s in 0..3 {
@@ -60,6 +68,10 @@ impl<'a> Aeroelastic<'a> {
                 }
             }
         }
+        for (g, w) in groups.iter_mut().zip(&weights) {
+            g.speed = if *w > 0.0 { g.speed / w } else { speed };
+        }
+        groups.retain(|g| g.speed > 0.0);
         Aeroelastic { model, rho: site.air_density, groups }
     }
 

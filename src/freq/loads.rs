@@ -11,7 +11,7 @@
 
 use super::semisep::exp_kernel_apply;
 use crate::aero::StaticCoefficients;
-use crate::structure::lumping::{j_pair, j_self};
+use crate::structure::lumping::{corrected_pair_correlation, j_self};
 use crate::structure::{MemberKind, Model};
 use crate::wind::{CoherenceModel, PointTurbulence, Site};
 use nalgebra::DMatrix;
@@ -145,8 +145,15 @@ impl<'a> LoadState<'a> {
                 && m.kind != MemberKind::Cable
                 && matches!(site.coherence, CoherenceModel::Exponential { .. })
                 && pts.len() > 1;
+            let mut qualifies = qualifies;
             if qualifies {
                 idx.sort_by(|a, b| pts[*a][lat].total_cmp(&pts[*b][lat]));
+                // The O(N) form is J_AB of centred intervals: it needs neighbours whose centred
+                // interference intervals do not overlap (always so on a uniform mesh).
+                qualifies = idx.windows(2).all(|w| {
+                    let ds = (pts[w[1]][lat] - pts[w[0]][lat]).abs();
+                    ds >= 0.5 * (m.interference_m[w[0]] + m.interference_m[w[1]]) * (1.0 - 1e-9)
+                });
             }
             for &k in &idx {
                 nodes.push(LoadNode { member: mi, node: m.nodes[k], l: m.interference_m[k] });
@@ -353,17 +360,18 @@ impl<'a> LoadState<'a> {
             for p in &self.dense_pairs {
                 let (lu, lw) = self.ln_coherence(p, omega);
                 let luw = 0.5 * (lu + lw); // Eq. 47
-                let (ju, jw, juw) = if p.a == p.b {
+                // The coherence times the correction J (app. A).
+                let (vu, vw, vuw) = if p.a == p.b {
                     let (du, dw) = self.unit_decay(p.a, omega);
                     let l = self.nodes[p.a].l;
                     (j_self(du, l), j_self(dw, l), j_self(0.5 * (du + dw), l))
                 } else if p.same_member && p.ds > 0.0 {
                     let (la, lb) = (self.nodes[p.a].l, self.nodes[p.b].l);
-                    (j_pair(-lu / p.ds, la, lb), j_pair(-lw / p.ds, la, lb), j_pair(-luw / p.ds, la, lb))
+                    let f = |lc: f64| corrected_pair_correlation(-lc / p.ds, la, lb, p.ds);
+                    (f(lu), f(lw), f(luw))
                 } else {
-                    (1.0, 1.0, 1.0)
+                    (lu.exp(), lw.exp(), luw.exp())
                 };
-                let (vu, vw, vuw) = (lu.exp() * ju, lw.exp() * jw, luw.exp() * juw);
                 for (mat, v) in [(&mut ws.cuu, vu), (&mut ws.cww, vw), (&mut ws.cuw, vuw)] {
                     mat[(p.a, p.b)] = v;
                     mat[(p.b, p.a)] = v;
@@ -413,7 +421,8 @@ impl<'a> LoadState<'a> {
         let terms = [(0usize, 0usize, au, 1.0), (nl, nl, aw, 1.0), (2 * nl, 3 * nl, 0.5 * (au + aw), -1.0), (3 * nl, 2 * nl, 0.5 * (au + aw), -1.0)];
         for (dst, src, a, sign) in terms {
             let shc: Vec<f64> = (blk.start..blk.end).map(|k| {
-                let x = 0.5 * a * self.nodes[k].l;
+                // Clamped: beyond it the neighbours are incoherent and D E D is negligible.
+                let x = (0.5 * a * self.nodes[k].l).min(300.0);
                 if x.abs() < 1e-4 { 1.0 + x * x / 6.0 } else { x.sinh() / x }
             }).collect();
             for c in 0..cols {

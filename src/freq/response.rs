@@ -139,6 +139,9 @@ pub fn nodal_variance_eq61(phi: &[f64], cov: &DMatrix<f64>) -> f64 {
 /// up-crossing rate ν (Hz) and averaging time T (s). Below νT = e the formula loses meaning;
 /// νT is then taken as e (g ≈ 1.82).
 pub fn peak_factor(nu_hz: f64, t_s: f64) -> f64 {
+    if nu_hz.is_nan() {
+        return f64::NAN;
+    }
     let x = (2.0 * (nu_hz * t_s).max(std::f64::consts::E).ln()).sqrt();
     x + 0.5772 / x
 }
@@ -163,7 +166,9 @@ pub fn dof_stats(phi: &[f64], cov: &[DMatrix<f64>; 4], t_s: f64) -> DofStats {
         .iter()
         .map(|c| {
             let v = nalgebra::DVector::from_column_slice(phi);
-            (v.dot(&(c * &v))).max(0.0).sqrt()
+            let var = v.dot(&(c * &v));
+            // Round-off can leave a tiny negative variance; NaN stays NaN (never hidden).
+            if var < 0.0 { 0.0 } else { var.sqrt() }
         })
         .collect();
     let mut s = DofStats::default();

@@ -18,6 +18,27 @@ pub fn j_pair(c_per_m: f64, la_m: f64, lb_m: f64) -> f64 {
     shc(0.5 * c_per_m * la_m) * shc(0.5 * c_per_m * lb_m)
 }
 
+/// The corrected correlation of two nodes' lumped loads, R·J_AB, for the exponential
+/// correlation e^(−c|Δs|): the double integral of app. A over intervals of lengths `la_m`,
+/// `lb_m` centred on nodes `ds_m` apart, divided by l_A l_B:
+/// e^(−c g) (1 − e^(−c l_A))(1 − e^(−c l_B))/(c² l_A l_B), with the gap g = Δs − (l_A + l_B)/2.
+/// For g ≥ 0 it equals e^(−cΔs) J_AB of Eq. A5 exactly; it never overflows. Where a
+/// non-uniform mesh makes the centred intervals overlap (g < 0), the gap is taken as zero: the
+/// intervals then abut, as the midpoint-to-midpoint interference lengths do.
+pub fn corrected_pair_correlation(c_per_m: f64, la_m: f64, lb_m: f64, ds_m: f64) -> f64 {
+    let gap = (ds_m - 0.5 * (la_m + lb_m)).max(0.0);
+    (-c_per_m * gap).exp() * one_minus_exp_over(c_per_m * la_m) * one_minus_exp_over(c_per_m * lb_m)
+}
+
+/// (1 − e^(−x))/x, exact near zero.
+fn one_minus_exp_over(x: f64) -> f64 {
+    if x.abs() < 1e-8 {
+        1.0 - 0.5 * x
+    } else {
+        -(-x).exp_m1() / x
+    }
+}
+
 /// sinh(x)/x, exact near zero.
 fn shc(x: f64) -> f64 {
     if x.abs() < 1e-4 {
@@ -79,6 +100,18 @@ mod tests {
                 "{c} {la} {lb} {ds}"
             );
         }
+    }
+
+    #[test]
+    fn corrected_pair_correlation_is_r_times_j_ab_and_stays_finite() {
+        for (c, la, lb, ds) in [(0.05, 14.0, 10.0, 12.0), (0.3, 5.0, 5.0, 5.0), (0.1, 8.0, 2.0, 40.0)] {
+            let want = (-c * ds).exp() * j_pair(c, la, lb);
+            assert!((corrected_pair_correlation(c, la, lb, ds) / want - 1.0).abs() < 1e-12);
+        }
+        // Incoherent neighbours: J_AB alone overflows, the product is 1/(c² l_A l_B).
+        let (c, l) = (200.0, 24.0);
+        let v = corrected_pair_correlation(c, l, l, l);
+        assert!(v.is_finite() && (v * c * c * l * l - 1.0).abs() < 1e-9);
     }
 
     #[test]

@@ -1,0 +1,183 @@
+//! `spanwind run`: the whole wind-speed sweep of a case, written as JSON, CSV and PNG.
+
+use super::progress::Progress;
+use super::CliError;
+use clap::Args;
+use spanwind::case::{self, Case};
+use spanwind::freq::flutter::pk_sweep;
+use spanwind::freq::loads::CoherencePath;
+use spanwind::freq::static_resp::static_modal;
+use spanwind::freq::sweep::{buffeting_at, run as sweep, Sweep, SweepOptions};
+use spanwind::report::plot::{line_chart, Chart, Scale, Series};
+use spanwind::report::{cell, write_atomic};
+use std::path::{Path, PathBuf};
+
+/// Sweep a case's wind speeds (ascending): static response and divergence, in-wind modes,
+/// coupled buffeting with all 18 flutter derivatives, and the flutter onset by both methods.
+///
+/// Writes to DIR: summary.json (schema in the README), rms.csv, static.csv, modes.csv,
+/// spectra.csv, and the PNG charts rms_vs_speed.png, peak_vs_speed.png, modes_frequency.png,
+/// modes_damping.png and, when the case flutters below its top speed, spectra_near_flutter.png.
+#[derive(Args, Debug)]
+pub struct RunArgs {
+    /// The case file (TOML).
+    case: PathBuf,
+    /// Output folder (created if missing).
+    #[arg(long)]
+    out: PathBuf,
+    /// Use the dense coherence products everywhere (the O(N) path's test oracle; slower).
+    #[arg(long)]
+    dense: bool,
+    /// Divide every frequency spacing by this factor (2 halves them: a convergence check).
+    #[arg(long, default_value_t = 1.0)]
+    grid_refine: f64,
+}
+
+pub fn run(a: RunArgs) -> Result<(), CliError> {
+    let c = case::load(&a.case)?;
+    if c.analysis.wind_speeds_m_s.is_empty() {
+        return Err(CliError::Input(format!("{}: analysis.wind_speeds: empty; expected the speeds to sweep", a.case.display())));
+    }
+    if c.analysis.output_nodes.is_empty() {
+        return Err(CliError::Input(format!("{}: analysis.output_nodes: empty; expected at least one node id to report", a.case.display())));
+    }
+    if !(a.grid_refine >= 1.0 && a.grid_refine <= 16.0) {
+        return Err(CliError::Input(format!("--grid-refine: {} is out of range; expected a factor from 1 to 16", a.grid_refine)));
+    }
+    std::fs::create_dir_all(&a.out).map_err(|e| CliError::Input(format!("{}: cannot create the output folder ({e})", a.out.display())))?;
+    let opt = SweepOptions {
+        path: if a.dense { CoherencePath::Dense } else { CoherencePath::Fast },
+        grid_refine: a.grid_refine,
+        ..Default::default()
+    };
+    let mut bar = Progress::new();
+    let s = sweep(&c, &opt, |stage, i, n| bar.set(stage, i, n));
+    let near = near_flutter_spectra(&c, &s, &opt);
+    bar.finish();
+    write_outputs(&c, &s, &near, &a.out)?;
+    let fl = &s.flutter;
+    match (fl.speed_m_s, fl.frequency_hz, fl.mode) {
+        (Some(u), Some(f), Some(m)) => println!("flutter: {u:.3} m/s, {f:.4} Hz, mode {m}"),
+        _ => println!("flutter: none below {:.1} m/s", c.analysis.wind_speeds_m_s.last().copied().unwrap_or(0.0)),
+    }
+    match s.divergence_speed_m_s {
+        Some(u) => println!("divergence: {u:.3} m/s"),
+        None => println!("divergence: none below the top speed"),
+    }
+    println!("results in {}", a.out.display());
+    Ok(())
+}
+
+/// Spectra of the output DOFs at 90, 95 and 98 % of the flutter speed (Fig. 30 style).
+fn near_flutter_spectra(c: &Case, s: &Sweep, opt: &SweepOptions) -> Vec<(f64, Vec<f64>, Vec<Vec<f64>>)> {
+    let Some(uf) = s.flutter.speed_m_s else { return vec![] };
+    let speeds: Vec<f64> = [0.90, 0.95, 0.98].iter().map(|f| f * uf).collect();
+    let (pk, _) = pk_sweep(&c.model, &c.site, &speeds, opt.pk_step_m_s, |_| ());
+    let m = c.model.modes.len();
+    speeds
+        .iter()
+        .enumerate()
+        .map(|(si, &u)| {
+            let inwind: Vec<(f64, f64)> = (0..m).map(|i| (pk.frequency_hz[si][i], pk.damping[si][i])).collect();
+            let twist = match static_modal(&c.model, &c.site, u) {
+                Some(q) => {
+                    let x = &c.model.modes.shapes * q;
+                    (0..c.model.nodes.len()).map(|k| x[3 * k + 2]).collect()
+                }
+                None => vec![0.0; c.model.nodes.len()],
+            };
+            let (g, b) = buffeting_at(c, u, &twist, &inwind, opt);
+            (u, g.n_hz, b.spectra)
+        })
+        .collect()
+}
+
+fn write_outputs(c: &Case, s: &Sweep, near: &[(f64, Vec<f64>, Vec<Vec<f64>>)], out: &Path) -> Result<(), CliError> {
+    let io = |e: spanwind::report::ReportError| CliError::Input(e.to_string());
+    let json = serde_json::to_string_pretty(s).map_err(|e| CliError::Input(format!("summary.json: {e}")))?;
+    write_atomic(&out.join("summary.json"), json.as_bytes()).map_err(io)?;
+    let dofs = ["xi", "eta", "theta"];
+    // rms.csv
+    let mut t = String::from("speed_m_s,node,dof,rms_disp,rms_vel,rms_acc,peak_factor_disp,peak_factor_vel,peak_factor_acc,peak_disp,peak_vel,peak_acc,upcrossing_disp_hz\n");
+    for sp in &s.speeds {
+        for n in &sp.nodes {
+            for (d, st) in [(0, &n.xi), (1, &n.eta), (2, &n.theta)] {
+                t += &format!(
+                    "{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+                    sp.speed_m_s, n.node, dofs[d], cell(st.rms[0]), cell(st.rms[1]), cell(st.rms[2]),
+                    cell(st.peak_factor[0]), cell(st.peak_factor[1]), cell(st.peak_factor[2]),
+                    cell(st.peak[0]), cell(st.peak[1]), cell(st.peak[2]), cell(st.upcrossing_hz[0])
+                );
+            }
+        }
+    }
+    write_atomic(&out.join("rms.csv"), t.as_bytes()).map_err(io)?;
+    // static.csv
+    let mut t = String::from("speed_m_s,node,xi_m,eta_m,theta_rad\n");
+    for sp in &s.speeds {
+        for n in &sp.static_response {
+            t += &format!("{},{},{},{},{}\n", sp.speed_m_s, n.node, cell(n.xi), cell(n.eta), cell(n.theta));
+        }
+    }
+    write_atomic(&out.join("static.csv"), t.as_bytes()).map_err(io)?;
+    // modes.csv
+    let mut t = String::from("speed_m_s,mode,frequency_hz,damping_ratio\n");
+    for (k, u) in s.modes.speeds_m_s.iter().enumerate() {
+        for i in 0..s.modes.frequency_hz[k].len() {
+            t += &format!("{},{},{},{}\n", u, i + 1, cell(s.modes.frequency_hz[k][i]), cell(s.modes.damping[k][i]));
+        }
+    }
+    write_atomic(&out.join("modes.csv"), t.as_bytes()).map_err(io)?;
+    // spectra.csv
+    let mut t = String::from("speed_m_s,frequency_hz,node,dof,spectrum_per_hz\n");
+    for sp in &s.speeds {
+        for (r, spec) in sp.spectra.iter().enumerate() {
+            let node = c.model.nodes[c.analysis.output_nodes[r / 3]].id;
+            for (n, v) in sp.grid_hz.iter().zip(spec) {
+                t += &format!("{},{},{},{},{}\n", sp.speed_m_s, n, node, dofs[r % 3], cell(*v));
+            }
+        }
+    }
+    write_atomic(&out.join("spectra.csv"), t.as_bytes()).map_err(io)?;
+    // Charts.
+    let first = c.analysis.output_nodes[0];
+    let id = c.model.nodes[first].id;
+    let by_speed = |d: usize, g: usize, peak: bool| -> Vec<(f64, f64)> {
+        s.speeds
+            .iter()
+            .filter(|sp| !sp.nodes.is_empty())
+            .map(|sp| {
+                let st = [&sp.nodes[0].xi, &sp.nodes[0].eta, &sp.nodes[0].theta][d];
+                (sp.speed_m_s, if peak { st.peak[g] } else { st.rms[g] })
+            })
+            .collect()
+    };
+    let names = ["ξ (m)", "η (m)", "θ (rad)"];
+    for (file, peak, title) in [("rms_vs_speed.png", false, "RMS displacement"), ("peak_vs_speed.png", true, "Peak (g σ) displacement")] {
+        let series = (0..3).map(|d| Series { label: names[d].to_string(), points: by_speed(d, 0, peak) }).collect();
+        let ch = Chart { title: &format!("{title} at node {id}"), x_label: "mean wind speed U (m/s)", y_label: "response", x_scale: Scale::Linear, y_scale: Scale::Log, series };
+        line_chart(&out.join(file), &ch).map_err(io)?;
+    }
+    let m = s.modes.frequency_hz.first().map_or(0, |r| r.len());
+    for (file, freq, ylab) in [("modes_frequency.png", true, "in-wind frequency (Hz)"), ("modes_damping.png", false, "damping ratio")] {
+        let series = (0..m)
+            .map(|i| Series {
+                label: format!("mode {}", i + 1),
+                points: s.modes.speeds_m_s.iter().enumerate().map(|(k, u)| (*u, if freq { s.modes.frequency_hz[k][i] } else { s.modes.damping[k][i] })).collect(),
+            })
+            .collect();
+        let ch = Chart { title: "In-wind modes (p-k)", x_label: "mean wind speed U (m/s)", y_label: ylab, x_scale: Scale::Linear, y_scale: Scale::Linear, series };
+        line_chart(&out.join(file), &ch).map_err(io)?;
+    }
+    if !near.is_empty() {
+        let mut series = Vec::new();
+        for (u, g, spec) in near {
+            for d in [1usize, 2] {
+                series.push(Series { label: format!("{} at {:.1} m/s", ["ξ", "η", "θ"][d], u), points: g.iter().copied().zip(spec[d].iter().copied()).collect() });
+            }
+        }
+        let ch = Chart { title: &format!("Response spectra near flutter, node {id}"), x_label: "frequency (Hz)", y_label: "S(n) (unit²/Hz)", x_scale: Scale::Log, y_scale: Scale::Log, series };
+        line_chart(&out.join("spectra_near_flutter.png"), &ch).map_err(io)?;
+    }
+    Ok(())
+}

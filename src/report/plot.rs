@@ -1,0 +1,130 @@
+//! PNG line charts (plotters, with an embedded font so that text renders on any machine).
+
+use super::ReportError;
+use plotters::prelude::*;
+use std::path::Path;
+use std::sync::Once;
+
+static FONT: Once = Once::new();
+
+fn register_font() {
+    FONT.call_once(|| {
+        let bytes: &'static [u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, bytes);
+    });
+}
+
+/// One line of a chart.
+pub struct Series {
+    pub label: String,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// Axis scaling.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub enum Scale {
+    Linear,
+    Log,
+}
+
+/// A chart: title, axis labels and scales, lines.
+pub struct Chart<'a> {
+    pub title: &'a str,
+    pub x_label: &'a str,
+    pub y_label: &'a str,
+    pub x_scale: Scale,
+    pub y_scale: Scale,
+    pub series: Vec<Series>,
+}
+
+const COLOURS: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(23, 190, 207),
+];
+
+/// Draws the chart to a PNG at `path` (written to a temporary name, then renamed). Points that
+/// are not finite, or not positive on a log axis, are left out.
+pub fn line_chart(path: &Path, chart: &Chart) -> Result<(), ReportError> {
+    register_font();
+    let tmp = path.with_extension("tmp.png");
+    let perr = |e: String| ReportError::Plot { path: path.display().to_string(), message: e };
+    let keep = |x: f64, s: Scale| x.is_finite() && (s == Scale::Linear || x > 0.0);
+    let pts: Vec<(f64, f64)> = chart
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter().copied())
+        .filter(|(x, y)| keep(*x, chart.x_scale) && keep(*y, chart.y_scale))
+        .collect();
+    if pts.is_empty() {
+        return Err(perr("no finite points to draw".into()));
+    }
+    let range = |v: Vec<f64>, s: Scale| {
+        let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(*x), b.max(*x)));
+        match s {
+            Scale::Log => {
+                let (lo, hi) = if hi <= lo { (lo / 2.0, hi * 2.0) } else { (lo, hi) };
+                (lo / 1.2, hi * 1.2)
+            }
+            Scale::Linear => {
+                let pad = if hi > lo { 0.05 * (hi - lo) } else { 0.5 * lo.abs().max(1e-12) };
+                (lo - pad, hi + pad)
+            }
+        }
+    };
+    let (x0, x1) = range(pts.iter().map(|p| p.0).collect(), chart.x_scale);
+    let (y0, y1) = range(pts.iter().map(|p| p.1).collect(), chart.y_scale);
+    {
+        let root = BitMapBackend::new(&tmp, (1000, 650)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| perr(e.to_string()))?;
+        macro_rules! draw {
+            ($xs:expr, $ys:expr) => {{
+                let mut c = ChartBuilder::on(&root)
+                    .caption(chart.title, ("sans-serif", 24))
+                    .margin(15)
+                    .x_label_area_size(50)
+                    .y_label_area_size(80)
+                    .build_cartesian_2d($xs, $ys)
+                    .map_err(|e| perr(e.to_string()))?;
+                c.configure_mesh()
+                    .x_desc(chart.x_label)
+                    .y_desc(chart.y_label)
+                    .label_style(("sans-serif", 15))
+                    .draw()
+                    .map_err(|e| perr(e.to_string()))?;
+                for (i, s) in chart.series.iter().enumerate() {
+                    let col = COLOURS[i % COLOURS.len()];
+                    let p: Vec<(f64, f64)> = s
+                        .points
+                        .iter()
+                        .copied()
+                        .filter(|(x, y)| keep(*x, chart.x_scale) && keep(*y, chart.y_scale))
+                        .collect();
+                    c.draw_series(LineSeries::new(p, col.stroke_width(2)))
+                        .map_err(|e| perr(e.to_string()))?
+                        .label(s.label.clone())
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2)));
+                }
+                c.configure_series_labels()
+                    .background_style(WHITE.mix(0.8))
+                    .border_style(BLACK)
+                    .label_font(("sans-serif", 14))
+                    .draw()
+                    .map_err(|e| perr(e.to_string()))?;
+            }};
+        }
+        match (chart.x_scale, chart.y_scale) {
+            (Scale::Linear, Scale::Linear) => draw!(x0..x1, y0..y1),
+            (Scale::Log, Scale::Linear) => draw!((x0..x1).log_scale(), y0..y1),
+            (Scale::Linear, Scale::Log) => draw!(x0..x1, (y0..y1).log_scale()),
+            (Scale::Log, Scale::Log) => draw!((x0..x1).log_scale(), (y0..y1).log_scale()),
+        }
+        root.present().map_err(|e| perr(e.to_string()))?;
+    }
+    std::fs::rename(&tmp, path).map_err(|e| ReportError::Io { path: path.display().to_string(), source: e })
+}
