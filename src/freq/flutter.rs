@@ -356,14 +356,39 @@ pub fn spectral_peak_onset(model: &Model, site: &Site, speeds: &[f64], mut progr
     let mut onset: Option<Onset> = None;
     for j in 0..m {
         let z: Vec<f64> = table.iter().map(|r| r[j].map_or(f64::INFINITY, |p| p.damping())).collect();
-        let Some(k) = (0..z.len()).min_by(|a, b| z[*a].total_cmp(&z[*b])) else { continue };
-        if k == 0 || k + 1 >= z.len() || !z[k].is_finite() {
-            continue;
+        // Interior local minima of the width, in ascending speed; the first that reaches zero
+        // is this mode's onset.
+        for k in 1..z.len().saturating_sub(1) {
+            if !(z[k].is_finite() && z[k] < z[k - 1] && z[k] <= z[k + 1]) {
+                continue;
+            }
+            if let Some(o) = refine_width_minimum(&peaks_at, &guess, &table, speeds, j, k, model) {
+                if onset.is_none_or(|b| o.speed_m_s < b.speed_m_s) {
+                    onset = Some(o);
+                }
+                break;
+            }
         }
+    }
+    (table, onset)
+}
+
+/// Golden-section search of the width minimum of mode `j` on [U_{k−1}, U_{k+1}]; an onset if
+/// the minimum width is below ζ = 1e-3.
+fn refine_width_minimum(
+    peaks_at: &dyn Fn(f64, &[f64], &[usize]) -> Vec<Option<Peak>>,
+    guess: &[f64],
+    table: &[Vec<Option<Peak>>],
+    speeds: &[f64],
+    j: usize,
+    k: usize,
+    model: &Model,
+) -> Option<Onset> {
+    {
         // Golden-section search of the width minimum on [U_{k-1}, U_{k+1}].
         let mut g_at = table[k][j].map_or(model.modes.frequencies_hz[j], |p| p.frequency_hz);
         let mut eval = |u: f64| -> (f64, f64) {
-            let mut gs = guess.clone();
+            let mut gs = guess.to_vec();
             gs[j] = g_at;
             match peaks_at(u, &gs, &[j])[0] {
                 Some(p) => {
@@ -393,9 +418,6 @@ pub fn spectral_peak_onset(model: &Model, site: &Site, speeds: &[f64], mut progr
             }
         }
         let (u, (zmin, f)) = if f1.0 < f2.0 { (x1, f1) } else { (x2, f2) };
-        if zmin < 1e-3 && onset.is_none_or(|o| u < o.speed_m_s) {
-            onset = Some(Onset { speed_m_s: u, frequency_hz: f, mode: j });
-        }
+        (zmin < 1e-3).then_some(Onset { speed_m_s: u, frequency_hz: f, mode: j })
     }
-    (table, onset)
 }
