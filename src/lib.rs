@@ -19,7 +19,7 @@
 
 pub mod aero;
 pub mod case;
-pub mod structure;
-pub mod wind;
 pub mod freq;
 pub mod report;
+pub mod structure;
+pub mod wind;

@@ -82,9 +82,77 @@ fn help_is_complete() {
     let o = spanwind(&["--help"]);
     let h = String::from_utf8_lossy(&o.stdout);
     assert!(h.contains("wind") && h.contains("check"));
-    for sub in ["wind", "check"] {
+    for sub in ["wind", "check", "run", "flutter"] {
         let o = spanwind(&[sub, "--help"]);
         assert!(o.status.success());
         assert!(String::from_utf8_lossy(&o.stdout).len() > 200);
     }
+}
+
+#[test]
+fn run_writes_the_documented_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = spanwind(&[
+        "run",
+        "data/flat-plate/case.toml",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in [
+        "summary.json",
+        "rms.csv",
+        "static.csv",
+        "modes.csv",
+        "spectra.csv",
+        "rms_vs_speed.png",
+        "peak_vs_speed.png",
+        "modes_frequency.png",
+        "modes_damping.png",
+        "spectra_near_flutter.png",
+    ] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    let v: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    assert!(v["flutter"]["speed_m_s"].is_number());
+    assert_eq!(v["flutter"]["mode"], 2);
+    assert!(v["flutter"]["method"]["pk_eigen"]["speed_m_s"].is_number());
+    assert!(v["flutter"]["method"]["spectral_peak"]["speed_m_s"].is_number());
+    let s0 = &v["speeds"][0];
+    for k in [
+        "speed_m_s",
+        "stable",
+        "static_response",
+        "nodes",
+        "modal_correlation",
+        "inwind_frequency_hz",
+        "inwind_damping",
+    ] {
+        assert!(!s0[k].is_null(), "key {k}");
+    }
+    assert!(s0["nodes"][0]["eta"]["rms"][0].as_f64().unwrap() > 0.0);
+    // No NaN anywhere in the CSV tables.
+    for f in ["rms.csv", "static.csv", "modes.csv"] {
+        assert!(
+            !std::fs::read_to_string(out.join(f))
+                .unwrap()
+                .to_lowercase()
+                .contains("nan"),
+            "{f}"
+        );
+    }
+}
+
+#[test]
+fn flutter_json_has_the_documented_keys() {
+    let o = spanwind(&["flutter", "data/flat-plate/case.toml", "--json"]);
+    assert!(o.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for k in ["speed_m_s", "frequency_hz", "mode", "method", "modes"] {
+        assert!(!v[k].is_null(), "key {k}");
+    }
+    assert_eq!(v["modes"].as_array().unwrap().len(), 2);
+    assert!(v["modes"][1]["damping_ratio"].as_array().unwrap().len() > 3);
 }

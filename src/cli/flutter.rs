@@ -31,12 +31,22 @@ pub struct FlutterArgs {
 pub fn run(a: FlutterArgs) -> Result<(), CliError> {
     let c = case::load(&a.case)?;
     if c.analysis.wind_speeds_m_s.is_empty() {
-        return Err(CliError::Input(format!("{}: analysis.wind_speeds: empty; expected the speeds to sweep", a.case.display())));
+        return Err(CliError::Input(format!(
+            "{}: analysis.wind_speeds: empty; expected the speeds to sweep",
+            a.case.display()
+        )));
     }
-    if !(a.pk_step > 0.0) {
-        return Err(CliError::Input(format!("--pk-step: {} is out of range; expected a positive step in m/s", a.pk_step)));
+    if a.pk_step.is_nan() || a.pk_step <= 0.0 {
+        return Err(CliError::Input(format!(
+            "--pk-step: {} is out of range; expected a positive step in m/s",
+            a.pk_step
+        )));
     }
-    let opt = SweepOptions { pk_step_m_s: a.pk_step, spectral_peak: !a.pk_only, ..Default::default() };
+    let opt = SweepOptions {
+        pk_step_m_s: a.pk_step,
+        spectral_peak: !a.pk_only,
+        ..Default::default()
+    };
     let mut bar = Progress::new();
     let (pk, fl) = flutter(&c, &opt, |stage, i, n| bar.set(stage, i, n));
     bar.finish();
@@ -67,12 +77,23 @@ pub fn run(a: FlutterArgs) -> Result<(), CliError> {
     }
     println!("{}", c.title);
     match (fl.speed_m_s, fl.frequency_hz, fl.mode) {
-        (Some(u), Some(f), Some(md)) => println!("  flutter onset: U = {u:.3} m/s, n = {f:.4} Hz, mode {md}"),
-        _ => println!("  no flutter below {:.1} m/s", c.analysis.wind_speeds_m_s.last().copied().unwrap_or(0.0)),
+        (Some(u), Some(f), Some(md)) => {
+            println!("  flutter onset: U = {u:.3} m/s, n = {f:.4} Hz, mode {md}")
+        }
+        _ => println!(
+            "  no flutter below {:.1} m/s",
+            c.analysis.wind_speeds_m_s.last().copied().unwrap_or(0.0)
+        ),
     }
-    for (name, o) in [("spectral peak (a)", fl.method.spectral_peak), ("p-k eigenvalue (b)", fl.method.pk_eigen)] {
+    for (name, o) in [
+        ("spectral peak (a)", fl.method.spectral_peak),
+        ("p-k eigenvalue (b)", fl.method.pk_eigen),
+    ] {
         match o {
-            Some(o) => println!("    {name:<20} U = {:.3} m/s, n = {:.4} Hz, mode {}", o.speed_m_s, o.frequency_hz, o.mode),
+            Some(o) => println!(
+                "    {name:<20} U = {:.3} m/s, n = {:.4} Hz, mode {}",
+                o.speed_m_s, o.frequency_hz, o.mode
+            ),
             None => println!("    {name:<20} none found"),
         }
     }

@@ -12,10 +12,17 @@ impl Progress {
     pub fn new() -> Self {
         let bar = std::io::stderr().is_terminal().then(|| {
             let b = ProgressBar::with_draw_target(Some(1), ProgressDrawTarget::stderr());
-            b.set_style(ProgressStyle::with_template("{msg:>16} [{bar:40}] {pos}/{len} {elapsed}").unwrap_or_else(|_| ProgressStyle::default_bar()).progress_chars("=> "));
+            b.set_style(
+                ProgressStyle::with_template("{msg:>16} [{bar:40}] {pos}/{len} {elapsed}")
+                    .unwrap_or_else(|_| ProgressStyle::default_bar())
+                    .progress_chars("=> "),
+            );
             b
         });
-        Progress { bar, stage: String::new() }
+        Progress {
+            bar,
+            stage: String::new(),
+        }
     }
 
     pub fn set(&mut self, stage: &str, i: usize, n: usize) {

@@ -36,17 +36,35 @@ pub struct RunArgs {
 pub fn run(a: RunArgs) -> Result<(), CliError> {
     let c = case::load(&a.case)?;
     if c.analysis.wind_speeds_m_s.is_empty() {
-        return Err(CliError::Input(format!("{}: analysis.wind_speeds: empty; expected the speeds to sweep", a.case.display())));
+        return Err(CliError::Input(format!(
+            "{}: analysis.wind_speeds: empty; expected the speeds to sweep",
+            a.case.display()
+        )));
     }
     if c.analysis.output_nodes.is_empty() {
-        return Err(CliError::Input(format!("{}: analysis.output_nodes: empty; expected at least one node id to report", a.case.display())));
+        return Err(CliError::Input(format!(
+            "{}: analysis.output_nodes: empty; expected at least one node id to report",
+            a.case.display()
+        )));
     }
     if !(a.grid_refine >= 1.0 && a.grid_refine <= 16.0) {
-        return Err(CliError::Input(format!("--grid-refine: {} is out of range; expected a factor from 1 to 16", a.grid_refine)));
+        return Err(CliError::Input(format!(
+            "--grid-refine: {} is out of range; expected a factor from 1 to 16",
+            a.grid_refine
+        )));
     }
-    std::fs::create_dir_all(&a.out).map_err(|e| CliError::Input(format!("{}: cannot create the output folder ({e})", a.out.display())))?;
+    std::fs::create_dir_all(&a.out).map_err(|e| {
+        CliError::Input(format!(
+            "{}: cannot create the output folder ({e})",
+            a.out.display()
+        ))
+    })?;
     let opt = SweepOptions {
-        path: if a.dense { CoherencePath::Dense } else { CoherencePath::Fast },
+        path: if a.dense {
+            CoherencePath::Dense
+        } else {
+            CoherencePath::Fast
+        },
         grid_refine: a.grid_refine,
         ..Default::default()
     };
@@ -58,7 +76,10 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
     let fl = &s.flutter;
     match (fl.speed_m_s, fl.frequency_hz, fl.mode) {
         (Some(u), Some(f), Some(m)) => println!("flutter: {u:.3} m/s, {f:.4} Hz, mode {m}"),
-        _ => println!("flutter: none below {:.1} m/s", c.analysis.wind_speeds_m_s.last().copied().unwrap_or(0.0)),
+        _ => println!(
+            "flutter: none below {:.1} m/s",
+            c.analysis.wind_speeds_m_s.last().copied().unwrap_or(0.0)
+        ),
     }
     match s.divergence_speed_m_s {
         Some(u) => println!("divergence: {u:.3} m/s"),
@@ -68,9 +89,18 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
     Ok(())
 }
 
+/// (speed m/s, grid Hz, spectra of the output DOFs).
+type NearSpectra = (f64, Vec<f64>, Vec<Vec<f64>>);
+
 /// Spectra of the output DOFs at 90, 95 and 98 % of the flutter speed (Fig. 30 style).
-fn near_flutter_spectra(c: &Case, s: &Sweep, opt: &SweepOptions) -> Vec<(f64, Vec<f64>, Vec<Vec<f64>>)> {
-    let Some(uf) = s.flutter.speed_m_s else { return vec![] };
+fn near_flutter_spectra(
+    c: &Case,
+    s: &Sweep,
+    opt: &SweepOptions,
+) -> Vec<(f64, Vec<f64>, Vec<Vec<f64>>)> {
+    let Some(uf) = s.flutter.speed_m_s else {
+        return vec![];
+    };
     let speeds: Vec<f64> = [0.90, 0.95, 0.98].iter().map(|f| f * uf).collect();
     let (pk, _) = pk_sweep(&c.model, &c.site, &speeds, opt.pk_step_m_s, |_| ());
     let m = c.model.modes.len();
@@ -78,7 +108,9 @@ fn near_flutter_spectra(c: &Case, s: &Sweep, opt: &SweepOptions) -> Vec<(f64, Ve
         .iter()
         .enumerate()
         .map(|(si, &u)| {
-            let inwind: Vec<(f64, f64)> = (0..m).map(|i| (pk.frequency_hz[si][i], pk.damping[si][i])).collect();
+            let inwind: Vec<(f64, f64)> = (0..m)
+                .map(|i| (pk.frequency_hz[si][i], pk.damping[si][i]))
+                .collect();
             let twist = match static_modal(&c.model, &c.site, u) {
                 Some(q) => {
                     let x = &c.model.modes.shapes * q;
@@ -92,9 +124,10 @@ fn near_flutter_spectra(c: &Case, s: &Sweep, opt: &SweepOptions) -> Vec<(f64, Ve
         .collect()
 }
 
-fn write_outputs(c: &Case, s: &Sweep, near: &[(f64, Vec<f64>, Vec<Vec<f64>>)], out: &Path) -> Result<(), CliError> {
+fn write_outputs(c: &Case, s: &Sweep, near: &[NearSpectra], out: &Path) -> Result<(), CliError> {
     let io = |e: spanwind::report::ReportError| CliError::Input(e.to_string());
-    let json = serde_json::to_string_pretty(s).map_err(|e| CliError::Input(format!("summary.json: {e}")))?;
+    let json = serde_json::to_string_pretty(s)
+        .map_err(|e| CliError::Input(format!("summary.json: {e}")))?;
     write_atomic(&out.join("summary.json"), json.as_bytes()).map_err(io)?;
     let dofs = ["xi", "eta", "theta"];
     // rms.csv
@@ -104,9 +137,19 @@ fn write_outputs(c: &Case, s: &Sweep, near: &[(f64, Vec<f64>, Vec<Vec<f64>>)], o
             for (d, st) in [(0, &n.xi), (1, &n.eta), (2, &n.theta)] {
                 t += &format!(
                     "{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
-                    sp.speed_m_s, n.node, dofs[d], cell(st.rms[0]), cell(st.rms[1]), cell(st.rms[2]),
-                    cell(st.peak_factor[0]), cell(st.peak_factor[1]), cell(st.peak_factor[2]),
-                    cell(st.peak[0]), cell(st.peak[1]), cell(st.peak[2]), cell(st.upcrossing_hz[0])
+                    sp.speed_m_s,
+                    n.node,
+                    dofs[d],
+                    cell(st.rms[0]),
+                    cell(st.rms[1]),
+                    cell(st.rms[2]),
+                    cell(st.peak_factor[0]),
+                    cell(st.peak_factor[1]),
+                    cell(st.peak_factor[2]),
+                    cell(st.peak[0]),
+                    cell(st.peak[1]),
+                    cell(st.peak[2]),
+                    cell(st.upcrossing_hz[0])
                 );
             }
         }
@@ -116,7 +159,14 @@ fn write_outputs(c: &Case, s: &Sweep, near: &[(f64, Vec<f64>, Vec<Vec<f64>>)], o
     let mut t = String::from("speed_m_s,node,xi_m,eta_m,theta_rad\n");
     for sp in &s.speeds {
         for n in &sp.static_response {
-            t += &format!("{},{},{},{},{}\n", sp.speed_m_s, n.node, cell(n.xi), cell(n.eta), cell(n.theta));
+            t += &format!(
+                "{},{},{},{},{}\n",
+                sp.speed_m_s,
+                n.node,
+                cell(n.xi),
+                cell(n.eta),
+                cell(n.theta)
+            );
         }
     }
     write_atomic(&out.join("static.csv"), t.as_bytes()).map_err(io)?;
@@ -124,7 +174,13 @@ fn write_outputs(c: &Case, s: &Sweep, near: &[(f64, Vec<f64>, Vec<Vec<f64>>)], o
     let mut t = String::from("speed_m_s,mode,frequency_hz,damping_ratio\n");
     for (k, u) in s.modes.speeds_m_s.iter().enumerate() {
         for i in 0..s.modes.frequency_hz[k].len() {
-            t += &format!("{},{},{},{}\n", u, i + 1, cell(s.modes.frequency_hz[k][i]), cell(s.modes.damping[k][i]));
+            t += &format!(
+                "{},{},{},{}\n",
+                u,
+                i + 1,
+                cell(s.modes.frequency_hz[k][i]),
+                cell(s.modes.damping[k][i])
+            );
         }
     }
     write_atomic(&out.join("modes.csv"), t.as_bytes()).map_err(io)?;
@@ -134,7 +190,14 @@ fn write_outputs(c: &Case, s: &Sweep, near: &[(f64, Vec<f64>, Vec<Vec<f64>>)], o
         for (r, spec) in sp.spectra.iter().enumerate() {
             let node = c.model.nodes[c.analysis.output_nodes[r / 3]].id;
             for (n, v) in sp.grid_hz.iter().zip(spec) {
-                t += &format!("{},{},{},{},{}\n", sp.speed_m_s, n, node, dofs[r % 3], cell(*v));
+                t += &format!(
+                    "{},{},{},{},{}\n",
+                    sp.speed_m_s,
+                    n,
+                    node,
+                    dofs[r % 3],
+                    cell(*v)
+                );
             }
         }
     }
@@ -153,30 +216,80 @@ fn write_outputs(c: &Case, s: &Sweep, near: &[(f64, Vec<f64>, Vec<Vec<f64>>)], o
             .collect()
     };
     let names = ["ξ (m)", "η (m)", "θ (rad)"];
-    for (file, peak, title) in [("rms_vs_speed.png", false, "RMS displacement"), ("peak_vs_speed.png", true, "Peak (g σ) displacement")] {
-        let series = (0..3).map(|d| Series { label: names[d].to_string(), points: by_speed(d, 0, peak) }).collect();
-        let ch = Chart { title: &format!("{title} at node {id}"), x_label: "mean wind speed U (m/s)", y_label: "response", x_scale: Scale::Linear, y_scale: Scale::Log, series };
+    for (file, peak, title) in [
+        ("rms_vs_speed.png", false, "RMS displacement"),
+        ("peak_vs_speed.png", true, "Peak (g σ) displacement"),
+    ] {
+        let series = (0..3)
+            .map(|d| Series {
+                label: names[d].to_string(),
+                points: by_speed(d, 0, peak),
+            })
+            .collect();
+        let ch = Chart {
+            title: &format!("{title} at node {id}"),
+            x_label: "mean wind speed U (m/s)",
+            y_label: "response",
+            x_scale: Scale::Linear,
+            y_scale: Scale::Log,
+            series,
+        };
         line_chart(&out.join(file), &ch).map_err(io)?;
     }
     let m = s.modes.frequency_hz.first().map_or(0, |r| r.len());
-    for (file, freq, ylab) in [("modes_frequency.png", true, "in-wind frequency (Hz)"), ("modes_damping.png", false, "damping ratio")] {
+    for (file, freq, ylab) in [
+        ("modes_frequency.png", true, "in-wind frequency (Hz)"),
+        ("modes_damping.png", false, "damping ratio"),
+    ] {
         let series = (0..m)
             .map(|i| Series {
                 label: format!("mode {}", i + 1),
-                points: s.modes.speeds_m_s.iter().enumerate().map(|(k, u)| (*u, if freq { s.modes.frequency_hz[k][i] } else { s.modes.damping[k][i] })).collect(),
+                points: s
+                    .modes
+                    .speeds_m_s
+                    .iter()
+                    .enumerate()
+                    .map(|(k, u)| {
+                        (
+                            *u,
+                            if freq {
+                                s.modes.frequency_hz[k][i]
+                            } else {
+                                s.modes.damping[k][i]
+                            },
+                        )
+                    })
+                    .collect(),
             })
             .collect();
-        let ch = Chart { title: "In-wind modes (p-k)", x_label: "mean wind speed U (m/s)", y_label: ylab, x_scale: Scale::Linear, y_scale: Scale::Linear, series };
+        let ch = Chart {
+            title: "In-wind modes (p-k)",
+            x_label: "mean wind speed U (m/s)",
+            y_label: ylab,
+            x_scale: Scale::Linear,
+            y_scale: Scale::Linear,
+            series,
+        };
         line_chart(&out.join(file), &ch).map_err(io)?;
     }
     if !near.is_empty() {
         let mut series = Vec::new();
         for (u, g, spec) in near {
             for d in [1usize, 2] {
-                series.push(Series { label: format!("{} at {:.1} m/s", ["ξ", "η", "θ"][d], u), points: g.iter().copied().zip(spec[d].iter().copied()).collect() });
+                series.push(Series {
+                    label: format!("{} at {:.1} m/s", ["ξ", "η", "θ"][d], u),
+                    points: g.iter().copied().zip(spec[d].iter().copied()).collect(),
+                });
             }
         }
-        let ch = Chart { title: &format!("Response spectra near flutter, node {id}"), x_label: "frequency (Hz)", y_label: "S(n) (unit²/Hz)", x_scale: Scale::Log, y_scale: Scale::Log, series };
+        let ch = Chart {
+            title: &format!("Response spectra near flutter, node {id}"),
+            x_label: "frequency (Hz)",
+            y_label: "S(n) (unit²/Hz)",
+            x_scale: Scale::Log,
+            y_scale: Scale::Log,
+            series,
+        };
         line_chart(&out.join("spectra_near_flutter.png"), &ch).map_err(io)?;
     }
     Ok(())

@@ -115,14 +115,24 @@ fn pk_solve(model: &Model, aero: &Aeroelastic, prev: &Branch) -> Option<Branch> 
         let eig = a.clone().complex_eigenvalues();
         let mut cands: Vec<Complex64> = eig.iter().copied().filter(|l| l.im > 1e-9).collect();
         // The three eigenvalues nearest to the previous one, then the best eigenvector match.
-        cands.sort_by(|x, y| (x - prev.lambda).norm().total_cmp(&(y - prev.lambda).norm()));
+        cands.sort_by(|x, y| {
+            (x - prev.lambda)
+                .norm()
+                .total_cmp(&(y - prev.lambda).norm())
+        });
         cands.truncate(3);
         let mut pick: Option<(f64, Branch)> = None;
         for l in cands {
             if let Some(v) = eigenvector(&a, l) {
                 let score = mac(&v, &prev.vector);
                 if pick.as_ref().is_none_or(|(s, _)| score > *s) {
-                    pick = Some((score, Branch { lambda: l, vector: v }));
+                    pick = Some((
+                        score,
+                        Branch {
+                            lambda: l,
+                            vector: v,
+                        },
+                    ));
                 }
             }
         }
@@ -145,7 +155,10 @@ fn still_air(model: &Model) -> Vec<Branch> {
             let (w, z) = (model.modes.omega(i), model.modes.damping[i]);
             let mut v = DVector::zeros(m);
             v[i] = Complex64::new(1.0, 0.0);
-            Branch { lambda: Complex64::new(-z * w, w * (1.0 - z * z).sqrt()), vector: v }
+            Branch {
+                lambda: Complex64::new(-z * w, w * (1.0 - z * z).sqrt()),
+                vector: v,
+            }
         })
         .collect()
 }
@@ -168,19 +181,30 @@ fn track(model: &Model, site: &Site, speed: f64, from: &[Branch]) -> Vec<Branch>
 /// p-k sweep over the ascending `speeds` (m/s), refined to steps of at most `max_step` m/s
 /// for tracking; returns the branches at the requested speeds and the first onset, located by
 /// bisection to 1e-7 relative. `progress` is called after each requested speed.
-pub fn pk_sweep(model: &Model, site: &Site, speeds: &[f64], max_step: f64, mut progress: impl FnMut(usize)) -> (PkSweep, Option<Onset>) {
+pub fn pk_sweep(
+    model: &Model,
+    site: &Site,
+    speeds: &[f64],
+    max_step: f64,
+    mut progress: impl FnMut(usize),
+) -> (PkSweep, Option<Onset>) {
     let mut out = PkSweep::default();
     let mut onset = None;
     let mut state = still_air(model);
     let mut u_prev = 0.0f64;
     let record = |out: &mut PkSweep, u: f64, st: &[Branch]| {
         out.speeds_m_s.push(u);
-        out.frequency_hz.push(st.iter().map(Branch::frequency_hz).collect());
+        out.frequency_hz
+            .push(st.iter().map(Branch::frequency_hz).collect());
         out.damping.push(st.iter().map(Branch::damping).collect());
     };
     for (si, &u) in speeds.iter().enumerate() {
         // Sub-steps from u_prev to u.
-        let start = if u_prev == 0.0 { (0.02 * u).min(max_step).max(1e-3) } else { u_prev };
+        let start = if u_prev == 0.0 {
+            (0.02 * u).min(max_step).max(1e-3)
+        } else {
+            u_prev
+        };
         let n = (((u - start) / max_step).ceil() as usize).max(1);
         if u_prev == 0.0 {
             state = track(model, site, start, &state);
@@ -190,7 +214,9 @@ pub fn pk_sweep(model: &Model, site: &Site, speeds: &[f64], max_step: f64, mut p
             let uk = start + (u - start) * k as f64 / n as f64;
             let next = track(model, site, uk, &state);
             if onset.is_none() {
-                if let Some(i) = (0..next.len()).find(|i| next[*i].damping() < 0.0 && state[*i].damping() >= 0.0) {
+                if let Some(i) =
+                    (0..next.len()).find(|i| next[*i].damping() < 0.0 && state[*i].damping() >= 0.0)
+                {
                     onset = Some(bisect(model, site, u_prev, uk, &state, i));
                 }
             }
@@ -217,7 +243,11 @@ fn bisect(model: &Model, site: &Site, lo: f64, hi: f64, from: &[Branch], mode: u
             lo = mid;
         }
     }
-    Onset { speed_m_s: 0.5 * (lo + hi), frequency_hz: at_hi.frequency_hz(), mode }
+    Onset {
+        speed_m_s: 0.5 * (lo + hi),
+        frequency_hz: at_hi.frequency_hz(),
+        mode,
+    }
 }
 
 /// Height and half-power width of one modal response peak.
@@ -248,9 +278,15 @@ fn modal_peak(aero: &Aeroelastic, sq: &DMatrix<Complex64>, j: usize, n_guess: f6
     // S_q,jj = h_jᵀ S_Q h̄_j with h_j the j-th row of H = B⁻¹, i.e. Bᵀ h_j = e_j.
     let mut s = |n: f64| -> f64 {
         aero.impedance(2.0 * PI * n, &mut b, &mut c, &mut k);
-        let Some(h) = b.transpose().lu().solve(&ej) else { return f64::MAX };
+        let Some(h) = b.transpose().lu().solve(&ej) else {
+            return f64::MAX;
+        };
         let r = (h.transpose() * sq * h.map(|x| x.conj()))[(0, 0)].re;
-        if r.is_finite() { r } else { f64::MAX }
+        if r.is_finite() {
+            r
+        } else {
+            f64::MAX
+        }
     };
     let (lo, hi) = (0.85 * n_guess, 1.15 * n_guess);
     let pts = 120;
@@ -297,7 +333,11 @@ fn modal_peak(aero: &Aeroelastic, sq: &DMatrix<Complex64>, j: usize, n_guess: f6
                 let (mut p, mut q) = (inner, x);
                 for _ in 0..100 {
                     let mid = 0.5 * (p + q);
-                    if s(mid) < 0.5 * hp { q = mid } else { p = mid }
+                    if s(mid) < 0.5 * hp {
+                        q = mid
+                    } else {
+                        p = mid
+                    }
                     if (q - p).abs() < 1e-12 * np {
                         break;
                     }
@@ -312,13 +352,22 @@ fn modal_peak(aero: &Aeroelastic, sq: &DMatrix<Complex64>, j: usize, n_guess: f6
         }
     };
     let (n1, n2) = (half(-1.0)?, half(1.0)?);
-    Some(Peak { frequency_hz: np, height: hp, width_hz: n2 - n1 })
+    Some(Peak {
+        frequency_hz: np,
+        height: hp,
+        width_hz: n2 - n1,
+    })
 }
 
 /// The spectral-peak method (a): widths of every modal peak at the `speeds` (ascending, m/s),
 /// then golden-section search of the width's minimum for each mode whose width has an interior
 /// minimum; the onset is the lowest such minimum with ζ below 1e-3.
-pub fn spectral_peak_onset(model: &Model, site: &Site, speeds: &[f64], mut progress: impl FnMut(usize)) -> (Vec<Vec<Option<Peak>>>, Option<Onset>) {
+pub fn spectral_peak_onset(
+    model: &Model,
+    site: &Site,
+    speeds: &[f64],
+    mut progress: impl FnMut(usize),
+) -> (Vec<Vec<Option<Peak>>>, Option<Onset>) {
     let m = model.modes.len();
     let mut guess: Vec<f64> = model.modes.frequencies_hz.clone();
     let zero = vec![0.0; model.nodes.len()];
@@ -333,7 +382,10 @@ pub fn spectral_peak_onset(model: &Model, site: &Site, speeds: &[f64], mut progr
         #[cfg(feature = "parallel")]
         {
             use rayon::prelude::*;
-            modes.par_iter().map_init(|| loads.workspace(), |ws, &j| one(ws, j)).collect()
+            modes
+                .par_iter()
+                .map_init(|| loads.workspace(), |ws, &j| one(ws, j))
+                .collect()
         }
         #[cfg(not(feature = "parallel"))]
         {
@@ -355,7 +407,10 @@ pub fn spectral_peak_onset(model: &Model, site: &Site, speeds: &[f64], mut progr
     }
     let mut onset: Option<Onset> = None;
     for j in 0..m {
-        let z: Vec<f64> = table.iter().map(|r| r[j].map_or(f64::INFINITY, |p| p.damping())).collect();
+        let z: Vec<f64> = table
+            .iter()
+            .map(|r| r[j].map_or(f64::INFINITY, |p| p.damping()))
+            .collect();
         // Interior local minima of the width, in ascending speed; the first that reaches zero
         // is this mode's onset.
         for k in 1..z.len().saturating_sub(1) {
@@ -373,10 +428,13 @@ pub fn spectral_peak_onset(model: &Model, site: &Site, speeds: &[f64], mut progr
     (table, onset)
 }
 
+/// Peaks of the listed modes at a speed, given frequency guesses.
+type PeaksAt<'a> = dyn Fn(f64, &[f64], &[usize]) -> Vec<Option<Peak>> + 'a;
+
 /// Golden-section search of the width minimum of mode `j` on [U_{k−1}, U_{k+1}]; an onset if
 /// the minimum width is below ζ = 1e-3.
 fn refine_width_minimum(
-    peaks_at: &dyn Fn(f64, &[f64], &[usize]) -> Vec<Option<Peak>>,
+    peaks_at: &PeaksAt,
     guess: &[f64],
     table: &[Vec<Option<Peak>>],
     speeds: &[f64],
@@ -418,6 +476,10 @@ fn refine_width_minimum(
             }
         }
         let (u, (zmin, f)) = if f1.0 < f2.0 { (x1, f1) } else { (x2, f2) };
-        (zmin < 1e-3).then_some(Onset { speed_m_s: u, frequency_hz: f, mode: j })
+        (zmin < 1e-3).then_some(Onset {
+            speed_m_s: u,
+            frequency_hz: f,
+            mode: j,
+        })
     }
 }

@@ -12,7 +12,14 @@ pub struct Grid {
 /// (frequency n_i in Hz, total damping ratio ζ_i) a band of ±min(max(10 ζ_i n_i, 3·step), 0.3 n_i)
 /// refined to min(`resonance_step_hz`, ζ_i n_i/4), so that every half-power band holds at
 /// least eight points. `refine` divides every spacing (2 halves them, for convergence checks).
-pub fn build(f_min: f64, f_max: f64, step_hz: f64, resonance_step_hz: f64, resonances: &[(f64, f64)], refine: f64) -> Grid {
+pub fn build(
+    f_min: f64,
+    f_max: f64,
+    step_hz: f64,
+    resonance_step_hz: f64,
+    resonances: &[(f64, f64)],
+    refine: f64,
+) -> Grid {
     let step = step_hz / refine;
     let mut pts: Vec<f64> = Vec::new();
     let nb = ((f_max - f_min) / step).ceil() as usize;
@@ -41,7 +48,10 @@ pub fn build(f_min: f64, f_max: f64, step_hz: f64, resonance_step_hz: f64, reson
         let hi = if i + 1 < n { pts[i + 1] - pts[i] } else { 0.0 };
         w[i] = 0.5 * (lo + hi);
     }
-    Grid { n_hz: pts, weight_hz: w }
+    Grid {
+        n_hz: pts,
+        weight_hz: w,
+    }
 }
 
 #[cfg(test)]

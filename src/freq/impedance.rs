@@ -46,7 +46,11 @@ impl<'a> Aeroelastic<'a> {
                     Some(g) => g,
                     None => {
                         keys.push(key);
-                        groups.push(AeroGroup { member: mi, speed: 0.0, g: vec![DMatrix::zeros(m, m); 9] });
+                        groups.push(AeroGroup {
+                            member: mi,
+                            speed: 0.0,
+                            g: vec![DMatrix::zeros(m, m); 9],
+                        });
                         weights.push(0.0);
                         groups.len() - 1
                     }
@@ -72,7 +76,11 @@ impl<'a> Aeroelastic<'a> {
             g.speed = if *w > 0.0 { g.speed / w } else { speed };
         }
         groups.retain(|g| g.speed > 0.0);
-        Aeroelastic { model, rho: site.air_density, groups }
+        Aeroelastic {
+            model,
+            rho: site.air_density,
+            groups,
+        }
     }
 
     /// Modal aeroelastic damping and stiffness Φᵀ C_Ae Φ and Φᵀ K_Ae Φ (Eq. 18-20, 52) at the
@@ -105,7 +113,13 @@ impl<'a> Aeroelastic<'a> {
 
     /// The modal impedance B̃_c(ω) = −ω² I + iω 2ζ_iω_i + Ω² − (iω C̃_Ae + K̃_Ae) (Eq. 52) for
     /// mass-normalised modes, into `out`; `c`, `k` are scratch (M × M).
-    pub fn impedance(&self, omega: f64, out: &mut DMatrix<Complex64>, c: &mut DMatrix<f64>, k: &mut DMatrix<f64>) {
+    pub fn impedance(
+        &self,
+        omega: f64,
+        out: &mut DMatrix<Complex64>,
+        c: &mut DMatrix<f64>,
+        k: &mut DMatrix<f64>,
+    ) {
         self.matrices(omega, c, k);
         let modes = &self.model.modes;
         let m = modes.len();
@@ -114,7 +128,8 @@ impl<'a> Aeroelastic<'a> {
                 out[(i, j)] = Complex64::new(-k[(i, j)], -omega * c[(i, j)]);
             }
             let wi = modes.omega(i);
-            out[(i, i)] += Complex64::new(wi * wi - omega * omega, omega * 2.0 * modes.damping[i] * wi);
+            out[(i, i)] +=
+                Complex64::new(wi * wi - omega * omega, omega * 2.0 * modes.damping[i] * wi);
         }
     }
 }

@@ -9,7 +9,7 @@
 //! which for exponential coherence along a straight member are applied in O(N) (semiseparable;
 //! [`super::semisep`]) and otherwise densely.
 
-use super::semisep::exp_kernel_apply;
+use super::semisep::lumped_exp_apply;
 use crate::aero::StaticCoefficients;
 use crate::structure::lumping::{corrected_pair_correlation, j_self};
 use crate::structure::{MemberKind, Model};
@@ -101,7 +101,11 @@ impl EsduPair {
             return EsduPair::default();
         }
         let r = d2 / (2.0 * ((yl * s.dy).powi(2) + (zl * s.dz).powi(2)).sqrt());
-        EsduPair { base: (0.747 * r).powi(2), b: 0.175 * r.powf(0.2), c0: 1.6 * r.powf(0.13) }
+        EsduPair {
+            base: (0.747 * r).powi(2),
+            b: 0.175 * r.powf(0.2),
+            c0: 1.6 * r.powf(0.13),
+        }
     }
 
     /// ln χ of Eq. 45 for ω²Δ²/Ū_m² = `w2`; (k, p) = (1.15, 0.75) for u, (0.65, 0.65) for w.
@@ -130,7 +134,13 @@ pub struct Workspace {
 impl<'a> LoadState<'a> {
     /// Prepares the loads at reference speed `speed` (m/s) with the static twist `twist_rad`
     /// per model node (nose-up) added to each member's angle of attack.
-    pub fn new(model: &'a Model, site: &'a Site, speed: f64, twist_rad: &[f64], path: CoherencePath) -> Self {
+    pub fn new(
+        model: &'a Model,
+        site: &'a Site,
+        speed: f64,
+        twist_rad: &[f64],
+        path: CoherencePath,
+    ) -> Self {
         let frame = &model.frame;
         let mut nodes = Vec::new();
         let mut blocks = Vec::new();
@@ -139,7 +149,10 @@ impl<'a> LoadState<'a> {
             let mut idx: Vec<usize> = (0..m.nodes.len()).collect();
             let pts: Vec<[f64; 3]> = m.nodes.iter().map(|k| model.nodes[*k].position).collect();
             let lat = 1 - frame.along_axis;
-            let level = pts.iter().all(|p| (p[2] - pts[0][2]).abs() < 1e-6 && (p[frame.along_axis] - pts[0][frame.along_axis]).abs() < 1e-6);
+            let level = pts.iter().all(|p| {
+                (p[2] - pts[0][2]).abs() < 1e-6
+                    && (p[frame.along_axis] - pts[0][frame.along_axis]).abs() < 1e-6
+            });
             let qualifies = path == CoherencePath::Fast
                 && level
                 && m.kind != MemberKind::Cable
@@ -156,33 +169,61 @@ impl<'a> LoadState<'a> {
                 });
             }
             for &k in &idx {
-                nodes.push(LoadNode { member: mi, node: m.nodes[k], l: m.interference_m[k] });
+                nodes.push(LoadNode {
+                    member: mi,
+                    node: m.nodes[k],
+                    l: m.interference_m[k],
+                });
             }
             let line = qualifies.then(|| idx.iter().map(|k| pts[*k][lat]).collect());
             // Unit separation along the member (its first segment), or lateral.
             let unit = if pts.len() > 1 {
                 let s = frame.separation(&pts[0], &pts[pts.len() - 1]);
                 let len = (s.dy * s.dy + s.dz * s.dz).sqrt().max(1e-9);
-                crate::wind::Separation { dx: 0.0, dy: s.dy / len, dz: s.dz / len }
+                crate::wind::Separation {
+                    dx: 0.0,
+                    dy: s.dy / len,
+                    dz: s.dz / len,
+                }
             } else {
-                crate::wind::Separation { dx: 0.0, dy: 1.0, dz: 0.0 }
+                crate::wind::Separation {
+                    dx: 0.0,
+                    dy: 1.0,
+                    dz: 0.0,
+                }
             };
-            blocks.push(Block { start, end: nodes.len(), line, unit });
+            blocks.push(Block {
+                start,
+                end: nodes.len(),
+                line,
+                unit,
+            });
         }
         let nl = nodes.len();
-        let heights: Vec<f64> = nodes.iter().map(|n| frame.height(&model.nodes[n.node].position)).collect();
+        let heights: Vec<f64> = nodes
+            .iter()
+            .map(|n| frame.height(&model.nodes[n.node].position))
+            .collect();
         let speed_a: Vec<f64> = heights.iter().map(|z| site.mean_speed(*z, speed)).collect();
         let turb: Vec<PointTurbulence> = heights.iter().map(|z| site.point(*z, speed)).collect();
         let coef = nodes
             .iter()
-            .map(|n| model.members[n.member].aero.coefficients.at_twist(twist_rad.get(n.node).copied().unwrap_or(0.0)))
+            .map(|n| {
+                model.members[n.member]
+                    .aero
+                    .coefficients
+                    .at_twist(twist_rad.get(n.node).copied().unwrap_or(0.0))
+            })
             .collect();
         // Admittance groups: one per member and speed bucket of 0.25 %.
         let mut groups: Vec<(usize, f64)> = Vec::new();
         let mut keys: Vec<(usize, i64)> = Vec::new();
         let mut group_of = Vec::with_capacity(nl);
         for (a, n) in nodes.iter().enumerate() {
-            let key = (n.member, ((speed_a[a] / speed).ln() / 0.0025).round() as i64);
+            let key = (
+                n.member,
+                ((speed_a[a] / speed).ln() / 0.0025).round() as i64,
+            );
             let g = match keys.iter().position(|k| *k == key) {
                 Some(g) => g,
                 None => {
@@ -229,7 +270,20 @@ impl<'a> LoadState<'a> {
             }
         }
         let any_dense = !dense_pairs.is_empty();
-        LoadState { model, site, nodes, blocks, speed: speed_a, turb, coef, phi, groups, group_of, dense_pairs, any_dense }
+        LoadState {
+            model,
+            site,
+            nodes,
+            blocks,
+            speed: speed_a,
+            turb,
+            coef,
+            phi,
+            groups,
+            group_of,
+            dense_pairs,
+            any_dense,
+        }
     }
 
     /// Number of load nodes.
@@ -254,7 +308,7 @@ impl<'a> LoadState<'a> {
             cww: DMatrix::zeros(dense, dense),
             cuw: DMatrix::zeros(dense, dense),
             g: DMatrix::zeros(m2, m2),
-            scratch: vec![0.0; nl.max(1)],
+            scratch: vec![0.0; 2 * nl.max(1)],
             tmp_in: vec![0.0; nl * m2],
             tmp_out: vec![0.0; nl * m2],
         }
@@ -264,13 +318,22 @@ impl<'a> LoadState<'a> {
     fn ln_coherence(&self, p: &Pair, omega: f64) -> (f64, f64) {
         match self.site.coherence {
             CoherenceModel::Exponential { cu, cw } => {
-                let d = |c: [f64; 3]| ((c[0] * p.sep.dx).powi(2) + (c[1] * p.sep.dy).powi(2) + (c[2] * p.sep.dz).powi(2)).sqrt();
+                let d = |c: [f64; 3]| {
+                    ((c[0] * p.sep.dx).powi(2)
+                        + (c[1] * p.sep.dy).powi(2)
+                        + (c[2] * p.sep.dz).powi(2))
+                    .sqrt()
+                };
                 let f = -omega / (PI * p.sum_speed);
                 (f * d(cu), f * d(cw))
             }
             CoherenceModel::Esdu86010 => {
-                let w2 = omega * omega / (p.u_mid * p.u_mid) * (p.sep.dy * p.sep.dy + p.sep.dz * p.sep.dz);
-                (p.esdu_u.ln_chi(w2, 1.15, 0.75), p.esdu_w.ln_chi(w2, 0.65, 0.65))
+                let w2 = omega * omega / (p.u_mid * p.u_mid)
+                    * (p.sep.dy * p.sep.dy + p.sep.dz * p.sep.dz);
+                (
+                    p.esdu_u.ln_chi(w2, 1.15, 0.75),
+                    p.esdu_w.ln_chi(w2, 0.65, 0.65),
+                )
             }
         }
     }
@@ -283,7 +346,9 @@ impl<'a> LoadState<'a> {
         let u = self.speed[a];
         match self.site.coherence {
             CoherenceModel::Exponential { cu, cw } => {
-                let d = |c: [f64; 3]| ((c[1] * blk.unit.dy).powi(2) + (c[2] * blk.unit.dz).powi(2)).sqrt();
+                let d = |c: [f64; 3]| {
+                    ((c[1] * blk.unit.dy).powi(2) + (c[2] * blk.unit.dz).powi(2)).sqrt()
+                };
                 let f = omega / (2.0 * PI * u);
                 (f * d(cu), f * d(cw))
             }
@@ -320,17 +385,33 @@ impl<'a> LoadState<'a> {
             let g = self.coef[a].global();
             let th = &theta[self.group_of[a]];
             let s = 0.5 * rho * self.speed[a] * b * self.nodes[a].l; // q̄Bl/Ū
-            // Pylons and cables carry drag only (thesis §5.1).
+                                                                     // Pylons and cables carry drag only (thesis §5.1).
             let lift_moment = mem.kind == MemberKind::Deck;
             let au = [
                 th[0][0] * (2.0 * g.ch * s),
-                if lift_moment { th[1][0] * (2.0 * g.cv * s) } else { Complex64::new(0.0, 0.0) },
-                if lift_moment { th[2][0] * (2.0 * b * g.cm * s) } else { Complex64::new(0.0, 0.0) },
+                if lift_moment {
+                    th[1][0] * (2.0 * g.cv * s)
+                } else {
+                    Complex64::new(0.0, 0.0)
+                },
+                if lift_moment {
+                    th[2][0] * (2.0 * b * g.cm * s)
+                } else {
+                    Complex64::new(0.0, 0.0)
+                },
             ];
             let aw = [
                 th[0][1] * (g.dch * s),
-                if lift_moment { th[1][1] * (g.dcv * s) } else { Complex64::new(0.0, 0.0) },
-                if lift_moment { th[2][1] * (b * g.dcm * s) } else { Complex64::new(0.0, 0.0) },
+                if lift_moment {
+                    th[1][1] * (g.dcv * s)
+                } else {
+                    Complex64::new(0.0, 0.0)
+                },
+                if lift_moment {
+                    th[2][1] * (b * g.dcm * s)
+                } else {
+                    Complex64::new(0.0, 0.0)
+                },
             ];
             let t = &self.turb[a];
             let su = t.s_uu(n_hz).sqrt();
@@ -344,7 +425,12 @@ impl<'a> LoadState<'a> {
                     bu += au[d] * p;
                     bw += aw[d] * p;
                 }
-                let rows = [(0, bu * su), (nl, bw * sw), (2 * nl, bu * sc), (3 * nl, bw * sc)];
+                let rows = [
+                    (0, bu * su),
+                    (nl, bw * sw),
+                    (2 * nl, bu * sc),
+                    (3 * nl, bw * sc),
+                ];
                 for (off, v) in rows {
                     ws.x[(off + a, i)] = v.re;
                     ws.x[(off + a, m + i)] = v.im;
@@ -360,7 +446,7 @@ impl<'a> LoadState<'a> {
             for p in &self.dense_pairs {
                 let (lu, lw) = self.ln_coherence(p, omega);
                 let luw = 0.5 * (lu + lw); // Eq. 47
-                // The coherence times the correction J (app. A).
+                                           // The coherence times the correction J (app. A).
                 let (vu, vw, vuw) = if p.a == p.b {
                     let (du, dw) = self.unit_decay(p.a, omega);
                     let l = self.nodes[p.a].l;
@@ -377,8 +463,20 @@ impl<'a> LoadState<'a> {
                     mat[(p.b, p.a)] = v;
                 }
             }
-            let Workspace { x, y, cuu, cww, cuw, .. } = ws;
-            for (row, c, src, sign) in [(0, &*cuu, 0, 1.0), (nl, &*cww, nl, 1.0), (2 * nl, &*cuw, 3 * nl, -1.0), (3 * nl, &*cuw, 2 * nl, -1.0)] {
+            let Workspace {
+                x,
+                y,
+                cuu,
+                cww,
+                cuw,
+                ..
+            } = ws;
+            for (row, c, src, sign) in [
+                (0, &*cuu, 0, 1.0),
+                (nl, &*cww, nl, 1.0),
+                (2 * nl, &*cuw, 3 * nl, -1.0),
+                (3 * nl, &*cuw, 2 * nl, -1.0),
+            ] {
                 let xs = x.rows(src, nl);
                 y.rows_mut(row, nl).gemm(sign, c, &xs, 1.0);
             }
@@ -407,35 +505,43 @@ impl<'a> LoadState<'a> {
         }
     }
 
-    /// The O(N) product for one straight, level member with exponential coherence:
-    /// C = D E D + diag(J_ii − shc²) with E_ab = e^(−a|s_a − s_b|), D = diag(sinh(al/2)/(al/2)),
-    /// which is J_AB (Eq. A5) off the diagonal and J_ii (Eq. A4) on it.
+    /// The O(N) product for one straight, level member with exponential coherence: the kernel
+    /// e^(−a|Δs|) J_AB off the diagonal and J_ii on it ([`lumped_exp_apply`]).
     fn apply_line(&self, blk: &Block, line: &[f64], omega: f64, ws: &mut Workspace) {
-        let CoherenceModel::Exponential { cu, cw } = self.site.coherence else { return };
+        let CoherenceModel::Exponential { cu, cw } = self.site.coherence else {
+            return;
+        };
         let n = blk.end - blk.start;
         let nl = self.nodes.len();
         let cols = ws.x.ncols();
         let u = self.speed[blk.start];
         let f = omega / (2.0 * PI * u);
         let (au, aw) = (f * cu[1], f * cw[1]);
-        let terms = [(0usize, 0usize, au, 1.0), (nl, nl, aw, 1.0), (2 * nl, 3 * nl, 0.5 * (au + aw), -1.0), (3 * nl, 2 * nl, 0.5 * (au + aw), -1.0)];
+        let terms = [
+            (0usize, 0usize, au, 1.0),
+            (nl, nl, aw, 1.0),
+            (2 * nl, 3 * nl, 0.5 * (au + aw), -1.0),
+            (3 * nl, 2 * nl, 0.5 * (au + aw), -1.0),
+        ];
+        let ls: Vec<f64> = (blk.start..blk.end).map(|k| self.nodes[k].l).collect();
         for (dst, src, a, sign) in terms {
-            let shc: Vec<f64> = (blk.start..blk.end).map(|k| {
-                // Clamped: beyond it the neighbours are incoherent and D E D is negligible.
-                let x = (0.5 * a * self.nodes[k].l).min(300.0);
-                if x.abs() < 1e-4 { 1.0 + x * x / 6.0 } else { x.sinh() / x }
-            }).collect();
             for c in 0..cols {
                 for k in 0..n {
-                    ws.tmp_in[c * n + k] = shc[k] * ws.x[(src + blk.start + k, c)];
+                    ws.tmp_in[c * n + k] = ws.x[(src + blk.start + k, c)];
                 }
             }
-            exp_kernel_apply(line, a, &ws.tmp_in[..n * cols], &mut ws.tmp_out[..n * cols], cols, &mut ws.scratch);
+            lumped_exp_apply(
+                line,
+                &ls,
+                a,
+                &ws.tmp_in[..n * cols],
+                &mut ws.tmp_out[..n * cols],
+                cols,
+                &mut ws.scratch[..2 * n],
+            );
             for c in 0..cols {
                 for k in 0..n {
-                    let xa = ws.x[(src + blk.start + k, c)];
-                    let diag = j_self(a, self.nodes[blk.start + k].l) - shc[k] * shc[k];
-                    ws.y[(dst + blk.start + k, c)] += sign * (shc[k] * ws.tmp_out[c * n + k] + diag * xa);
+                    ws.y[(dst + blk.start + k, c)] += sign * ws.tmp_out[c * n + k];
                 }
             }
         }

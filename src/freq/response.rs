@@ -22,7 +22,13 @@ pub struct Buffeting {
 
 /// Integrates the buffeting response over the grid (Eq. 55-59), in parallel over frequencies.
 /// `rows` are the mode-shape rows (3·node + dof) whose spectra are kept.
-pub fn buffeting(loads: &LoadState, aero: &Aeroelastic, shapes: &DMatrix<f64>, grid: &Grid, rows: &[usize]) -> Buffeting {
+pub fn buffeting(
+    loads: &LoadState,
+    aero: &Aeroelastic,
+    shapes: &DMatrix<f64>,
+    grid: &Grid,
+    rows: &[usize],
+) -> Buffeting {
     let m = shapes.ncols();
     let nf = grid.n_hz.len();
     let chunk = 32;
@@ -84,7 +90,9 @@ pub fn buffeting(loads: &LoadState, aero: &Aeroelastic, shapes: &DMatrix<f64>, g
 /// S_q = B⁻¹ S_Q B⁻ᴴ (Eq. 58 with H̃ = B̃⁻¹, Eq. 53).
 pub fn response_spectrum(b: &DMatrix<Complex64>, sq: &DMatrix<Complex64>) -> DMatrix<Complex64> {
     let lu = b.clone().lu();
-    let x = lu.solve(sq).unwrap_or_else(|| DMatrix::from_element(sq.nrows(), sq.ncols(), Complex64::new(f64::INFINITY, 0.0)));
+    let x = lu.solve(sq).unwrap_or_else(|| {
+        DMatrix::from_element(sq.nrows(), sq.ncols(), Complex64::new(f64::INFINITY, 0.0))
+    });
     let y = lu.solve(&x.adjoint()).unwrap_or(x);
     y.adjoint()
 }
@@ -125,7 +133,9 @@ pub fn correlation(cov: &DMatrix<f64>) -> DMatrix<f64> {
 pub fn nodal_variance_eq61(phi: &[f64], cov: &DMatrix<f64>) -> f64 {
     let mu = correlation(cov);
     let m = phi.len();
-    let sx: Vec<f64> = (0..m).map(|i| (phi[i] * phi[i] * cov[(i, i)]).sqrt()).collect();
+    let sx: Vec<f64> = (0..m)
+        .map(|i| (phi[i] * phi[i] * cov[(i, i)]).sqrt())
+        .collect();
     let mut v = 0.0;
     for i in 0..m {
         for j in 0..m {
@@ -168,13 +178,21 @@ pub fn dof_stats(phi: &[f64], cov: &[DMatrix<f64>; 4], t_s: f64) -> DofStats {
             let v = nalgebra::DVector::from_column_slice(phi);
             let var = v.dot(&(c * &v));
             // Round-off can leave a tiny negative variance; NaN stays NaN (never hidden).
-            if var < 0.0 { 0.0 } else { var.sqrt() }
+            if var < 0.0 {
+                0.0
+            } else {
+                var.sqrt()
+            }
         })
         .collect();
     let mut s = DofStats::default();
     for g in 0..3 {
         s.rms[g] = sig[g];
-        s.upcrossing_hz[g] = if sig[g] > 0.0 { sig[g + 1] / (2.0 * PI * sig[g]) } else { 0.0 };
+        s.upcrossing_hz[g] = if sig[g] > 0.0 {
+            sig[g + 1] / (2.0 * PI * sig[g])
+        } else {
+            0.0
+        };
         s.peak_factor[g] = peak_factor(s.upcrossing_hz[g], t_s);
         s.peak[g] = s.peak_factor[g] * sig[g];
     }

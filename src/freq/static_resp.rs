@@ -27,10 +27,22 @@ pub fn static_system(model: &Model, site: &Site, speed: f64) -> (DVector<f64>, D
             let z = model.frame.height(&model.nodes[node].position);
             let u = site.mean_speed(z, speed);
             let s = 0.5 * site.air_density * u * u * b * mem.interference_m[k];
-            let f0 = if deck { [c.cd, -c.cl, b * c.cm] } else { [c.cd, 0.0, 0.0] };
-            let f1 = if deck { [c.dcd, -c.dcl, b * c.dcm] } else { [0.0; 3] };
+            let f0 = if deck {
+                [c.cd, -c.cl, b * c.cm]
+            } else {
+                [c.cd, 0.0, 0.0]
+            };
+            let f1 = if deck {
+                [c.dcd, -c.dcl, b * c.dcm]
+            } else {
+                [0.0; 3]
+            };
             for i in 0..m {
-                let pi = [phi[(3 * node, i)], phi[(3 * node + 1, i)], phi[(3 * node + 2, i)]];
+                let pi = [
+                    phi[(3 * node, i)],
+                    phi[(3 * node + 1, i)],
+                    phi[(3 * node + 2, i)],
+                ];
                 let p0: f64 = (0..3).map(|d| pi[d] * f0[d]).sum();
                 let p1: f64 = (0..3).map(|d| pi[d] * f1[d]).sum();
                 q0[i] += s * p0;
@@ -62,7 +74,13 @@ pub fn static_modal(model: &Model, site: &Site, speed: f64) -> Option<DVector<f6
 }
 
 /// The thesis's sub-stepping iteration q ← Ω⁻²(Q₀ + A q), `iters` times from `q`.
-pub fn fixed_point(model: &Model, site: &Site, speed: f64, q: &DVector<f64>, iters: usize) -> DVector<f64> {
+pub fn fixed_point(
+    model: &Model,
+    site: &Site,
+    speed: f64,
+    q: &DVector<f64>,
+    iters: usize,
+) -> DVector<f64> {
     let (q0, a) = static_system(model, site, speed);
     let mut q = q.clone();
     for _ in 0..iters {

@@ -27,7 +27,12 @@ pub struct SweepOptions {
 
 impl Default for SweepOptions {
     fn default() -> Self {
-        SweepOptions { path: CoherencePath::Fast, grid_refine: 1.0, pk_step_m_s: 0.25, spectral_peak: true }
+        SweepOptions {
+            path: CoherencePath::Fast,
+            grid_refine: 1.0,
+            pk_step_m_s: 0.25,
+            spectral_peak: true,
+        }
     }
 }
 
@@ -103,18 +108,29 @@ pub struct Sweep {
 
 /// The flutter onset by both methods over the case's speeds (extended by 30 % above the top
 /// speed so that an onset at the top is bracketed).
-pub fn flutter(case: &Case, opt: &SweepOptions, mut progress: impl FnMut(&str, usize, usize)) -> (PkSweep, FlutterSummary) {
+pub fn flutter(
+    case: &Case,
+    opt: &SweepOptions,
+    mut progress: impl FnMut(&str, usize, usize),
+) -> (PkSweep, FlutterSummary) {
     let model = &case.model;
     let site = &case.site;
     let speeds = &case.analysis.wind_speeds_m_s;
     let n = speeds.len();
-    let (pk, pk_onset) = pk_sweep(model, site, speeds, opt.pk_step_m_s, |i| progress("p-k", i + 1, n));
+    let (pk, pk_onset) = pk_sweep(model, site, speeds, opt.pk_step_m_s, |i| {
+        progress("p-k", i + 1, n)
+    });
     let sp = if opt.spectral_peak && !speeds.is_empty() {
         let top = speeds[n - 1] * 1.3;
         let lo = speeds[0].min(0.2 * top);
         let k = 40;
-        let grid: Vec<f64> = (0..=k).map(|i| lo + (top - lo) * i as f64 / k as f64).collect();
-        spectral_peak_onset(model, site, &grid, |i| progress("spectral peaks", i + 1, k + 1)).1
+        let grid: Vec<f64> = (0..=k)
+            .map(|i| lo + (top - lo) * i as f64 / k as f64)
+            .collect();
+        spectral_peak_onset(model, site, &grid, |i| {
+            progress("spectral peaks", i + 1, k + 1)
+        })
+        .1
     } else {
         None
     };
@@ -123,12 +139,20 @@ pub fn flutter(case: &Case, opt: &SweepOptions, mut progress: impl FnMut(&str, u
         (Some(a), Some(b)) => Some(100.0 * (b.speed_m_s - a.speed_m_s).abs() / a.speed_m_s),
         _ => None,
     };
-    let one = |o: Option<Onset>| o.map(|o| Onset { mode: o.mode + 1, ..o });
+    let one = |o: Option<Onset>| {
+        o.map(|o| Onset {
+            mode: o.mode + 1,
+            ..o
+        })
+    };
     let summary = FlutterSummary {
         speed_m_s: main.map(|o| o.speed_m_s),
         frequency_hz: main.map(|o| o.frequency_hz),
         mode: main.map(|o| o.mode + 1),
-        method: FlutterMethods { spectral_peak: one(sp), pk_eigen: one(pk_onset) },
+        method: FlutterMethods {
+            spectral_peak: one(sp),
+            pk_eigen: one(pk_onset),
+        },
         agreement_percent: agreement,
     };
     (pk, summary)
@@ -136,13 +160,30 @@ pub fn flutter(case: &Case, opt: &SweepOptions, mut progress: impl FnMut(&str, u
 
 /// Buffeting at one speed with the given in-wind modes (frequency Hz, damping ratio) and
 /// static twist per model node.
-pub fn buffeting_at(case: &Case, speed: f64, twist: &[f64], inwind: &[(f64, f64)], opt: &SweepOptions) -> (Grid, super::response::Buffeting) {
+pub fn buffeting_at(
+    case: &Case,
+    speed: f64,
+    twist: &[f64],
+    inwind: &[(f64, f64)],
+    opt: &SweepOptions,
+) -> (Grid, super::response::Buffeting) {
     let model = &case.model;
     let a = &case.analysis;
     let loads = LoadState::new(model, &case.site, speed, twist, opt.path);
     let aero = Aeroelastic::new(model, &case.site, speed);
-    let g = grid::build(a.frequency_min_hz, a.frequency_max_hz, a.frequency_step_hz, a.resonance_step_hz, inwind, opt.grid_refine);
-    let rows: Vec<usize> = a.output_nodes.iter().flat_map(|k| [3 * k, 3 * k + 1, 3 * k + 2]).collect();
+    let g = grid::build(
+        a.frequency_min_hz,
+        a.frequency_max_hz,
+        a.frequency_step_hz,
+        a.resonance_step_hz,
+        inwind,
+        opt.grid_refine,
+    );
+    let rows: Vec<usize> = a
+        .output_nodes
+        .iter()
+        .flat_map(|k| [3 * k, 3 * k + 1, 3 * k + 2])
+        .collect();
     let b = buffeting(&loads, &aero, &model.modes.shapes, &g, &rows);
     (g, b)
 }
@@ -154,22 +195,38 @@ pub fn run(case: &Case, opt: &SweepOptions, mut progress: impl FnMut(&str, usize
     let (pk, fl) = flutter(case, opt, &mut progress);
     let top = a.wind_speeds_m_s.last().copied().unwrap_or(0.0);
     let div = divergence_speed(model, &case.site, top);
-    let limit = fl.speed_m_s.unwrap_or(f64::INFINITY).min(div.unwrap_or(f64::INFINITY));
+    let limit = fl
+        .speed_m_s
+        .unwrap_or(f64::INFINITY)
+        .min(div.unwrap_or(f64::INFINITY));
     let m = model.modes.len();
     let mut speeds = Vec::new();
     for (si, &u) in a.wind_speeds_m_s.iter().enumerate() {
         progress("buffeting", si + 1, a.wind_speeds_m_s.len());
-        let inwind: Vec<(f64, f64)> = (0..m).map(|i| (pk.frequency_hz[si][i], pk.damping[si][i])).collect();
+        let inwind: Vec<(f64, f64)> = (0..m)
+            .map(|i| (pk.frequency_hz[si][i], pk.damping[si][i]))
+            .collect();
         let stable = u < limit;
-        let q = if stable { static_modal(model, &case.site, u) } else { None };
+        let q = if stable {
+            static_modal(model, &case.site, u)
+        } else {
+            None
+        };
         let x_static = q.as_ref().map(|q| &model.modes.shapes * q);
-        let twist: Vec<f64> = (0..model.nodes.len()).map(|k| x_static.as_ref().map_or(0.0, |x| x[3 * k + 2])).collect();
+        let twist: Vec<f64> = (0..model.nodes.len())
+            .map(|k| x_static.as_ref().map_or(0.0, |x| x[3 * k + 2]))
+            .collect();
         let static_response = a
             .output_nodes
             .iter()
             .map(|&k| {
                 let x = |d: usize| x_static.as_ref().map_or(f64::NAN, |x| x[3 * k + d]);
-                NodeStatic { node: model.nodes[k].id, xi: x(0), eta: x(1), theta: x(2) }
+                NodeStatic {
+                    node: model.nodes[k].id,
+                    xi: x(0),
+                    eta: x(1),
+                    theta: x(2),
+                }
             })
             .collect();
         let mut res = SpeedResult {
@@ -192,10 +249,16 @@ pub fn run(case: &Case, opt: &SweepOptions, mut progress: impl FnMut(&str, usize
                 .iter()
                 .map(|&k| {
                     let st = |d: usize| {
-                        let phi: Vec<f64> = model.modes.shapes.row(3 * k + d).iter().copied().collect();
+                        let phi: Vec<f64> =
+                            model.modes.shapes.row(3 * k + d).iter().copied().collect();
                         dof_stats(&phi, &b.cov, a.averaging_time_s)
                     };
-                    NodeResponse { node: model.nodes[k].id, xi: st(0), eta: st(1), theta: st(2) }
+                    NodeResponse {
+                        node: model.nodes[k].id,
+                        xi: st(0),
+                        eta: st(1),
+                        theta: st(2),
+                    }
                 })
                 .collect();
             res.modal_correlation = (0..3).map(|gm| to_rows(&correlation(&b.cov[gm]))).collect();
@@ -206,9 +269,17 @@ pub fn run(case: &Case, opt: &SweepOptions, mut progress: impl FnMut(&str, usize
         }
         speeds.push(res);
     }
-    Sweep { title: case.title.clone(), flutter: fl, divergence_speed_m_s: div, modes: pk, speeds }
+    Sweep {
+        title: case.title.clone(),
+        flutter: fl,
+        divergence_speed_m_s: div,
+        modes: pk,
+        speeds,
+    }
 }
 
 fn to_rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
-    (0..m.nrows()).map(|i| m.row(i).iter().copied().collect()).collect()
+    (0..m.nrows())
+        .map(|i| m.row(i).iter().copied().collect())
+        .collect()
 }

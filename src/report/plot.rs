@@ -37,7 +37,7 @@ pub struct Chart<'a> {
     pub series: Vec<Series>,
 }
 
-const COLOURS: [RGBColor; 8] = [
+const COLOURS: [RGBColor; 14] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
@@ -46,14 +46,36 @@ const COLOURS: [RGBColor; 8] = [
     RGBColor(140, 86, 75),
     RGBColor(227, 119, 194),
     RGBColor(23, 190, 207),
+    RGBColor(0, 0, 0),
+    RGBColor(188, 189, 34),
+    RGBColor(127, 127, 127),
+    RGBColor(0, 0, 139),
+    RGBColor(139, 0, 0),
+    RGBColor(0, 100, 0),
 ];
+
+/// A tick label: plain for moderate magnitudes, scientific otherwise, never round-off noise.
+fn tick(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 {
+        "0".into()
+    } else if (1e-3..1e4).contains(&a) {
+        let s = format!("{v:.4}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        format!("{v:.1e}")
+    }
+}
 
 /// Draws the chart to a PNG at `path` (written to a temporary name, then renamed). Points that
 /// are not finite, or not positive on a log axis, are left out.
 pub fn line_chart(path: &Path, chart: &Chart) -> Result<(), ReportError> {
     register_font();
     let tmp = path.with_extension("tmp.png");
-    let perr = |e: String| ReportError::Plot { path: path.display().to_string(), message: e };
+    let perr = |e: String| ReportError::Plot {
+        path: path.display().to_string(),
+        message: e,
+    };
     let keep = |x: f64, s: Scale| x.is_finite() && (s == Scale::Linear || x > 0.0);
     let pts: Vec<(f64, f64)> = chart
         .series
@@ -65,14 +87,26 @@ pub fn line_chart(path: &Path, chart: &Chart) -> Result<(), ReportError> {
         return Err(perr("no finite points to draw".into()));
     }
     let range = |v: Vec<f64>, s: Scale| {
-        let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(*x), b.max(*x)));
+        let (lo, hi) = v
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(*x), b.max(*x))
+            });
         match s {
             Scale::Log => {
-                let (lo, hi) = if hi <= lo { (lo / 2.0, hi * 2.0) } else { (lo, hi) };
+                let (lo, hi) = if hi <= lo {
+                    (lo / 2.0, hi * 2.0)
+                } else {
+                    (lo, hi)
+                };
                 (lo / 1.2, hi * 1.2)
             }
             Scale::Linear => {
-                let pad = if hi > lo { 0.05 * (hi - lo) } else { 0.5 * lo.abs().max(1e-12) };
+                let pad = if hi > lo {
+                    0.05 * (hi - lo)
+                } else {
+                    0.5 * lo.abs().max(1e-12)
+                };
                 (lo - pad, hi + pad)
             }
         }
@@ -92,6 +126,8 @@ pub fn line_chart(path: &Path, chart: &Chart) -> Result<(), ReportError> {
                     .build_cartesian_2d($xs, $ys)
                     .map_err(|e| perr(e.to_string()))?;
                 c.configure_mesh()
+                    .x_label_formatter(&|v| tick(*v))
+                    .y_label_formatter(&|v| tick(*v))
                     .x_desc(chart.x_label)
                     .y_desc(chart.y_label)
                     .label_style(("sans-serif", 15))
@@ -108,7 +144,9 @@ pub fn line_chart(path: &Path, chart: &Chart) -> Result<(), ReportError> {
                     c.draw_series(LineSeries::new(p, col.stroke_width(2)))
                         .map_err(|e| perr(e.to_string()))?
                         .label(s.label.clone())
-                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2)));
+                        .legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2))
+                        });
                 }
                 c.configure_series_labels()
                     .background_style(WHITE.mix(0.8))
@@ -126,5 +164,8 @@ pub fn line_chart(path: &Path, chart: &Chart) -> Result<(), ReportError> {
         }
         root.present().map_err(|e| perr(e.to_string()))?;
     }
-    std::fs::rename(&tmp, path).map_err(|e| ReportError::Io { path: path.display().to_string(), source: e })
+    std::fs::rename(&tmp, path).map_err(|e| ReportError::Io {
+        path: path.display().to_string(),
+        source: e,
+    })
 }

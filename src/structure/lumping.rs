@@ -104,7 +104,11 @@ mod tests {
 
     #[test]
     fn corrected_pair_correlation_is_r_times_j_ab_and_stays_finite() {
-        for (c, la, lb, ds) in [(0.05, 14.0, 10.0, 12.0), (0.3, 5.0, 5.0, 5.0), (0.1, 8.0, 2.0, 40.0)] {
+        for (c, la, lb, ds) in [
+            (0.05f64, 14.0, 10.0, 12.0f64),
+            (0.3, 5.0, 5.0, 5.0),
+            (0.1, 8.0, 2.0, 40.0),
+        ] {
             let want = (-c * ds).exp() * j_pair(c, la, lb);
             assert!((corrected_pair_correlation(c, la, lb, ds) / want - 1.0).abs() < 1e-12);
         }

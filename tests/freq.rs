@@ -1,0 +1,462 @@
+//! The frequency-domain solver against closed forms, published formulas and invariances.
+
+use nalgebra::DMatrix;
+use num_complex::Complex64;
+use spanwind::case::{self, load_str, Case};
+use spanwind::freq::flutter::pk_sweep;
+use spanwind::freq::impedance::Aeroelastic;
+use spanwind::freq::loads::{CoherencePath, LoadState};
+use spanwind::freq::response::{dof_stats, nodal_variance_eq61, response_spectrum};
+use spanwind::freq::static_resp::{divergence_speed, fixed_point, static_modal};
+use spanwind::freq::sweep::{buffeting_at, flutter, SweepOptions};
+use std::f64::consts::PI;
+use std::path::Path;
+
+/// A straight level deck of `n` nodes over `span` m (wind along y), modes given as
+/// (frequency Hz, kind, half-waves) with kind 0 = lateral, 1 = vertical, 2 = torsion.
+fn deck_case(
+    dir: &Path,
+    n: usize,
+    span: f64,
+    modes: &[(f64, usize, usize)],
+    extra: &str,
+    scale: f64,
+) -> Case {
+    let mut csv = String::from("node,x,y,z");
+    for i in 0..modes.len() {
+        csv += &format!(",mode{0}_xi,mode{0}_eta,mode{0}_theta", i + 1);
+    }
+    csv += "\n";
+    for k in 0..n {
+        let x = span * k as f64 / (n - 1) as f64;
+        csv += &format!("{},{x},0,40", k + 1);
+        for (_, kind, hw) in modes {
+            let v = scale * (PI * *hw as f64 * x / span).sin();
+            let mut c = [0.0; 3];
+            c[*kind] = v;
+            csv += &format!(",{},{},{}", c[0], c[1], c[2]);
+        }
+        csv += "\n";
+    }
+    std::fs::write(dir.join("shapes.csv"), csv).unwrap();
+    let freqs: Vec<String> = modes.iter().map(|m| m.0.to_string()).collect();
+    let text = format!(
+        r#"
+title = "test deck"
+[site]
+latitude_deg = 60.0
+z0_m = 0.05
+reference_height_m = 40.0
+wind_along = "y"
+[site.turbulence]
+model = "von_karman"
+iu = 0.12
+iw = 0.06
+xlu_m = 150.0
+xlw_m = 15.0
+[site.coherence]
+model = "exponential"
+cu = [0.0, 10.0, 10.0]
+cw = [0.0, 8.0, 8.0]
+[nodes]
+file = "shapes.csv"
+[[members]]
+kind = "deck"
+node_range = [1, {n}]
+width_m = 20.0
+mass_kg_m = 12000.0
+inertia_kg_m2_m = 6.0e5
+[members.coefficients]
+cd = 0.08
+dcd = 0.0
+cl = 0.1
+dcl = 4.5
+cm = 0.02
+dcm = 1.1
+{extra}
+[modes]
+shapes = "shapes.csv"
+frequencies_hz = [{}]
+damping_ratio = 0.005
+modal_mass = "from-members"
+[analysis]
+wind_speeds_m_s = [20.0]
+frequency_min_hz = 0.001
+frequency_max_hz = 2.0
+frequency_step_hz = 0.002
+resonance_step_hz = 0.0005
+output_nodes = [{}]
+"#,
+        freqs.join(", "),
+        n / 2 + 1
+    );
+    let p = dir.join("case.toml");
+    std::fs::write(&p, &text).unwrap();
+    case::load(&p).unwrap()
+}
+
+fn inwind(c: &Case, u: f64) -> Vec<(f64, f64)> {
+    let (pk, _) = pk_sweep(&c.model, &c.site, &[u], 0.5, |_| ());
+    (0..c.model.modes.len())
+        .map(|i| (pk.frequency_hz[0][i], pk.damping[0][i]))
+        .collect()
+}
+
+fn rms_eta(c: &Case, u: f64, refine: f64, path: CoherencePath) -> f64 {
+    let twist = vec![0.0; c.model.nodes.len()];
+    let opt = SweepOptions {
+        path,
+        grid_refine: refine,
+        ..Default::default()
+    };
+    let (_, b) = buffeting_at(c, u, &twist, &inwind(c, u), &opt);
+    let k = c.analysis.output_nodes[0];
+    let phi: Vec<f64> = c
+        .model
+        .modes
+        .shapes
+        .row(3 * k + 1)
+        .iter()
+        .copied()
+        .collect();
+    dof_stats(&phi, &b.cov, 600.0).rms[0]
+}
+
+#[test]
+fn one_mode_without_coupling_matches_davenport() {
+    // Eq. 14-15: σ² ≈ ∫S_Q dn/K̃² + π n_i S_Q(n_i)/(4 ζ K̃²), K̃ = ω_i² for unit modal mass.
+    let dir = tempfile::tempdir().unwrap();
+    let extra = "[members.flutter]\nsource = \"none\"";
+    let c = deck_case(dir.path(), 41, 400.0, &[(0.6, 1, 1)], extra, 1.0);
+    let u = 20.0;
+    let zero = vec![0.0; c.model.nodes.len()];
+    let loads = LoadState::new(&c.model, &c.site, u, &zero, CoherencePath::Fast);
+    let mut ws = loads.workspace();
+    let mut sq = DMatrix::<Complex64>::zeros(1, 1);
+    let mut s = |n: f64| {
+        loads.modal_spectrum(n, &mut ws, &mut sq);
+        sq[(0, 0)].re
+    };
+    // ∫ S_Q dn by Simpson on a fine logarithmic grid.
+    let (a, b, m) = ((1e-4f64).ln(), (50.0f64).ln(), 4000);
+    let h = (b - a) / m as f64;
+    let mut bg = 0.0;
+    for i in 0..=m {
+        let t = a + i as f64 * h;
+        let w = if i == 0 || i == m {
+            1.0
+        } else if i % 2 == 1 {
+            4.0
+        } else {
+            2.0
+        };
+        bg += w * s(t.exp()) * t.exp();
+    }
+    bg *= h / 3.0;
+    let (n1, z) = (0.6, 0.005);
+    let k2 = (2.0 * PI * n1).powi(4);
+    let davenport = (bg / k2 + PI * n1 * s(n1) / (4.0 * z * k2)).sqrt();
+    let got =
+        rms_eta(&c, u, 1.0, CoherencePath::Fast) / c.model.modes.shapes[(3 * 20 + 1, 0)].abs();
+    assert!(
+        (got / davenport - 1.0).abs() < 0.02,
+        "modal RMS {got} vs Davenport {davenport}"
+    );
+}
+
+#[test]
+fn mode_shape_scaling_changes_no_physical_response() {
+    let d1 = tempfile::tempdir().unwrap();
+    let d2 = tempfile::tempdir().unwrap();
+    let modes = [(0.2, 1, 1), (0.45, 2, 1), (0.5, 1, 2)];
+    let a = deck_case(d1.path(), 21, 300.0, &modes, "", 1.0);
+    let b = deck_case(d2.path(), 21, 300.0, &modes, "", -37.0);
+    let (ra, rb) = (
+        rms_eta(&a, 30.0, 1.0, CoherencePath::Fast),
+        rms_eta(&b, 30.0, 1.0, CoherencePath::Fast),
+    );
+    assert!((ra / rb - 1.0).abs() < 1e-10, "{ra} vs {rb}");
+}
+
+#[test]
+fn halving_every_frequency_spacing_changes_rms_by_less_than_half_a_percent() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = deck_case(
+        dir.path(),
+        21,
+        300.0,
+        &[(0.2, 1, 1), (0.45, 2, 1), (0.5, 1, 2)],
+        "",
+        1.0,
+    );
+    for u in [15.0, 40.0] {
+        let (r1, r2) = (
+            rms_eta(&c, u, 1.0, CoherencePath::Fast),
+            rms_eta(&c, u, 2.0, CoherencePath::Fast),
+        );
+        assert!((r1 / r2 - 1.0).abs() < 0.005, "U = {u}: {r1} vs {r2}");
+    }
+    // The 12-mode model with ESDU coherence, at one speed, every output DOF.
+    let c = case::load(Path::new("data/suspension-12-modes/case.toml")).unwrap();
+    let u = 40.0;
+    let iw = inwind(&c, u);
+    let twist = vec![0.0; c.model.nodes.len()];
+    let run = |refine: f64| {
+        let opt = SweepOptions {
+            grid_refine: refine,
+            ..Default::default()
+        };
+        let (_, b) = buffeting_at(&c, u, &twist, &iw, &opt);
+        let k = c.analysis.output_nodes[0];
+        (0..3)
+            .map(|d| {
+                dof_stats(
+                    &c.model
+                        .modes
+                        .shapes
+                        .row(3 * k + d)
+                        .iter()
+                        .copied()
+                        .collect::<Vec<_>>(),
+                    &b.cov,
+                    600.0,
+                )
+            })
+            .collect::<Vec<_>>()
+    };
+    let (s1, s2) = (run(1.0), run(2.0));
+    for d in 0..3 {
+        for g in 0..3 {
+            assert!(
+                (s1[d].rms[g] / s2[d].rms[g] - 1.0).abs() < 0.005,
+                "dof {d}, γ {g}: {} vs {}",
+                s1[d].rms[g],
+                s2[d].rms[g]
+            );
+        }
+    }
+}
+
+#[test]
+fn dense_and_semiseparable_coherence_agree() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = deck_case(
+        dir.path(),
+        60,
+        590.0,
+        &[(0.2, 1, 1), (0.45, 2, 1), (0.3, 0, 1)],
+        "",
+        1.0,
+    );
+    let twist = vec![0.0; c.model.nodes.len()];
+    let fast = LoadState::new(&c.model, &c.site, 25.0, &twist, CoherencePath::Fast);
+    let dense = LoadState::new(&c.model, &c.site, 25.0, &twist, CoherencePath::Dense);
+    let (mut w1, mut w2) = (fast.workspace(), dense.workspace());
+    let (mut a, mut b) = (DMatrix::zeros(3, 3), DMatrix::zeros(3, 3));
+    for n in [0.001, 0.05, 0.3, 1.5] {
+        fast.modal_spectrum(n, &mut w1, &mut a);
+        dense.modal_spectrum(n, &mut w2, &mut b);
+        let scale = b.iter().map(|x: &Complex64| x.norm()).fold(0.0, f64::max);
+        let diff = (&a - &b).iter().map(|x| x.norm()).fold(0.0, f64::max);
+        assert!(diff <= 1e-10 * scale, "n = {n}: {diff} vs {scale}");
+    }
+}
+
+fn assert_hermitian_psd(s: &DMatrix<Complex64>, what: &str) {
+    let m = s.nrows();
+    let scale = s.iter().map(|x| x.norm()).fold(0.0, f64::max);
+    for i in 0..m {
+        for j in 0..m {
+            assert!(
+                (s[(i, j)] - s[(j, i)].conj()).norm() <= 1e-12 * scale,
+                "{what} not Hermitian"
+            );
+        }
+    }
+    let eig = s.clone().symmetric_eigenvalues();
+    assert!(
+        eig.iter().all(|l| *l >= -1e-9 * scale),
+        "{what} not PSD: {eig}"
+    );
+}
+
+#[test]
+fn load_and_response_spectra_are_hermitian_and_positive_semidefinite() {
+    let c = case::load(Path::new("data/suspension-12-modes/case.toml")).unwrap();
+    let twist = vec![0.0; c.model.nodes.len()];
+    let loads = LoadState::new(&c.model, &c.site, 40.0, &twist, CoherencePath::Fast);
+    let aero = Aeroelastic::new(&c.model, &c.site, 40.0);
+    let mut ws = loads.workspace();
+    let m = c.model.modes.len();
+    let mut sq = DMatrix::zeros(m, m);
+    let mut b = DMatrix::zeros(m, m);
+    let (mut cc, mut kk) = (DMatrix::zeros(m, m), DMatrix::zeros(m, m));
+    for n in [0.003, 0.1, 0.28, 0.9] {
+        loads.modal_spectrum(n, &mut ws, &mut sq);
+        assert_hermitian_psd(&sq, "S_Q");
+        aero.impedance(2.0 * PI * n, &mut b, &mut cc, &mut kk);
+        assert_hermitian_psd(&response_spectrum(&b, &sq), "S_q");
+    }
+}
+
+#[test]
+fn response_spectra_integrate_to_the_variances_and_eq61_holds() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = deck_case(
+        dir.path(),
+        21,
+        300.0,
+        &[(0.2, 1, 1), (0.45, 2, 1), (0.5, 1, 2)],
+        "",
+        1.0,
+    );
+    let u = 30.0;
+    let twist = vec![0.0; c.model.nodes.len()];
+    let (g, b) = buffeting_at(&c, u, &twist, &inwind(&c, u), &SweepOptions::default());
+    let k = c.analysis.output_nodes[0];
+    for d in 0..3 {
+        let phi: Vec<f64> = c
+            .model
+            .modes
+            .shapes
+            .row(3 * k + d)
+            .iter()
+            .copied()
+            .collect();
+        let var = dof_stats(&phi, &b.cov, 600.0).rms[0].powi(2);
+        let integral: f64 = b.spectra[d]
+            .iter()
+            .zip(&g.weight_hz)
+            .map(|(s, w)| s * w)
+            .sum();
+        assert!((integral - var).abs() <= 1e-9 * var.max(1e-30), "dof {d}");
+        let eq61 = nodal_variance_eq61(&phi, &b.cov[0]);
+        assert!(
+            (eq61 - var).abs() <= 1e-9 * var.max(1e-30),
+            "Eq. 61, dof {d}: {eq61} vs {var}"
+        );
+    }
+}
+
+#[test]
+fn uw_cospectrum_lowers_the_response_when_c_and_slope_share_a_sign() {
+    // Thesis after Eq. 41: with C_i and dC_i/dα of equal signs the cross-spectrum decreases the
+    // buffeting response, and vice versa. One vertical mode, vertical load only.
+    let dir = tempfile::tempdir().unwrap();
+    let rms = |cl: f64, dcl: f64, uw: &str| {
+        let extra = "[members.flutter]\nsource = \"none\"";
+        let mut c = deck_case(dir.path(), 21, 300.0, &[(0.4, 1, 1)], extra, 1.0);
+        c.model.members[0].aero.coefficients = spanwind::aero::StaticCoefficients {
+            cl,
+            dcl,
+            ..Default::default()
+        };
+        c.site.uw = if uw == "kaimal" {
+            spanwind::wind::UwModel::Kaimal
+        } else {
+            spanwind::wind::UwModel::None
+        };
+        rms_eta(&c, 25.0, 1.0, CoherencePath::Fast)
+    };
+    // C_V = −C_L, dC_V/dα = −(C_L' + C_D): equal signs for C_L > 0, C_L' > 0.
+    assert!(rms(0.3, 4.0, "kaimal") < rms(0.3, 4.0, "none"));
+    assert!(rms(-0.3, 4.0, "kaimal") > rms(-0.3, 4.0, "none"));
+}
+
+fn flat_plate(f_eta: f64, f_theta: f64) -> Case {
+    let text = std::fs::read_to_string("data/flat-plate/case.toml")
+        .unwrap()
+        .replace(
+            "frequencies_hz = [0.15, 0.30]",
+            &format!("frequencies_hz = [{f_eta}, {f_theta}]"),
+        );
+    load_str(&text, Path::new("data/flat-plate/case.toml")).unwrap()
+}
+
+#[test]
+fn flat_plate_flutter_agrees_with_selberg_and_the_two_methods_agree() {
+    let (b, m, j, rho) = (30.0f64, 20000.0f64, 2.5e6f64, 1.25f64);
+    let r = (j / m).sqrt();
+    for ratio in [1.5, 2.0, 2.5, 3.0] {
+        let (fe, ft) = (0.15, 0.15 * ratio);
+        let selberg =
+            3.72 * b * ft * (m * r * (1.0 - (fe / ft).powi(2)) / (rho * b.powi(3))).sqrt();
+        let mut c = flat_plate(fe, ft);
+        c.analysis.wind_speeds_m_s = (1..=40).map(|i| 0.05 * selberg * i as f64).collect();
+        let (_, fl) = flutter(&c, &SweepOptions::default(), |_, _, _| ());
+        let (a, pk) = (
+            fl.method.spectral_peak.unwrap(),
+            fl.method.pk_eigen.unwrap(),
+        );
+        assert!(
+            (pk.speed_m_s / selberg - 1.0).abs() < 0.03,
+            "ratio {ratio}: p-k {} vs Selberg {selberg}",
+            pk.speed_m_s
+        );
+        assert!(
+            (a.speed_m_s / pk.speed_m_s - 1.0).abs() < 0.005,
+            "ratio {ratio}: {} vs {}",
+            a.speed_m_s,
+            pk.speed_m_s
+        );
+        assert_eq!(pk.mode, 2, "the torsional branch goes unstable");
+    }
+}
+
+#[test]
+fn twelve_mode_model_methods_agree_and_the_torsion_mode_keeps_its_identity() {
+    let c = case::load(Path::new("data/suspension-12-modes/case.toml")).unwrap();
+    let (_, fl) = flutter(&c, &SweepOptions::default(), |_, _, _| ());
+    let (a, pk) = (
+        fl.method.spectral_peak.unwrap(),
+        fl.method.pk_eigen.unwrap(),
+    );
+    assert!((a.speed_m_s / pk.speed_m_s - 1.0).abs() < 0.005);
+    // modes.csv labels mode 9 (0.2784 Hz) torsion, beside the vertical mode 10 (0.2815 Hz).
+    assert_eq!(pk.mode, 9);
+    // Fine p-k sweep: branch 9 stays continuous and stays torsion-dominated.
+    let speeds: Vec<f64> = (1..=130).map(|i| 0.5 * i as f64).collect();
+    let (sw, _) = pk_sweep(&c.model, &c.site, &speeds, 0.25, |_| ());
+    for (k, u) in speeds.iter().enumerate().skip(1) {
+        let (z0, z1) = (sw.damping[k - 1][8], sw.damping[k][8]);
+        let (f0, f1) = (sw.frequency_hz[k - 1][8], sw.frequency_hz[k][8]);
+        assert!(
+            (z1 - z0).abs() < 0.004,
+            "damping jump at {} m/s: {z0} → {z1}",
+            u
+        );
+        assert!(
+            (f1 - f0).abs() < 0.003,
+            "frequency jump at {} m/s: {f0} → {f1}",
+            u
+        );
+        // The vertical mode 10 keeps a frequency above 0.275 Hz (it does not swap with 9).
+        assert!(sw.frequency_hz[k][9] > 0.275);
+    }
+}
+
+#[test]
+fn static_twist_feedback_and_divergence_of_one_torsion_mode() {
+    // One uniform torsion mode, uniform flow: A = q B² C_M'/J, divergence at
+    // U_D = √(2 J ω²/(ρ B² C_M')).
+    let mut c = flat_plate(0.15, 0.30);
+    c.model.modes.frequencies_hz = vec![0.30];
+    c.model.modes.damping = vec![0.0];
+    let col = c.model.modes.shapes.column(1).into_owned();
+    c.model.modes.shapes = DMatrix::from_column_slice(col.len(), 1, col.as_slice());
+    c.model.members[0].aero.coefficients.cm = 0.05;
+    let (j, b, rho, dcm) = (2.5e6, 30.0, 1.25, PI / 2.0);
+    let w = 2.0 * PI * 0.30;
+    let ud = (2.0 * j * w * w / (rho * b * b * dcm)).sqrt();
+    let got = divergence_speed(&c.model, &c.site, 2.0 * ud).unwrap();
+    assert!((got / ud - 1.0).abs() < 1e-6, "{got} vs {ud}");
+    // Below divergence the thesis's sub-stepping converges to the direct solution, and the twist
+    // is the linear-theory θ = θ₀/(1 − (U/U_D)²).
+    let u = 0.6 * ud;
+    let q = static_modal(&c.model, &c.site, u).unwrap();
+    let it = fixed_point(&c.model, &c.site, u, &nalgebra::DVector::zeros(1), 400);
+    assert!((q[0] - it[0]).abs() < 1e-10 * q[0].abs());
+    let theta0 = 0.5 * rho * u * u * b * b * 0.05 / (j * w * w);
+    let theta = q[0] * c.model.modes.shapes[(2, 0)];
+    assert!((theta / (theta0 / (1.0 - 0.36)) - 1.0).abs() < 1e-9);
+}
