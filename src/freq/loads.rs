@@ -69,6 +69,9 @@ pub struct LoadState<'a> {
     group_of: Vec<usize>,
     dense_pairs: Vec<Pair>,
     any_dense: bool,
+    /// Index of each load node's turbulence among the distinct heights (`unique_turb`).
+    turb_index: Vec<usize>,
+    unique_turb: Vec<PointTurbulence>,
 }
 
 /// Geometry of a pair of load nodes for the dense path.
@@ -126,6 +129,7 @@ pub struct Workspace {
     cww: DMatrix<f64>,
     cuw: DMatrix<f64>,
     g: DMatrix<f64>,
+    xt: DMatrix<f64>,
     scratch: Vec<f64>,
     tmp_in: Vec<f64>,
     tmp_out: Vec<f64>,
@@ -270,7 +274,20 @@ impl<'a> LoadState<'a> {
             }
         }
         let any_dense = !dense_pairs.is_empty();
+        let mut unique_turb: Vec<PointTurbulence> = Vec::new();
+        let turb_index = turb
+            .iter()
+            .map(|t| match unique_turb.iter().position(|u| u == t) {
+                Some(i) => i,
+                None => {
+                    unique_turb.push(*t);
+                    unique_turb.len() - 1
+                }
+            })
+            .collect();
         LoadState {
+            turb_index,
+            unique_turb,
             model,
             site,
             nodes,
@@ -308,7 +325,8 @@ impl<'a> LoadState<'a> {
             cww: DMatrix::zeros(dense, dense),
             cuw: DMatrix::zeros(dense, dense),
             g: DMatrix::zeros(m2, m2),
-            scratch: vec![0.0; 2 * nl.max(1)],
+            scratch: vec![0.0; 3 * nl.max(1)],
+            xt: DMatrix::zeros(m2, 4 * nl),
             tmp_in: vec![0.0; nl * m2],
             tmp_out: vec![0.0; nl * m2],
         }
@@ -377,8 +395,20 @@ impl<'a> LoadState<'a> {
                 sec.admittance.at(sec.width_m * omega / u)
             })
             .collect();
-        // Fill the four stacked real matrices X = [U; W; CU; CW], each nl × [Re | Im].
-        ws.x.fill(0.0);
+        // One-point spectra once per distinct height: (√S_uu, √S_ww, √|S_uw|).
+        let amps: Vec<[f64; 3]> = self
+            .unique_turb
+            .iter()
+            .map(|t| {
+                [
+                    t.s_uu(n_hz).sqrt(),
+                    t.s_ww(n_hz).sqrt(),
+                    t.s_uw(n_hz).abs().sqrt(),
+                ]
+            })
+            .collect();
+        // Fill the four stacked real matrices X = [U; W; CU; CW], each nl × [Re | Im] (every
+        // entry is written below).
         for a in 0..nl {
             let mem = &self.model.members[self.nodes[a].member];
             let b = mem.aero.width_m;
@@ -413,10 +443,7 @@ impl<'a> LoadState<'a> {
                     Complex64::new(0.0, 0.0)
                 },
             ];
-            let t = &self.turb[a];
-            let su = t.s_uu(n_hz).sqrt();
-            let sw = t.s_ww(n_hz).sqrt();
-            let sc = t.s_uw(n_hz).abs().sqrt();
+            let [su, sw, sc] = amps[self.turb_index[a]];
             for i in 0..m {
                 let mut bu = Complex64::new(0.0, 0.0);
                 let mut bw = Complex64::new(0.0, 0.0);
@@ -486,7 +513,9 @@ impl<'a> LoadState<'a> {
             self.apply_line(blk, line, omega, ws);
         }
         // S_Q = Xᵀ Ȳ in real blocks: Re = XrᵀYr + XiᵀYi, Im = XiᵀYr − XrᵀYi.
-        ws.g.gemm_tr(1.0, &ws.x, &ws.y, 0.0);
+        // Through an explicit transpose so that the product runs in the blocked SIMD kernel.
+        ws.x.transpose_to(&mut ws.xt);
+        ws.g.gemm(1.0, &ws.xt, &ws.y, 0.0);
         for i in 0..m {
             for j in 0..m {
                 let re = ws.g[(i, j)] + ws.g[(m + i, m + j)];
@@ -527,7 +556,7 @@ impl<'a> LoadState<'a> {
         for (dst, src, a, sign) in terms {
             for c in 0..cols {
                 for k in 0..n {
-                    ws.tmp_in[c * n + k] = ws.x[(src + blk.start + k, c)];
+                    ws.tmp_in[k * cols + c] = ws.x[(src + blk.start + k, c)];
                 }
             }
             lumped_exp_apply(
@@ -537,11 +566,11 @@ impl<'a> LoadState<'a> {
                 &ws.tmp_in[..n * cols],
                 &mut ws.tmp_out[..n * cols],
                 cols,
-                &mut ws.scratch[..2 * n],
+                &mut ws.scratch[..3 * n],
             );
             for c in 0..cols {
                 for k in 0..n {
-                    ws.y[(dst + blk.start + k, c)] += sign * ws.tmp_out[c * n + k];
+                    ws.y[(dst + blk.start + k, c)] += sign * ws.tmp_out[k * cols + c];
                 }
             }
         }
