@@ -92,7 +92,11 @@ fn drag_loads_of_pylon_and_cable_at_full_correlation() {
     let half = 0.5 * (2.0f64).sqrt() * 100.0;
     amp += phi_scale * 1.0 * rho * u * 1.0 * 0.1 * half;
     let want = amp * amp * p.s_uu(n);
-    assert!((sq[(0, 0)].re / want - 1.0).abs() < 1e-5, "{} vs {want}", sq[(0, 0)].re);
+    assert!(
+        (sq[(0, 0)].re / want - 1.0).abs() < 1e-5,
+        "{} vs {want}",
+        sq[(0, 0)].re
+    );
 }
 
 #[test]
@@ -113,7 +117,11 @@ fn quasi_steady_drag_damps_the_along_wind_mode() {
     s += 1.25 * 0.1 * u * 1.0 * 0.5 * (2.0f64).sqrt() * 100.0 / 2.0e6;
     let zeta_a = s / (2.0 * w);
     let got = pk.damping[0][0];
-    assert!((got - (0.01 + zeta_a)).abs() < 2e-4 * (0.01 + zeta_a), "{got} vs {}", 0.01 + zeta_a);
+    assert!(
+        (got - (0.01 + zeta_a)).abs() < 2e-4 * (0.01 + zeta_a),
+        "{got} vs {}",
+        0.01 + zeta_a
+    );
 }
 
 #[test]

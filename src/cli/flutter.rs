@@ -5,7 +5,16 @@ use super::CliError;
 use clap::Args;
 use spanwind::case;
 use spanwind::freq::sweep::{flutter, SweepOptions};
+use std::fmt::Write as _;
 use std::path::PathBuf;
+
+macro_rules! outln {
+    ($o:expr) => {{ let _ = writeln!($o); }};
+    ($o:expr, $($t:tt)*) => {{ let _ = writeln!($o, $($t)*); }};
+}
+macro_rules! out {
+    ($o:expr, $($t:tt)*) => {{ let _ = write!($o, $($t)*); }};
+}
 
 /// Flutter onset of a case by two independent methods: (a) the thesis's spectral-peak method
 /// (the half-power width of each modal response peak goes to zero as U rises) and (b) a p-k
@@ -72,46 +81,60 @@ pub fn run(a: FlutterArgs) -> Result<(), CliError> {
         "modes": modes,
     });
     if a.json {
-        println!("{obj}");
+        super::print_stdout(&format!("{obj}\n"));
         return Ok(());
     }
-    println!("{}", c.title);
+    let mut o = String::new();
+    outln!(o, "{}", c.title);
     match (fl.speed_m_s, fl.frequency_hz, fl.mode) {
         (Some(u), Some(f), Some(md)) => {
-            println!("  flutter onset: U = {u:.3} m/s, n = {f:.4} Hz, mode {md}")
+            outln!(
+                o,
+                "  flutter onset: U = {u:.3} m/s, n = {f:.4} Hz, mode {md}"
+            )
         }
-        _ => println!(
+        _ => outln!(
+            o,
             "  no flutter below {:.1} m/s",
             c.analysis.wind_speeds_m_s.last().copied().unwrap_or(0.0)
         ),
     }
-    for (name, o) in [
+    for (name, onset) in [
         ("spectral peak (a)", fl.method.spectral_peak),
         ("p-k eigenvalue (b)", fl.method.pk_eigen),
     ] {
-        match o {
-            Some(o) => println!(
+        match onset {
+            Some(x) => outln!(
+                o,
                 "    {name:<20} U = {:.3} m/s, n = {:.4} Hz, mode {}",
-                o.speed_m_s, o.frequency_hz, o.mode
+                x.speed_m_s,
+                x.frequency_hz,
+                x.mode
             ),
-            None => println!("    {name:<20} none found"),
+            None => outln!(o, "    {name:<20} none found"),
         }
     }
     if let Some(p) = fl.agreement_percent {
-        println!("    agreement {p:.3} %");
+        outln!(o, "    agreement {p:.3} %");
     }
-    println!("  in-wind frequency (Hz) / damping ratio:");
-    print!("    {:>7}", "U m/s");
+    outln!(o, "  in-wind frequency (Hz) / damping ratio:");
+    out!(o, "    {:>7}", "U m/s");
     for i in 0..m {
-        print!(" {:>16}", format!("mode {}", i + 1));
+        out!(o, " {:>16}", format!("mode {}", i + 1));
     }
-    println!();
+    outln!(o);
     for (s, u) in pk.speeds_m_s.iter().enumerate() {
-        print!("    {u:>7.2}");
+        out!(o, "    {u:>7.2}");
         for i in 0..m {
-            print!(" {:>8.4}/{:<7.4}", pk.frequency_hz[s][i], pk.damping[s][i]);
+            out!(
+                o,
+                " {:>8.4}/{:<7.4}",
+                pk.frequency_hz[s][i],
+                pk.damping[s][i]
+            );
         }
-        println!();
+        outln!(o);
     }
+    super::print_stdout(&o);
     Ok(())
 }

@@ -68,3 +68,11 @@ pub enum CliError {
     #[error("{0}")]
     Input(String),
 }
+
+/// Writes to stdout, ignoring a closed pipe (`spanwind … | head` must not panic).
+pub fn print_stdout(text: &str) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    let _ = out.write_all(text.as_bytes());
+    let _ = out.flush();
+}
