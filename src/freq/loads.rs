@@ -130,6 +130,8 @@ pub struct Workspace {
     cuw: DMatrix<f64>,
     g: DMatrix<f64>,
     xt: DMatrix<f64>,
+    ru: Vec<f64>,
+    rw: Vec<f64>,
     scratch: Vec<f64>,
     tmp_in: Vec<f64>,
     tmp_out: Vec<f64>,
@@ -326,7 +328,9 @@ impl<'a> LoadState<'a> {
             cuw: DMatrix::zeros(dense, dense),
             g: DMatrix::zeros(m2, m2),
             scratch: vec![0.0; 3 * nl.max(1)],
-            xt: DMatrix::zeros(m2, 4 * nl),
+            xt: DMatrix::zeros(m2, 2 * nl),
+            ru: vec![0.0; nl],
+            rw: vec![0.0; nl],
             tmp_in: vec![0.0; nl * m2],
             tmp_out: vec![0.0; nl * m2],
         }
@@ -444,6 +448,9 @@ impl<'a> LoadState<'a> {
                 },
             ];
             let [su, sw, sc] = amps[self.turb_index[a]];
+            // CU = r_u U and CW = r_w W row by row: the cross terms fold into the U and W rows.
+            ws.ru[a] = if su > 0.0 { sc / su } else { 0.0 };
+            ws.rw[a] = if sw > 0.0 { sc / sw } else { 0.0 };
             for i in 0..m {
                 let mut bu = Complex64::new(0.0, 0.0);
                 let mut bw = Complex64::new(0.0, 0.0);
@@ -465,11 +472,11 @@ impl<'a> LoadState<'a> {
             }
         }
         // Y = C X for each of the four terms: [C_uu U; C_ww W; −C_uw CW; −C_uw CU].
-        ws.y.fill(0.0);
+        ws.y.as_mut_slice().fill(0.0);
         if self.any_dense {
-            ws.cuu.fill(0.0);
-            ws.cww.fill(0.0);
-            ws.cuw.fill(0.0);
+            ws.cuu.as_mut_slice().fill(0.0);
+            ws.cww.as_mut_slice().fill(0.0);
+            ws.cuw.as_mut_slice().fill(0.0);
             for p in &self.dense_pairs {
                 let (lu, lw) = self.ln_coherence(p, omega);
                 let luw = 0.5 * (lu + lw); // Eq. 47
@@ -512,10 +519,20 @@ impl<'a> LoadState<'a> {
             let Some(line) = &blk.line else { continue };
             self.apply_line(blk, line, omega, ws);
         }
-        // S_Q = Xᵀ Ȳ in real blocks: Re = XrᵀYr + XiᵀYi, Im = XiᵀYr − XrᵀYi.
-        // Through an explicit transpose so that the product runs in the blocked SIMD kernel.
-        ws.x.transpose_to(&mut ws.xt);
-        ws.g.gemm(1.0, &ws.xt, &ws.y, 0.0);
+        // Fold the cross terms: CUᵀ conj(Y_cw) = Uᵀ conj(r_u Y_cw), CWᵀ conj(Y_cu) = Wᵀ conj(r_w Y_cu).
+        let cols = ws.y.ncols();
+        for c in 0..cols {
+            for a in 0..nl {
+                let (y2, y3) = (ws.y[(2 * nl + a, c)], ws.y[(3 * nl + a, c)]);
+                ws.y[(a, c)] += ws.ru[a] * y2;
+                ws.y[(nl + a, c)] += ws.rw[a] * y3;
+            }
+        }
+        // S_Q = Xᵀ Ȳ over the U and W rows, in real blocks: Re = XrᵀYr + XiᵀYi,
+        // Im = XiᵀYr − XrᵀYi; through an explicit transpose so that the product runs in the
+        // blocked SIMD kernel.
+        ws.x.rows(0, 2 * nl).transpose_to(&mut ws.xt);
+        ws.g.gemm(1.0, &ws.xt, &ws.y.rows(0, 2 * nl), 0.0);
         for i in 0..m {
             for j in 0..m {
                 let re = ws.g[(i, j)] + ws.g[(m + i, m + j)];
