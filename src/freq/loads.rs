@@ -122,6 +122,10 @@ impl EsduPair {
 }
 
 /// Per-thread scratch for one frequency.
+///
+/// The load matrices are stored transposed, one column per (block, node): 2M rows (real parts
+/// of the M modes, then imaginary parts) by 4N columns (blocks U, W, CU, CW), so that a node's
+/// values are contiguous for the O(N) recursions and the fill.
 pub struct Workspace {
     x: DMatrix<f64>,
     y: DMatrix<f64>,
@@ -129,11 +133,10 @@ pub struct Workspace {
     cww: DMatrix<f64>,
     cuw: DMatrix<f64>,
     g: DMatrix<f64>,
-    xt: DMatrix<f64>,
+    yt: DMatrix<f64>,
     ru: Vec<f64>,
     rw: Vec<f64>,
     scratch: Vec<f64>,
-    tmp_in: Vec<f64>,
     tmp_out: Vec<f64>,
 }
 
@@ -321,17 +324,16 @@ impl<'a> LoadState<'a> {
         let m2 = 2 * self.model.modes.len();
         let dense = if self.any_dense { nl } else { 0 };
         Workspace {
-            x: DMatrix::zeros(4 * nl, m2),
-            y: DMatrix::zeros(4 * nl, m2),
+            x: DMatrix::zeros(m2, 4 * nl),
+            y: DMatrix::zeros(m2, 4 * nl),
             cuu: DMatrix::zeros(dense, dense),
             cww: DMatrix::zeros(dense, dense),
             cuw: DMatrix::zeros(dense, dense),
             g: DMatrix::zeros(m2, m2),
             scratch: vec![0.0; 3 * nl.max(1)],
-            xt: DMatrix::zeros(m2, 2 * nl),
+            yt: DMatrix::zeros(2 * nl, m2),
             ru: vec![0.0; nl],
             rw: vec![0.0; nl],
-            tmp_in: vec![0.0; nl * m2],
             tmp_out: vec![0.0; nl * m2],
         }
     }
@@ -466,8 +468,8 @@ impl<'a> LoadState<'a> {
                     (3 * nl, bw * sc),
                 ];
                 for (off, v) in rows {
-                    ws.x[(off + a, i)] = v.re;
-                    ws.x[(off + a, m + i)] = v.im;
+                    ws.x[(i, off + a)] = v.re;
+                    ws.x[(m + i, off + a)] = v.im;
                 }
             }
         }
@@ -511,8 +513,9 @@ impl<'a> LoadState<'a> {
                 (2 * nl, &*cuw, 3 * nl, -1.0),
                 (3 * nl, &*cuw, 2 * nl, -1.0),
             ] {
-                let xs = x.rows(src, nl);
-                y.rows_mut(row, nl).gemm(sign, c, &xs, 1.0);
+                // Yᵀ = Xᵀ C (C symmetric).
+                let xs = x.columns(src, nl);
+                y.columns_mut(row, nl).gemm(sign, &xs, c, 1.0);
             }
         }
         for blk in &self.blocks {
@@ -520,19 +523,21 @@ impl<'a> LoadState<'a> {
             self.apply_line(blk, line, omega, ws);
         }
         // Fold the cross terms: CUᵀ conj(Y_cw) = Uᵀ conj(r_u Y_cw), CWᵀ conj(Y_cu) = Wᵀ conj(r_w Y_cu).
-        let cols = ws.y.ncols();
-        for c in 0..cols {
+        let cols = ws.y.nrows();
+        {
+            let ys = ws.y.as_mut_slice();
             for a in 0..nl {
-                let (y2, y3) = (ws.y[(2 * nl + a, c)], ws.y[(3 * nl + a, c)]);
-                ws.y[(a, c)] += ws.ru[a] * y2;
-                ws.y[(nl + a, c)] += ws.rw[a] * y3;
+                let (ru, rw) = (ws.ru[a], ws.rw[a]);
+                for c in 0..cols {
+                    ys[a * cols + c] += ru * ys[(2 * nl + a) * cols + c];
+                    ys[(nl + a) * cols + c] += rw * ys[(3 * nl + a) * cols + c];
+                }
             }
         }
-        // S_Q = Xᵀ Ȳ over the U and W rows, in real blocks: Re = XrᵀYr + XiᵀYi,
-        // Im = XiᵀYr − XrᵀYi; through an explicit transpose so that the product runs in the
-        // blocked SIMD kernel.
-        ws.x.rows(0, 2 * nl).transpose_to(&mut ws.xt);
-        ws.g.gemm(1.0, &ws.xt, &ws.y.rows(0, 2 * nl), 0.0);
+        // S_Q = Xᵀ Ȳ over the U and W blocks, in real parts: G = [Xr Xi]ᵀ[Yr Yi] with
+        // Re = XrᵀYr + XiᵀYi, Im = XiᵀYr − XrᵀYi (stored transposed: G = Xᵗ (Yᵗ)ᵀ).
+        ws.y.columns(0, 2 * nl).transpose_to(&mut ws.yt);
+        ws.g.gemm(1.0, &ws.x.columns(0, 2 * nl), &ws.yt, 0.0);
         for i in 0..m {
             for j in 0..m {
                 let re = ws.g[(i, j)] + ws.g[(m + i, m + j)];
@@ -559,7 +564,7 @@ impl<'a> LoadState<'a> {
         };
         let n = blk.end - blk.start;
         let nl = self.nodes.len();
-        let cols = ws.x.ncols();
+        let cols = ws.x.nrows();
         let u = self.speed[blk.start];
         let f = omega / (2.0 * PI * u);
         let (au, aw) = (f * cu[1], f * cw[1]);
@@ -571,24 +576,12 @@ impl<'a> LoadState<'a> {
         ];
         let ls: Vec<f64> = (blk.start..blk.end).map(|k| self.nodes[k].l).collect();
         for (dst, src, a, sign) in terms {
-            for c in 0..cols {
-                for k in 0..n {
-                    ws.tmp_in[k * cols + c] = ws.x[(src + blk.start + k, c)];
-                }
-            }
-            lumped_exp_apply(
-                line,
-                &ls,
-                a,
-                &ws.tmp_in[..n * cols],
-                &mut ws.tmp_out[..n * cols],
-                cols,
-                &mut ws.scratch[..3 * n],
-            );
-            for c in 0..cols {
-                for k in 0..n {
-                    ws.y[(dst + blk.start + k, c)] += sign * ws.tmp_out[k * cols + c];
-                }
+            // Columns of the transposed X are the nodes: N × cols row-major as it stands.
+            let xs = &ws.x.as_slice()[(src + blk.start) * cols..(src + blk.end) * cols];
+            lumped_exp_apply(line, &ls, a, xs, &mut ws.tmp_out[..n * cols], cols, &mut ws.scratch[..3 * n]);
+            let ys = &mut ws.y.as_mut_slice()[(dst + blk.start) * cols..(dst + blk.end) * cols];
+            for (y, t) in ys.iter_mut().zip(&ws.tmp_out[..n * cols]) {
+                *y += sign * t;
             }
         }
     }
