@@ -62,8 +62,8 @@ pub struct LoadState<'a> {
     pub turb: Vec<PointTurbulence>,
     /// Static coefficients at each load node (after the static twist).
     pub coef: Vec<StaticCoefficients>,
-    /// Mode shapes at the load nodes: rows 3·a + dof.
-    phi: DMatrix<f64>,
+    /// Mode shapes at the load nodes, `phi_t[(3a + dof)·M + i]`.
+    phi_t: Vec<f64>,
     /// Admittance groups: (member, speed) with the load nodes' group index.
     groups: Vec<(usize, f64)>,
     group_of: Vec<usize>,
@@ -244,11 +244,11 @@ impl<'a> LoadState<'a> {
             group_of.push(g);
         }
         let m = model.modes.len();
-        let mut phi = DMatrix::zeros(3 * nl, m);
+        let mut phi_t = vec![0.0; 3 * nl * m];
         for (a, n) in nodes.iter().enumerate() {
             for d in 0..3 {
                 for i in 0..m {
-                    phi[(3 * a + d, i)] = model.modes.shapes[(3 * n.node + d, i)];
+                    phi_t[(3 * a + d) * m + i] = model.modes.shapes[(3 * n.node + d, i)];
                 }
             }
         }
@@ -300,7 +300,7 @@ impl<'a> LoadState<'a> {
             speed: speed_a,
             turb,
             coef,
-            phi,
+            phi_t,
             groups,
             group_of,
             dense_pairs,
@@ -453,23 +453,23 @@ impl<'a> LoadState<'a> {
             // CU = r_u U and CW = r_w W row by row: the cross terms fold into the U and W rows.
             ws.ru[a] = if su > 0.0 { sc / su } else { 0.0 };
             ws.rw[a] = if sw > 0.0 { sc / sw } else { 0.0 };
+            // Mode shapes of node a, DOF-major and contiguous over the modes.
+            let ph = &self.phi_t[3 * a * m..3 * (a + 1) * m];
+            let xs = ws.x.as_mut_slice();
+            let m2 = 2 * m;
             for i in 0..m {
-                let mut bu = Complex64::new(0.0, 0.0);
-                let mut bw = Complex64::new(0.0, 0.0);
-                for d in 0..3 {
-                    let p = self.phi[(3 * a + d, i)];
-                    bu += au[d] * p;
-                    bw += aw[d] * p;
-                }
-                let rows = [
+                let (p0, p1, p2) = (ph[i], ph[m + i], ph[2 * m + i]);
+                let bu = au[0] * p0 + au[1] * p1 + au[2] * p2;
+                let bw = aw[0] * p0 + aw[1] * p1 + aw[2] * p2;
+                for (off, v) in [
                     (0, bu * su),
                     (nl, bw * sw),
                     (2 * nl, bu * sc),
                     (3 * nl, bw * sc),
-                ];
-                for (off, v) in rows {
-                    ws.x[(i, off + a)] = v.re;
-                    ws.x[(m + i, off + a)] = v.im;
+                ] {
+                    let col = (off + a) * m2;
+                    xs[col + i] = v.re;
+                    xs[col + m + i] = v.im;
                 }
             }
         }
@@ -578,7 +578,15 @@ impl<'a> LoadState<'a> {
         for (dst, src, a, sign) in terms {
             // Columns of the transposed X are the nodes: N × cols row-major as it stands.
             let xs = &ws.x.as_slice()[(src + blk.start) * cols..(src + blk.end) * cols];
-            lumped_exp_apply(line, &ls, a, xs, &mut ws.tmp_out[..n * cols], cols, &mut ws.scratch[..3 * n]);
+            lumped_exp_apply(
+                line,
+                &ls,
+                a,
+                xs,
+                &mut ws.tmp_out[..n * cols],
+                cols,
+                &mut ws.scratch[..3 * n],
+            );
             let ys = &mut ws.y.as_mut_slice()[(dst + blk.start) * cols..(dst + blk.end) * cols];
             for (y, t) in ys.iter_mut().zip(&ws.tmp_out[..n * cols]) {
                 *y += sign * t;

@@ -5,8 +5,8 @@
 /// `out = C v` for the load-lumping-corrected exponential kernel along a line (app. A):
 /// C_ab = e^(−a|s_a − s_b|) J_AB (Eq. A5) off the diagonal, C_aa = J_aa (Eq. A4), for
 /// positions `s` (ascending, m), interference lengths `l` (m) whose centred intervals do not
-/// overlap, decay `a` (1/m); `v` and `out` are N × cols row-major; `scratch` has length ≥ 3N. O(N) per column: with D = diag(sinh(al/2)/(al/2)) the off-diagonal
-/// part is D E D, computed by forward and backward recursions on the scaled partial sums
+/// overlap, decay `a` (1/m); `v` and `out` are N × cols row-major; `scratch` has length ≥ 3N.
+/// O(N) per column: with D = diag(sinh(al/2)/(al/2)) the off-diagonal part is D E D, computed by forward and backward recursions on the scaled partial sums
 /// L̃_k = d_k Σ_{j<k} e^(−a(s_k−s_j)) d_j v_j, whose coefficients α_k = e^(−aΔ_k) d_k d_{k−1} ≤ 1
 /// and 1/d_k² ≤ 1 are formed from logarithms, so nothing overflows or cancels.
 pub fn lumped_exp_apply(
@@ -51,7 +51,11 @@ pub fn lumped_exp_apply(
         } else {
             let d = s[k] - s[k - 1];
             match prev {
-                Some((lp, lk, dp, al, _)) if lp == l[k - 1] && lk == l[k] && dp == d => al,
+                Some((lp, lk, dp, al, _))
+                    if lp == l[k - 1] && lk == l[k] && (dp - d).abs() <= 1e-13 * d.abs() =>
+                {
+                    al
+                }
                 _ => {
                     let al = (-a * d + last_ld + ld_prev).exp();
                     prev = Some((l[k - 1], l[k], d, al, last_ld));
