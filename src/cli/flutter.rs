@@ -115,7 +115,7 @@ pub fn run(a: FlutterArgs) -> Result<(), CliError> {
         }
     }
     if let Some(p) = fl.agreement_percent {
-        outln!(o, "    agreement {p:.3} %");
+        outln!(o, "    agreement {p:.2e} %");
     }
     outln!(o, "  in-wind frequency (Hz) / damping ratio:");
     out!(o, "    {:>7}", "U m/s");

@@ -250,6 +250,43 @@ fn bisect(model: &Model, site: &Site, lo: f64, hi: f64, from: &[Branch], mode: u
     }
 }
 
+/// Golden-section search for the minimum of the first component of `f` on [a, b], to an
+/// interval of `tol`; returns the abscissa and the value there.
+fn golden_min<T: Copy>(
+    mut f: impl FnMut(f64) -> (f64, T),
+    a: f64,
+    b: f64,
+    tol: f64,
+) -> (f64, (f64, T)) {
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut a, mut d) = (a, b);
+    let (mut x1, mut x2) = (d - g * (d - a), a + g * (d - a));
+    let (mut f1, mut f2) = (f(x1), f(x2));
+    for _ in 0..200 {
+        if d - a <= tol {
+            break;
+        }
+        if f1.0 < f2.0 {
+            d = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = d - g * (d - a);
+            f1 = f(x1);
+        } else {
+            a = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = a + g * (d - a);
+            f2 = f(x2);
+        }
+    }
+    if f1.0 < f2.0 {
+        (x1, f1)
+    } else {
+        (x2, f2)
+    }
+}
+
 /// Height and half-power width of one modal response peak.
 #[derive(Clone, Copy, Debug, serde::Serialize)]
 pub struct Peak {
@@ -300,29 +337,8 @@ fn modal_peak(aero: &Aeroelastic, sq: &DMatrix<Complex64>, j: usize, n_guess: f6
     }
     // Golden-section refinement of the maximum within one scan step.
     let h = (hi - lo) / pts as f64;
-    let (mut a, mut d) = (best.0 - h, best.0 + h);
-    let g = 0.5 * (5f64.sqrt() - 1.0);
-    let (mut x1, mut x2) = (d - g * (d - a), a + g * (d - a));
-    let (mut f1, mut f2) = (s(x1), s(x2));
-    for _ in 0..80 {
-        if f1 > f2 {
-            d = x2;
-            x2 = x1;
-            f2 = f1;
-            x1 = d - g * (d - a);
-            f1 = s(x1);
-        } else {
-            a = x1;
-            x1 = x2;
-            f1 = f2;
-            x2 = a + g * (d - a);
-            f2 = s(x2);
-        }
-        if d - a < 1e-13 * n_guess {
-            break;
-        }
-    }
-    let (np, hp) = if f1 > f2 { (x1, f1) } else { (x2, f2) };
+    let (np, (neg_hp, ())) = golden_min(|x| (-s(x), ()), best.0 - h, best.0 + h, 1e-13 * n_guess);
+    let hp = -neg_hp;
     // Half-power points: expand outward geometrically, then bisect.
     let mut half = |dir: f64| -> Option<f64> {
         let mut step = 1e-8 * np;
@@ -456,26 +472,12 @@ fn refine_width_minimum(
                 None => (f64::INFINITY, g_at),
             }
         };
-        let (mut a, mut d) = (speeds[k - 1], speeds[k + 1]);
-        let g = 0.5 * (5f64.sqrt() - 1.0);
-        let (mut x1, mut x2) = (d - g * (d - a), a + g * (d - a));
-        let (mut f1, mut f2) = (eval(x1), eval(x2));
-        while d - a > 1e-6 * d {
-            if f1.0 < f2.0 {
-                d = x2;
-                x2 = x1;
-                f2 = f1;
-                x1 = d - g * (d - a);
-                f1 = eval(x1);
-            } else {
-                a = x1;
-                x1 = x2;
-                f1 = f2;
-                x2 = a + g * (d - a);
-                f2 = eval(x2);
-            }
-        }
-        let (u, (zmin, f)) = if f1.0 < f2.0 { (x1, f1) } else { (x2, f2) };
+        let (u, (zmin, f)) = golden_min(
+            &mut eval,
+            speeds[k - 1],
+            speeds[k + 1],
+            1e-6 * speeds[k + 1],
+        );
         (zmin < 1e-3).then_some(Onset {
             speed_m_s: u,
             frequency_hz: f,
