@@ -156,3 +156,40 @@ fn flutter_json_has_the_documented_keys() {
     assert_eq!(v["modes"].as_array().unwrap().len(), 2);
     assert!(v["modes"][1]["damping_ratio"].as_array().unwrap().len() > 3);
 }
+
+#[test]
+fn run_and_flutter_reject_bad_input_with_located_messages() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let o = spanwind(&[
+        "run",
+        "data/flat-plate/case.toml",
+        "--out",
+        out.to_str().unwrap(),
+        "--grid-refine",
+        "0",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--grid-refine: 0 is out of range"));
+    assert!(!out.join("summary.json").exists(), "no output on bad input");
+    let bad = dir.path().join("bad.toml");
+    std::fs::copy(
+        "data/flat-plate/section.csv",
+        dir.path().join("section.csv"),
+    )
+    .unwrap();
+    let text = std::fs::read_to_string("data/flat-plate/case.toml")
+        .unwrap()
+        .replace("width_m = 30.0", "width_m = -30.0");
+    std::fs::write(&bad, text).unwrap();
+    let o = spanwind(&["flutter", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("bad.toml: members[0].width_m: -30 is out of range"),
+        "{err}"
+    );
+    let o = spanwind(&["flutter", "data/flat-plate/case.toml", "--pk-step=-1"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--pk-step: -1 is out of range"));
+}
