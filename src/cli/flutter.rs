@@ -3,7 +3,6 @@
 use super::progress::Progress;
 use super::CliError;
 use clap::Args;
-use spanwind::case;
 use spanwind::freq::sweep::{flutter, SweepOptions};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -38,13 +37,7 @@ pub struct FlutterArgs {
 }
 
 pub fn run(a: FlutterArgs) -> Result<(), CliError> {
-    let c = case::load(&a.case)?;
-    if c.analysis.wind_speeds_m_s.is_empty() {
-        return Err(CliError::Input(format!(
-            "{}: analysis.wind_speeds: empty; expected the speeds to sweep",
-            a.case.display()
-        )));
-    }
+    let c = super::load_with_speeds(&a.case)?;
     if a.pk_step.is_nan() || a.pk_step <= 0.0 {
         return Err(CliError::Input(format!(
             "--pk-step: {} is out of range; expected a positive step in m/s",

@@ -76,3 +76,15 @@ pub fn print_stdout(text: &str) {
     let _ = out.write_all(text.as_bytes());
     let _ = out.flush();
 }
+
+/// Loads a case that must have wind speeds to sweep (`run`, `flutter`).
+pub fn load_with_speeds(path: &std::path::Path) -> Result<spanwind::case::Case, CliError> {
+    let c = spanwind::case::load(path)?;
+    if c.analysis.wind_speeds_m_s.is_empty() {
+        return Err(CliError::Input(format!(
+            "{}: analysis.wind_speeds: empty; expected the speeds to sweep",
+            path.display()
+        )));
+    }
+    Ok(c)
+}

@@ -3,7 +3,7 @@
 use super::progress::Progress;
 use super::CliError;
 use clap::Args;
-use spanwind::case::{self, Case};
+use spanwind::case::Case;
 use spanwind::freq::flutter::pk_sweep;
 use spanwind::freq::loads::CoherencePath;
 use spanwind::freq::static_resp::static_modal;
@@ -34,13 +34,7 @@ pub struct RunArgs {
 }
 
 pub fn run(a: RunArgs) -> Result<(), CliError> {
-    let c = case::load(&a.case)?;
-    if c.analysis.wind_speeds_m_s.is_empty() {
-        return Err(CliError::Input(format!(
-            "{}: analysis.wind_speeds: empty; expected the speeds to sweep",
-            a.case.display()
-        )));
-    }
+    let c = super::load_with_speeds(&a.case)?;
     if c.analysis.output_nodes.is_empty() {
         return Err(CliError::Input(format!(
             "{}: analysis.output_nodes: empty; expected at least one node id to report",
