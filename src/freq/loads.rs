@@ -138,6 +138,8 @@ pub struct Workspace {
     rw: Vec<f64>,
     scratch: Vec<f64>,
     tmp_out: Vec<f64>,
+    theta: Vec<[[Complex64; 2]; 3]>,
+    amps: Vec<[f64; 3]>,
 }
 
 impl<'a> LoadState<'a> {
@@ -335,6 +337,8 @@ impl<'a> LoadState<'a> {
             ru: vec![0.0; nl],
             rw: vec![0.0; nl],
             tmp_out: vec![0.0; nl * m2],
+            theta: Vec::with_capacity(self.groups.len()),
+            amps: Vec::with_capacity(self.unique_turb.len()),
         }
     }
 
@@ -392,27 +396,23 @@ impl<'a> LoadState<'a> {
         let m = self.model.modes.len();
         let omega = 2.0 * PI * n_hz;
         let rho = self.site.air_density;
-        // Admittances per group (Eq. 25-26).
-        let theta: Vec<[[Complex64; 2]; 3]> = self
-            .groups
-            .iter()
-            .map(|(mi, u)| {
-                let sec = &self.model.members[*mi].aero;
-                sec.admittance.at(sec.width_m * omega / u)
-            })
-            .collect();
-        // One-point spectra once per distinct height: (√S_uu, √S_ww, √|S_uw|).
-        let amps: Vec<[f64; 3]> = self
-            .unique_turb
-            .iter()
-            .map(|t| {
-                [
-                    t.s_uu(n_hz).sqrt(),
-                    t.s_ww(n_hz).sqrt(),
-                    t.s_uw(n_hz).abs().sqrt(),
-                ]
-            })
-            .collect();
+        // Admittances per group (Eq. 25-26) and one-point spectra once per distinct height
+        // (√S_uu, √S_ww, √|S_uw|), into the workspace (no allocation per frequency).
+        let mut theta = std::mem::take(&mut ws.theta);
+        theta.clear();
+        theta.extend(self.groups.iter().map(|(mi, u)| {
+            let sec = &self.model.members[*mi].aero;
+            sec.admittance.at(sec.width_m * omega / u)
+        }));
+        let mut amps = std::mem::take(&mut ws.amps);
+        amps.clear();
+        amps.extend(self.unique_turb.iter().map(|t| {
+            [
+                t.s_uu(n_hz).sqrt(),
+                t.s_ww(n_hz).sqrt(),
+                t.s_uw(n_hz).abs().sqrt(),
+            ]
+        }));
         // Fill the four stacked real matrices X = [U; W; CU; CW], each nl × [Re | Im] (every
         // entry is written below).
         for a in 0..nl {
@@ -473,6 +473,8 @@ impl<'a> LoadState<'a> {
                 }
             }
         }
+        ws.theta = theta;
+        ws.amps = amps;
         // Y = C X for each of the four terms: [C_uu U; C_ww W; −C_uw CW; −C_uw CU].
         ws.y.as_mut_slice().fill(0.0);
         if self.any_dense {
