@@ -9,7 +9,8 @@
 //! which for exponential coherence along a straight member are applied in O(N) (semiseparable;
 //! [`super::semisep`]) and otherwise densely.
 
-use super::semisep::lumped_exp_apply;
+use super::semisep::lumped_uw_apply;
+use super::strided::{gemm, View, ViewMut};
 use crate::aero::StaticCoefficients;
 use crate::structure::lumping::{corrected_pair_correlation, j_self};
 use crate::structure::{MemberKind, Model};
@@ -123,23 +124,61 @@ impl EsduPair {
 
 /// Per-thread scratch for one frequency.
 ///
-/// The load matrices are stored transposed, one column per (block, node): 2M rows (real parts
-/// of the M modes, then imaginary parts) by 4N columns (blocks U, W, CU, CW), so that a node's
-/// values are contiguous for the O(N) recursions and the fill.
+/// The load vectors are stored node-major: row a holds [Re U, Im U, Re W, Im W] over the M
+/// modes (4M values), so that a node's values are contiguous for the fill and the O(N)
+/// recursions, and the same buffer read with row stride 2M is the (2N × 2M) real matrix
+/// [Re | Im] of the stacked u and w loads.
 pub struct Workspace {
-    x: DMatrix<f64>,
-    y: DMatrix<f64>,
+    x: Vec<f64>,
+    y: Vec<f64>,
     cuu: DMatrix<f64>,
     cww: DMatrix<f64>,
-    cuw: DMatrix<f64>,
-    g: DMatrix<f64>,
-    yt: DMatrix<f64>,
+    /// r_u,a C_uw,ab r_w,b (the u-w cross kernel with the spectral amplitude ratios).
+    kuw: DMatrix<f64>,
+    /// [Re; Im] Xᵀ Re Y (2M × M) and Im Xᵀ Im Y (M × M).
+    p: DMatrix<f64>,
+    q: DMatrix<f64>,
     ru: Vec<f64>,
     rw: Vec<f64>,
     scratch: Vec<f64>,
-    tmp_out: Vec<f64>,
     theta: Vec<[[Complex64; 2]; 3]>,
     amps: Vec<[f64; 3]>,
+    kcoef: Vec<[[f64; 3]; 4]>,
+}
+
+/// x_a = [Re U | Im U | Re W | Im W]_a over the modes: each a row of `k_a` (the load
+/// coefficients times the root spectra) applied to the mode shapes ξ, η, θ of node a.
+fn project_loads(phi_t: &[f64], kcoef: &[[[f64; 3]; 4]], x: &mut [f64], m: usize) {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+        // SAFETY: the features this function is compiled for were detected just above.
+        unsafe { project_loads_avx2(phi_t, kcoef, x, m) };
+        return;
+    }
+    project_loads_portable(phi_t, kcoef, x, m);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn project_loads_avx2(phi_t: &[f64], kcoef: &[[[f64; 3]; 4]], x: &mut [f64], m: usize) {
+    project_loads_portable(phi_t, kcoef, x, m);
+}
+
+#[inline(always)]
+fn project_loads_portable(phi_t: &[f64], kcoef: &[[[f64; 3]; 4]], x: &mut [f64], m: usize) {
+    for ((ph, k), row) in phi_t
+        .chunks_exact(3 * m)
+        .zip(kcoef)
+        .zip(x.chunks_exact_mut(4 * m))
+    {
+        let (p0, rest) = ph.split_at(m);
+        let (p1, p2) = rest.split_at(m);
+        for (dst, kk) in row.chunks_exact_mut(m).zip(k) {
+            for (((d, x0), x1), x2) in dst.iter_mut().zip(p0).zip(p1).zip(p2) {
+                *d = kk[0] * x0 + kk[1] * x1 + kk[2] * x2;
+            }
+        }
+    }
 }
 
 impl<'a> LoadState<'a> {
@@ -323,22 +362,22 @@ impl<'a> LoadState<'a> {
     /// A workspace sized for this model.
     pub fn workspace(&self) -> Workspace {
         let nl = self.nodes.len();
-        let m2 = 2 * self.model.modes.len();
+        let m = self.model.modes.len();
         let dense = if self.any_dense { nl } else { 0 };
         Workspace {
-            x: DMatrix::zeros(m2, 4 * nl),
-            y: DMatrix::zeros(m2, 4 * nl),
+            x: vec![0.0; 4 * m * nl],
+            y: vec![0.0; 4 * m * nl],
             cuu: DMatrix::zeros(dense, dense),
             cww: DMatrix::zeros(dense, dense),
-            cuw: DMatrix::zeros(dense, dense),
-            g: DMatrix::zeros(m2, m2),
-            scratch: vec![0.0; 3 * nl.max(1)],
-            yt: DMatrix::zeros(2 * nl, m2),
+            kuw: DMatrix::zeros(dense, dense),
+            p: DMatrix::zeros(2 * m, m),
+            q: DMatrix::zeros(m, m),
+            scratch: vec![0.0; 9 * nl.max(1) + 8 * m],
             ru: vec![0.0; nl],
             rw: vec![0.0; nl],
-            tmp_out: vec![0.0; nl * m2],
             theta: Vec::with_capacity(self.groups.len()),
             amps: Vec::with_capacity(self.unique_turb.len()),
+            kcoef: vec![[[0.0; 3]; 4]; nl],
         }
     }
 
@@ -453,34 +492,25 @@ impl<'a> LoadState<'a> {
             // CU = r_u U and CW = r_w W row by row: the cross terms fold into the U and W rows.
             ws.ru[a] = if su > 0.0 { sc / su } else { 0.0 };
             ws.rw[a] = if sw > 0.0 { sc / sw } else { 0.0 };
-            // Mode shapes of node a, DOF-major and contiguous over the modes.
-            let ph = &self.phi_t[3 * a * m..3 * (a + 1) * m];
-            let xs = ws.x.as_mut_slice();
-            let m2 = 2 * m;
-            for i in 0..m {
-                let (p0, p1, p2) = (ph[i], ph[m + i], ph[2 * m + i]);
-                let bu = au[0] * p0 + au[1] * p1 + au[2] * p2;
-                let bw = aw[0] * p0 + aw[1] * p1 + aw[2] * p2;
-                for (off, v) in [
-                    (0, bu * su),
-                    (nl, bw * sw),
-                    (2 * nl, bu * sc),
-                    (3 * nl, bw * sc),
-                ] {
-                    let col = (off + a) * m2;
-                    xs[col + i] = v.re;
-                    xs[col + m + i] = v.im;
-                }
-            }
+            // Real coefficient rows (Re, Im of u then w) so that the loop over modes vectorises.
+            ws.kcoef[a] = [
+                au.map(|c| c.re * su),
+                au.map(|c| c.im * su),
+                aw.map(|c| c.re * sw),
+                aw.map(|c| c.im * sw),
+            ];
         }
+        project_loads(&self.phi_t, &ws.kcoef, &mut ws.x, m);
         ws.theta = theta;
         ws.amps = amps;
-        // Y = C X for each of the four terms: [C_uu U; C_ww W; −C_uw CW; −C_uw CU].
-        ws.y.as_mut_slice().fill(0.0);
+        // Y = C X with the symmetric 2N × 2N operator [[C_uu, −K], [−Kᵀ, C_ww]] on the stacked
+        // (u, w) loads, K_ab = r_u,a C_uw,ab r_w,b (the u-w term of Eq. 42 with its phase π:
+        // CU_a = r_u,a U_a, CW_b = r_w,b W_b).
+        let w4 = 4 * m;
         if self.any_dense {
-            ws.cuu.as_mut_slice().fill(0.0);
-            ws.cww.as_mut_slice().fill(0.0);
-            ws.cuw.as_mut_slice().fill(0.0);
+            ws.cuu.fill(0.0);
+            ws.cww.fill(0.0);
+            ws.kuw.fill(0.0);
             for p in &self.dense_pairs {
                 let (lu, lw) = self.ln_coherence(p, omega);
                 let luw = 0.5 * (lu + lw); // Eq. 47
@@ -496,54 +526,59 @@ impl<'a> LoadState<'a> {
                 } else {
                     (lu.exp(), lw.exp(), luw.exp())
                 };
-                for (mat, v) in [(&mut ws.cuu, vu), (&mut ws.cww, vw), (&mut ws.cuw, vuw)] {
+                for (mat, v) in [(&mut ws.cuu, vu), (&mut ws.cww, vw)] {
                     mat[(p.a, p.b)] = v;
                     mat[(p.b, p.a)] = v;
                 }
+                ws.kuw[(p.a, p.b)] = ws.ru[p.a] * vuw * ws.rw[p.b];
+                ws.kuw[(p.b, p.a)] = ws.ru[p.b] * vuw * ws.rw[p.a];
             }
-            let Workspace {
-                x,
-                y,
-                cuu,
-                cww,
-                cuw,
-                ..
-            } = ws;
-            for (row, c, src, sign) in [
-                (0, &*cuu, 0, 1.0),
-                (nl, &*cww, nl, 1.0),
-                (2 * nl, &*cuw, 3 * nl, -1.0),
-                (3 * nl, &*cuw, 2 * nl, -1.0),
-            ] {
-                // Yᵀ = Xᵀ C (C symmetric).
-                let xs = x.columns(src, nl);
-                y.columns_mut(row, nl).gemm(sign, &xs, c, 1.0);
+            let sq = (nl, nl);
+            let k_mat = View::new(ws.kuw.as_slice(), sq, (1, nl));
+            let k_tr = View::new(ws.kuw.as_slice(), sq, (nl, 1));
+            let xu = View::new(&ws.x, (nl, 2 * m), (w4, 1));
+            let xw = View::new(&ws.x[2 * m..], (nl, 2 * m), (w4, 1));
+            for (off, c, k, own, other) in
+                [(0, &ws.cuu, k_mat, xu, xw), (2 * m, &ws.cww, k_tr, xw, xu)]
+            {
+                let c = View::new(c.as_slice(), sq, (1, nl));
+                let y = &mut ws.y[off..];
+                gemm(1.0, c, own, 0.0, ViewMut::new(y, (nl, 2 * m), (w4, 1)));
+                gemm(-1.0, k, other, 1.0, ViewMut::new(y, (nl, 2 * m), (w4, 1)));
             }
         }
+        let mut first = !self.any_dense;
         for blk in &self.blocks {
             let Some(line) = &blk.line else { continue };
-            self.apply_line(blk, line, omega, ws);
+            self.apply_line(blk, line, omega, ws, first);
+            first = false;
         }
-        // Fold the cross terms: CUᵀ conj(Y_cw) = Uᵀ conj(r_u Y_cw), CWᵀ conj(Y_cu) = Wᵀ conj(r_w Y_cu).
-        let cols = ws.y.nrows();
-        {
-            let ys = ws.y.as_mut_slice();
-            for a in 0..nl {
-                let (ru, rw) = (ws.ru[a], ws.rw[a]);
-                for c in 0..cols {
-                    ys[a * cols + c] += ru * ys[(2 * nl + a) * cols + c];
-                    ys[(nl + a) * cols + c] += rw * ys[(3 * nl + a) * cols + c];
-                }
-            }
-        }
-        // S_Q = Xᵀ Ȳ over the U and W blocks, in real parts: G = [Xr Xi]ᵀ[Yr Yi] with
-        // Re = XrᵀYr + XiᵀYi, Im = XiᵀYr − XrᵀYi (stored transposed: G = Xᵗ (Yᵗ)ᵀ).
-        ws.y.columns(0, 2 * nl).transpose_to(&mut ws.yt);
-        ws.g.gemm(1.0, &ws.x.columns(0, 2 * nl), &ws.yt, 0.0);
+        // S_Q = Σ_rows Xᵀ Ȳ over the 2N rows of the stacked loads, in real parts: with
+        // P = [Xr Xi]ᵀ Yr and Q = Xiᵀ Yi, Re S_Q = P_r + Q and, C being symmetric,
+        // Im S_Q = Xiᵀ Yr − Xrᵀ Yi = P_i − P_iᵀ (three of the four real blocks).
+        let rows = 2 * nl;
+        let x_all = View::new(&ws.x, (2 * m, rows), (1, 2 * m));
+        let y_re = View::new(&ws.y, (rows, m), (2 * m, 1));
+        gemm(
+            1.0,
+            x_all,
+            y_re,
+            0.0,
+            ViewMut::new(ws.p.as_mut_slice(), (2 * m, m), (1, 2 * m)),
+        );
+        let x_im = View::new(&ws.x[m..], (m, rows), (1, 2 * m));
+        let y_im = View::new(&ws.y[m..], (rows, m), (2 * m, 1));
+        gemm(
+            1.0,
+            x_im,
+            y_im,
+            0.0,
+            ViewMut::new(ws.q.as_mut_slice(), (m, m), (1, m)),
+        );
         for i in 0..m {
             for j in 0..m {
-                let re = ws.g[(i, j)] + ws.g[(m + i, m + j)];
-                let im = ws.g[(m + i, j)] - ws.g[(i, m + j)];
+                let re = ws.p[(i, j)] + ws.q[(i, j)];
+                let im = ws.p[(m + i, j)] - ws.p[(m + j, i)];
                 out[(i, j)] = Complex64::new(re, im);
             }
         }
@@ -559,40 +594,33 @@ impl<'a> LoadState<'a> {
     }
 
     /// The O(N) product for one straight, level member with exponential coherence: the kernel
-    /// e^(−a|Δs|) J_AB off the diagonal and J_ii on it ([`lumped_exp_apply`]).
-    fn apply_line(&self, blk: &Block, line: &[f64], omega: f64, ws: &mut Workspace) {
+    /// e^(−a|Δs|) J_AB off the diagonal and J_ii on it ([`lumped_exp_apply`]). `first` means
+    /// Y has not been written yet (overwrite instead of accumulate).
+    fn apply_line(&self, blk: &Block, line: &[f64], omega: f64, ws: &mut Workspace, first: bool) {
         let CoherenceModel::Exponential { cu, cw } = self.site.coherence else {
             return;
         };
-        let n = blk.end - blk.start;
-        let nl = self.nodes.len();
-        let cols = ws.x.nrows();
+        let m = self.model.modes.len();
+        let w4 = 4 * m;
         let u = self.speed[blk.start];
         let f = omega / (2.0 * PI * u);
         let (au, aw) = (f * cu[1], f * cw[1]);
-        let terms = [
-            (0usize, 0usize, au, 1.0),
-            (nl, nl, aw, 1.0),
-            (2 * nl, 3 * nl, 0.5 * (au + aw), -1.0),
-            (3 * nl, 2 * nl, 0.5 * (au + aw), -1.0),
-        ];
+        // A level member has one height, so r_u r_w (the u-w coherence magnitude) is constant.
+        let rr = ws.ru[blk.start] * ws.rw[blk.start];
+        let beta = if first { 0.0 } else { 1.0 };
         let ls: Vec<f64> = (blk.start..blk.end).map(|k| self.nodes[k].l).collect();
-        for (dst, src, a, sign) in terms {
-            // Columns of the transposed X are the nodes: N × cols row-major as it stands.
-            let xs = &ws.x.as_slice()[(src + blk.start) * cols..(src + blk.end) * cols];
-            lumped_exp_apply(
-                line,
-                &ls,
-                a,
-                xs,
-                &mut ws.tmp_out[..n * cols],
-                cols,
-                &mut ws.scratch[..3 * n],
-            );
-            let ys = &mut ws.y.as_mut_slice()[(dst + blk.start) * cols..(dst + blk.end) * cols];
-            for (y, t) in ys.iter_mut().zip(&ws.tmp_out[..n * cols]) {
-                *y += sign * t;
-            }
-        }
+        let base = blk.start * w4;
+        let n = blk.end - blk.start;
+        lumped_uw_apply(
+            line,
+            &ls,
+            [au, aw, 0.5 * (au + aw)], // Eq. 47 for the u-w decay
+            rr,
+            &ws.x[base..],
+            &mut ws.y[base..],
+            (2 * m, w4),
+            beta,
+            &mut ws.scratch[..9 * n + 8 * m],
+        );
     }
 }

@@ -2,6 +2,7 @@
 //! all 18 flutter derivatives, response spectra and covariances, peak factors, static response
 //! and divergence, flutter onset, and the sweep over wind speeds.
 
+pub mod clu;
 pub mod flutter;
 pub mod grid;
 pub mod impedance;
@@ -9,4 +10,5 @@ pub mod loads;
 pub mod response;
 pub mod semisep;
 pub mod static_resp;
+pub mod strided;
 pub mod sweep;

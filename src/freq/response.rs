@@ -38,28 +38,27 @@ pub fn buffeting(
         let mut sq = DMatrix::<Complex64>::zeros(m, m);
         let mut b = DMatrix::<Complex64>::zeros(m, m);
         let (mut c, mut k) = (DMatrix::zeros(m, m), DMatrix::zeros(m, m));
+        let mut rt = Transfer::new(m);
         let mut cov: [DMatrix<f64>; 4] = std::array::from_fn(|_| DMatrix::zeros(m, m));
-        let mut spec = Vec::new();
-        for f in ci * chunk..((ci + 1) * chunk).min(nf) {
+        let range = ci * chunk..((ci + 1) * chunk).min(nf);
+        let mut spec = Vec::with_capacity(range.len() * rows.len());
+        for f in range {
             let n = grid.n_hz[f];
             let omega = 2.0 * PI * n;
             loads.modal_spectrum(n, &mut ws, &mut sq);
             aero.impedance(omega, &mut b, &mut c, &mut k);
-            let s = response_spectrum(&b, &sq);
+            let s = rt.apply(&b, &sq);
             let w = grid.weight_hz[f];
             let mut p = w;
             for g in cov.iter_mut() {
-                for i in 0..m {
-                    for j in 0..m {
-                        g[(i, j)] += p * s[(i, j)].re;
-                    }
+                for (gv, sv) in g.iter_mut().zip(s.iter()) {
+                    *gv += p * sv.re;
                 }
                 p *= omega * omega;
             }
-            let vals: Vec<f64> = rows.iter().map(|r| quad(shapes, *r, &s)).collect();
-            spec.push((f, vals));
+            spec.extend(rows.iter().map(|r| quad(shapes, *r, s)));
         }
-        (cov, spec)
+        (ci * chunk, cov, spec)
     };
     #[cfg(feature = "parallel")]
     let parts: Vec<_> = {
@@ -70,13 +69,13 @@ pub fn buffeting(
     let parts: Vec<_> = chunks.iter().map(work).collect();
     let mut cov: [DMatrix<f64>; 4] = std::array::from_fn(|_| DMatrix::zeros(m, m));
     let mut spectra = vec![vec![0.0; nf]; rows.len()];
-    for (c, s) in parts {
+    for (f0, c, s) in parts {
         for g in 0..4 {
             cov[g] += &c[g];
         }
-        for (f, vals) in s {
-            for (r, v) in vals.into_iter().enumerate() {
-                spectra[r][f] = v;
+        for (df, vals) in s.chunks_exact(rows.len().max(1)).enumerate() {
+            for (r, v) in vals.iter().enumerate() {
+                spectra[r][f0 + df] = *v;
             }
         }
     }
@@ -89,12 +88,37 @@ pub fn buffeting(
 
 /// S_q = B⁻¹ S_Q B⁻ᴴ (Eq. 58 with H̃ = B̃⁻¹, Eq. 53).
 pub fn response_spectrum(b: &DMatrix<Complex64>, sq: &DMatrix<Complex64>) -> DMatrix<Complex64> {
-    let lu = b.clone().lu();
-    let x = lu.solve(sq).unwrap_or_else(|| {
-        DMatrix::from_element(sq.nrows(), sq.ncols(), Complex64::new(f64::INFINITY, 0.0))
-    });
-    let y = lu.solve(&x.adjoint()).unwrap_or(x);
-    y.adjoint()
+    Transfer::new(b.nrows()).apply(b, sq).clone()
+}
+
+/// Allocation-free evaluation of Eq. 58 for one frequency after another.
+struct Transfer {
+    lu: super::clu::ComplexLu,
+    x: DMatrix<Complex64>,
+    z: DMatrix<Complex64>,
+    work: super::clu::SolveWork,
+}
+
+impl Transfer {
+    fn new(m: usize) -> Self {
+        Transfer {
+            lu: super::clu::ComplexLu::new(m),
+            x: DMatrix::zeros(m, m),
+            z: DMatrix::zeros(m, m),
+            work: Default::default(),
+        }
+    }
+
+    /// S_q = B⁻¹ S_Q B⁻ᴴ as B⁻¹ (B⁻¹ S_Q)ᴴ (S_q is Hermitian); infinite where B is singular.
+    fn apply(&mut self, b: &DMatrix<Complex64>, sq: &DMatrix<Complex64>) -> &DMatrix<Complex64> {
+        self.lu.factor(b);
+        self.lu
+            .solve_into(|i, j| sq[(i, j)], &mut self.x, &mut self.work);
+        let x = &self.x;
+        self.lu
+            .solve_into(|i, j| x[(j, i)].conj(), &mut self.z, &mut self.work);
+        &self.z
+    }
 }
 
 /// φ_rᵀ Re(S) φ_r for mode-shape row `r`.

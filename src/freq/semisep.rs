@@ -2,24 +2,100 @@
 //! correction of app. A, in O(N) per column: the matrix exp(−a|s_a − s_b|) is semiseparable
 //! (SPEC-NOTES §9; thesis Eq. 43-44).
 
-/// `out = C v` for the load-lumping-corrected exponential kernel along a line (app. A):
-/// C_ab = e^(−a|s_a − s_b|) J_AB (Eq. A5) off the diagonal, C_aa = J_aa (Eq. A4), for
+/// The layout of one [`lumped_exp_apply`] product: `cols` values per node, node k's values at
+/// `k·ld_in ..` in the input and `k·ld_out ..` in the output.
+#[derive(Clone, Copy, Debug)]
+pub struct Strided {
+    pub cols: usize,
+    pub ld_in: usize,
+    pub ld_out: usize,
+}
+
+/// `out ← beta·out + scale·C v` for the load-lumping-corrected exponential kernel along a line
+/// (app. A): C_ab = e^(−a|s_a − s_b|) J_AB (Eq. A5) off the diagonal, C_aa = J_aa (Eq. A4), for
 /// positions `s` (ascending, m), interference lengths `l` (m) whose centred intervals do not
-/// overlap, decay `a` (1/m); `v` and `out` are N × cols row-major; `scratch` has length ≥ 3N.
-/// O(N) per column: with D = diag(sinh(al/2)/(al/2)) the off-diagonal part is D E D, computed by forward and backward recursions on the scaled partial sums
+/// overlap, decay `a` (1/m). `beta` is 0 (overwrite) or 1 (accumulate); `scratch` has length
+/// ≥ 3N + cols.
+///
+/// O(N) per column: with D = diag(sinh(al/2)/(al/2)) the off-diagonal part is D E D, computed
+/// by forward and backward recursions on the scaled partial sums
 /// L̃_k = d_k Σ_{j<k} e^(−a(s_k−s_j)) d_j v_j, whose coefficients α_k = e^(−aΔ_k) d_k d_{k−1} ≤ 1
 /// and 1/d_k² ≤ 1 are formed from logarithms, so nothing overflows or cancels.
+#[allow(clippy::too_many_arguments)]
 pub fn lumped_exp_apply(
     s: &[f64],
     l: &[f64],
     a: f64,
     v: &[f64],
     out: &mut [f64],
-    cols: usize,
+    layout: Strided,
+    (scale, beta): (f64, f64),
     scratch: &mut [f64],
 ) {
-    let (alpha, rest) = scratch.split_at_mut(s.len());
-    let (beta, jd) = rest.split_at_mut(s.len());
+    let n = s.len();
+    let Strided {
+        cols,
+        ld_in,
+        ld_out,
+    } = layout;
+    if n == 0 {
+        return;
+    }
+    assert!(v.len() >= (n - 1) * ld_in + cols && out.len() >= (n - 1) * ld_out + cols);
+    let (alpha, rest) = scratch.split_at_mut(n);
+    let (beta_k, rest) = rest.split_at_mut(n);
+    let (jd, rest) = rest.split_at_mut(n);
+    let lt = &mut rest[..cols];
+    coefficients(s, l, a, scale, alpha, beta_k, jd);
+    // The recursions run along k with the columns side by side (independent chains,
+    // vectorised over the columns); the running sums carry the factor `scale`.
+    lt.fill(0.0);
+    for k in 0..n {
+        let row = &v[k * ld_in..k * ld_in + cols];
+        if k > 0 {
+            let prev = &v[(k - 1) * ld_in..(k - 1) * ld_in + cols];
+            let (al, bt) = (alpha[k], beta_k[k - 1]);
+            for c in 0..cols {
+                lt[c] = al * (bt * lt[c] + scale * prev[c]);
+            }
+        }
+        let o = &mut out[k * ld_out..k * ld_out + cols];
+        let j = jd[k];
+        if beta == 0.0 {
+            for c in 0..cols {
+                o[c] = lt[c] + j * row[c];
+            }
+        } else {
+            for c in 0..cols {
+                o[c] += lt[c] + j * row[c];
+            }
+        }
+    }
+    lt.fill(0.0);
+    for k in (0..n - 1).rev() {
+        let next = &v[(k + 1) * ld_in..(k + 1) * ld_in + cols];
+        let (al, bt) = (alpha[k + 1], beta_k[k + 1]);
+        for c in 0..cols {
+            lt[c] = al * (bt * lt[c] + scale * next[c]);
+        }
+        let o = &mut out[k * ld_out..k * ld_out + cols];
+        for c in 0..cols {
+            o[c] += lt[c];
+        }
+    }
+}
+
+/// The recursion coefficients of the lumped exponential kernel (see [`lumped_exp_apply`]):
+/// α_k, 1/d_k² and scale·J_kk.
+fn coefficients(
+    s: &[f64],
+    l: &[f64],
+    a: f64,
+    scale: f64,
+    alpha: &mut [f64],
+    beta_k: &mut [f64],
+    jd: &mut [f64],
+) {
     let n = s.len();
     let ln_d = |x: f64| {
         let x = x.abs();
@@ -33,7 +109,7 @@ pub fn lumped_exp_apply(
     };
     // Coefficients, reusing the previous node's where its geometry is the same (a uniform mesh
     // needs only a handful of transcendental evaluations).
-    let mut prev: Option<(f64, f64, f64, f64, f64)> = None; // (l_{k-1}, l_k, Δ, α, ld_k)
+    let mut prev: Option<(f64, f64, f64, f64)> = None; // (l_{k-1}, l_k, Δ, α)
     let mut ld_prev = 0.0;
     let mut last_l = f64::NAN;
     let (mut last_ld, mut last_beta, mut last_j) = (0.0, 0.0, 0.0);
@@ -44,52 +120,170 @@ pub fn lumped_exp_apply(
             last_beta = (-2.0 * last_ld).exp();
             last_j = crate::structure::lumping::j_self(a, l[k]);
         }
-        beta[k] = last_beta;
-        jd[k] = last_j;
+        beta_k[k] = last_beta;
+        jd[k] = last_j * scale;
         alpha[k] = if k == 0 {
             0.0
         } else {
             let d = s[k] - s[k - 1];
             match prev {
-                Some((lp, lk, dp, al, _))
+                Some((lp, lk, dp, al))
                     if lp == l[k - 1] && lk == l[k] && (dp - d).abs() <= 1e-13 * d.abs() =>
                 {
                     al
                 }
                 _ => {
                     let al = (-a * d + last_ld + ld_prev).exp();
-                    prev = Some((l[k - 1], l[k], d, al, last_ld));
+                    prev = Some((l[k - 1], l[k], d, al));
                     al
                 }
             }
         };
         ld_prev = last_ld;
     }
-    // Row-major: the recursions run along k with the columns side by side (independent
-    // chains, vectorised over the columns).
-    let mut lt = vec![0.0; cols];
+}
+
+/// The u-w product of the buffeting loads along one line, fused into one forward and one
+/// backward pass: for node rows x_k = [U_k | W_k] (each `half` values, row stride `ld`),
+/// y_U ← β y_U + C_u U − r C_uw W and y_W ← β y_W + C_w W − r C_uw U, with the lumped
+/// exponential kernels of decays `decay = [a_u, a_w, a_uw]` (1/m; Eq. 43-44, 47, A4-A5) and
+/// `r` = r_u r_w the u-w amplitude product. Equal to four [`lumped_exp_apply`] calls;
+/// `scratch` has length ≥ 9N + 4·half.
+#[allow(clippy::too_many_arguments)]
+pub fn lumped_uw_apply(
+    s: &[f64],
+    l: &[f64],
+    decay: [f64; 3],
+    r: f64,
+    x: &[f64],
+    y: &mut [f64],
+    layout: (usize, usize),
+    beta: f64,
+    scratch: &mut [f64],
+) {
+    // The same code compiled for AVX2 + FMA where the processor has them (the recursions run
+    // side by side over the columns, so they vectorise); the portable build otherwise.
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+        // SAFETY: the features this function is compiled for were detected just above.
+        unsafe { uw_apply_avx2(s, l, decay, r, x, y, layout, beta, scratch) };
+        return;
+    }
+    uw_apply(s, l, decay, r, x, y, layout, beta, scratch);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[allow(clippy::too_many_arguments)]
+fn uw_apply_avx2(
+    s: &[f64],
+    l: &[f64],
+    decay: [f64; 3],
+    r: f64,
+    x: &[f64],
+    y: &mut [f64],
+    layout: (usize, usize),
+    beta: f64,
+    scratch: &mut [f64],
+) {
+    uw_apply(s, l, decay, r, x, y, layout, beta, scratch);
+}
+
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn uw_apply(
+    s: &[f64],
+    l: &[f64],
+    decay: [f64; 3],
+    r: f64,
+    x: &[f64],
+    y: &mut [f64],
+    (half, ld): (usize, usize),
+    beta: f64,
+    scratch: &mut [f64],
+) {
+    let n = s.len();
+    if n == 0 {
+        return;
+    }
+    let w = 2 * half;
+    assert!(x.len() >= (n - 1) * ld + w && y.len() >= (n - 1) * ld + w);
+    let (c, rest) = scratch.split_at_mut(9 * n);
+    let (lt, lc) = rest[..2 * w].split_at_mut(w);
+    for (t, a) in decay.iter().enumerate() {
+        let (al, rest) = c[3 * t * n..3 * (t + 1) * n].split_at_mut(n);
+        let (bt, jd) = rest.split_at_mut(n);
+        coefficients(s, l, *a, 1.0, al, bt, jd);
+    }
+    let coef = |t: usize, k: usize| {
+        (
+            c[3 * t * n + k],
+            c[(3 * t + 1) * n + k],
+            c[(3 * t + 2) * n + k],
+        )
+    };
+    // Running sums: lt = [U part with a_u | W part with a_w], lc = both halves with a_uw.
+    lt.fill(0.0);
+    lc.fill(0.0);
     for k in 0..n {
-        let row = &v[k * cols..(k + 1) * cols];
+        let row = &x[k * ld..k * ld + w];
+        let (ju, jw, jc) = (coef(0, k).2, coef(1, k).2, coef(2, k).2);
         if k > 0 {
-            let prev = &v[(k - 1) * cols..k * cols];
-            for c in 0..cols {
-                lt[c] = alpha[k] * (beta[k - 1] * lt[c] + prev[c]);
+            let prev = &x[(k - 1) * ld..(k - 1) * ld + w];
+            let (au, bu) = (coef(0, k).0, coef(0, k - 1).1);
+            let (aw, bw) = (coef(1, k).0, coef(1, k - 1).1);
+            let (ac, bc) = (coef(2, k).0, coef(2, k - 1).1);
+            let (ltu, ltw) = lt.split_at_mut(half);
+            let (pu, pw) = prev.split_at(half);
+            for (t, p) in ltu.iter_mut().zip(pu) {
+                *t = au * (bu * *t + p);
+            }
+            for (t, p) in ltw.iter_mut().zip(pw) {
+                *t = aw * (bw * *t + p);
+            }
+            for (t, p) in lc.iter_mut().zip(prev) {
+                *t = ac * (bc * *t + p);
             }
         }
-        let o = &mut out[k * cols..(k + 1) * cols];
-        for c in 0..cols {
-            o[c] = lt[c] + jd[k] * row[c];
+        let o = &mut y[k * ld..k * ld + w];
+        let (ou, ow) = o.split_at_mut(half);
+        let (xu, xw) = row.split_at(half);
+        let (ltu, ltw) = lt.split_at(half);
+        let (lcu, lcw) = lc.split_at(half);
+        for i in 0..half {
+            let vu = ltu[i] + ju * xu[i] - r * (lcw[i] + jc * xw[i]);
+            let vw = ltw[i] + jw * xw[i] - r * (lcu[i] + jc * xu[i]);
+            ou[i] = beta * ou[i] + vu;
+            ow[i] = beta * ow[i] + vw;
         }
     }
-    lt.iter_mut().for_each(|x| *x = 0.0);
-    for k in (0..n.saturating_sub(1)).rev() {
-        let next = &v[(k + 1) * cols..(k + 2) * cols];
-        for c in 0..cols {
-            lt[c] = alpha[k + 1] * (beta[k + 1] * lt[c] + next[c]);
+    lt.fill(0.0);
+    lc.fill(0.0);
+    for k in (0..n - 1).rev() {
+        let next = &x[(k + 1) * ld..(k + 1) * ld + w];
+        let (au, bu) = (coef(0, k + 1).0, coef(0, k + 1).1);
+        let (aw, bw) = (coef(1, k + 1).0, coef(1, k + 1).1);
+        let (ac, bc) = (coef(2, k + 1).0, coef(2, k + 1).1);
+        {
+            let (ltu, ltw) = lt.split_at_mut(half);
+            let (nu, nw) = next.split_at(half);
+            for (t, p) in ltu.iter_mut().zip(nu) {
+                *t = au * (bu * *t + p);
+            }
+            for (t, p) in ltw.iter_mut().zip(nw) {
+                *t = aw * (bw * *t + p);
+            }
+            for (t, p) in lc.iter_mut().zip(next) {
+                *t = ac * (bc * *t + p);
+            }
         }
-        let o = &mut out[k * cols..(k + 1) * cols];
-        for c in 0..cols {
-            o[c] += lt[c];
+        let o = &mut y[k * ld..k * ld + w];
+        let (ou, ow) = o.split_at_mut(half);
+        let (ltu, ltw) = lt.split_at(half);
+        let (lcu, lcw) = lc.split_at(half);
+        for i in 0..half {
+            ou[i] += ltu[i] - r * lcw[i];
+            ow[i] += ltw[i] - r * lcu[i];
         }
     }
 }
@@ -105,8 +299,13 @@ mod tests {
         let l = [5.0, 9.0, 10.0, 14.0, 10.0, 5.0]; // centred intervals that do not overlap
         let v = [1.0, -2.0, 0.5, 3.0, 1.5, -0.7];
         for a in [1e-6, 0.01, 0.3, 5.0, 80.0] {
-            let (mut out, mut sc) = ([0.0; 6], [0.0; 18]);
-            lumped_exp_apply(&s, &l, a, &v, &mut out, 1, &mut sc);
+            let (mut out, mut sc) = ([0.0; 6], [0.0; 19]);
+            let one = Strided {
+                cols: 1,
+                ld_in: 1,
+                ld_out: 1,
+            };
+            lumped_exp_apply(&s, &l, a, &v, &mut out, one, (1.0, 0.0), &mut sc);
             for i in 0..6 {
                 let want: f64 = (0..6)
                     .map(|j| {
@@ -124,6 +323,87 @@ mod tests {
                 );
                 assert!(out[i].is_finite());
             }
+        }
+    }
+
+    #[test]
+    fn strided_accumulating_product_is_the_same_kernel() {
+        // Two interleaved columns with a gap (ld 3), accumulated with scale −2 onto ones.
+        let s = [0.0, 7.0, 14.0, 21.0, 28.0];
+        let l = [3.5, 7.0, 7.0, 7.0, 3.5];
+        let v: Vec<f64> = (0..15).map(|k| ((k * 7 % 5) as f64) - 1.5).collect();
+        let mut sc = vec![0.0; 3 * 5 + 2];
+        let mut want = [[0.0; 5]; 2];
+        for c in 0..2 {
+            let col: Vec<f64> = (0..5).map(|k| v[3 * k + c]).collect();
+            let mut o = [0.0; 5];
+            let one = Strided {
+                cols: 1,
+                ld_in: 1,
+                ld_out: 1,
+            };
+            lumped_exp_apply(&s, &l, 0.04, &col, &mut o, one, (1.0, 0.0), &mut sc);
+            want[c] = o;
+        }
+        let mut out = vec![1.0; 4 * 5];
+        let lay = Strided {
+            cols: 2,
+            ld_in: 3,
+            ld_out: 4,
+        };
+        lumped_exp_apply(&s, &l, 0.04, &v, &mut out, lay, (-2.0, 1.0), &mut sc);
+        for k in 0..5 {
+            for c in 0..2 {
+                let w = 1.0 - 2.0 * want[c][k];
+                assert!((out[4 * k + c] - w).abs() < 1e-13 * w.abs().max(1.0));
+            }
+            // Untouched entries stay as they were.
+            assert_eq!(out[4 * k + 2], 1.0);
+            assert_eq!(out[4 * k + 3], 1.0);
+        }
+    }
+
+    #[test]
+    fn fused_uw_product_equals_four_single_products() {
+        let s = [0.0, 6.0, 12.0, 20.0, 26.0, 32.0];
+        let l = [3.0, 6.0, 7.0, 7.0, 6.0, 3.0];
+        let (half, ld) = (3, 7); // rows of [U (3) | W (3)] and one spare value
+        let x: Vec<f64> = (0..6 * ld).map(|k| ((k * 11 % 7) as f64) - 2.5).collect();
+        let decay = [0.05, 0.02, 0.035];
+        let r = 0.3;
+        let mut y = vec![0.5; 6 * ld];
+        let mut sc = vec![0.0; 9 * 6 + 4 * half];
+        lumped_uw_apply(&s, &l, decay, r, &x, &mut y, (half, ld), 1.0, &mut sc);
+        let mut want = vec![0.5; 6 * ld];
+        let lay = Strided {
+            cols: half,
+            ld_in: ld,
+            ld_out: ld,
+        };
+        for (a, src, dst, scale) in [
+            (decay[0], 0, 0, 1.0),
+            (decay[1], half, half, 1.0),
+            (decay[2], half, 0, -r),
+            (decay[2], 0, half, -r),
+        ] {
+            lumped_exp_apply(
+                &s,
+                &l,
+                a,
+                &x[src..],
+                &mut want[dst..],
+                lay,
+                (scale, 1.0),
+                &mut sc,
+            );
+        }
+        for k in 0..6 * ld {
+            assert!(
+                (y[k] - want[k]).abs() < 1e-13,
+                "{k}: {} vs {}",
+                y[k],
+                want[k]
+            );
         }
     }
 }

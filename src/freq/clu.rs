@@ -1,0 +1,197 @@
+//! A small dense complex LU factorisation with partial pivoting, in place and allocation-free,
+//! for the per-frequency solves with the impedance matrix B̃ (Eq. 53, 58). nalgebra's LU does
+//! the same but allocates per call and solves one right-hand side at a time.
+
+use nalgebra::DMatrix;
+use num_complex::Complex64;
+
+/// PA = LU of an n × n matrix, stored in place (unit lower L below the diagonal).
+pub struct ComplexLu {
+    lu: DMatrix<Complex64>,
+    perm: Vec<usize>,
+    singular: bool,
+}
+
+impl ComplexLu {
+    /// Workspace for n × n matrices.
+    pub fn new(n: usize) -> Self {
+        ComplexLu {
+            lu: DMatrix::zeros(n, n),
+            perm: (0..n).collect(),
+            singular: false,
+        }
+    }
+
+    /// Factors `a` (copied). Returns false if a pivot is exactly zero (singular matrix).
+    pub fn factor(&mut self, a: &DMatrix<Complex64>) -> bool {
+        let n = a.nrows();
+        self.lu.copy_from(a);
+        self.singular = false;
+        let lu = self.lu.as_mut_slice(); // column-major: (i, j) at i + j·n
+        for (i, p) in self.perm.iter_mut().enumerate() {
+            *p = i;
+        }
+        for k in 0..n {
+            let mut piv = k;
+            let mut best = lu[k + k * n].norm_sqr();
+            for i in k + 1..n {
+                let v = lu[i + k * n].norm_sqr();
+                if v > best {
+                    best = v;
+                    piv = i;
+                }
+            }
+            if best == 0.0 || !best.is_finite() {
+                self.singular = true;
+                return false;
+            }
+            if piv != k {
+                self.perm.swap(k, piv);
+                for j in 0..n {
+                    lu.swap(k + j * n, piv + j * n);
+                }
+            }
+            let inv = 1.0 / lu[k + k * n];
+            for i in k + 1..n {
+                lu[i + k * n] *= inv;
+            }
+            for j in k + 1..n {
+                let f = lu[k + j * n];
+                if f == Complex64::new(0.0, 0.0) {
+                    continue;
+                }
+                let (left, right) = lu.split_at_mut(j * n);
+                let lcol = &left[k * n + k + 1..k * n + n];
+                for (x, l) in right[k + 1..n].iter_mut().zip(lcol) {
+                    *x -= l * f;
+                }
+            }
+        }
+        true
+    }
+
+    /// Solves A X = B in place (B is n × r, column-major, overwritten by X).
+    pub fn solve_in_place(&self, b: &mut DMatrix<Complex64>, work: &mut SolveWork) {
+        let src = b.clone_owned();
+        self.solve_into(|p, j| src[(p, j)], b, work);
+    }
+
+    /// Solves A X = B for the right-hand side given entry by entry, `rhs(i, j)` = B_ij, into
+    /// `out` (n × r). The substitutions run row by row over all right-hand sides at once in
+    /// split real and imaginary arrays, so the inner loops vectorise. Infinite where A is
+    /// singular.
+    pub fn solve_into(
+        &self,
+        rhs: impl Fn(usize, usize) -> Complex64,
+        out: &mut DMatrix<Complex64>,
+        work: &mut SolveWork,
+    ) {
+        let n = self.lu.nrows();
+        let r = out.ncols();
+        if self.singular {
+            out.fill(Complex64::new(f64::INFINITY, 0.0));
+            return;
+        }
+        work.re.resize(n * r, 0.0);
+        work.im.resize(n * r, 0.0);
+        let (xr, xi) = (&mut work.re, &mut work.im);
+        for i in 0..n {
+            for j in 0..r {
+                let v = rhs(self.perm[i], j);
+                xr[i * r + j] = v.re;
+                xi[i * r + j] = v.im;
+            }
+        }
+        let lu = &self.lu;
+        // Forward: L y = P b (unit diagonal).
+        for k in 0..n {
+            let (top_r, low_r) = xr.split_at_mut((k + 1) * r);
+            let (top_i, low_i) = xi.split_at_mut((k + 1) * r);
+            let (kr, ki) = (&top_r[k * r..], &top_i[k * r..]);
+            for (i, (rr, ri)) in low_r
+                .chunks_exact_mut(r)
+                .zip(low_i.chunks_exact_mut(r))
+                .enumerate()
+            {
+                let l = lu[(k + 1 + i, k)];
+                axpy_neg(l, kr, ki, rr, ri);
+            }
+        }
+        // Back: U x = y.
+        for k in (0..n).rev() {
+            let inv = 1.0 / lu[(k, k)];
+            let (top_r, low_r) = xr.split_at_mut(k * r);
+            let (top_i, low_i) = xi.split_at_mut(k * r);
+            let (kr, ki) = (&mut low_r[..r], &mut low_i[..r]);
+            for (a, b) in kr.iter_mut().zip(ki.iter_mut()) {
+                let (x, y) = (*a, *b);
+                *a = x * inv.re - y * inv.im;
+                *b = x * inv.im + y * inv.re;
+            }
+            for (i, (rr, ri)) in top_r
+                .chunks_exact_mut(r)
+                .zip(top_i.chunks_exact_mut(r))
+                .enumerate()
+            {
+                axpy_neg(lu[(i, k)], kr, ki, rr, ri);
+            }
+        }
+        for i in 0..n {
+            for j in 0..r {
+                out[(i, j)] = Complex64::new(xr[i * r + j], xi[i * r + j]);
+            }
+        }
+    }
+}
+
+/// Scratch for [`ComplexLu::solve_into`].
+#[derive(Default)]
+pub struct SolveWork {
+    re: Vec<f64>,
+    im: Vec<f64>,
+}
+
+/// (dr + i di) −= c (sr + i si), element-wise.
+#[inline(always)]
+fn axpy_neg(c: Complex64, sr: &[f64], si: &[f64], dr: &mut [f64], di: &mut [f64]) {
+    for (((dr, di), sr), si) in dr.iter_mut().zip(di.iter_mut()).zip(sr).zip(si) {
+        *dr -= c.re * sr - c.im * si;
+        *di -= c.re * si + c.im * sr;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn solves_like_a_textbook_lu_and_reports_singularity() {
+        let n = 7;
+        let a = DMatrix::from_fn(n, n, |i, j| {
+            let x = ((i * 13 + j * 7) % 11) as f64 - 5.0;
+            Complex64::new(x, ((i + 2 * j) % 5) as f64 - 2.0)
+        });
+        let xs = DMatrix::from_fn(n, 3, |i, j| {
+            Complex64::new(i as f64 - j as f64, 0.5 * j as f64)
+        });
+        let mut b = &a * &xs;
+        let mut lu = ComplexLu::new(n);
+        assert!(lu.factor(&a));
+        let mut work = SolveWork::default();
+        lu.solve_in_place(&mut b, &mut work);
+        assert!((&b - &xs).norm() < 1e-10 * xs.norm());
+        let mut s = a.clone();
+        for j in 0..n {
+            s[(3, j)] = s[(1, j)] * 2.0;
+        }
+        assert!(
+            !lu.factor(&s) || {
+                // Round-off may leave a tiny pivot instead of an exact zero; the solve must then
+                // show it rather than return a tidy number.
+                let mut b = DMatrix::from_element(n, 1, Complex64::new(1.0, 0.0));
+                lu.solve_in_place(&mut b, &mut work);
+                b.iter().any(|v| v.norm() > 1e10 || !v.is_finite())
+            }
+        );
+    }
+}
