@@ -59,6 +59,7 @@ fn bridge(n_nodes: usize, n_modes: usize) -> (Model, Site) {
             derivatives: DerivativeSource::FlatPlate(ApparentMass::Full),
             admittance: AdmittanceSet::sears_horlock(),
         },
+        viv: None,
     };
     let modes = Modes {
         frequencies_hz: freqs,

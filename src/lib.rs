@@ -22,4 +22,5 @@ pub mod case;
 pub mod freq;
 pub mod report;
 pub mod structure;
+pub mod viv;
 pub mod wind;

@@ -550,6 +550,15 @@ impl Ctx<'_> {
                     derivatives,
                     admittance,
                 },
+                viv: m.viv.as_ref().map(|v| {
+                    super::viv::viv_section(
+                        v,
+                        self.path,
+                        &key("viv"),
+                        m.depth_m.unwrap_or(m.width_m),
+                        pr,
+                    )
+                }),
             });
         }
         out
@@ -1153,7 +1162,7 @@ fn spec_str(spec: &Option<(String, f64)>) -> String {
 }
 
 /// "FROM:TO:STEP" → [FROM, FROM+STEP, …, ≤ TO].
-pub fn parse_range(s: &str) -> Option<Vec<f64>> {
+pub(crate) fn parse_range(s: &str) -> Option<Vec<f64>> {
     let p: Vec<f64> = s
         .split(':')
         .map(|x| x.trim().parse::<f64>())

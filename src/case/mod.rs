@@ -9,6 +9,7 @@ pub mod problems;
 pub mod schema;
 
 mod build;
+pub mod viv;
 
 pub use build::load_str;
 pub use problems::{CaseError, Problem};

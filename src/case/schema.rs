@@ -112,6 +112,69 @@ pub struct MemberFile {
     pub flutter: FlutterFile,
     #[serde(default)]
     pub admittance: AdmittanceFile,
+    pub viv: Option<VivFile>,
+}
+
+/// `[members.viv]` (and `[viv]` of a section-model file): thesis ch. 3 data.
+#[derive(Clone, Debug, Default, Deserialize)]
+pub struct VivFile {
+    pub preset: Option<String>,
+    pub height_m: Option<f64>,
+    pub c_eta: Option<CurveFile>,
+    pub c_theta: Option<CurveFile>,
+    pub delta0: Option<Vec<f64>>,
+    pub k_u: Option<Vec<f64>>,
+    pub sigma_cr: Option<Vec<f64>>,
+    pub delta_min: Option<Vec<f64>>,
+    pub gamma: Option<Vec<f64>>,
+    pub turbulence_reduction: Option<bool>,
+    pub correlation: Option<String>,
+    pub correlation_a: Option<Vec<f64>>,
+    pub correlation_c: Option<f64>,
+    pub s_vs: Option<CurveFile>,
+    pub s_ms: Option<CurveFile>,
+    pub c_s: Option<f64>,
+}
+
+/// A curve against the reduced velocity U/(h n): one of `poly`, `inverse_square`, `table`.
+#[derive(Clone, Debug, Default, Deserialize)]
+pub struct CurveFile {
+    pub poly: Option<Vec<f64>>,
+    pub inverse_square: Option<f64>,
+    pub table: Option<String>,
+    pub ranges: Option<Vec<Vec<f64>>>,
+}
+
+/// A section-model file for `spanwind viv`.
+#[derive(Debug, Deserialize)]
+pub struct SectionModelFile {
+    pub title: Option<String>,
+    pub section: SectionFile,
+    #[serde(default)]
+    pub viv: VivFile,
+    pub speeds_m_s: SpeedsFile,
+}
+
+#[derive(Debug, Deserialize)]
+pub struct SectionFile {
+    pub preset: Option<String>,
+    pub width_m: Option<f64>,
+    pub mass_kg_m: Option<f64>,
+    pub inertia_kg_m2_m: Option<f64>,
+    pub frequency_hz: Option<Vec<f64>>,
+    pub damping: Option<Vec<f64>>,
+    pub length_m: Option<f64>,
+    pub air_density_kg_m3: Option<f64>,
+    pub iu: Option<f64>,
+    pub record_s: Option<f64>,
+}
+
+/// Flow speeds: a list or "start:stop:step".
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+pub enum SpeedsFile {
+    Range(String),
+    List(Vec<f64>),
 }
 
 #[derive(Debug, Default, Deserialize)]

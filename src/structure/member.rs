@@ -40,4 +40,6 @@ pub struct Member {
     /// Mass moment of inertia per length in kg m²/m, if given.
     pub inertia_kg_m2_m: Option<f64>,
     pub aero: SectionAero,
+    /// Vortex-shedding and signature-turbulence data (thesis ch. 3), if the member has them.
+    pub viv: Option<crate::viv::VivSection>,
 }
