@@ -134,6 +134,7 @@ pub struct VivFile {
     pub s_vs: Option<CurveFile>,
     pub s_ms: Option<CurveFile>,
     pub c_s: Option<f64>,
+    pub branch: Option<String>,
 }
 
 /// A curve against the reduced velocity U/(h n): one of `poly`, `inverse_square`, `table`.

@@ -59,6 +59,16 @@ pub fn viv_section(
     pair("sigma_cr", &v.sigma_cr, &mut s.sigma_cr, 1e-9, 10.0, "a positive critical σ: σ_η/h and σ_θ in rad (Eq. 78)", pr);
     pair("delta_min", &v.delta_min, &mut s.delta_min, 0.0, 2.0, "a relative bandwidth in [0, 2] (Eq. 78)", pr);
     pair("gamma", &v.gamma, &mut s.gamma, 0.1, 10.0, "an exponent in [0.1, 10] (Eq. 78; 2 in the thesis)", pr);
+    if let Some(b) = &v.branch {
+        s.branch = match b.as_str() {
+            "upper" => crate::viv::Branch::Upper,
+            "from_rest" => crate::viv::Branch::FromRest,
+            other => {
+                pr.push(file, k("branch"), format!("'{other}'; expected \"upper\" (the largest stable response) or \"from_rest\""));
+                crate::viv::Branch::Upper
+            }
+        };
+    }
     if let Some(t) = v.turbulence_reduction {
         s.turbulence_reduction = t;
     }

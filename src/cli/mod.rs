@@ -5,6 +5,7 @@ mod check;
 mod flutter;
 mod progress;
 mod run;
+mod viv;
 mod wind;
 
 use clap::{Parser, Subcommand};
@@ -33,6 +34,7 @@ enum Command {
     Check(check::CheckArgs),
     Run(run::RunArgs),
     Flutter(flutter::FlutterArgs),
+    Viv(viv::VivArgs),
 }
 
 /// Runs the command line; returns the process exit code (0 ok, 1 a failed check, 2 bad input).
@@ -50,6 +52,7 @@ pub fn run() -> i32 {
         Command::Check(a) => check::run(a),
         Command::Flutter(a) => flutter::run(a),
         Command::Run(a) => run::run(a),
+        Command::Viv(a) => viv::run(a),
     };
     match result {
         Ok(()) => 0,

@@ -284,7 +284,12 @@ pub fn vortex_modes(model: &Model, site: &Site, speed: f64, averaging_time_s: f6
                 }
             } else {
                 let v = variance_parts;
-                solve(|sq| (v(sq)[0] + v(sq)[1]).sqrt(), scale, 1e-6, 2000)
+                let mut fp = solve(|sq| (v(sq)[0] + v(sq)[1]).sqrt(), scale, 1e-6, 2000);
+                let upper = terms_by_member.iter().any(|(mi, ..)| {
+                    model.members[*mi].viv.as_ref().map(|s| s.branch) == Some(super::Branch::Upper)
+                });
+                fp.sigma = fp.on_branch(upper);
+                fp
             };
             let parts = variance_parts(fp.sigma);
             let dl = terms_by_member

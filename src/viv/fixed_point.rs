@@ -21,6 +21,19 @@ pub struct FixedPoint {
 }
 
 impl FixedPoint {
+    /// The solution on the chosen branch: the largest stable one (`upper`) or the one reached
+    /// from rest.
+    pub fn on_branch(&self, upper: bool) -> f64 {
+        if upper {
+            self.stable_solutions
+                .iter()
+                .copied()
+                .fold(self.sigma, f64::max)
+        } else {
+            self.sigma
+        }
+    }
+
     /// Whether more than one stable response exists.
     pub fn ambiguous(&self) -> bool {
         self.stable_solutions.len() > 1

@@ -10,4 +10,4 @@ pub mod fixed_point;
 pub mod section;
 pub mod section_model;
 
-pub use section::{CurveShape, ReducedCurve, VivCorrelation, VivSection};
+pub use section::{Branch, CurveShape, ReducedCurve, VivCorrelation, VivSection};

@@ -126,6 +126,18 @@ pub struct VivSection {
     pub signature: [ReducedCurve; 2],
     /// Spanwise coherence decay c_s of the signature turbulence (exponential, Eq. 44).
     pub c_s: f64,
+    /// Which solution of the fixed point to report where the amplitude law allows two.
+    pub branch: Branch,
+}
+
+/// The reported solution of the vortex-induced fixed point when there are two stable ones.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Branch {
+    /// The largest stable solution: the locked-in response the wind tunnel records (δ near
+    /// δ_Min, peak factor near √2); conservative.
+    Upper,
+    /// The solution the damped iteration reaches from rest.
+    FromRest,
 }
 
 impl VivSection {
@@ -163,6 +175,7 @@ impl VivSection {
                 },
             ],
             c_s: 4.0,
+            branch: Branch::Upper,
         }
     }
 }

@@ -85,12 +85,14 @@ impl SectionModel {
     }
 
     /// Vortex-induced response with the amplitude-dependent bandwidth (Eq. 78, 80), solved by
-    /// fixed-point iteration on σ (σ_η/h or σ_θ); the bandwidth at the solution.
+    /// fixed-point iteration on σ (σ_η/h or σ_θ), on the section's [`super::Branch`]; the
+    /// bandwidth at the solution.
     pub fn vortex(&self, dof: usize, u: f64) -> (FixedPoint, f64) {
         let s = &self.section;
         let st = self.delta_at_rest(dof);
         let delta = |sig: f64| bandwidth(sig, s.sigma_cr[dof], st, s.delta_min[dof], s.gamma[dof]);
-        let fp = solve(|sig| self.band_limited(dof, u, delta(sig)), s.sigma_cr[dof], 1e-9, 2000);
+        let mut fp = solve(|sig| self.band_limited(dof, u, delta(sig)), s.sigma_cr[dof], 1e-9, 2000);
+        fp.sigma = fp.on_branch(s.branch == super::Branch::Upper);
         let d = delta(fp.sigma);
         (fp, d)
     }
