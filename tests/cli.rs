@@ -82,7 +82,7 @@ fn help_is_complete() {
     let o = spanwind(&["--help"]);
     let h = String::from_utf8_lossy(&o.stdout);
     assert!(h.contains("wind") && h.contains("check"));
-    for sub in ["wind", "check", "run", "flutter"] {
+    for sub in ["wind", "check", "run", "flutter", "viv"] {
         let o = spanwind(&[sub, "--help"]);
         assert!(o.status.success());
         assert!(String::from_utf8_lossy(&o.stdout).len() > 200);
@@ -192,4 +192,42 @@ fn run_and_flutter_reject_bad_input_with_located_messages() {
     let o = spanwind(&["flutter", "data/flat-plate/case.toml", "--pk-step=-1"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--pk-step: -1 is out of range"));
+}
+
+#[test]
+fn viv_writes_its_outputs_and_rejects_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let o = spanwind(&[
+        "viv",
+        "data/karkinen-section/section.toml",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in [
+        "viv.csv",
+        "viv.json",
+        "rms_vs_speed.png",
+        "peak_factors.png",
+        "exciting_coefficients.png",
+        "signature_spectra.png",
+    ] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("viv.json")).unwrap()).unwrap();
+    let pts = j["points"].as_array().unwrap();
+    assert!(pts
+        .iter()
+        .all(|p| p["heave"]["converged"].as_bool() == Some(true)));
+    // The two stable solutions of the heave lock-in are reported, not hidden.
+    assert!(!j["warnings"].as_array().unwrap().is_empty());
+    // Bad input: a located message and exit code 2.
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "speeds_m_s = \"1:5:1\"\n[section]\npreset = \"karkinen\"\n[viv]\ndelta0 = [0.08]\nbranch = \"middle\"\n").unwrap();
+    let o = spanwind(&["viv", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("viv.delta0") && e.contains("viv.branch"), "{e}");
 }

@@ -32,7 +32,11 @@ fn zero_bandwidth_is_the_harmonic_resonance_and_c1_is_root_two_c_rms() {
         let c1 = 2f64.sqrt() * m.section.c_rms[dof].at(ur);
         let h = m.section.height_m;
         let q = 0.5 * m.air_density * u * u;
-        let mass = if dof == 0 { m.mass_kg_m } else { m.inertia_kg_m2_m };
+        let mass = if dof == 0 {
+            m.mass_kg_m
+        } else {
+            m.inertia_kg_m2_m
+        };
         let k = mass * (2.0 * PI * m.frequency_hz[dof]).powi(2);
         let amp = c1 * q * h.powi(1 + dof as i32) / (k * 2.0 * m.damping[dof]);
         let sigma = amp / 2f64.sqrt() / if dof == 0 { h } else { 1.0 };
@@ -73,7 +77,8 @@ fn turbulence_and_at_rest_bandwidth_reduce_the_response_less_at_large_amplitude(
         let st = bandwidth_at_rest(sec.delta0[0], sec.k_u[0], iu);
         bandwidth(sig, sec.sigma_cr[0], st, 0.01, sec.gamma[0])
     };
-    let ratio = |sig: f64| m.band_limited(0, u, law(0.1, sig)) / m.band_limited(0, u, law(0.0, sig));
+    let ratio =
+        |sig: f64| m.band_limited(0, u, law(0.1, sig)) / m.band_limited(0, u, law(0.0, sig));
     let (small, large) = (ratio(0.1 * sec.sigma_cr[0]), ratio(0.9 * sec.sigma_cr[0]));
     assert!(small < large && large <= 1.0, "{small} vs {large}");
 }
@@ -104,7 +109,9 @@ fn one_mode_bridge(section: VivSection, n_hz: f64, zeta: f64, mass: f64) -> (Mod
         })
         .collect();
     let dx = len / (nn - 1) as f64;
-    let l: Vec<f64> = (0..nn).map(|k| if k == 0 || k == nn - 1 { 0.5 * dx } else { dx }).collect();
+    let l: Vec<f64> = (0..nn)
+        .map(|k| if k == 0 || k == nn - 1 { 0.5 * dx } else { dx })
+        .collect();
     let norm = (mass * len / 2.0).sqrt();
     let mut shapes = DMatrix::zeros(3 * nn, 1);
     for k in 0..nn {
@@ -180,7 +187,11 @@ fn bridge_vortex_response_of_a_sine_mode_with_full_correlation_has_the_closed_fo
     let phi_int = 2.0 * 240.0 / PI / (mass * 240.0 / 2.0).sqrt();
     let want = (band_ratio(0.08, zeta)).sqrt() / k * c * q * h * phi_int;
     // The trapezoid sum of a sine over 100 intervals is within 1e-4 of the integral.
-    assert!((r.sigma_q / want - 1.0).abs() < 2e-4, "{} vs {want}", r.sigma_q);
+    assert!(
+        (r.sigma_q / want - 1.0).abs() < 2e-4,
+        "{} vs {want}",
+        r.sigma_q
+    );
 }
 
 #[test]
@@ -197,12 +208,17 @@ fn signature_response_of_a_sine_mode_follows_eq_97_with_full_coherence() {
     let phi_int = 2.0 * 240.0 / PI / (mass * 240.0 / 2.0).sqrt();
     let sq = st * (q * h).powi(2) / n * phi_int * phi_int;
     let want = (PI * n * sq / (4.0 * zeta * (2.0 * PI * n).powi(4))).sqrt();
-    assert!((r.sigma_q / want - 1.0).abs() < 2e-4, "{} vs {want}", r.sigma_q);
+    assert!(
+        (r.sigma_q / want - 1.0).abs() < 2e-4,
+        "{} vs {want}",
+        r.sigma_q
+    );
     // Eq. 97 for the mid-span (φ̂ = 1): σ²/h² = 1/(256π³ζ)(ρh²/m)²(U/hn)⁴ S̃ J, where for full
     // coherence J is the joint acceptance (∫φ̂)²/(∫φ̂²)² = (2L/π)²/(L/2)² = 16/π² of the sine
     // (1 for the uniform shape of a section model, as Eq. 92 has it).
     let ur = u / (h * n);
-    let eq97 = ((1.25 * h * h / mass).powi(2) * ur.powi(4) * st * 16.0 / (PI * PI)
+    let eq97 = ((1.25 * h * h / mass).powi(2) * ur.powi(4) * st * 16.0
+        / (PI * PI)
         / (256.0 * PI.powi(3) * zeta))
         .sqrt()
         * h;
@@ -215,4 +231,26 @@ fn combined_response_adds_variances_and_weights_peak_factors() {
     let (s, g) = combine(&[(3.0, 3.5), (4.0, 1.5)]);
     assert!((s - 5.0).abs() < 1e-12);
     assert!((g - ((9.0 * 12.25 + 16.0 * 2.25) / 25.0f64).sqrt()).abs() < 1e-12);
+}
+
+#[test]
+fn karkinen_smooth_flow_mid_span_estimate_is_near_the_thesis_value() {
+    // Thesis §5.3.2: the smooth-flow (turbulence reduction off) mid-span VIV amplitude of the
+    // Kärkinen Bridge was 8.8 mm (11.3 mm in the full-model wind-tunnel test). The bundled
+    // model is idealised (sine mode over the 240 m main span, masses scaled from the section
+    // model; validation/karkinen-viv/README.md), so the tolerance is 25 %, not a digit.
+    let c = spanwind::case::load(std::path::Path::new("data/karkinen-viv/case.toml")).unwrap();
+    let mid = c.analysis.output_nodes[0];
+    let mut best: f64 = 0.0;
+    for k in 0..=48 {
+        let u = 7.0 + 0.0625 * k as f64;
+        let r = vortex_modes(&c.model, &c.site, u, 600.0);
+        assert!(r.iter().all(|m| m.converged));
+        let phi = c.model.modes.shapes[(3 * mid + 1, 0)];
+        best = best.max(2f64.sqrt() * (phi * r[0].sigma_q).abs());
+    }
+    assert!(
+        (best / 8.8e-3 - 1.0).abs() < 0.25,
+        "amplitude {best} m vs 8.8 mm"
+    );
 }

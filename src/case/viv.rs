@@ -32,7 +32,11 @@ pub fn viv_section(
         },
         Some("karkinen") => VivSection::karkinen(default_height_m),
         Some(other) => {
-            pr.push(file, k("preset"), format!("'{other}'; expected \"karkinen\" (Table 3 and Eq. 117-118) or no preset"));
+            pr.push(
+                file,
+                k("preset"),
+                format!("'{other}'; expected \"karkinen\" (Table 3 and Eq. 117-118) or no preset"),
+            );
             VivSection::karkinen(default_height_m)
         }
     };
@@ -40,25 +44,79 @@ pub fn viv_section(
         pr.positive(file, &k("height_m"), h, "m");
         s.height_m = h;
     }
-    let pair = |name: &str, val: &Option<Vec<f64>>, target: &mut [f64; 2], lo: f64, hi: f64, what: &str, pr: &mut Problems| {
+    let pair = |name: &str,
+                val: &Option<Vec<f64>>,
+                target: &mut [f64; 2],
+                lo: f64,
+                hi: f64,
+                what: &str,
+                pr: &mut Problems| {
         if let Some(x) = val {
             if x.len() != 2 {
-                pr.push(file, k(name), format!("{} values; expected two, [heave, torsion]", x.len()));
+                pr.push(
+                    file,
+                    k(name),
+                    format!("{} values; expected two, [heave, torsion]", x.len()),
+                );
                 return;
             }
             for (i, xi) in x.iter().enumerate() {
                 if !(xi.is_finite() && *xi >= lo && *xi <= hi) {
-                    pr.push(file, format!("{}[{i}]", k(name)), format!("{xi}; expected {what}"));
+                    pr.push(
+                        file,
+                        format!("{}[{i}]", k(name)),
+                        format!("{xi}; expected {what}"),
+                    );
                 }
             }
             *target = [x[0], x[1]];
         }
     };
-    pair("delta0", &v.delta0, &mut s.delta0, 0.0, 2.0, "a relative bandwidth in [0, 2] (Eq. 77; 0.05-0.1 typical)", pr);
-    pair("k_u", &v.k_u, &mut s.k_u, 0.0, 10.0, "a constant in [0, 10] (Eq. 76; 1.414-1.665)", pr);
-    pair("sigma_cr", &v.sigma_cr, &mut s.sigma_cr, 1e-9, 10.0, "a positive critical σ: σ_η/h and σ_θ in rad (Eq. 78)", pr);
-    pair("delta_min", &v.delta_min, &mut s.delta_min, 0.0, 2.0, "a relative bandwidth in [0, 2] (Eq. 78)", pr);
-    pair("gamma", &v.gamma, &mut s.gamma, 0.1, 10.0, "an exponent in [0.1, 10] (Eq. 78; 2 in the thesis)", pr);
+    pair(
+        "delta0",
+        &v.delta0,
+        &mut s.delta0,
+        0.0,
+        2.0,
+        "a relative bandwidth in [0, 2] (Eq. 77; 0.05-0.1 typical)",
+        pr,
+    );
+    pair(
+        "k_u",
+        &v.k_u,
+        &mut s.k_u,
+        0.0,
+        10.0,
+        "a constant in [0, 10] (Eq. 76; 1.414-1.665)",
+        pr,
+    );
+    pair(
+        "sigma_cr",
+        &v.sigma_cr,
+        &mut s.sigma_cr,
+        1e-9,
+        10.0,
+        "a positive critical σ: σ_η/h and σ_θ in rad (Eq. 78)",
+        pr,
+    );
+    pair(
+        "delta_min",
+        &v.delta_min,
+        &mut s.delta_min,
+        0.0,
+        2.0,
+        "a relative bandwidth in [0, 2] (Eq. 78)",
+        pr,
+    );
+    pair(
+        "gamma",
+        &v.gamma,
+        &mut s.gamma,
+        0.1,
+        10.0,
+        "an exponent in [0.1, 10] (Eq. 78; 2 in the thesis)",
+        pr,
+    );
     if let Some(b) = &v.branch {
         s.branch = match b.as_str() {
             "upper" => crate::viv::Branch::Upper,
@@ -77,9 +135,15 @@ pub fn viv_section(
             "ehsan_bosch" => {
                 let a = match &v.correlation_a {
                     None => VivCorrelation::EHSAN_BOSCH,
-                    Some(a) if a.len() == 4 && a.iter().all(|x| x.is_finite() && *x > 0.0) => [a[0], a[1], a[2], a[3]],
+                    Some(a) if a.len() == 4 && a.iter().all(|x| x.is_finite() && *x > 0.0) => {
+                        [a[0], a[1], a[2], a[3]]
+                    }
                     Some(a) => {
-                        pr.push(file, k("correlation_a"), format!("{a:?}; expected four positive constants a1..a4 of Eq. 85"));
+                        pr.push(
+                            file,
+                            k("correlation_a"),
+                            format!("{a:?}; expected four positive constants a1..a4 of Eq. 85"),
+                        );
                         VivCorrelation::EHSAN_BOSCH
                     }
                 };
@@ -88,20 +152,32 @@ pub fn viv_section(
             "exponential" => match v.correlation_c {
                 Some(c) if c.is_finite() && c >= 0.0 => VivCorrelation::Exponential { c },
                 other => {
-                    pr.push(file, k("correlation_c"), format!("{other:?}; expected the decay c ≥ 0 of exp(−c|Δs|/h)"));
+                    pr.push(
+                        file,
+                        k("correlation_c"),
+                        format!("{other:?}; expected the decay c ≥ 0 of exp(−c|Δs|/h)"),
+                    );
                     VivCorrelation::Full
                 }
             },
             "full" => VivCorrelation::Full,
             other => {
-                pr.push(file, k("correlation"), format!("'{other}'; expected \"ehsan_bosch\", \"exponential\" or \"full\""));
+                pr.push(
+                    file,
+                    k("correlation"),
+                    format!("'{other}'; expected \"ehsan_bosch\", \"exponential\" or \"full\""),
+                );
                 VivCorrelation::Full
             }
         };
     }
     if let Some(c) = v.c_s {
         if !(c.is_finite() && c >= 0.0) {
-            pr.push(file, k("c_s"), format!("{c}; expected a decay coefficient ≥ 0 (Eq. 44; 4 in Table 3)"));
+            pr.push(
+                file,
+                k("c_s"),
+                format!("{c}; expected a decay coefficient ≥ 0 (Eq. 44; 4 in Table 3)"),
+            );
         }
         s.c_s = c;
     }
@@ -122,8 +198,18 @@ pub fn viv_section(
     s
 }
 
-fn curve(c: &CurveFile, file: &Path, base: &Path, key: &str, pr: &mut Problems) -> Option<ReducedCurve> {
-    let given = [c.poly.is_some(), c.inverse_square.is_some(), c.table.is_some()];
+fn curve(
+    c: &CurveFile,
+    file: &Path,
+    base: &Path,
+    key: &str,
+    pr: &mut Problems,
+) -> Option<ReducedCurve> {
+    let given = [
+        c.poly.is_some(),
+        c.inverse_square.is_some(),
+        c.table.is_some(),
+    ];
     if given.iter().filter(|x| **x).count() != 1 {
         pr.push(file, key, "expected exactly one of poly = [c0, c1, ...] (ascending powers of U/(hn)), inverse_square = c ((c/U_r)²), table = \"file.csv\" (columns reduced_velocity, value)");
         return None;
@@ -131,7 +217,11 @@ fn curve(c: &CurveFile, file: &Path, base: &Path, key: &str, pr: &mut Problems) 
     let mut ranges = Vec::new();
     for (i, r) in c.ranges.iter().flatten().enumerate() {
         if r.len() != 2 || !(r[0].is_finite() && r[1].is_finite() && r[0] <= r[1]) {
-            pr.push(file, format!("{key}.ranges[{i}]"), format!("{r:?}; expected [low, high] reduced velocities with low ≤ high"));
+            pr.push(
+                file,
+                format!("{key}.ranges[{i}]"),
+                format!("{r:?}; expected [low, high] reduced velocities with low ≤ high"),
+            );
         } else {
             ranges.push([r[0], r[1]]);
         }
@@ -144,7 +234,11 @@ fn curve(c: &CurveFile, file: &Path, base: &Path, key: &str, pr: &mut Problems) 
         CurveShape::Polynomial(p.clone())
     } else if let Some(v) = c.inverse_square {
         if !v.is_finite() {
-            pr.push(file, format!("{key}.inverse_square"), "expected a finite constant");
+            pr.push(
+                file,
+                format!("{key}.inverse_square"),
+                "expected a finite constant",
+            );
             return None;
         }
         CurveShape::InverseSquare(v)
@@ -186,13 +280,31 @@ pub struct SectionCase {
 /// Loads a section-model file (see the README's "Section-model files").
 pub fn load_section(path: &Path) -> Result<SectionCase, CaseError> {
     let text = std::fs::read_to_string(path).map_err(|e| {
-        CaseError::single(path, "file", format!("cannot be read ({e}); expected a TOML section-model file"))
+        CaseError::single(
+            path,
+            "file",
+            format!("cannot be read ({e}); expected a TOML section-model file"),
+        )
     })?;
     let mut unknown = Vec::new();
-    let de = toml::Deserializer::parse(&text)
-        .map_err(|e| CaseError::single(path, "syntax", format!("{}; expected TOML", e.message().trim())))?;
+    let de = toml::Deserializer::parse(&text).map_err(|e| {
+        CaseError::single(
+            path,
+            "syntax",
+            format!("{}; expected TOML", e.message().trim()),
+        )
+    })?;
     let f: SectionModelFile = serde_ignored::deserialize(de, |p| unknown.push(p.to_string()))
-        .map_err(|e| CaseError::single(path, "syntax", format!("{}; expected a section-model file (see the README)", e.message().trim())))?;
+        .map_err(|e| {
+            CaseError::single(
+                path,
+                "syntax",
+                format!(
+                    "{}; expected a section-model file (see the README)",
+                    e.message().trim()
+                ),
+            )
+        })?;
     let mut pr = Problems::default();
     for u in unknown {
         pr.push(path, &u, "unknown key; expected one of the keys documented in the README's \"Section-model files\"");
@@ -201,26 +313,51 @@ pub fn load_section(path: &Path) -> Result<SectionCase, CaseError> {
     let mut m = match sf.preset.as_deref() {
         Some("karkinen") | None => SectionModel::karkinen(),
         Some(other) => {
-            pr.push(path, "section.preset", format!("'{other}'; expected \"karkinen\" (thesis Table 1) or no preset"));
+            pr.push(
+                path,
+                "section.preset",
+                format!("'{other}'; expected \"karkinen\" (thesis Table 1) or no preset"),
+            );
             SectionModel::karkinen()
         }
     };
     if sf.preset.is_none() {
-        for (name, v) in [("width_m", sf.width_m), ("mass_kg_m", sf.mass_kg_m), ("inertia_kg_m2_m", sf.inertia_kg_m2_m), ("length_m", sf.length_m)] {
+        for (name, v) in [
+            ("width_m", sf.width_m),
+            ("mass_kg_m", sf.mass_kg_m),
+            ("inertia_kg_m2_m", sf.inertia_kg_m2_m),
+            ("length_m", sf.length_m),
+        ] {
             if v.is_none() {
-                pr.push(path, format!("section.{name}"), "missing; expected a positive number (or preset = \"karkinen\")");
+                pr.push(
+                    path,
+                    format!("section.{name}"),
+                    "missing; expected a positive number (or preset = \"karkinen\")",
+                );
             }
         }
         if sf.frequency_hz.is_none() || sf.damping.is_none() {
-            pr.push(path, "section.frequency_hz", "frequency_hz and damping are required without a preset; expected [heave, torsion]");
+            pr.push(
+                path,
+                "section.frequency_hz",
+                "frequency_hz and damping are required without a preset; expected [heave, torsion]",
+            );
         }
     }
     for (name, v, slot) in [
         ("width_m", sf.width_m, &mut m.width_m),
         ("mass_kg_m", sf.mass_kg_m, &mut m.mass_kg_m),
-        ("inertia_kg_m2_m", sf.inertia_kg_m2_m, &mut m.inertia_kg_m2_m),
+        (
+            "inertia_kg_m2_m",
+            sf.inertia_kg_m2_m,
+            &mut m.inertia_kg_m2_m,
+        ),
         ("length_m", sf.length_m, &mut m.length_m),
-        ("air_density_kg_m3", sf.air_density_kg_m3, &mut m.air_density),
+        (
+            "air_density_kg_m3",
+            sf.air_density_kg_m3,
+            &mut m.air_density,
+        ),
         ("record_s", sf.record_s, &mut m.record_s),
     ] {
         if let Some(v) = v {
@@ -230,17 +367,31 @@ pub fn load_section(path: &Path) -> Result<SectionCase, CaseError> {
     }
     if let Some(iu) = sf.iu {
         if !(iu.is_finite() && (0.0..1.0).contains(&iu)) {
-            pr.push(path, "section.iu", format!("{iu}; expected a turbulence intensity in [0, 1) (0 = smooth flow)"));
+            pr.push(
+                path,
+                "section.iu",
+                format!("{iu}; expected a turbulence intensity in [0, 1) (0 = smooth flow)"),
+            );
         }
         m.iu = iu;
     }
     for (name, v, slot, lo, hi) in [
-        ("frequency_hz", &sf.frequency_hz, &mut m.frequency_hz, 1e-9, 1e4),
+        (
+            "frequency_hz",
+            &sf.frequency_hz,
+            &mut m.frequency_hz,
+            1e-9,
+            1e4,
+        ),
         ("damping", &sf.damping, &mut m.damping, 1e-9, 0.999),
     ] {
         if let Some(v) = v {
             if v.len() != 2 || v.iter().any(|x| !(x.is_finite() && *x >= lo && *x <= hi)) {
-                pr.push(path, format!("section.{name}"), format!("{v:?}; expected [heave, torsion], each in [{lo}, {hi}]"));
+                pr.push(
+                    path,
+                    format!("section.{name}"),
+                    format!("{v:?}; expected [heave, torsion], each in [{lo}, {hi}]"),
+                );
             } else {
                 *slot = [v[0], v[1]];
             }
@@ -256,15 +407,28 @@ pub fn load_section(path: &Path) -> Result<SectionCase, CaseError> {
     let speeds = match &f.speeds_m_s {
         SpeedsFile::List(v) => v.clone(),
         SpeedsFile::Range(s) => parse_range(s).unwrap_or_else(|| {
-            pr.push(path, "speeds_m_s", format!("'{s}'; expected \"start:stop:step\" with 0 < step and start ≤ stop, or a list"));
+            pr.push(
+                path,
+                "speeds_m_s",
+                format!(
+                    "'{s}'; expected \"start:stop:step\" with 0 < step and start ≤ stop, or a list"
+                ),
+            );
             vec![]
         }),
     };
     if speeds.is_empty() || speeds.iter().any(|u| !(u.is_finite() && *u > 0.0)) {
-        pr.push(path, "speeds_m_s", "expected one or more positive flow speeds in m/s");
+        pr.push(
+            path,
+            "speeds_m_s",
+            "expected one or more positive flow speeds in m/s",
+        );
     }
     pr.finish(SectionCase {
-        title: f.title.clone().unwrap_or_else(|| path.display().to_string()),
+        title: f
+            .title
+            .clone()
+            .unwrap_or_else(|| path.display().to_string()),
         model: m,
         speeds_m_s: speeds,
     })

@@ -66,6 +66,9 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
     let s = sweep(&c, &opt, |stage, i, n| bar.set(stage, i, n));
     let near = near_flutter_spectra(&c, &s, &opt);
     bar.finish();
+    for w in &s.warnings {
+        eprintln!("warning: {w}");
+    }
     write_outputs(&c, &s, &near, &a.out)?;
     let fl = &s.flutter;
     match (fl.speed_m_s, fl.frequency_hz, fl.mode) {
@@ -196,6 +199,7 @@ fn write_outputs(c: &Case, s: &Sweep, near: &[NearSpectra], out: &Path) -> Resul
         }
     }
     write_atomic(&out.join("spectra.csv"), t.as_bytes()).map_err(io)?;
+    write_mechanisms(c, s, out)?;
     // Charts.
     let first = c.analysis.output_nodes[0];
     let id = c.model.nodes[first].id;
@@ -285,6 +289,95 @@ fn write_outputs(c: &Case, s: &Sweep, near: &[NearSpectra], out: &Path) -> Resul
             series,
         };
         line_chart(&out.join("spectra_near_flutter.png"), &ch).map_err(io)?;
+    }
+    Ok(())
+}
+
+/// mechanisms.csv and the Fig. 33/34-style charts: RMS and peak factor by mechanism (buffeting,
+/// signature turbulence, vortex shedding, combined by Eq. 119) against wind speed, first output
+/// node, vertical η and torsion θ, displacement and acceleration.
+fn write_mechanisms(c: &Case, s: &Sweep, out: &Path) -> Result<(), CliError> {
+    let io = |e: spanwind::report::ReportError| CliError::Input(e.to_string());
+    let mut t = String::from("speed_m_s,node,dof,mechanism,rms_disp,rms_vel,rms_acc,g_disp,g_vel,g_acc,peak_disp,peak_vel,peak_acc\n");
+    for sp in &s.speeds {
+        for nm in &sp.mechanisms {
+            for (dn, d) in [("xi", &nm.xi), ("eta", &nm.eta), ("theta", &nm.theta)] {
+                for (mn, m) in [
+                    ("buffeting", &d.buffeting),
+                    ("signature", &d.signature),
+                    ("vortex", &d.vortex),
+                    ("combined", &d.combined),
+                ] {
+                    t += &format!("{},{},{dn},{mn}", sp.speed_m_s, nm.node);
+                    for v in m.rms.iter().chain(&m.peak_factor).chain(&m.peak) {
+                        t += &format!(",{}", cell(*v));
+                    }
+                    t.push('\n');
+                }
+            }
+        }
+    }
+    write_atomic(&out.join("mechanisms.csv"), t.as_bytes()).map_err(io)?;
+    let id = c.model.nodes[c.analysis.output_nodes[0]].id;
+    type Pick = fn(&spanwind::freq::sweep::DofMechanisms) -> &spanwind::freq::sweep::MechanismStats;
+    let mechs: [(&str, Pick); 4] = [
+        ("buffeting", |d| &d.buffeting),
+        ("signature", |d| &d.signature),
+        ("vortex", |d| &d.vortex),
+        ("combined", |d| &d.combined),
+    ];
+    for (file, g, pf, ylab) in [
+        ("rms_by_mechanism.png", 0usize, false, "σ (m, rad)"),
+        (
+            "acceleration_by_mechanism.png",
+            2,
+            false,
+            "σ of acceleration (m/s², rad/s²)",
+        ),
+        ("peak_factors.png", 0, true, "peak factor g of displacement"),
+    ] {
+        let mut series = Vec::new();
+        for (dn, di) in [("η", 1usize), ("θ", 2)] {
+            for (mn, pick) in mechs {
+                let pts: Vec<(f64, f64)> = s
+                    .speeds
+                    .iter()
+                    .filter_map(|sp| sp.mechanisms.first().map(|nm| (sp.speed_m_s, nm)))
+                    .map(|(u, nm)| {
+                        let d = [&nm.xi, &nm.eta, &nm.theta][di];
+                        let st = pick(d);
+                        (u, if pf { st.peak_factor[g] } else { st.rms[g] })
+                    })
+                    .filter(|(_, v)| *v > 0.0)
+                    .collect();
+                if !pts.is_empty() {
+                    series.push(Series {
+                        label: format!("{dn} {mn}"),
+                        points: pts,
+                    });
+                }
+            }
+        }
+        if series.is_empty() {
+            continue;
+        }
+        let title = if pf {
+            format!("Peak factors by mechanism, node {id} (Fig. 34 style)")
+        } else {
+            format!("Response by mechanism, node {id} (Fig. 33 style)")
+        };
+        line_chart(
+            &out.join(file),
+            &Chart {
+                title: &title,
+                x_label: "mean wind speed U (m/s)",
+                y_label: ylab,
+                x_scale: Scale::Linear,
+                y_scale: if pf { Scale::Linear } else { Scale::Log },
+                series,
+            },
+        )
+        .map_err(io)?;
     }
     Ok(())
 }

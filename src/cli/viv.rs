@@ -35,7 +35,10 @@ pub fn run(a: VivArgs) -> Result<(), CliError> {
     for p in &pts {
         for (name, d) in [("heave", &p.heave), ("torsion", &p.torsion)] {
             if !d.converged {
-                warnings.push(format!("U = {:.3} m/s, {name}: the fixed-point iteration did not converge in {} steps", p.speed_m_s, d.iterations));
+                warnings.push(format!(
+                    "U = {:.3} m/s, {name}: the fixed-point iteration did not converge in {} steps",
+                    p.speed_m_s, d.iterations
+                ));
             }
             if d.solutions.len() > 1 {
                 warnings.push(format!("U = {:.3} m/s, {name}: the amplitude law allows {} stable responses {:?}; the one reached from rest is reported", p.speed_m_s, d.solutions.len(), d.solutions));
@@ -51,10 +54,24 @@ pub fn run(a: VivArgs) -> Result<(), CliError> {
         "warnings": warnings,
         "points": pts,
     });
-    let json_text = serde_json::to_string_pretty(&json).map_err(|e| CliError::Input(e.to_string()))?;
+    let json_text =
+        serde_json::to_string_pretty(&json).map_err(|e| CliError::Input(e.to_string()))?;
     let mut csv = String::from("speed_m_s");
     for d in ["heave", "torsion"] {
-        for c in ["reduced_velocity", "c_rms", "harmonic", "vortex", "bandwidth", "vortex_peak_factor", "iterations", "converged", "stable_solutions", "signature_spectrum", "signature", "signature_peak_factor"] {
+        for c in [
+            "reduced_velocity",
+            "c_rms",
+            "harmonic",
+            "vortex",
+            "bandwidth",
+            "vortex_peak_factor",
+            "iterations",
+            "converged",
+            "stable_solutions",
+            "signature_spectrum",
+            "signature",
+            "signature_peak_factor",
+        ] {
             csv += &format!(",{d}_{c}");
         }
     }
@@ -64,8 +81,18 @@ pub fn run(a: VivArgs) -> Result<(), CliError> {
         for d in [&p.heave, &p.torsion] {
             csv += &format!(
                 ",{},{},{},{},{},{},{},{},{},{},{},{}",
-                d.reduced_velocity, d.c_rms, d.harmonic, d.vortex, d.bandwidth, d.vortex_peak_factor,
-                d.iterations, d.converged, d.solutions.len(), d.signature_spectrum, d.signature, d.signature_peak_factor
+                d.reduced_velocity,
+                d.c_rms,
+                d.harmonic,
+                d.vortex,
+                d.bandwidth,
+                d.vortex_peak_factor,
+                d.iterations,
+                d.converged,
+                d.solutions.len(),
+                d.signature_spectrum,
+                d.signature,
+                d.signature_peak_factor
             );
         }
         csv.push('\n');
@@ -73,8 +100,21 @@ pub fn run(a: VivArgs) -> Result<(), CliError> {
     if a.json {
         print_stdout(&(json_text.clone() + "\n"));
     } else {
-        let mut t = format!("{}\n{:>9} {:>7} {:>11} {:>11} {:>11} {:>6} {:>7} {:>11} {:>11} {:>11} {:>6}\n", sc.title,
-            "U (m/s)", "U/hn_η", "η harm", "η vortex", "η signat.", "g_η", "U/hn_θ", "θ harm", "θ vortex", "θ signat.", "g_θ");
+        let mut t = format!(
+            "{}\n{:>9} {:>7} {:>11} {:>11} {:>11} {:>6} {:>7} {:>11} {:>11} {:>11} {:>6}\n",
+            sc.title,
+            "U (m/s)",
+            "U/hn_η",
+            "η harm",
+            "η vortex",
+            "η signat.",
+            "g_η",
+            "U/hn_θ",
+            "θ harm",
+            "θ vortex",
+            "θ signat.",
+            "g_θ"
+        );
         for p in &pts {
             t += &format!("{:>9.3} {:>7.3} {:>11.4e} {:>11.4e} {:>11.4e} {:>6.3} {:>7.3} {:>11.4e} {:>11.4e} {:>11.4e} {:>6.3}\n",
                 p.speed_m_s, p.heave.reduced_velocity, p.heave.harmonic, p.heave.vortex, p.heave.signature, p.heave.vortex_peak_factor,
@@ -83,7 +123,12 @@ pub fn run(a: VivArgs) -> Result<(), CliError> {
         print_stdout(&t);
     }
     if let Some(out) = &a.out {
-        std::fs::create_dir_all(out).map_err(|e| CliError::Input(format!("{}: cannot create the output folder ({e})", out.display())))?;
+        std::fs::create_dir_all(out).map_err(|e| {
+            CliError::Input(format!(
+                "{}: cannot create the output folder ({e})",
+                out.display()
+            ))
+        })?;
         let io = |e: spanwind::report::ReportError| CliError::Input(e.to_string());
         write_atomic(&out.join("viv.json"), json_text.as_bytes()).map_err(io)?;
         write_atomic(&out.join("viv.csv"), csv.as_bytes()).map_err(io)?;
@@ -92,53 +137,97 @@ pub fn run(a: VivArgs) -> Result<(), CliError> {
             label: label.into(),
             points: u.iter().copied().zip(pts.iter().map(f)).collect(),
         };
-        line_chart(&out.join("rms_vs_speed.png"), &Chart {
-            title: "Section model: standard deviation responses (Fig. 18 style)",
-            x_label: "flow speed U (m/s)",
-            y_label: "σ_η/h, σ_θ (rad)",
-            x_scale: Scale::Linear,
-            y_scale: Scale::Log,
-            series: vec![
-                ser("η vortex (Eq. 80)", &|p| p.heave.vortex),
-                ser("η harmonic (Eq. 68)", &|p| p.heave.harmonic),
-                ser("η signature (Eq. 92)", &|p| p.heave.signature),
-                ser("θ vortex (Eq. 80)", &|p| p.torsion.vortex),
-                ser("θ harmonic (Eq. 68)", &|p| p.torsion.harmonic),
-                ser("θ signature (Eq. 92)", &|p| p.torsion.signature),
-            ],
-        }).map_err(io)?;
-        line_chart(&out.join("peak_factors.png"), &Chart {
-            title: "Peak factors (Eq. 84 in lock-in, Eq. 63 outside; Fig. 20 style)",
-            x_label: "flow speed U (m/s)",
-            y_label: "peak factor g",
-            x_scale: Scale::Linear,
-            y_scale: Scale::Linear,
-            series: vec![
-                ser("η", &|p| if p.heave.vortex > 0.0 { p.heave.vortex_peak_factor } else { p.heave.signature_peak_factor }),
-                ser("θ", &|p| if p.torsion.vortex > 0.0 { p.torsion.vortex_peak_factor } else { p.torsion.signature_peak_factor }),
-            ],
-        }).map_err(io)?;
-        let ur = |p: &SectionPoint, d: usize| if d == 0 { p.heave.reduced_velocity } else { p.torsion.reduced_velocity };
+        line_chart(
+            &out.join("rms_vs_speed.png"),
+            &Chart {
+                title: "Section model: standard deviation responses (Fig. 18 style)",
+                x_label: "flow speed U (m/s)",
+                y_label: "σ_η/h, σ_θ (rad)",
+                x_scale: Scale::Linear,
+                y_scale: Scale::Log,
+                series: vec![
+                    ser("η vortex (Eq. 80)", &|p| p.heave.vortex),
+                    ser("η harmonic (Eq. 68)", &|p| p.heave.harmonic),
+                    ser("η signature (Eq. 92)", &|p| p.heave.signature),
+                    ser("θ vortex (Eq. 80)", &|p| p.torsion.vortex),
+                    ser("θ harmonic (Eq. 68)", &|p| p.torsion.harmonic),
+                    ser("θ signature (Eq. 92)", &|p| p.torsion.signature),
+                ],
+            },
+        )
+        .map_err(io)?;
+        line_chart(
+            &out.join("peak_factors.png"),
+            &Chart {
+                title: "Peak factors (Eq. 84 in lock-in, Eq. 63 outside; Fig. 20 style)",
+                x_label: "flow speed U (m/s)",
+                y_label: "peak factor g",
+                x_scale: Scale::Linear,
+                y_scale: Scale::Linear,
+                series: vec![
+                    ser("η", &|p| {
+                        if p.heave.vortex > 0.0 {
+                            p.heave.vortex_peak_factor
+                        } else {
+                            p.heave.signature_peak_factor
+                        }
+                    }),
+                    ser("θ", &|p| {
+                        if p.torsion.vortex > 0.0 {
+                            p.torsion.vortex_peak_factor
+                        } else {
+                            p.torsion.signature_peak_factor
+                        }
+                    }),
+                ],
+            },
+        )
+        .map_err(io)?;
+        let ur = |p: &SectionPoint, d: usize| {
+            if d == 0 {
+                p.heave.reduced_velocity
+            } else {
+                p.torsion.reduced_velocity
+            }
+        };
         let by_ur = |label: &str, d: usize, f: &dyn Fn(&SectionPoint) -> f64| Series {
             label: label.into(),
-            points: pts.iter().map(|p| (ur(p, d), f(p))).filter(|(_, y)| *y > 0.0).collect(),
+            points: pts
+                .iter()
+                .map(|p| (ur(p, d), f(p)))
+                .filter(|(_, y)| *y > 0.0)
+                .collect(),
         };
-        line_chart(&out.join("exciting_coefficients.png"), &Chart {
-            title: "RMS exciting coefficients (Eq. 117; Fig. 19 style)",
-            x_label: "reduced velocity U/(h n)",
-            y_label: "C̃",
-            x_scale: Scale::Linear,
-            y_scale: Scale::Linear,
-            series: vec![by_ur("C̃_η", 0, &|p| p.heave.c_rms), by_ur("C̃_θ", 1, &|p| p.torsion.c_rms)],
-        }).map_err(io)?;
-        line_chart(&out.join("signature_spectra.png"), &Chart {
-            title: "Normalised signature-turbulence spectra (Eq. 93, 118; Fig. 21 style)",
-            x_label: "reduced velocity U/(h n)",
-            y_label: "S̃",
-            x_scale: Scale::Linear,
-            y_scale: Scale::Log,
-            series: vec![by_ur("S̃_VS", 0, &|p| p.heave.signature_spectrum), by_ur("S̃_MS", 1, &|p| p.torsion.signature_spectrum)],
-        }).map_err(io)?;
+        line_chart(
+            &out.join("exciting_coefficients.png"),
+            &Chart {
+                title: "RMS exciting coefficients (Eq. 117; Fig. 19 style)",
+                x_label: "reduced velocity U/(h n)",
+                y_label: "C̃",
+                x_scale: Scale::Linear,
+                y_scale: Scale::Linear,
+                series: vec![
+                    by_ur("C̃_η", 0, &|p| p.heave.c_rms),
+                    by_ur("C̃_θ", 1, &|p| p.torsion.c_rms),
+                ],
+            },
+        )
+        .map_err(io)?;
+        line_chart(
+            &out.join("signature_spectra.png"),
+            &Chart {
+                title: "Normalised signature-turbulence spectra (Eq. 93, 118; Fig. 21 style)",
+                x_label: "reduced velocity U/(h n)",
+                y_label: "S̃",
+                x_scale: Scale::Linear,
+                y_scale: Scale::Log,
+                series: vec![
+                    by_ur("S̃_VS", 0, &|p| p.heave.signature_spectrum),
+                    by_ur("S̃_MS", 1, &|p| p.torsion.signature_spectrum),
+                ],
+            },
+        )
+        .map_err(io)?;
     }
     Ok(())
 }

@@ -10,6 +10,8 @@ use super::loads::{CoherencePath, LoadState};
 use super::response::{buffeting, correlation, dof_stats, DofStats};
 use super::static_resp::{divergence_speed, static_modal};
 use crate::case::Case;
+use crate::viv::bridge::{nodal, signature_modes, vortex_modes, ModeSignature, ModeVortex};
+use crate::viv::combine::combine;
 use nalgebra::DMatrix;
 use serde::Serialize;
 
@@ -74,6 +76,42 @@ pub struct NodeResponse {
     pub theta: DofStats,
 }
 
+/// σ and peak factor of displacement, velocity, acceleration for one DOF and one mechanism.
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct MechanismStats {
+    pub rms: [f64; 3],
+    pub peak_factor: [f64; 3],
+    pub peak: [f64; 3],
+}
+
+impl MechanismStats {
+    fn new(rms: [f64; 3], g: [f64; 3]) -> Self {
+        MechanismStats {
+            rms,
+            peak_factor: g,
+            peak: [0, 1, 2].map(|k| rms[k] * g[k]),
+        }
+    }
+}
+
+/// One DOF's response by mechanism and combined (Eq. 119).
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct DofMechanisms {
+    pub buffeting: MechanismStats,
+    pub signature: MechanismStats,
+    pub vortex: MechanismStats,
+    pub combined: MechanismStats,
+}
+
+/// A node's response by mechanism (ξ, η, θ).
+#[derive(Clone, Debug, Serialize)]
+pub struct NodeMechanisms {
+    pub node: i64,
+    pub xi: DofMechanisms,
+    pub eta: DofMechanisms,
+    pub theta: DofMechanisms,
+}
+
 /// Results at one wind speed.
 #[derive(Clone, Debug, Serialize)]
 pub struct SpeedResult {
@@ -89,6 +127,13 @@ pub struct SpeedResult {
     pub inwind_frequency_hz: Vec<f64>,
     pub inwind_damping: Vec<f64>,
     pub grid_points: usize,
+    /// Vortex-induced response per mode (Eq. 86-91): σ_q, bandwidths, iterations, convergence and
+    /// every stable solution. Empty when no member has vortex-shedding data.
+    pub vortex_modes: Vec<ModeVortex>,
+    /// Signature-turbulence response per mode (Eq. 95-96).
+    pub signature_modes: Vec<ModeSignature>,
+    /// Per output node: buffeting, signature turbulence, vortex shedding and combined (Eq. 119).
+    pub mechanisms: Vec<NodeMechanisms>,
     /// Displacement spectra of the output DOFs (node-major ξ, η, θ), one-sided, on `grid_hz`.
     #[serde(skip)]
     pub spectra: Vec<Vec<f64>>,
@@ -104,6 +149,8 @@ pub struct Sweep {
     pub divergence_speed_m_s: Option<f64>,
     pub modes: PkSweep,
     pub speeds: Vec<SpeedResult>,
+    /// Fixed points that did not converge or that have two stable solutions.
+    pub warnings: Vec<String>,
 }
 
 /// The flutter onset by both methods over the case's speeds (extended by 30 % above the top
@@ -201,6 +248,7 @@ pub fn run(case: &Case, opt: &SweepOptions, mut progress: impl FnMut(&str, usize
         .min(div.unwrap_or(f64::INFINITY));
     let m = model.modes.len();
     let mut speeds = Vec::new();
+    let mut warnings = Vec::new();
     for (si, &u) in a.wind_speeds_m_s.iter().enumerate() {
         progress("buffeting", si + 1, a.wind_speeds_m_s.len());
         let inwind: Vec<(f64, f64)> = (0..m)
@@ -239,6 +287,9 @@ pub fn run(case: &Case, opt: &SweepOptions, mut progress: impl FnMut(&str, usize
             inwind_frequency_hz: inwind.iter().map(|x| x.0).collect(),
             inwind_damping: inwind.iter().map(|x| x.1).collect(),
             grid_points: 0,
+            vortex_modes: vec![],
+            signature_modes: vec![],
+            mechanisms: vec![],
             spectra: vec![],
             grid_hz: vec![],
         };
@@ -267,6 +318,9 @@ pub fn run(case: &Case, opt: &SweepOptions, mut progress: impl FnMut(&str, usize
             res.spectra = b.spectra;
             res.grid_hz = g.n_hz;
         }
+        if stable {
+            ch3(case, &mut res, &mut warnings);
+        }
         speeds.push(res);
     }
     Sweep {
@@ -275,7 +329,71 @@ pub fn run(case: &Case, opt: &SweepOptions, mut progress: impl FnMut(&str, usize
         divergence_speed_m_s: div,
         modes: pk,
         speeds,
+        warnings,
     }
+}
+
+/// Vortex shedding and signature turbulence at one speed (thesis ch. 3), and the combined
+/// response of Eq. 119 with the buffeting already in `res`.
+fn ch3(case: &Case, res: &mut SpeedResult, warnings: &mut Vec<String>) {
+    let model = &case.model;
+    let a = &case.analysis;
+    let u = res.speed_m_s;
+    let any = model.members.iter().any(|m| m.viv.is_some());
+    if any {
+        res.vortex_modes = vortex_modes(model, &case.site, u, a.averaging_time_s);
+        res.signature_modes = signature_modes(model, &case.site, u, a.averaging_time_s);
+        for v in &res.vortex_modes {
+            if !v.converged {
+                warnings.push(format!("U = {u} m/s, mode {}: the vortex-induced fixed point did not converge in {} iterations", v.mode, v.iterations));
+            }
+            if v.stable_solutions.len() > 1 {
+                warnings.push(format!("U = {u} m/s, mode {}: the amplitude law allows {} stable vortex-induced responses σ_q = {:?}; the reported one is σ_q = {}", v.mode, v.stable_solutions.len(), v.stable_solutions, v.sigma_q));
+            }
+        }
+    }
+    let f = &model.modes.frequencies_hz;
+    res.mechanisms = a
+        .output_nodes
+        .iter()
+        .zip(&res.nodes)
+        .map(|(&k, nr)| {
+            let one = |d: usize, b: &DofStats| {
+                let phi: Vec<f64> = model.modes.shapes.row(3 * k + d).iter().copied().collect();
+                let buff = MechanismStats::new(b.rms, b.peak_factor);
+                let (sig, vor) = if any {
+                    let sq: Vec<f64> = res.signature_modes.iter().map(|x| x.sigma_q).collect();
+                    let sg: Vec<f64> = res.signature_modes.iter().map(|x| x.peak_factor).collect();
+                    let vq: Vec<f64> = res.vortex_modes.iter().map(|x| x.sigma_q).collect();
+                    let vg: Vec<f64> = res.vortex_modes.iter().map(|x| x.peak_factor).collect();
+                    let (sr, sgf) = nodal(&phi, f, &sq, &sg);
+                    let (vr, vgf) = nodal(&phi, f, &vq, &vg);
+                    (MechanismStats::new(sr, sgf), MechanismStats::new(vr, vgf))
+                } else {
+                    Default::default()
+                };
+                let comb = [0, 1, 2].map(|g| {
+                    combine(&[
+                        (buff.rms[g], buff.peak_factor[g]),
+                        (sig.rms[g], sig.peak_factor[g]),
+                        (vor.rms[g], vor.peak_factor[g]),
+                    ])
+                });
+                DofMechanisms {
+                    buffeting: buff,
+                    signature: sig,
+                    vortex: vor,
+                    combined: MechanismStats::new(comb.map(|c| c.0), comb.map(|c| c.1)),
+                }
+            };
+            NodeMechanisms {
+                node: nr.node,
+                xi: one(0, &nr.xi),
+                eta: one(1, &nr.eta),
+                theta: one(2, &nr.theta),
+            }
+        })
+        .collect();
 }
 
 fn to_rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {

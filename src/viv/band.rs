@@ -94,7 +94,7 @@ mod tests {
         }
         let (fa, fb) = (f(a), f(b));
         let (m, fm, whole) = simpson(f, a, fa, b, fb);
-        rec(f, a, fa, b, fb, m, fm, whole, tol, 60)
+        rec(f, a, fa, b, fb, m, fm, whole, tol, 40)
     }
 
     #[test]
@@ -102,7 +102,9 @@ mod tests {
         for zeta in [0.0014, 0.0064, 0.02, 0.1] {
             let g = move |b: f64| 1.0 / ((1.0 - b * b).powi(2) + (2.0 * zeta * b).powi(2));
             for delta in [1e-3, 0.01, 0.08, 0.3, 1.0, 1.9] {
-                let want = adaptive(&g, 1.0 - delta / 2.0, 1.0 + delta / 2.0, 1e-13);
+                // Absolute tolerance relative to the integral's size (≤ π/(4ζ), ≈ δ/(4ζ²)).
+                let size = (PI / (4.0 * zeta)).min(delta / (4.0 * zeta * zeta));
+                let want = adaptive(&g, 1.0 - delta / 2.0, 1.0 + delta / 2.0, 1e-13 * size);
                 let got = band_integral(delta, zeta);
                 assert!(
                     (got - want).abs() <= 1e-10 * want,
@@ -148,6 +150,8 @@ mod tests {
         assert!((st - (0.08f64.powi(2) + 0.1665f64.powi(2)).sqrt()).abs() < 1e-15);
         assert!((bandwidth(0.0, 0.05, st, 0.01, 2.0) - st).abs() < 1e-15);
         assert!((bandwidth(0.05, 0.05, st, 0.01, 2.0) - 0.01).abs() < 1e-15);
-        assert!((bandwidth(0.075, 0.05, st, 0.01, 2.0) - ((st - 0.01) * 0.25 + 0.01)).abs() < 1e-15);
+        assert!(
+            (bandwidth(0.075, 0.05, st, 0.01, 2.0) - ((st - 0.01) * 0.25 + 0.01)).abs() < 1e-15
+        );
     }
 }

@@ -95,6 +95,7 @@ fn self_correlation(corr: &VivCorrelation, decay: f64, l: f64, h: f64) -> f64 {
             // (2/l²) ∫_0^T (l − h t²) e^(−decay t) 2 h t dt, T = √(l/h); R = e^(−decay √(x/h)).
             let t_max = (l / h).sqrt();
             let (x, w) = gauss_legendre_24();
+            let (x, w) = (&x, &w);
             let mut acc = 0.0;
             for (xi, wi) in x.iter().zip(w.iter()) {
                 let t = 0.5 * t_max * (xi + 1.0);
@@ -106,6 +107,11 @@ fn self_correlation(corr: &VivCorrelation, decay: f64, l: f64, h: f64) -> f64 {
 }
 
 fn gauss_legendre_24() -> ([f64; 24], [f64; 24]) {
+    static RULE: std::sync::OnceLock<([f64; 24], [f64; 24])> = std::sync::OnceLock::new();
+    *RULE.get_or_init(gauss_legendre_24_compute)
+}
+
+fn gauss_legendre_24_compute() -> ([f64; 24], [f64; 24]) {
     // Nodes and weights by Newton iteration on P_24 (computed, not tabulated).
     let n = 24;
     let mut x = [0.0; 24];
@@ -154,7 +160,12 @@ struct PairTerm {
 
 /// Vortex-induced response of every mode at reference speed `speed` (m/s), Eq. 86-91.
 /// `averaging_time_s` sets g_max (Eq. 63 at ν = n_i).
-pub fn vortex_modes(model: &Model, site: &Site, speed: f64, averaging_time_s: f64) -> Vec<ModeVortex> {
+pub fn vortex_modes(
+    model: &Model,
+    site: &Site,
+    speed: f64,
+    averaging_time_s: f64,
+) -> Vec<ModeVortex> {
     let nodes = viv_nodes(model, site, speed);
     let modes = &model.modes;
     let rho = site.air_density;
@@ -163,10 +174,16 @@ pub fn vortex_modes(model: &Model, site: &Site, speed: f64, averaging_time_s: f6
             let n_i = modes.frequencies_hz[i];
             let zeta = modes.damping[i];
             let k2 = modes.omega(i).powi(4); // K̃² with unit modal masses
-            let mut terms_by_member: Vec<(usize, Vec<PairTerm>, [f64; 2], [f64; 2])> = Vec::new();
+                                             // (member, pair terms, antinode |φ| per DOF, at-rest bandwidths)
+            type MemberTerms = (usize, Vec<PairTerm>, [f64; 2], [f64; 2]);
+            let mut terms_by_member: Vec<MemberTerms> = Vec::new();
             for (mi, mem) in model.members.iter().enumerate() {
-                let Some(sec) = mem.viv.as_ref() else { continue };
-                let idx: Vec<usize> = (0..nodes.len()).filter(|&a| nodes[a].member == mi).collect();
+                let Some(sec) = mem.viv.as_ref() else {
+                    continue;
+                };
+                let idx: Vec<usize> = (0..nodes.len())
+                    .filter(|&a| nodes[a].member == mi)
+                    .collect();
                 if idx.is_empty() {
                     continue;
                 }
@@ -182,7 +199,12 @@ pub fn vortex_modes(model: &Model, site: &Site, speed: f64, averaging_time_s: f6
                     for &b in &idx[ia..] {
                         let w = [0, 1].map(|d| {
                             let f = if a == b { 1.0 } else { 2.0 };
-                            f * load(a, d) * load(b, d) * phi(a, d) * phi(b, d) * nodes[a].l * nodes[b].l
+                            f * load(a, d)
+                                * load(b, d)
+                                * phi(a, d)
+                                * phi(b, d)
+                                * nodes[a].l
+                                * nodes[b].l
                         });
                         if w == [0.0, 0.0] {
                             continue;
@@ -253,8 +275,13 @@ pub fn vortex_modes(model: &Model, site: &Site, speed: f64, averaging_time_s: f6
                                 let decay = ehsan_decay(&sec.correlation, d, sig_m, h, b);
                                 self_correlation(&sec.correlation, decay, t.l, h)
                             } else {
-                                let (re, rt) = sec.correlation.at(t.x * t.x * h, sig_m, sig_m, h, b);
-                                if d == 0 { re } else { rt }
+                                let (re, rt) =
+                                    sec.correlation.at(t.x * t.x * h, sig_m, sig_m, h, b);
+                                if d == 0 {
+                                    re
+                                } else {
+                                    rt
+                                }
                             };
                             s += t.w[d] * r;
                         }
@@ -267,10 +294,8 @@ pub fn vortex_modes(model: &Model, site: &Site, speed: f64, averaging_time_s: f6
                 .iter()
                 .flat_map(|(mi, _, peak, _)| {
                     let sec = model.members[*mi].viv.as_ref().unwrap();
-                    [0, 1].into_iter().filter_map(move |d| {
-                        (peak[d] > 0.0).then(|| {
-                            sec.sigma_cr[d] * if d == 0 { sec.height_m } else { 1.0 } / peak[d]
-                        })
+                    [0, 1].into_iter().filter(|&d| peak[d] > 0.0).map(|d| {
+                        sec.sigma_cr[d] * if d == 0 { sec.height_m } else { 1.0 } / peak[d]
                     })
                 })
                 .fold(f64::INFINITY, f64::min);
@@ -284,7 +309,15 @@ pub fn vortex_modes(model: &Model, site: &Site, speed: f64, averaging_time_s: f6
                 }
             } else {
                 let v = variance_parts;
-                let mut fp = solve(|sq| (v(sq)[0] + v(sq)[1]).sqrt(), scale, 1e-6, 2000);
+                let mut fp = solve(
+                    |sq| {
+                        let p = v(sq);
+                        (p[0] + p[1]).sqrt()
+                    },
+                    scale,
+                    1e-6,
+                    2000,
+                );
                 let upper = terms_by_member.iter().any(|(mi, ..)| {
                     model.members[*mi].viv.as_ref().map(|s| s.branch) == Some(super::Branch::Upper)
                 });
@@ -303,7 +336,11 @@ pub fn vortex_modes(model: &Model, site: &Site, speed: f64, averaging_time_s: f6
                 frequency_hz: n_i,
                 sigma_q: fp.sigma,
                 bandwidth: dl,
-                peak_factor: if fp.sigma > 0.0 { peak_factor(dl[dom], zeta, gmax) } else { 0.0 },
+                peak_factor: if fp.sigma > 0.0 {
+                    peak_factor(dl[dom], zeta, gmax)
+                } else {
+                    0.0
+                },
                 iterations: fp.iterations,
                 converged: fp.converged,
                 stable_solutions: fp.stable_solutions,
@@ -333,7 +370,12 @@ fn ehsan_decay(corr: &VivCorrelation, d: usize, sig_m: f64, h: f64, b: f64) -> f
 /// resonant approximation σ²_q = π n_i S_Q(n_i)/(4ζ_i K̃_i²) with the modal load spectrum of
 /// Eq. 96 (S_VS = S̃_VS (q h)²/n_i, Eq. 93) and exponential coherence e^(−c_s n Δs/Ū) with the
 /// lumping correction of app. A.
-pub fn signature_modes(model: &Model, site: &Site, speed: f64, averaging_time_s: f64) -> Vec<ModeSignature> {
+pub fn signature_modes(
+    model: &Model,
+    site: &Site,
+    speed: f64,
+    averaging_time_s: f64,
+) -> Vec<ModeSignature> {
     let nodes = viv_nodes(model, site, speed);
     let modes = &model.modes;
     let rho = site.air_density;
@@ -344,14 +386,19 @@ pub fn signature_modes(model: &Model, site: &Site, speed: f64, averaging_time_s:
             let k2 = modes.omega(i).powi(4);
             let mut sq = 0.0;
             for (mi, mem) in model.members.iter().enumerate() {
-                let Some(sec) = mem.viv.as_ref() else { continue };
-                let idx: Vec<usize> = (0..nodes.len()).filter(|&a| nodes[a].member == mi).collect();
+                let Some(sec) = mem.viv.as_ref() else {
+                    continue;
+                };
+                let idx: Vec<usize> = (0..nodes.len())
+                    .filter(|&a| nodes[a].member == mi)
+                    .collect();
                 let h = sec.height_m;
                 // Root spectrum times mode shape, per DOF (η: q h, θ: q h²).
                 let amp = |a: usize, d: usize| {
                     let u = nodes[a].speed;
                     let q = 0.5 * rho * u * u;
-                    let s = sec.signature[d].at(u / (h * n_i)) * (q * h.powi(d as i32 + 1)).powi(2) / n_i;
+                    let s = sec.signature[d].at(u / (h * n_i)) * (q * h.powi(d as i32 + 1)).powi(2)
+                        / n_i;
                     s.sqrt() * modes.shapes[(3 * nodes[a].node + 1 + d, i)]
                 };
                 for (ia, &a) in idx.iter().enumerate() {
@@ -362,7 +409,12 @@ pub fn signature_modes(model: &Model, site: &Site, speed: f64, averaging_time_s:
                         let chi = if a == b {
                             j_self(decay, la)
                         } else {
-                            corrected_pair_correlation(decay, la, lb, (nodes[a].s - nodes[b].s).abs())
+                            corrected_pair_correlation(
+                                decay,
+                                la,
+                                lb,
+                                (nodes[a].s - nodes[b].s).abs(),
+                            )
                         };
                         let f = if a == b { 1.0 } else { 2.0 };
                         for d in 0..2 {
@@ -397,6 +449,12 @@ pub fn nodal(phi: &[f64], freq_hz: &[f64], sigma_q: &[f64], g: &[f64]) -> ([f64;
         }
     }
     let rms = var.map(f64::sqrt);
-    let pf = [0, 1, 2].map(|k| if var[k] > 0.0 { (gvar[k] / var[k]).sqrt() } else { 0.0 });
+    let pf = [0, 1, 2].map(|k| {
+        if var[k] > 0.0 {
+            (gvar[k] / var[k]).sqrt()
+        } else {
+            0.0
+        }
+    });
     (rms, pf)
 }

@@ -66,7 +66,11 @@ pub fn solve(f: impl Fn(f64) -> f64, sigma_scale: f64, tol: f64, max_iter: usize
     }
     // Scan for all roots.
     let g = |s: f64| f(s) - s;
-    let scale = if sigma_scale > 0.0 { sigma_scale } else { sigma.max(1e-12) };
+    let scale = if sigma_scale > 0.0 {
+        sigma_scale
+    } else {
+        sigma.max(1e-12)
+    };
     let n = 600;
     let pts: Vec<f64> = std::iter::once(0.0)
         .chain((0..=n).map(|k| scale * 10f64.powf(-6.0 + 8.0 * k as f64 / n as f64)))

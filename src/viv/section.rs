@@ -29,8 +29,7 @@ impl ReducedCurve {
     /// The value at reduced velocity `ur`; zero outside the ranges (thesis after Eq. 117), and
     /// never negative (a polynomial fit that dips below zero near its range ends is read as 0).
     pub fn at(&self, ur: f64) -> f64 {
-        let inside = self.ranges.is_empty()
-            || self.ranges.iter().any(|r| ur >= r[0] && ur <= r[1]);
+        let inside = self.ranges.is_empty() || self.ranges.iter().any(|r| ur >= r[0] && ur <= r[1]);
         if !inside || !ur.is_finite() {
             return 0.0;
         }
@@ -82,7 +81,14 @@ impl VivCorrelation {
     /// Normalised covariances (R_η, R_θ) at separation `ds_m` for the mean local standard
     /// deviations σ_ηm (m) and σ_θm (rad) of the two points (Eq. 86-87), section height `h_m`
     /// and width `b_m`.
-    pub fn at(&self, ds_m: f64, sigma_eta_m: f64, sigma_theta_rad: f64, h_m: f64, b_m: f64) -> (f64, f64) {
+    pub fn at(
+        &self,
+        ds_m: f64,
+        sigma_eta_m: f64,
+        sigma_theta_rad: f64,
+        h_m: f64,
+        b_m: f64,
+    ) -> (f64, f64) {
         match self {
             VivCorrelation::EhsanBosch { a } => {
                 let r = std::f64::consts::SQRT_2;

@@ -91,7 +91,12 @@ impl SectionModel {
         let s = &self.section;
         let st = self.delta_at_rest(dof);
         let delta = |sig: f64| bandwidth(sig, s.sigma_cr[dof], st, s.delta_min[dof], s.gamma[dof]);
-        let mut fp = solve(|sig| self.band_limited(dof, u, delta(sig)), s.sigma_cr[dof], 1e-9, 2000);
+        let mut fp = solve(
+            |sig| self.band_limited(dof, u, delta(sig)),
+            s.sigma_cr[dof],
+            1e-9,
+            2000,
+        );
         fp.sigma = fp.on_branch(s.branch == super::Branch::Upper);
         let d = delta(fp.sigma);
         (fp, d)
