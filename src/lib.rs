@@ -22,5 +22,6 @@ pub mod case;
 pub mod freq;
 pub mod report;
 pub mod structure;
+pub mod time;
 pub mod viv;
 pub mod wind;

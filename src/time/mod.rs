@@ -1,0 +1,5 @@
+//! Time domain (the cross-check of the frequency-domain solver): multi-point turbulence
+//! synthesis by spectral representation, and its statistics.
+
+pub mod stats;
+pub mod synth;

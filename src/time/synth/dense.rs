@@ -1,0 +1,93 @@
+//! The dense factor of the 2N × 2N bin covariance (Eq. 42, 48 with Eq. 47; any coherence model
+//! and member layout), by Cholesky; where the matrix is not positive definite (the joint u-w
+//! matrix can be indefinite at low frequency, SPEC-NOTES §4) its negative eigenvalues are
+//! clipped to zero and the relative change (Frobenius) is reported.
+
+use super::SynthPoint;
+use crate::structure::Model;
+use crate::wind::cross::two_point_cross_spectrum;
+use crate::wind::{PointTurbulence, Separation, Site};
+use nalgebra::DMatrix;
+
+/// Pair geometry of the target.
+pub struct DenseTarget<'a> {
+    site: &'a Site,
+    pts: Vec<PointTurbulence>,
+    mid: Vec<Vec<PointTurbulence>>,
+    sep: Vec<Vec<Separation>>,
+}
+
+impl<'a> DenseTarget<'a> {
+    pub fn new(model: &Model, site: &'a Site, pts: &[SynthPoint], speed: f64) -> Self {
+        let n = pts.len();
+        let pos: Vec<[f64; 3]> = pts.iter().map(|p| model.nodes[p.node].position).collect();
+        let mut mid = vec![Vec::with_capacity(n); n];
+        let mut sep = vec![Vec::with_capacity(n); n];
+        for i in 0..n {
+            for j in 0..n {
+                mid[i].push(site.point(0.5 * (pts[i].height_m + pts[j].height_m), speed));
+                sep[i].push(model.frame.separation(&pos[i], &pos[j]));
+            }
+        }
+        DenseTarget {
+            site,
+            pts: pts.iter().map(|p| p.turbulence).collect(),
+            mid,
+            sep,
+        }
+    }
+
+    /// The target covariance of bin l (record length t), ordered (u_1, w_1, u_2, w_2, ...).
+    pub fn covariance(&self, l: usize, t: f64) -> DMatrix<f64> {
+        let n = self.pts.len();
+        let n_hz = (l as f64 + 0.5) / t;
+        let mut g = DMatrix::zeros(2 * n, 2 * n);
+        for i in 0..n {
+            for j in 0..=i {
+                let s = two_point_cross_spectrum(
+                    &self.site.coherence,
+                    &self.pts[i],
+                    &self.pts[j],
+                    &self.mid[i][j],
+                    self.sep[i][j],
+                    n_hz,
+                );
+                for a in 0..2 {
+                    for b in 0..2 {
+                        let v = s[a][b] / t;
+                        g[(2 * i + a, 2 * j + b)] = v;
+                        g[(2 * j + b, 2 * i + a)] = v;
+                    }
+                }
+            }
+        }
+        g
+    }
+
+    /// Lower-triangular H with H Hᵀ = G (repaired if needed) and the relative repair.
+    pub fn factor(&self, l: usize, t: f64) -> (DMatrix<f64>, f64) {
+        let g = self.covariance(l, t);
+        factor_repaired(g)
+    }
+}
+
+/// Cholesky of a symmetric matrix; if it fails, eigenvalue clipping (negative eigenvalues to a
+/// tiny positive floor) and Cholesky of the repaired matrix. Returns (L, ‖G' − G‖_F/‖G‖_F).
+pub fn factor_repaired(g: DMatrix<f64>) -> (DMatrix<f64>, f64) {
+    if let Some(c) = g.clone().cholesky() {
+        return (c.l(), 0.0);
+    }
+    let norm = g.norm();
+    let eig = g.clone().symmetric_eigen();
+    let floor = 1e-12 * eig.eigenvalues.amax().max(f64::MIN_POSITIVE);
+    let vals = eig.eigenvalues.map(|v| v.max(floor));
+    let fixed = &eig.eigenvectors * DMatrix::from_diagonal(&vals) * eig.eigenvectors.transpose();
+    let fixed = 0.5 * (&fixed + fixed.transpose());
+    let change = (&fixed - &g).norm() / norm.max(f64::MIN_POSITIVE);
+    let l = fixed
+        .clone()
+        .cholesky()
+        .map(|c| c.l())
+        .unwrap_or_else(|| DMatrix::zeros(g.nrows(), g.ncols()));
+    (l, change)
+}

@@ -1,0 +1,236 @@
+//! Stationary Gaussian u and w at many points by Deodatis' spectral representation with
+//! double-indexed frequencies (SPEC-NOTES §9; Deodatis 1996), evaluated with FFTs.
+//!
+//! The target is the 2N × 2N one-sided cross-spectral matrix of Eq. 42/48 (u, w at N points,
+//! the u-w co-spectrum with its phase π, the case's coherence). In frequency bin l of width
+//! Δn = 1/T (T the record length), the bin's covariance G_l = S(n_l) Δn (n_l the bin centre) is
+//! factored G_l = H Hᵀ, and source m of the P = 2N sources is placed at its own frequency
+//! ω_ml = lΔω + (m + 1)Δω/P (double indexing): each record is then ergodic in mean and
+//! cross-correlation over the period P·T, and any window of it has the target statistics in the
+//! ensemble.
+//!
+//! f_j(t) = √2 Σ_l Σ_m H_jm(l) cos(ω_ml t + Φ_ml) is evaluated in O(P·R) FFTs of length T/Δt:
+//! the in-bin shift e^{iδ_m t} (|δ_m (t − T/2)| ≤ π/2) is expanded in R = 16 Taylor terms
+//! (relative error below 1e-10), each term one FFT over the bins. Factorisations:
+//! [`markov`] for exponential coherence along one level line (O(N) per bin, exact for u-u and
+//! w-w), [`dense`] otherwise (Cholesky per bin, repaired when the joint u-w matrix is not
+//! positive definite).
+
+pub mod dense;
+pub mod markov;
+mod taylor;
+
+use crate::structure::{MemberKind, Model};
+use crate::wind::{CoherenceModel, PointTurbulence, Site};
+use serde::Serialize;
+
+/// Which factorisation to use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum SynthPath {
+    /// The O(N) Markov factor where the points qualify, dense otherwise.
+    Auto,
+    /// Dense Cholesky everywhere.
+    Dense,
+}
+
+/// Options of a synthesis.
+#[derive(Clone, Copy, Debug)]
+pub struct SynthOptions {
+    pub duration_s: f64,
+    pub dt_s: f64,
+    pub seed: u64,
+    pub path: SynthPath,
+}
+
+/// One synthesis point: a model node, its lateral and vertical coordinates in the wind frame
+/// (m), and its one-point turbulence.
+#[derive(Clone, Debug)]
+pub struct SynthPoint {
+    pub node: usize,
+    pub lateral_m: f64,
+    pub height_m: f64,
+    pub turbulence: PointTurbulence,
+}
+
+/// A synthesised field: `u[k][i]` and `w[k][i]` are the fluctuations (m/s) at point k and time
+/// i·dt.
+#[derive(Clone, Debug)]
+pub struct Field {
+    pub dt_s: f64,
+    pub points: Vec<SynthPoint>,
+    pub u: Vec<Vec<f64>>,
+    pub w: Vec<Vec<f64>>,
+    pub report: SynthReport,
+}
+
+/// What was done, for the output header.
+#[derive(Clone, Debug, Serialize)]
+pub struct SynthReport {
+    pub seed: u64,
+    pub path: &'static str,
+    pub points: usize,
+    pub steps: usize,
+    pub bins: usize,
+    pub taylor_terms: usize,
+    /// Bins whose covariance was repaired (not positive definite) and the largest relative
+    /// change of the repair (Frobenius norm, or of the u-w covariance on the Markov path).
+    pub repaired_bins: usize,
+    pub max_repair: f64,
+    /// The frequency of the worst repair, Hz.
+    pub worst_repair_hz: f64,
+}
+
+/// Why a synthesis could not run.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum SynthError {
+    #[error("duration {0} s: expected a positive record length")]
+    Duration(f64),
+    #[error("dt {0} s: expected a positive time step shorter than half the record")]
+    Step(f64),
+    #[error("the case has no loaded nodes to synthesise at")]
+    NoPoints,
+    #[error("mean speed {0} m/s at a point: expected a positive speed")]
+    Speed(f64),
+}
+
+/// The synthesis points of a case: every node of a member, once, in member order.
+pub fn points(model: &Model, site: &Site, speed: f64) -> Vec<SynthPoint> {
+    let frame = &model.frame;
+    let lat = 1 - frame.along_axis;
+    let mut seen = vec![false; model.nodes.len()];
+    let mut out = Vec::new();
+    for m in &model.members {
+        for &k in &m.nodes {
+            if seen[k] {
+                continue;
+            }
+            seen[k] = true;
+            let p = model.nodes[k].position;
+            let z = frame.height(&p);
+            out.push(SynthPoint {
+                node: k,
+                lateral_m: p[lat],
+                height_m: z,
+                turbulence: site.point(z, speed),
+            });
+        }
+    }
+    out
+}
+
+/// Whether the O(N) Markov factor applies: exponential coherence, every point at one height and
+/// on one line across the wind (a level deck), distinct lateral positions.
+pub fn markov_applies(model: &Model, site: &Site, pts: &[SynthPoint]) -> bool {
+    if !matches!(site.coherence, CoherenceModel::Exponential { .. }) || pts.len() < 2 {
+        return false;
+    }
+    let frame = &model.frame;
+    let along = frame.along_axis;
+    let p0 = model.nodes[pts[0].node].position;
+    let one_line = pts.iter().all(|p| {
+        let q = model.nodes[p.node].position;
+        (p.height_m - pts[0].height_m).abs() < 1e-6 && (q[along] - p0[along]).abs() < 1e-6
+    });
+    let deck_only = model
+        .members
+        .iter()
+        .all(|m| m.kind == MemberKind::Deck);
+    let mut lat: Vec<f64> = pts.iter().map(|p| p.lateral_m).collect();
+    lat.sort_by(f64::total_cmp);
+    one_line && deck_only && lat.windows(2).all(|w| w[1] > w[0])
+}
+
+/// Synthesises u and w at the case's loaded nodes for reference speed `speed` (m/s).
+/// `progress(done, total)` is called as the work proceeds.
+pub fn synthesize(
+    model: &Model,
+    site: &Site,
+    speed: f64,
+    opt: &SynthOptions,
+    mut progress: impl FnMut(usize, usize),
+) -> Result<Field, SynthError> {
+    if !(opt.duration_s.is_finite() && opt.duration_s > 0.0) {
+        return Err(SynthError::Duration(opt.duration_s));
+    }
+    let steps = (opt.duration_s / opt.dt_s).round() as usize;
+    if !(opt.dt_s.is_finite() && opt.dt_s > 0.0) || steps < 4 {
+        return Err(SynthError::Step(opt.dt_s));
+    }
+    let mut pts = points(model, site, speed);
+    if pts.is_empty() {
+        return Err(SynthError::NoPoints);
+    }
+    if let Some(p) = pts.iter().find(|p| !(p.turbulence.mean_speed > 0.0)) {
+        return Err(SynthError::Speed(p.turbulence.mean_speed));
+    }
+    let t = steps as f64 * opt.dt_s;
+    // Bins up to the Nyquist frequency (the last one is left empty so nothing aliases).
+    let bins = steps / 2;
+    let markov = opt.path == SynthPath::Auto && markov_applies(model, site, &pts);
+    if markov {
+        pts.sort_by(|a, b| a.lateral_m.total_cmp(&b.lateral_m));
+    }
+    let phases = taylor::phases(opt.seed, bins, 2 * pts.len());
+    let (rows, repair) = if markov {
+        let CoherenceModel::Exponential { cu, cw } = site.coherence else { unreachable!() };
+        let chain = markov::Chain::new(&pts, cu[1], cw[1]);
+        taylor::assemble(
+            2 * pts.len(),
+            steps,
+            bins,
+            |l, weights, out| chain.apply(l, t, weights, out),
+            &phases,
+            &mut progress,
+        )
+    } else {
+        let d = dense::DenseTarget::new(model, site, &pts, speed);
+        taylor::assemble_dense(2 * pts.len(), steps, bins, |l| d.factor(l, t), &phases, &mut progress)
+    };
+    let n = pts.len();
+    let mut u = Vec::with_capacity(n);
+    let mut w = Vec::with_capacity(n);
+    for (k, r) in rows.into_iter().enumerate() {
+        if k % 2 == 0 {
+            u.push(r);
+        } else {
+            w.push(r);
+        }
+    }
+    Ok(Field {
+        dt_s: opt.dt_s,
+        report: SynthReport {
+            seed: opt.seed,
+            path: if markov { "markov" } else { "dense" },
+            points: n,
+            steps,
+            bins,
+            taylor_terms: taylor::TERMS,
+            repaired_bins: repair.count,
+            max_repair: repair.max,
+            worst_repair_hz: (repair.worst_bin as f64 + 0.5) / t,
+        },
+        points: pts,
+        u,
+        w,
+    })
+}
+
+/// Repairs of non-positive-definite bins.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Repair {
+    pub count: usize,
+    pub max: f64,
+    pub worst_bin: usize,
+}
+
+impl Repair {
+    fn merge(&mut self, bin: usize, change: f64) {
+        if change > 0.0 {
+            self.count += 1;
+            if change > self.max {
+                self.max = change;
+                self.worst_bin = bin;
+            }
+        }
+    }
+}
