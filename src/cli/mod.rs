@@ -5,6 +5,7 @@ mod check;
 mod flutter;
 mod progress;
 mod run;
+mod synth;
 mod viv;
 mod wind;
 
@@ -35,6 +36,7 @@ enum Command {
     Run(run::RunArgs),
     Flutter(flutter::FlutterArgs),
     Viv(viv::VivArgs),
+    Synth(synth::SynthArgs),
 }
 
 /// Runs the command line; returns the process exit code (0 ok, 1 a failed check, 2 bad input).
@@ -53,6 +55,10 @@ pub fn run() -> i32 {
         Command::Flutter(a) => flutter::run(a),
         Command::Run(a) => run::run(a),
         Command::Viv(a) => viv::run(a),
+        Command::Synth(a) => match synth::run(a) {
+            Ok(code) => return code,
+            Err(e) => Err(e),
+        },
     };
     match result {
         Ok(()) => 0,

@@ -1,5 +1,6 @@
 //! Time domain (the cross-check of the frequency-domain solver): multi-point turbulence
 //! synthesis by spectral representation, and its statistics.
 
+pub mod check;
 pub mod stats;
 pub mod synth;

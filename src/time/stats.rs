@@ -33,7 +33,10 @@ pub fn welch_cross(x: &[f64], y: &[f64], dt_s: f64, seg: usize) -> (Vec<f64>, Ve
     let mut acc = vec![Complex64::new(0.0, 0.0); half];
     let mut count = 0;
     let mut start = 0;
-    let (mut bx, mut by) = (vec![Complex64::new(0.0, 0.0); seg], vec![Complex64::new(0.0, 0.0); seg]);
+    let (mut bx, mut by) = (
+        vec![Complex64::new(0.0, 0.0); seg],
+        vec![Complex64::new(0.0, 0.0); seg],
+    );
     while start + seg <= x.len().min(y.len()) {
         let mx = x[start..start + seg].iter().sum::<f64>() / seg as f64;
         let my = y[start..start + seg].iter().sum::<f64>() / seg as f64;
@@ -86,7 +89,9 @@ mod tests {
         let dt = 0.1;
         let n = 8192;
         let f0 = 32.0 / (256.0 * dt); // on a bin of 256-sample segments
-        let x: Vec<f64> = (0..n).map(|k| 2.0 * (2.0 * PI * f0 * k as f64 * dt).sin()).collect();
+        let x: Vec<f64> = (0..n)
+            .map(|k| 2.0 * (2.0 * PI * f0 * k as f64 * dt).sin())
+            .collect();
         let (f, s) = welch_cross(&x, &x, dt, 256);
         let df = f[1] - f[0];
         let power: f64 = s.iter().map(|v| v.re).sum::<f64>() * df;

@@ -7,6 +7,7 @@
 //! one-point co-spectrum is exact). Where Σ − RΣR is not positive semi-definite (the u-w
 //! correlation too strong for the decay difference, SPEC-NOTES §4) the u-w term of that node is
 //! reduced to the largest admissible value and the change is reported.
+//! Process order: (u_1, w_1, u_2, w_2, ...), sources likewise.
 
 use super::SynthPoint;
 use num_complex::Complex64;
@@ -36,54 +37,200 @@ impl Chain {
         }
     }
 
-    /// For bin `l` of a record of length `t` (s): out[2k + c] = Σ_m H_(2k+c),m weights[m], i.e.
-    /// the chain driven by the complex source weights, in O(N). Returns the relative change of
-    /// the largest u-w repair in this bin (0 if none).
-    pub fn apply(&self, l: usize, t: f64, weights: &[Complex64], out: &mut [Complex64]) -> f64 {
-        let n_hz = (l as f64 + 0.5) / t;
+    /// The whole field, node by node (SPEC-NOTES §9 with the Taylor-shifted FFTs of
+    /// [`super::taylor`]): the chain state of every Taylor term and bin advances one node at a
+    /// time; each node's (u, w) pair then takes one FFT per term, and the terms are summed by
+    /// Horner's rule while the node's rows are in cache. Memory O(terms × steps + N × steps).
+    pub fn synthesize(
+        &self,
+        bins: usize,
+        steps: usize,
+        t: f64,
+        phasors: &[Complex64],
+        progress: &mut impl FnMut(usize, usize),
+    ) -> (Vec<Vec<f64>>, super::Repair) {
+        use super::taylor::{abscissae, chebyshev, factors, pair_idft, TERMS};
+        let n = self.dy.len();
+        let p = 2 * n;
+        let fac: Vec<Vec<Complex64>> = (0..TERMS).map(|r| factors(p, r)).collect();
         let dn = 1.0 / t;
-        let (suu, sww, suw) = (
-            self.turb.s_uu(n_hz) * dn,
-            self.turb.s_ww(n_hz) * dn,
-            -self.turb.s_uw(n_hz).abs() * dn,
-        );
-        let mut repair: f64 = 0.0;
-        // First node: Cholesky of Σ (repaired if |r| ≥ 1, which cannot happen for Eq. 41, as
-        // |S_uw| < √(S_uu S_ww) there).
+        let nh: Vec<f64> = (0..bins).map(|l| (l as f64 + 0.5) / t).collect();
+        let s: Vec<[f64; 3]> = nh
+            .iter()
+            .map(|nn| {
+                [
+                    self.turb.s_uu(*nn) * dn,
+                    self.turb.s_ww(*nn) * dn,
+                    -self.turb.s_uw(*nn).abs() * dn,
+                ]
+            })
+            .collect();
         let chol = |a: f64, b: f64, c: f64| -> ([f64; 3], f64) {
-            // [[a, b], [b, c]] = L Lᵀ, L = [[l0, 0], [l1, l2]]; b clipped for positivity.
             let lim = (a * c).sqrt() * (1.0 - 1e-12);
             let bb = b.clamp(-lim, lim);
-            let ch = if b != 0.0 { (b - bb).abs() / b.abs() } else { 0.0 };
+            let ch = if b != 0.0 {
+                (b - bb).abs() / b.abs()
+            } else {
+                0.0
+            };
             let l0 = a.sqrt();
             let l1 = if l0 > 0.0 { bb / l0 } else { 0.0 };
             let l2 = (c - l1 * l1).max(0.0).sqrt();
             ([l0, l1, l2], ch)
         };
-        let (l, ch) = chol(suu, suw, sww);
-        repair = repair.max(ch);
-        let mut zu = weights[0] * l[0];
-        let mut zw = weights[0] * l[1] + weights[1] * l[2];
-        out[0] = zu;
-        out[1] = zw;
-        let f = n_hz / self.speed;
-        let mut last = (f64::NAN, [0.0; 3], 0.0, 0.0);
-        for k in 1..self.dy.len() {
-            let d = self.dy[k];
-            if d != last.0 {
-                let ru = (-self.cu * f * d).exp();
-                let rw = (-self.cw * f * d).exp();
-                let (lk, ch) = chol(suu * (1.0 - ru * ru), suw * (1.0 - ru * rw), sww * (1.0 - rw * rw));
-                repair = repair.max(ch);
-                last = (d, lk, ru, rw);
-            }
-            let (_, lk, ru, rw) = last;
-            let (e0, e1) = (weights[2 * k], weights[2 * k + 1]);
-            zu = zu * ru + e0 * lk[0];
-            zw = zw * rw + e0 * lk[1] + e1 * lk[2];
-            out[2 * k] = zu;
-            out[2 * k + 1] = zw;
+        let sm = phasors; // source-major
+        let mut repair = super::Repair::default();
+        let mut rep_bin = vec![0.0f64; bins];
+        // Chain state per term: zu[r][l], zw[r][l]; nodes are taken in blocks: the chains of the
+        // block advance in parallel over the terms (each term's chain is independent), then the
+        // block's nodes take their FFTs and sums in parallel.
+        let zero = Complex64::new(0.0, 0.0);
+        let mut zu = vec![vec![zero; bins]; TERMS];
+        let mut zw = vec![vec![zero; bins]; TERMS];
+        // Coefficients [ru, rw, l0, l1, l2] per node spacing (cached by spacing value).
+        let mut coef_of: Vec<(f64, Vec<[f64; 5]>)> = Vec::new();
+        let mut node_coef = Vec::with_capacity(n);
+        for k in 0..n {
+            let d = if k == 0 { f64::INFINITY } else { self.dy[k] };
+            let idx = match coef_of.iter().position(|(dd, _)| *dd == d) {
+                Some(i) => i,
+                None => {
+                    let c: Vec<[f64; 5]> = (0..bins)
+                        .map(|l| {
+                            let [a, c, b] = s[l];
+                            let (ru, rw) = if k == 0 {
+                                (0.0, 0.0)
+                            } else {
+                                let fr = nh[l] / self.speed;
+                                ((-self.cu * fr * d).exp(), (-self.cw * fr * d).exp())
+                            };
+                            let (lk, ch) = chol(
+                                a * (1.0 - ru * ru),
+                                b * (1.0 - ru * rw),
+                                c * (1.0 - rw * rw),
+                            );
+                            rep_bin[l] = rep_bin[l].max(ch);
+                            [ru, rw, lk[0], lk[1], lk[2]]
+                        })
+                        .collect();
+                    coef_of.push((d, c));
+                    coef_of.len() - 1
+                }
+            };
+            node_coef.push(idx);
         }
-        repair
+        let cheb = chebyshev(&abscissae(steps));
+        let fft = rustfft::FftPlanner::<f64>::new().plan_fft_inverse(steps);
+        let mut rows: Vec<Vec<f64>> = Vec::with_capacity(p);
+        let block = 16;
+        // States of the block's nodes: [r][(node in block)·2·bins + c·bins + l].
+        let mut states = vec![vec![zero; block * 2 * bins]; TERMS];
+        for k0 in (0..n).step_by(block) {
+            let k1 = (k0 + block).min(n);
+            let advance =
+                |r: usize, zu: &mut [Complex64], zw: &mut [Complex64], st: &mut [Complex64]| {
+                    for k in k0..k1 {
+                        let coef = &coef_of[node_coef[k]].1;
+                        let (q0, q1) = (
+                            &sm[2 * k * bins..(2 * k + 1) * bins],
+                            &sm[(2 * k + 1) * bins..(2 * k + 2) * bins],
+                        );
+                        let (f0, f1) = (fac[r][2 * k], fac[r][2 * k + 1]);
+                        let o = (k - k0) * 2 * bins;
+                        // The previous node's state: the carried one for the block's first node.
+                        let (before, cur) = st.split_at_mut(o);
+                        let (pu, pw): (&[Complex64], &[Complex64]) = if k == k0 {
+                            (&*zu, &*zw)
+                        } else {
+                            let q = before.len() - 2 * bins;
+                            (&before[q..q + bins], &before[q + bins..])
+                        };
+                        let (cu_, cw_) = cur[..2 * bins].split_at_mut(bins);
+                        for l in 0..bins {
+                            let [ru, rw, l0, l1, l2] = coef[l];
+                            let e0 = q0[l] * f0;
+                            let e1 = q1[l] * f1;
+                            cu_[l] = pu[l] * ru + e0 * l0;
+                            cw_[l] = pw[l] * rw + e0 * l1 + e1 * l2;
+                        }
+                    }
+                    let o = (k1 - 1 - k0) * 2 * bins;
+                    zu.copy_from_slice(&st[o..o + bins]);
+                    zw.copy_from_slice(&st[o + bins..o + 2 * bins]);
+                };
+            let states_ref = &mut states;
+            #[cfg(feature = "parallel")]
+            {
+                use rayon::prelude::*;
+                zu.par_iter_mut()
+                    .zip(zw.par_iter_mut())
+                    .zip(states_ref.par_iter_mut())
+                    .enumerate()
+                    .for_each(|(r, ((a, b), st))| advance(r, a, b, st));
+            }
+            #[cfg(not(feature = "parallel"))]
+            for (r, ((a, b), st)) in zu
+                .iter_mut()
+                .zip(zw.iter_mut())
+                .zip(states_ref.iter_mut())
+                .enumerate()
+            {
+                advance(r, a, b, st);
+            }
+            let states_ro = &states;
+            let node_rows = |kb: usize, buf: &mut Vec<Complex64>, scratch: &mut Vec<Complex64>| {
+                let mut ru_row = vec![0.0; steps];
+                let mut rw_row = vec![0.0; steps];
+                buf.resize(steps, zero);
+                for r in 0..TERMS {
+                    let o = kb * 2 * bins;
+                    let st = &states_ro[r];
+                    pair_idft(
+                        &st[o..o + bins],
+                        &st[o + bins..o + 2 * bins],
+                        fft.as_ref(),
+                        buf,
+                        scratch,
+                    );
+                    for (((a, b), v), t) in ru_row
+                        .iter_mut()
+                        .zip(rw_row.iter_mut())
+                        .zip(buf.iter())
+                        .zip(&cheb[r])
+                    {
+                        *a += t * v.re;
+                        *b += t * v.im;
+                    }
+                }
+                (ru_row, rw_row)
+            };
+            #[cfg(feature = "parallel")]
+            let done: Vec<(Vec<f64>, Vec<f64>)> = {
+                use rayon::prelude::*;
+                (0..k1 - k0)
+                    .into_par_iter()
+                    .map_init(
+                        || (Vec::new(), Vec::new()),
+                        |(b, sc), kb| node_rows(kb, b, sc),
+                    )
+                    .collect()
+            };
+            #[cfg(not(feature = "parallel"))]
+            let done: Vec<(Vec<f64>, Vec<f64>)> = {
+                let (mut b, mut sc) = (Vec::new(), Vec::new());
+                (0..k1 - k0)
+                    .map(|kb| node_rows(kb, &mut b, &mut sc))
+                    .collect()
+            };
+            for (a, b) in done {
+                rows.push(a);
+                rows.push(b);
+            }
+            progress(k1, n);
+        }
+        for (l, c) in rep_bin.iter().enumerate() {
+            repair.merge(l, *c);
+        }
+        (rows, repair)
     }
 }

@@ -131,10 +131,7 @@ pub fn markov_applies(model: &Model, site: &Site, pts: &[SynthPoint]) -> bool {
         let q = model.nodes[p.node].position;
         (p.height_m - pts[0].height_m).abs() < 1e-6 && (q[along] - p0[along]).abs() < 1e-6
     });
-    let deck_only = model
-        .members
-        .iter()
-        .all(|m| m.kind == MemberKind::Deck);
+    let deck_only = model.members.iter().all(|m| m.kind == MemberKind::Deck);
     let mut lat: Vec<f64> = pts.iter().map(|p| p.lateral_m).collect();
     lat.sort_by(f64::total_cmp);
     one_line && deck_only && lat.windows(2).all(|w| w[1] > w[0])
@@ -160,7 +157,10 @@ pub fn synthesize(
     if pts.is_empty() {
         return Err(SynthError::NoPoints);
     }
-    if let Some(p) = pts.iter().find(|p| !(p.turbulence.mean_speed > 0.0)) {
+    if let Some(p) = pts
+        .iter()
+        .find(|p| p.turbulence.mean_speed.is_nan() || p.turbulence.mean_speed <= 0.0)
+    {
         return Err(SynthError::Speed(p.turbulence.mean_speed));
     }
     let t = steps as f64 * opt.dt_s;
@@ -170,21 +170,23 @@ pub fn synthesize(
     if markov {
         pts.sort_by(|a, b| a.lateral_m.total_cmp(&b.lateral_m));
     }
-    let phases = taylor::phases(opt.seed, bins, 2 * pts.len());
+    let phases = taylor::phasors(opt.seed, bins, 2 * pts.len());
     let (rows, repair) = if markov {
-        let CoherenceModel::Exponential { cu, cw } = site.coherence else { unreachable!() };
+        let CoherenceModel::Exponential { cu, cw } = site.coherence else {
+            unreachable!()
+        };
         let chain = markov::Chain::new(&pts, cu[1], cw[1]);
-        taylor::assemble(
+        chain.synthesize(bins, steps, t, &phases, &mut progress)
+    } else {
+        let d = dense::DenseTarget::new(model, site, &pts, speed);
+        taylor::assemble_dense(
             2 * pts.len(),
             steps,
             bins,
-            |l, weights, out| chain.apply(l, t, weights, out),
+            |l| d.factor(l, t),
             &phases,
             &mut progress,
         )
-    } else {
-        let d = dense::DenseTarget::new(model, site, &pts, speed);
-        taylor::assemble_dense(2 * pts.len(), steps, bins, |l| d.factor(l, t), &phases, &mut progress)
     };
     let n = pts.len();
     let mut u = Vec::with_capacity(n);

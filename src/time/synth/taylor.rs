@@ -1,7 +1,8 @@
 //! The double-indexed sum f_j(t) = Re Σ_l Σ_m H_jm(l) w_ml e^{iω_ml t}, ω_ml = lΔω + θ_m,
-//! θ_m = (m + 1)Δω/P, by FFTs: with t_c = T/2 and x = (t − t_c)/(T/2) ∈ [−1, 1),
-//! e^{iθ_m t} = e^{iθ_m t_c} Σ_r (iθ_m T/2)^r x^r / r!, |θ_m T/2| ≤ π, so that
-//! f_j(t_p) = Σ_r x_p^r Re IDFT_l(Z_r[j, l]) with Z_r = H (w ⊙ e^{iθ t_c} (iθT/2)^r/r!).
+//! θ_m = (m + 1)Δω/P, by FFTs: with t_c = T/2, x = (t − t_c)/(T/2) ∈ [−1, 1) and κ_m = θ_m T/2
+//! ≤ π, the Chebyshev (Jacobi-Anger) expansion e^{iκx} = Σ_r ε_r i^r J_r(κ) T_r(x) (ε_0 = 1,
+//! ε_r = 2) gives f_j(t_p) = Σ_r T_r(x_p) Re IDFT_l(Z_r[j, l]) with
+//! Z_r = H (w ⊙ e^{iκ} ε_r i^r J_r(κ)).
 //! Two processes share one complex FFT (their Hermitian-symmetrised spectra as real and
 //! imaginary parts).
 
@@ -11,55 +12,122 @@ use rand::{RngExt, SeedableRng};
 use rustfft::FftPlanner;
 use std::f64::consts::PI;
 
-/// Taylor terms: π^24/24! ≈ 1.4e-12 is the first term left out.
-pub const TERMS: usize = 24;
+/// Chebyshev terms: J_18(π) ≈ 3e-12 is the first term left out.
+pub const TERMS: usize = 18;
 
-/// Random phases Φ_ml ∈ [0, 2π), bin-major (`[l·P + m]`), from ChaCha8 seeded with `seed`:
-/// drawn serially, so the field does not depend on the number of threads.
-pub fn phases(seed: u64, bins: usize, p: usize) -> Vec<f64> {
+/// Random unit phasors e^{iΦ_ml}, Φ uniform on [0, 2π), source-major (`[m·bins + l]`), from ChaCha8
+/// seeded with `seed`: a point uniform in the unit disk (by rejection from the square),
+/// normalised, has a uniform angle. Drawn serially, so the field does not depend on the number
+/// of threads.
+pub fn phasors(seed: u64, bins: usize, p: usize) -> Vec<Complex64> {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    (0..bins * p).map(|_| 2.0 * PI * rng.random::<f64>()).collect()
-}
-
-/// The source weights of bin l for Taylor term r: √2 e^{iΦ_ml} e^{iθ_m t_c} (iθ_m T/2)^r / r!.
-fn weights(phases: &[f64], l: usize, p: usize, factors: &[Complex64], out: &mut [Complex64]) {
-    let ph = &phases[l * p..(l + 1) * p];
-    for ((o, f), phi) in out.iter_mut().zip(factors).zip(ph) {
-        *o = Complex64::from_polar(1.0, *phi) * f;
-    }
-}
-
-/// (iθ_m T/2)^r/r! · √2 e^{iθ_m t_c} for every m, with θ_m T/2 = π(m + 1)/P and θ_m t_c the
-/// same angle.
-fn factors(p: usize, r: usize) -> Vec<Complex64> {
-    let mut fact = 1.0;
-    for k in 1..=r {
-        fact *= k as f64;
-    }
-    (0..p)
-        .map(|m| {
-            let kappa = PI * (m + 1) as f64 / p as f64;
-            let ir = Complex64::new(0.0, kappa).powu(r as u32) / fact;
-            ir * Complex64::from_polar(2f64.sqrt(), kappa)
+    (0..bins * p)
+        .map(|_| loop {
+            let a = 2.0 * rng.random::<f64>() - 1.0;
+            let b = 2.0 * rng.random::<f64>() - 1.0;
+            let r2 = a * a + b * b;
+            if r2 > 1e-12 && r2 <= 1.0 {
+                let r = r2.sqrt();
+                break Complex64::new(a / r, b / r);
+            }
         })
         .collect()
 }
 
-/// x_p = (t_p − T/2)/(T/2) for p = 0..steps.
-fn abscissae(steps: usize) -> Vec<f64> {
-    (0..steps).map(|p| 2.0 * p as f64 / steps as f64 - 1.0).collect()
+fn weights(
+    phasors: &[Complex64],
+    l: usize,
+    bins: usize,
+    factors: &[Complex64],
+    out: &mut [Complex64],
+) {
+    for (m, (o, f)) in out.iter_mut().zip(factors).enumerate() {
+        *o = phasors[m * bins + l] * f;
+    }
 }
 
-/// Adds Σ over process pairs of x^r Re IDFT(Z_r) into `rows`, where `layer[l·P + j]` = Z_r[j, l].
-fn add_layer(layer: &[Complex64], p: usize, steps: usize, bins: usize, xr: &[f64], rows: &mut [Vec<f64>]) {
+/// ε_r i^r J_r(κ_m) · √2 e^{iκ_m} for every source m, κ_m = π(m + 1)/P (θ_m t_c is the same
+/// angle).
+pub(super) fn factors(p: usize, r: usize) -> Vec<Complex64> {
+    let eps = if r == 0 { 1.0 } else { 2.0 };
+    let ir = Complex64::new(0.0, 1.0).powu(r as u32);
+    (0..p)
+        .map(|m| {
+            let kappa = PI * (m + 1) as f64 / p as f64;
+            ir * (eps * libm::jn(r as i32, kappa)) * Complex64::from_polar(2f64.sqrt(), kappa)
+        })
+        .collect()
+}
+
+/// T_r(x) for r = 0..TERMS at the abscissae, by the three-term recurrence: `[r][p]`.
+pub(super) fn chebyshev(x: &[f64]) -> Vec<Vec<f64>> {
+    let mut t = vec![vec![1.0; x.len()], x.to_vec()];
+    for r in 2..TERMS {
+        let next: Vec<f64> = (0..x.len())
+            .map(|p| 2.0 * x[p] * t[r - 1][p] - t[r - 2][p])
+            .collect();
+        t.push(next);
+    }
+    t.truncate(TERMS);
+    t
+}
+
+pub(super) fn abscissae(steps: usize) -> Vec<f64> {
+    (0..steps)
+        .map(|p| 2.0 * p as f64 / steps as f64 - 1.0)
+        .collect()
+}
+
+/// One complex IDFT of length `buf.len()` giving Re IDFT(za) + i Re IDFT(zb) (the two
+/// spectra, `bins` long, Hermitian-symmetrised into the real and imaginary parts).
+pub(super) fn pair_idft(
+    za: &[Complex64],
+    zb: &[Complex64],
+    fft: &dyn rustfft::Fft<f64>,
+    buf: &mut [Complex64],
+    scratch: &mut Vec<Complex64>,
+) {
+    let steps = buf.len();
+    // Every entry is written: 0, 1..L and M − L + 1..M − 1, and the middle ones are zero.
+    for v in &mut buf[za.len()..=steps - za.len()] {
+        *v = Complex64::new(0.0, 0.0);
+    }
+    buf[0] = Complex64::new(za[0].re, zb[0].re);
+    for l in 1..za.len() {
+        let (a, b) = (za[l], zb[l]);
+        // Herm(Z)[l] = Z/2, Herm(Z)[M − l] = conj(Z)/2; a + i b.
+        buf[l] = 0.5 * Complex64::new(a.re - b.im, a.im + b.re);
+        buf[steps - l] = 0.5 * Complex64::new(a.re + b.im, b.re - a.im);
+    }
+    scratch.resize(fft.get_inplace_scratch_len(), Complex64::new(0.0, 0.0));
+    fft.process_with_scratch(buf, scratch);
+}
+
+/// Adds Σ over process pairs of T_r(x) Re IDFT(Z_r) into `rows`, where `layer[j·bins + l]` = Z_r[j, l]
+/// (process-major).
+fn add_layer(
+    layer: &[Complex64],
+    p: usize,
+    steps: usize,
+    bins: usize,
+    xr: &[f64],
+    rows: &mut [Vec<f64>],
+) {
     let fft = FftPlanner::<f64>::new().plan_fft_inverse(steps);
-    let work = |pair: usize, chunk: &mut [Vec<f64>], buf: &mut Vec<Complex64>, scratch: &mut Vec<Complex64>| {
+    let work = |pair: usize,
+                chunk: &mut [Vec<f64>],
+                buf: &mut Vec<Complex64>,
+                scratch: &mut Vec<Complex64>| {
         buf.clear();
         buf.resize(steps, Complex64::new(0.0, 0.0));
         let (a, b) = (2 * pair, 2 * pair + 1);
         for l in 0..bins {
-            let za = layer[l * p + a];
-            let zb = if b < p { layer[l * p + b] } else { Complex64::new(0.0, 0.0) };
+            let za = layer[a * bins + l];
+            let zb = if b < p {
+                layer[b * bins + l]
+            } else {
+                Complex64::new(0.0, 0.0)
+            };
             if l == 0 {
                 buf[0] = Complex64::new(za.re, zb.re);
             } else {
@@ -71,9 +139,15 @@ fn add_layer(layer: &[Complex64], p: usize, steps: usize, bins: usize, xr: &[f64
         }
         scratch.resize(fft.get_inplace_scratch_len(), Complex64::new(0.0, 0.0));
         fft.process_with_scratch(buf, scratch);
-        for (k, row) in chunk.iter_mut().enumerate() {
+        let mut it = chunk.iter_mut();
+        if let Some(row) = it.next() {
             for ((o, v), x) in row.iter_mut().zip(buf.iter()).zip(xr) {
-                *o += x * if k == 0 { v.re } else { v.im };
+                *o += x * v.re;
+            }
+        }
+        if let Some(row) = it.next() {
+            for ((o, v), x) in row.iter_mut().zip(buf.iter()).zip(xr) {
+                *o += x * v.im;
             }
         }
     };
@@ -94,57 +168,6 @@ fn add_layer(layer: &[Complex64], p: usize, steps: usize, bins: usize, xr: &[f64
     }
 }
 
-/// The field from an O(P) factor applied bin by bin: `apply(l, weights, out)` sets
-/// out = H(l) weights and returns the bin's repair. Streams over Taylor terms: memory
-/// O(P × steps).
-pub fn assemble(
-    p: usize,
-    steps: usize,
-    bins: usize,
-    apply: impl Fn(usize, &[Complex64], &mut [Complex64]) -> f64 + Sync,
-    phases: &[f64],
-    progress: &mut impl FnMut(usize, usize),
-) -> (Vec<Vec<f64>>, Repair) {
-    let mut rows = vec![vec![0.0; steps]; p];
-    let mut layer = vec![Complex64::new(0.0, 0.0); bins * p];
-    let x = abscissae(steps);
-    let mut xr = vec![1.0; steps];
-    let mut repair = Repair::default();
-    for r in 0..TERMS {
-        let f = factors(p, r);
-        let fill = |l: usize, col: &mut [Complex64], w: &mut Vec<Complex64>| {
-            w.resize(p, Complex64::new(0.0, 0.0));
-            weights(phases, l, p, &f, w);
-            apply(l, w, col)
-        };
-        #[cfg(feature = "parallel")]
-        let reps: Vec<f64> = {
-            use rayon::prelude::*;
-            layer
-                .par_chunks_mut(p)
-                .enumerate()
-                .map_init(Vec::new, |w, (l, col)| fill(l, col, w))
-                .collect()
-        };
-        #[cfg(not(feature = "parallel"))]
-        let reps: Vec<f64> = {
-            let mut w = Vec::new();
-            layer.chunks_mut(p).enumerate().map(|(l, col)| fill(l, col, &mut w)).collect()
-        };
-        if r == 0 {
-            for (l, c) in reps.iter().enumerate() {
-                repair.merge(l, *c);
-            }
-        }
-        add_layer(&layer, p, steps, bins, &xr, &mut rows);
-        for (a, b) in xr.iter_mut().zip(&x) {
-            *a *= b;
-        }
-        progress(r + 1, TERMS);
-    }
-    (rows, repair)
-}
-
 /// The field from a dense factor per bin: `factor(l)` returns the lower-triangular H(l) (P × P,
 /// column-major) and its repair. Each bin is factored once and all Taylor layers are filled
 /// from it: memory O(TERMS × P × steps).
@@ -153,7 +176,7 @@ pub fn assemble_dense(
     steps: usize,
     bins: usize,
     factor: impl Fn(usize) -> (nalgebra::DMatrix<f64>, f64) + Sync,
-    phases: &[f64],
+    phases: &[Complex64],
     progress: &mut impl FnMut(usize, usize),
 ) -> (Vec<Vec<f64>>, Repair) {
     let all_f: Vec<Vec<Complex64>> = (0..TERMS).map(|r| factors(p, r)).collect();
@@ -167,10 +190,9 @@ pub fn assemble_dense(
             let mut cols = Vec::with_capacity(TERMS);
             let mut w = vec![Complex64::new(0.0, 0.0); p];
             for f in &all_f {
-                weights(phases, l, p, f, &mut w);
+                weights(phases, l, bins, f, &mut w);
                 let mut out = vec![Complex64::new(0.0, 0.0); p];
-                for m in 0..p {
-                    let wm = w[m];
+                for (m, &wm) in w.iter().enumerate() {
                     let col = h.column(m);
                     for j in m..p {
                         out[j] += wm * col[j];
@@ -191,19 +213,17 @@ pub fn assemble_dense(
             let l = c0 + k;
             repair.merge(l, rep);
             for (r, col) in cols.into_iter().enumerate() {
-                layers[r][l * p..(l + 1) * p].copy_from_slice(&col);
+                for (j, v) in col.into_iter().enumerate() {
+                    layers[r][j * bins + l] = v;
+                }
             }
         }
         progress(c1, bins + TERMS);
     }
     let mut rows = vec![vec![0.0; steps]; p];
-    let x = abscissae(steps);
-    let mut xr = vec![1.0; steps];
+    let cheb = chebyshev(&abscissae(steps));
     for (r, layer) in layers.iter().enumerate() {
-        add_layer(layer, p, steps, bins, &xr, &mut rows);
-        for (a, b) in xr.iter_mut().zip(&x) {
-            *a *= b;
-        }
+        add_layer(layer, p, steps, bins, &cheb[r], &mut rows);
         progress(bins + r + 1, bins + TERMS);
     }
     (rows, repair)
@@ -228,7 +248,7 @@ mod tests {
                 }
             })
         };
-        let ph = phases(11, bins, p);
+        let ph = phasors(11, bins, p);
         let (rows, _) = assemble_dense(p, steps, bins, |l| (h(l), 0.0), &ph, &mut |_, _| ());
         let dw = 2.0 * PI / t;
         for j in 0..p {
@@ -239,24 +259,13 @@ mod tests {
                     let hl = h(l);
                     for m in 0..p {
                         let w = l as f64 * dw + (m + 1) as f64 * dw / p as f64;
-                        want += 2f64.sqrt() * hl[(j, m)] * (w * tk + ph[l * p + m]).cos();
+                        want += 2f64.sqrt() * hl[(j, m)] * (w * tk + ph[m * bins + l].arg()).cos();
                     }
                 }
-                assert!((got - want).abs() < 1e-9 * (1.0 + want.abs()), "j {j} k {k}: {got} vs {want}");
-            }
-        }
-        // The streaming path with the same factor gives the same field.
-        let apply = |l: usize, w: &[Complex64], out: &mut [Complex64]| {
-            let hl = h(l);
-            for j in 0..p {
-                out[j] = (0..=j).map(|m| w[m] * hl[(j, m)]).sum();
-            }
-            0.0
-        };
-        let (rows2, _) = assemble(p, steps, bins, apply, &ph, &mut |_, _| ());
-        for j in 0..p {
-            for k in 0..steps {
-                assert!((rows[j][k] - rows2[j][k]).abs() < 1e-12);
+                assert!(
+                    (got - want).abs() < 1e-9 * (1.0 + want.abs()),
+                    "j {j} k {k}: {got} vs {want}"
+                );
             }
         }
     }
