@@ -82,7 +82,7 @@ fn help_is_complete() {
     let o = spanwind(&["--help"]);
     let h = String::from_utf8_lossy(&o.stdout);
     assert!(h.contains("wind") && h.contains("check"));
-    for sub in ["wind", "check", "run", "flutter", "viv"] {
+    for sub in ["wind", "check", "run", "flutter", "viv", "synth"] {
         let o = spanwind(&[sub, "--help"]);
         assert!(o.status.success());
         assert!(String::from_utf8_lossy(&o.stdout).len() > 200);
@@ -230,4 +230,81 @@ fn viv_writes_its_outputs_and_rejects_bad_input() {
     assert_eq!(o.status.code(), Some(2));
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("viv.delta0") && e.contains("viv.branch"), "{e}");
+}
+
+#[test]
+fn synth_writes_the_field_and_its_header_and_checks_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("f.bin");
+    let o = spanwind(&[
+        "synth",
+        "data/karkinen-viv/case.toml",
+        "--speed",
+        "15",
+        "--duration",
+        "300",
+        "--dt",
+        "0.2",
+        "--seed",
+        "5",
+        "--format",
+        "bin",
+        "--out",
+        out.to_str().unwrap(),
+        "--check",
+    ]);
+    assert!(
+        o.status.code() == Some(0) || o.status.code() == Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("variance of u") && text.contains("co-coherence"),
+        "{text}"
+    );
+    let b = std::fs::read(&out).unwrap();
+    assert_eq!(&b[0..4], b"SPWF");
+    let points = u32::from_le_bytes(b[8..12].try_into().unwrap()) as usize;
+    let steps = u32::from_le_bytes(b[12..16].try_into().unwrap()) as usize;
+    assert_eq!((points, steps), (49, 1500));
+    assert_eq!(b.len(), 32 + 8 * points + 2 * 4 * points * steps);
+    let seed = u64::from_le_bytes(b[24..32].try_into().unwrap());
+    assert_eq!(seed, 5);
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("f.bin.json")).unwrap())
+            .unwrap();
+    assert_eq!(meta["report"]["seed"], 5);
+    assert_eq!(meta["report"]["path"], "markov");
+    // CSV: a header and one row per step.
+    let csv = dir.path().join("f.csv");
+    let o = spanwind(&[
+        "synth",
+        "data/karkinen-viv/case.toml",
+        "--speed",
+        "15",
+        "--duration",
+        "60",
+        "--dt",
+        "0.5",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    let t = std::fs::read_to_string(&csv).unwrap();
+    assert!(t.starts_with("time_s,u_1,"));
+    assert_eq!(t.lines().count(), 1 + 120);
+    // Bad input: exit 2, a located message, no output file.
+    let bad = dir.path().join("bad.csv");
+    let o = spanwind(&[
+        "synth",
+        "data/karkinen-viv/case.toml",
+        "--speed",
+        "-3",
+        "--out",
+        bad.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--speed"));
+    assert!(!bad.exists());
 }

@@ -53,6 +53,14 @@ pub struct SynthArgs {
     /// sampling error; exits 1 if a check fails.
     #[arg(long)]
     check: bool,
+    /// Write PNG charts of the record's Welch spectra, co-coherence and u-w co-spectrum
+    /// against their targets to this folder.
+    #[arg(long)]
+    plots: Option<PathBuf>,
+    /// With --plots: average the charts' Welch estimates over this many records (seeds SEED,
+    /// SEED + 1, ...), the ensemble view of the validation report.
+    #[arg(long, default_value_t = 1)]
+    ensemble: u64,
 }
 
 pub fn run(a: SynthArgs) -> Result<i32, CliError> {
@@ -124,6 +132,20 @@ pub fn run(a: SynthArgs) -> Result<i32, CliError> {
         f.report.path,
         a.out.display()
     );
+    if let Some(dir) = &a.plots {
+        let mut fields = vec![f.clone()];
+        for e in 1..a.ensemble.max(1) {
+            let o = SynthOptions {
+                seed: a.seed + e,
+                ..opt
+            };
+            fields.push(
+                synthesize(&c.model, &c.site, a.speed, &o, |_, _| ())
+                    .map_err(|e| CliError::Input(format!("{}: {e}", a.case.display())))?,
+            );
+        }
+        plots(&fields, &c.site.coherence, dir)?;
+    }
     if a.check {
         let lines = verify(&f, &c.site.coherence);
         let mut t = format!(
@@ -186,4 +208,119 @@ fn binary(c: &spanwind::case::Case, f: &Field) -> Vec<u8> {
         }
     }
     b
+}
+
+/// Welch spectra (u, w) of the middle point, co-coherence of u at three separations and the u-w
+/// co-spectrum, each against its target.
+fn plots(
+    fields: &[Field],
+    coh: &spanwind::wind::CoherenceModel,
+    dir: &std::path::Path,
+) -> Result<(), CliError> {
+    use num_complex::Complex64;
+    use spanwind::report::plot::{line_chart, Chart, Scale, Series};
+    let f = &fields[0];
+    // Welch estimates averaged over the ensemble.
+    let welch_cross =
+        |x: &dyn Fn(&Field) -> &Vec<f64>, y: &dyn Fn(&Field) -> &Vec<f64>, dt: f64, seg: usize| {
+            let mut fr = Vec::new();
+            let mut acc: Vec<Complex64> = Vec::new();
+            for g in fields {
+                let (f0, s) = spanwind::time::stats::welch_cross(x(g), y(g), dt, seg);
+                if acc.is_empty() {
+                    acc = vec![Complex64::new(0.0, 0.0); s.len()];
+                    fr = f0;
+                }
+                for (a, b) in acc.iter_mut().zip(&s) {
+                    *a += b / fields.len() as f64;
+                }
+            }
+            (fr, acc)
+        };
+    std::fs::create_dir_all(dir).map_err(|e| {
+        CliError::Input(format!("{}: cannot create the folder ({e})", dir.display()))
+    })?;
+    let io = |e: spanwind::report::ReportError| CliError::Input(e.to_string());
+    let k = f.points.len() / 2;
+    let pt = f.points[k].turbulence;
+    let seg = (f.report.steps / 16).max(64);
+    let (fr, suu) = welch_cross(&|g| &g.u[k], &|g| &g.u[k], f.dt_s, seg);
+    let (_, sww) = welch_cross(&|g| &g.w[k], &|g| &g.w[k], f.dt_s, seg);
+    let (_, suw) = welch_cross(&|g| &g.u[k], &|g| &g.w[k], f.dt_s, seg);
+    let ser = |label: &str, ys: Vec<f64>| Series {
+        label: label.into(),
+        points: fr.iter().copied().zip(ys).collect(),
+    };
+    line_chart(
+        &dir.join("spectra.png"),
+        &Chart {
+            title: &format!(
+                "One-point spectra at point {k}: Welch estimate ({} records) and target",
+                fields.len()
+            ),
+            x_label: "frequency n (Hz)",
+            y_label: "S(n) (m²/s)",
+            x_scale: Scale::Log,
+            y_scale: Scale::Log,
+            series: vec![
+                ser("S_uu record", suu.iter().map(|v| v.re).collect()),
+                ser("S_uu target", fr.iter().map(|n| pt.s_uu(*n)).collect()),
+                ser("S_ww record", sww.iter().map(|v| v.re).collect()),
+                ser("S_ww target", fr.iter().map(|n| pt.s_ww(*n)).collect()),
+            ],
+        },
+    )
+    .map_err(io)?;
+    line_chart(
+        &dir.join("uw_cospectrum.png"),
+        &Chart {
+            title: "u-w co-spectrum (−S_uw; Eq. 41): Welch estimate and target",
+            x_label: "frequency n (Hz)",
+            y_label: "−S_uw(n) (m²/s)",
+            x_scale: Scale::Log,
+            y_scale: Scale::Log,
+            series: vec![
+                ser("record", suw.iter().map(|v| -v.re).collect()),
+                ser("target", fr.iter().map(|n| pt.s_uw(*n).abs()).collect()),
+            ],
+        },
+    )
+    .map_err(io)?;
+    let n = f.points.len();
+    if n >= 4 {
+        let mut series = Vec::new();
+        for b in [1, n / 4, n / 2] {
+            let dy = (f.points[b].lateral_m - f.points[0].lateral_m).abs();
+            let (_, sab) = welch_cross(&|g| &g.u[0], &|g| &g.u[b], f.dt_s, seg);
+            let (_, saa) = welch_cross(&|g| &g.u[0], &|g| &g.u[0], f.dt_s, seg);
+            let (_, sbb) = welch_cross(&|g| &g.u[b], &|g| &g.u[b], f.dt_s, seg);
+            series.push(ser(
+                &format!("record Δy = {dy:.0} m"),
+                (0..fr.len())
+                    .map(|i| sab[i].re / (saa[i].re * sbb[i].re).sqrt())
+                    .collect(),
+            ));
+            if let spanwind::wind::CoherenceModel::Exponential { cu, .. } = coh {
+                series.push(ser(
+                    &format!("target Δy = {dy:.0} m"),
+                    fr.iter()
+                        .map(|nn| (-cu[1] * nn * dy / pt.mean_speed).exp())
+                        .collect(),
+                ));
+            }
+        }
+        line_chart(
+            &dir.join("coherence.png"),
+            &Chart {
+                title: "Co-coherence of u between point 0 and three others",
+                x_label: "frequency n (Hz)",
+                y_label: "co-coherence",
+                x_scale: Scale::Log,
+                y_scale: Scale::Linear,
+                series,
+            },
+        )
+        .map_err(io)?;
+    }
+    Ok(())
 }

@@ -57,7 +57,7 @@ const COLOURS: [RGBColor; 14] = [
 /// A tick label: plain for moderate magnitudes, scientific otherwise, never round-off noise.
 fn tick(v: f64) -> String {
     let a = v.abs();
-    if a == 0.0 {
+    if a < 1e-12 {
         "0".into()
     } else if (1e-3..1e4).contains(&a) {
         let s = format!("{v:.4}");

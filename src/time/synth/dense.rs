@@ -5,7 +5,8 @@
 
 use super::SynthPoint;
 use crate::structure::Model;
-use crate::wind::cross::two_point_cross_spectrum;
+use crate::wind::coherence::cross_uw;
+use crate::wind::cross::root_coherences;
 use crate::wind::{PointTurbulence, Separation, Site};
 use nalgebra::DMatrix;
 
@@ -37,21 +38,43 @@ impl<'a> DenseTarget<'a> {
         }
     }
 
-    /// The target covariance of bin l (record length t), ordered (u_1, w_1, u_2, w_2, ...).
+    /// The target covariance of bin l (record length t), ordered (u_1, w_1, u_2, w_2, ...):
+    /// Eq. 42/48 with Eq. 47 (θ_uw = π), the one-point spectra evaluated once per point.
     pub fn covariance(&self, l: usize, t: f64) -> DMatrix<f64> {
         let n = self.pts.len();
         let n_hz = (l as f64 + 0.5) / t;
+        let amp: Vec<[f64; 3]> = self
+            .pts
+            .iter()
+            .map(|p| {
+                [
+                    p.s_uu(n_hz).sqrt(),
+                    p.s_ww(n_hz).sqrt(),
+                    p.s_uw(n_hz).abs().sqrt(),
+                ]
+            })
+            .collect();
         let mut g = DMatrix::zeros(2 * n, 2 * n);
         for i in 0..n {
             for j in 0..=i {
-                let s = two_point_cross_spectrum(
-                    &self.site.coherence,
-                    &self.pts[i],
-                    &self.pts[j],
-                    &self.mid[i][j],
-                    self.sep[i][j],
-                    n_hz,
-                );
+                let (cu, cw) = if i == j {
+                    (1.0, 1.0)
+                } else {
+                    root_coherences(
+                        &self.site.coherence,
+                        &self.pts[i],
+                        &self.pts[j],
+                        &self.mid[i][j],
+                        self.sep[i][j],
+                        n_hz,
+                    )
+                };
+                let cuw = cross_uw(cu, cw);
+                let (ai, aj) = (amp[i], amp[j]);
+                let s = [
+                    [ai[0] * aj[0] * cu, -ai[2] * aj[2] * cuw],
+                    [-ai[2] * aj[2] * cuw, ai[1] * aj[1] * cw],
+                ];
                 for a in 0..2 {
                     for b in 0..2 {
                         let v = s[a][b] / t;
