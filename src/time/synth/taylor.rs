@@ -12,8 +12,9 @@ use rand::{RngExt, SeedableRng};
 use rustfft::FftPlanner;
 use std::f64::consts::PI;
 
-/// Chebyshev terms: J_18(π) ≈ 3e-12 is the first term left out.
-pub const TERMS: usize = 18;
+/// Chebyshev terms: 2 J_16(π) ≈ 1.3e-10 (relative to the unit phasor) is the first term left
+/// out, far below any sampling error.
+pub const TERMS: usize = 16;
 
 /// Random unit phasors e^{iΦ_ml}, Φ uniform on [0, 2π), source-major (`[m·bins + l]`), from ChaCha8
 /// seeded with `seed`: a point uniform in the unit disk (by rejection from the square),
