@@ -2,5 +2,7 @@
 //! synthesis by spectral representation, and its statistics.
 
 pub mod check;
+pub mod rfa;
+pub mod statespace;
 pub mod stats;
 pub mod synth;

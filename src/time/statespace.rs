@@ -1,0 +1,194 @@
+//! The modal aeroelastic system in state space with Roger's lag states ([`super::rfa`]):
+//! states z = [q, q̇, ψ_1 … ψ_L per member], mass-normalised modes, all 18 derivatives:
+//! (I − Σ_g (B/U_g)² Ã2,g) q̈ = (Ã0 − Ω²) q + (Σ_g (B/U_g) Ã1,g − 2ζΩ) q̇ + Σ_g,l Ã_{l+2},g ψ_l,g + Q,
+//! ψ_l,g' = −(d_l U_g/B_g) ψ_l,g + q̇, with Ã_k,g = q̄_g Σ_a l_a Φ_aᵀ R A_k R Φ_a over the
+//! member's nodes (R = diag(1, 1, B)). Independent of `freq/`: the frequency-domain flutter speed
+//! is only its check.
+
+use super::rfa::{fit, Rfa};
+use crate::aero::DerivativeSource;
+use crate::structure::Model;
+use crate::wind::Site;
+use nalgebra::DMatrix;
+
+/// Fits of the members that carry self-excited forces (index = member).
+pub struct Fits {
+    pub rfa: Vec<Option<Rfa>>,
+}
+
+impl Fits {
+    /// Fits every member with derivatives over the reduced frequencies that the modes meet
+    /// between 0.2 and 1.3 times `top_speed`: K from B·0.5ω_min/(1.3U) to B·1.5ω_max/(0.2U).
+    pub fn new(model: &Model, top_speed: f64, n_lags: usize) -> Self {
+        let w_min = (0..model.modes.len())
+            .map(|i| model.modes.omega(i))
+            .fold(f64::INFINITY, f64::min);
+        let w_max = (0..model.modes.len())
+            .map(|i| model.modes.omega(i))
+            .fold(0.0, f64::max);
+        let rfa = model
+            .members
+            .iter()
+            .map(|m| {
+                if m.aero.derivatives == DerivativeSource::None || model.modes.is_empty() {
+                    return None;
+                }
+                let b = m.aero.width_m;
+                let mut lo = b * 0.5 * w_min / (1.3 * top_speed);
+                let mut hi = b * 1.5 * w_max / (0.2 * top_speed);
+                // A table is fitted where it has data (K = 2π/(U/nB)); outside, the rational form
+                // extrapolates where the table would only hold its end values.
+                if let DerivativeSource::Table(t)
+                | DerivativeSource::TableWithQuasiSteadyP1 { table: t, .. } = &m.aero.derivatives
+                {
+                    let x = t.x();
+                    let (vr_lo, vr_hi) = (x[0].max(1e-6), x[x.len() - 1]);
+                    lo = lo.max(2.0 * std::f64::consts::PI / vr_hi);
+                    hi = hi.min(2.0 * std::f64::consts::PI / vr_lo);
+                    if hi <= lo {
+                        hi = 2.0 * std::f64::consts::PI / vr_lo;
+                        lo = 2.0 * std::f64::consts::PI / vr_hi;
+                    }
+                }
+                Some(fit(&m.aero.derivatives, lo, hi, n_lags))
+            })
+            .collect();
+        Fits { rfa }
+    }
+}
+
+/// The state matrix at reference speed `speed`.
+pub fn state_matrix(model: &Model, site: &Site, speed: f64, fits: &Fits) -> DMatrix<f64> {
+    let modes = &model.modes;
+    let m = modes.len();
+    // Per member: mean speed, q̄ and the projected Ã_k.
+    struct G {
+        u: f64,
+        b: f64,
+        lags: Vec<f64>,
+        a: Vec<DMatrix<f64>>,
+    }
+    let mut groups = Vec::new();
+    for (mi, mem) in model.members.iter().enumerate() {
+        let Some(rfa) = &fits.rfa[mi] else { continue };
+        let b = mem.aero.width_m;
+        let r = [1.0, 1.0, b];
+        let (mut wsum, mut usum) = (0.0, 0.0);
+        let mut a: Vec<DMatrix<f64>> = vec![DMatrix::zeros(m, m); rfa.a.len()];
+        for (k, &node) in mem.nodes.iter().enumerate() {
+            let z = model.frame.height(&model.nodes[node].position);
+            let u = site.mean_speed(z, speed);
+            let l = mem.interference_m[k];
+            wsum += l;
+            usum += l * u;
+            let q = 0.5 * site.air_density * u * u;
+            for (ak, fitted) in a.iter_mut().zip(&rfa.a) {
+                for i in 0..m {
+                    for j in 0..m {
+                        let mut v = 0.0;
+                        for rr in 0..3 {
+                            let pi = modes.shapes[(3 * node + rr, i)];
+                            if pi == 0.0 {
+                                continue;
+                            }
+                            for cc in 0..3 {
+                                v += pi
+                                    * r[rr]
+                                    * fitted[rr][cc]
+                                    * r[cc]
+                                    * modes.shapes[(3 * node + cc, j)];
+                            }
+                        }
+                        ak[(i, j)] += q * l * v;
+                    }
+                }
+            }
+        }
+        if wsum > 0.0 {
+            groups.push(G {
+                u: usum / wsum,
+                b,
+                lags: rfa.lags.clone(),
+                a,
+            });
+        }
+    }
+    let n_lag: usize = groups.iter().map(|g| g.lags.len()).sum();
+    let n = m * (2 + n_lag);
+    let mut mass = DMatrix::<f64>::identity(m, m);
+    let mut k0 = DMatrix::<f64>::zeros(m, m);
+    let mut c1 = DMatrix::<f64>::zeros(m, m);
+    for i in 0..m {
+        let w = modes.omega(i);
+        k0[(i, i)] = -w * w;
+        c1[(i, i)] = -2.0 * modes.damping[i] * w;
+    }
+    for g in &groups {
+        let s = g.b / g.u;
+        k0 += &g.a[0];
+        c1 += &g.a[1] * s;
+        mass -= &g.a[2] * (s * s);
+    }
+    let minv = mass
+        .try_inverse()
+        .unwrap_or_else(|| DMatrix::from_element(m, m, f64::NAN));
+    let mut a = DMatrix::zeros(n, n);
+    for i in 0..m {
+        a[(i, m + i)] = 1.0;
+    }
+    a.view_mut((m, 0), (m, m)).copy_from(&(&minv * &k0));
+    a.view_mut((m, m), (m, m)).copy_from(&(&minv * &c1));
+    let mut off = 2 * m;
+    for g in &groups {
+        for (l, d) in g.lags.iter().enumerate() {
+            a.view_mut((m, off), (m, m))
+                .copy_from(&(&minv * &g.a[3 + l]));
+            for i in 0..m {
+                a[(off + i, off + i)] = -d * g.u / g.b;
+                a[(off + i, m + i)] = 1.0;
+            }
+            off += m;
+        }
+    }
+    a
+}
+
+/// The largest real part of the structural eigenvalues (rad/s) at `speed`: positive means
+/// flutter. (Lag poles are real and stable; complex pairs are the modes.)
+pub fn max_growth(model: &Model, site: &Site, speed: f64, fits: &Fits) -> f64 {
+    let a = state_matrix(model, site, speed, fits);
+    a.complex_eigenvalues()
+        .iter()
+        .filter(|l| l.im.abs() > 1e-9)
+        .map(|l| l.re)
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// The state-space flutter speed: the first speed of `grid` where [`max_growth`] turns positive,
+/// refined by bisection to `tol` m/s.
+pub fn flutter_speed(
+    model: &Model,
+    site: &Site,
+    grid: &[f64],
+    fits: &Fits,
+    tol: f64,
+) -> Option<f64> {
+    let mut prev: Option<f64> = None;
+    for &u in grid {
+        let g = max_growth(model, site, u, fits);
+        if g > 0.0 {
+            let (mut lo, mut hi) = (prev?, u);
+            while hi - lo > tol {
+                let mid = 0.5 * (lo + hi);
+                if max_growth(model, site, mid, fits) > 0.0 {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            return Some(0.5 * (lo + hi));
+        }
+        prev = Some(u);
+    }
+    None
+}
