@@ -2,6 +2,7 @@
 //! synthesis by spectral representation, and its statistics.
 
 pub mod check;
+pub mod integrator;
 pub mod rfa;
 pub mod statespace;
 pub mod stats;

@@ -41,17 +41,15 @@ impl Rfa {
     /// Q(iK) of the approximation.
     pub fn eval(&self, k: f64) -> [[Complex64; 3]; 3] {
         let ik = Complex64::new(0.0, k);
-        let mut out = [[Complex64::new(0.0, 0.0); 3]; 3];
-        for r in 0..3 {
-            for c in 0..3 {
+        std::array::from_fn(|r| {
+            std::array::from_fn(|c| {
                 let mut v = self.a[0][r][c] + ik * self.a[1][r][c] + ik * ik * self.a[2][r][c];
                 for (l, d) in self.lags.iter().enumerate() {
                     v += self.a[3 + l][r][c] * ik / (ik + d);
                 }
-                out[r][c] = v;
-            }
-        }
-        out
+                v
+            })
+        })
     }
 }
 
@@ -191,9 +189,10 @@ fn nelder_mead(f: &dyn Fn(&[f64]) -> f64, x0: &[f64], step: f64, iters: usize) -
                 pts[n] = xc;
                 vals[n] = fc;
             } else {
+                let first = pts[0].clone();
                 for i in 1..=n {
-                    for j in 0..n {
-                        pts[i][j] = pts[0][j] + 0.5 * (pts[i][j] - pts[0][j]);
+                    for (pj, fj) in pts[i].iter_mut().zip(&first) {
+                        *pj = fj + 0.5 * (*pj - fj);
                     }
                     vals[i] = f(&pts[i]);
                 }

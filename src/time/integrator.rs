@@ -1,0 +1,123 @@
+//! Exact discretisation of the linear modal system ż = A z + B u (issue 6, item 2): with the
+//! input linear between samples (first-order hold), z_{k+1} = Φ z_k + Γ0 u_k + Γ1 (u_{k+1} − u_k),
+//! where Φ, Γ0, Γ1 are blocks of exp([[A Δt, B Δt, 0], [0, 0, I], [0, 0, 0]]). Exact for
+//! piecewise-linear loads and unconditionally stable (Φ has the system's own eigenvalues
+//! e^{λΔt}).
+
+use nalgebra::{DMatrix, DVector};
+
+/// The discretised system.
+#[derive(Clone, Debug)]
+pub struct Discrete {
+    pub dt_s: f64,
+    pub phi: DMatrix<f64>,
+    pub gamma0: DMatrix<f64>,
+    pub gamma1: DMatrix<f64>,
+}
+
+impl Discrete {
+    /// Discretises (A, B) at the step `dt_s` (s).
+    pub fn new(a: &DMatrix<f64>, b: &DMatrix<f64>, dt_s: f64) -> Self {
+        let (n, p) = (a.nrows(), b.ncols());
+        let mut big = DMatrix::zeros(n + 2 * p, n + 2 * p);
+        big.view_mut((0, 0), (n, n)).copy_from(&(a * dt_s));
+        big.view_mut((0, n), (n, p)).copy_from(&(b * dt_s));
+        for i in 0..p {
+            big[(n + i, n + p + i)] = 1.0;
+        }
+        let e = big.exp();
+        Discrete {
+            dt_s,
+            phi: e.view((0, 0), (n, n)).into_owned(),
+            gamma0: e.view((0, n), (n, p)).into_owned(),
+            gamma1: e.view((0, n + p), (n, p)).into_owned(),
+        }
+    }
+
+    /// One step from z with the inputs u0 at the start and u1 at the end of the step.
+    pub fn step(&self, z: &DVector<f64>, u0: &DVector<f64>, u1: &DVector<f64>) -> DVector<f64> {
+        &self.phi * z + &self.gamma0 * u0 + &self.gamma1 * (u1 - u0)
+    }
+}
+
+/// The single-degree-of-freedom system q̈ + 2ζω q̇ + ω² q = u as (A, B), state [q, q̇].
+pub fn sdof(omega: f64, zeta: f64) -> (DMatrix<f64>, DMatrix<f64>) {
+    let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -omega * omega, -2.0 * zeta * omega]);
+    let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
+    (a, b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn free_decay_is_exact() {
+        let (w, z) = (2.0 * PI * 0.8, 0.02);
+        let (a, b) = sdof(w, z);
+        let dt = 0.05 / 0.8;
+        let d = Discrete::new(&a, &b, dt);
+        let wd = w * (1.0 - z * z).sqrt();
+        let mut s = DVector::from_vec(vec![1.0, 0.0]);
+        let u = DVector::zeros(1);
+        for k in 1..=2000 {
+            s = d.step(&s, &u, &u);
+            let t = k as f64 * dt;
+            let want = (-z * w * t).exp() * ((wd * t).cos() + z * w / wd * (wd * t).sin());
+            assert!((s[0] - want).abs() < 1e-10, "t = {t}: {} vs {want}", s[0]);
+        }
+    }
+
+    #[test]
+    fn a_ramp_load_is_integrated_exactly_and_a_harmonic_one_to_second_order() {
+        let (w, z) = (3.0, 0.05);
+        let (a, b) = sdof(w, z);
+        let dt = 0.1;
+        let d = Discrete::new(&a, &b, dt);
+        let wd = w * (1.0 - z * z).sqrt();
+        let mut s = DVector::zeros(2);
+        for k in 0..500 {
+            let (t0, t1) = (k as f64 * dt, (k + 1) as f64 * dt);
+            s = d.step(
+                &s,
+                &DVector::from_element(1, t0),
+                &DVector::from_element(1, t1),
+            );
+            let want = (t1 - 2.0 * z / w
+                + (-z * w * t1).exp()
+                    * (2.0 * z / w * (wd * t1).cos() + (2.0 * z * z - 1.0) / wd * (wd * t1).sin()))
+                / (w * w);
+            assert!((s[0] - want).abs() < 1e-10 * (1.0 + want.abs()), "t = {t1}");
+        }
+        // Harmonic load at Ω near resonance: steady amplitude 1/√((ω² − Ω²)² + (2ζωΩ)²).
+        let om = 0.9 * w;
+        let dt = 2.0 * PI / om / 100.0;
+        let d = Discrete::new(&a, &b, dt);
+        let mut s = DVector::zeros(2);
+        let mut peak: f64 = 0.0;
+        let n = (400.0 / (z * w) / dt) as usize; // transients decayed by e^-400·...
+        for k in 0..n + 200 {
+            let u0 = DVector::from_element(1, (om * k as f64 * dt).cos());
+            let u1 = DVector::from_element(1, (om * (k + 1) as f64 * dt).cos());
+            s = d.step(&s, &u0, &u1);
+            if k >= n {
+                peak = peak.max(s[0].abs());
+            }
+        }
+        let want = 1.0 / ((w * w - om * om).powi(2) + (2.0 * z * w * om).powi(2)).sqrt();
+        assert!((peak / want - 1.0).abs() < 1e-3, "{peak} vs {want}");
+    }
+
+    #[test]
+    fn steps_far_beyond_the_explicit_limit_stay_stable() {
+        let (a, b) = sdof(100.0, 0.01);
+        let d = Discrete::new(&a, &b, 0.5); // ωΔt = 50
+        let mut s = DVector::from_vec(vec![1.0, 0.0]);
+        let u = DVector::zeros(1);
+        for _ in 0..1000 {
+            s = d.step(&s, &u, &u);
+            assert!(s[0].abs() <= 1.0 + 1e-9);
+        }
+    }
+}
