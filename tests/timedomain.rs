@@ -73,3 +73,78 @@ fn time_domain_free_decays_change_from_decay_to_growth_across_the_flutter_speed(
         );
     }
 }
+
+#[test]
+fn time_domain_buffeting_rms_lies_in_the_sampling_interval_of_the_frequency_domain() {
+    use spanwind::freq::response::dof_stats;
+    use spanwind::freq::sweep::{buffeting_at, SweepOptions};
+    use spanwind::time::buffeting::simulate;
+    use spanwind::time::stats::moments;
+    use spanwind::time::synth::{synthesize, SynthOptions, SynthPath};
+    let mut c = load(Path::new("data/flat-plate/case.toml")).unwrap();
+    let u = 40.0;
+    // Frequency domain (the comparison only), over the band the records hold: from their lowest
+    // bin (0.5/700 Hz) to 3 Hz.
+    c.analysis.frequency_min_hz = 0.5 / 700.0;
+    c.analysis.frequency_max_hz = 3.0;
+    let (pk, _) = pk_sweep(&c.model, &c.site, &[u], 0.25, |_| ());
+    let inwind: Vec<(f64, f64)> = (0..2)
+        .map(|i| (pk.frequency_hz[0][i], pk.damping[0][i]))
+        .collect();
+    let twist = vec![0.0; c.model.nodes.len()];
+    let (_, b) = buffeting_at(&c, u, &twist, &inwind, &SweepOptions::default());
+    let node = c.analysis.output_nodes[0];
+    let freq_rms: Vec<f64> = (1..3)
+        .map(|d| {
+            let phi: Vec<f64> = c
+                .model
+                .modes
+                .shapes
+                .row(3 * node + d)
+                .iter()
+                .copied()
+                .collect();
+            dof_stats(&phi, &b.cov, 600.0).rms[0]
+        })
+        .collect();
+    // Time domain: 8 records of 700 s (the first 100 s dropped).
+    let fits = Fits::new(&c.model, 100.0, 3);
+    let seeds = 8;
+    let mut rms = vec![Vec::new(); 2];
+    for s in 0..seeds {
+        let opt = SynthOptions {
+            duration_s: 700.0,
+            dt_s: 0.1,
+            seed: 40 + s,
+            path: SynthPath::Auto,
+        };
+        let field = synthesize(&c.model, &c.site, u, &opt, |_, _| ()).unwrap();
+        let q = simulate(&c.model, &c.site, u, &fits, &field);
+        for (k, d) in [1usize, 2].iter().enumerate() {
+            let x: Vec<f64> = (1000..q[0].len())
+                .map(|t| {
+                    (0..2)
+                        .map(|i| c.model.modes.shapes[(3 * node + d, i)] * q[i][t])
+                        .sum()
+                })
+                .collect();
+            rms[k].push(moments(&x)[1].sqrt());
+        }
+    }
+    for k in 0..2 {
+        let m = rms[k].iter().sum::<f64>() / seeds as f64;
+        let sd = (rms[k].iter().map(|r| (r - m).powi(2)).sum::<f64>() / (seeds - 1) as f64).sqrt();
+        let half = 2.365 * sd / (seeds as f64).sqrt(); // 95 %, t with 7 degrees of freedom
+        eprintln!(
+            "DOF {}: time domain {m:.5e} ± {half:.2e}, frequency domain {:.5e}",
+            k + 1,
+            freq_rms[k]
+        );
+        assert!(
+            (m - freq_rms[k]).abs() <= half,
+            "DOF {}: {m} ± {half} vs {}",
+            k + 1,
+            freq_rms[k]
+        );
+    }
+}

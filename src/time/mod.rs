@@ -1,6 +1,7 @@
 //! Time domain (the cross-check of the frequency-domain solver): multi-point turbulence
 //! synthesis by spectral representation, and its statistics.
 
+pub mod buffeting;
 pub mod check;
 pub mod integrator;
 pub mod rfa;

@@ -59,6 +59,17 @@ impl Fits {
 
 /// The state matrix at reference speed `speed`.
 pub fn state_matrix(model: &Model, site: &Site, speed: f64, fits: &Fits) -> DMatrix<f64> {
+    state_matrix_with_mass(model, site, speed, fits).0
+}
+
+/// The state matrix and the inverse of the effective mass (I − Σ (B/U)² Ã2), which maps modal
+/// loads into the accelerations.
+pub fn state_matrix_with_mass(
+    model: &Model,
+    site: &Site,
+    speed: f64,
+    fits: &Fits,
+) -> (DMatrix<f64>, DMatrix<f64>) {
     let modes = &model.modes;
     let m = modes.len();
     // Per member: mean speed, q̄ and the projected Ã_k.
@@ -150,7 +161,7 @@ pub fn state_matrix(model: &Model, site: &Site, speed: f64, fits: &Fits) -> DMat
             off += m;
         }
     }
-    a
+    (a, minv)
 }
 
 /// The largest real part of the structural eigenvalues (rad/s) at `speed`: positive means
