@@ -74,13 +74,13 @@ pub fn modal_loads(model: &Model, site: &Site, field: &Field) -> Vec<Vec<f64>> {
                 let fu = filter(&field.u[k], field.dt_s, b, ubar, &pick(d, 0));
                 let fw = filter(&field.w[k], field.dt_s, b, ubar, &pick(d, 1));
                 let mean_load = s * ubar * mean[d];
-                for i in 0..m {
+                for (i, qi) in q.iter_mut().enumerate() {
                     let phi = model.modes.shapes[(3 * p.node + d, i)];
                     if phi == 0.0 {
                         continue;
                     }
-                    for t in 0..steps {
-                        q[i][t] += phi * (s * scale * (cu * fu[t] + cw * fw[t]) + mean_load);
+                    for ((qt, a), b) in qi.iter_mut().zip(&fu).zip(&fw) {
+                        *qt += phi * (s * scale * (cu * a + cw * b) + mean_load);
                     }
                 }
             }
@@ -113,8 +113,8 @@ pub fn simulate(
     for t in 1..steps {
         let u1 = load_at(t);
         z = d.step(&z, &u0, &u1);
-        for i in 0..m {
-            out[i][t] = z[i];
+        for (i, row) in out.iter_mut().enumerate() {
+            row[t] = z[i];
         }
         u0 = u1;
     }
