@@ -82,7 +82,7 @@ fn help_is_complete() {
     let o = spanwind(&["--help"]);
     let h = String::from_utf8_lossy(&o.stdout);
     assert!(h.contains("wind") && h.contains("check"));
-    for sub in ["wind", "check", "run", "flutter", "viv", "synth"] {
+    for sub in ["wind", "check", "run", "flutter", "viv", "synth", "verify"] {
         let o = spanwind(&[sub, "--help"]);
         assert!(o.status.success());
         assert!(String::from_utf8_lossy(&o.stdout).len() > 200);
@@ -307,4 +307,44 @@ fn synth_writes_the_field_and_its_header_and_checks_it() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--speed"));
     assert!(!bad.exists());
+}
+
+#[test]
+fn verify_writes_its_report_with_verdicts() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("v");
+    let o = spanwind(&[
+        "verify",
+        "data/flat-plate/case.toml",
+        "--speeds",
+        "40",
+        "--seeds",
+        "4",
+        "--record",
+        "300",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        o.status.code() == Some(0) || o.status.code() == Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let md = std::fs::read_to_string(out.join("verify.md")).unwrap();
+    assert!(
+        md.contains("(a) Buffeting RMS")
+            && md.contains("(b) Flutter onset")
+            && md.contains("Overall")
+    );
+    assert!(out.join("verify.json").is_file() && out.join("flutter_decays.png").is_file());
+    let o = spanwind(&[
+        "verify",
+        "data/flat-plate/case.toml",
+        "--speeds",
+        "x:y",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--speeds"));
 }

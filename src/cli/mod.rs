@@ -6,6 +6,7 @@ mod flutter;
 mod progress;
 mod run;
 mod synth;
+mod verify;
 mod viv;
 mod wind;
 
@@ -37,6 +38,7 @@ enum Command {
     Flutter(flutter::FlutterArgs),
     Viv(viv::VivArgs),
     Synth(synth::SynthArgs),
+    Verify(verify::VerifyArgs),
 }
 
 /// Runs the command line; returns the process exit code (0 ok, 1 a failed check, 2 bad input).
@@ -55,6 +57,10 @@ pub fn run() -> i32 {
         Command::Flutter(a) => flutter::run(a),
         Command::Run(a) => run::run(a),
         Command::Viv(a) => viv::run(a),
+        Command::Verify(a) => match verify::run(a) {
+            Ok(code) => return code,
+            Err(e) => Err(e),
+        },
         Command::Synth(a) => match synth::run(a) {
             Ok(code) => return code,
             Err(e) => Err(e),

@@ -8,3 +8,4 @@ pub mod rfa;
 pub mod statespace;
 pub mod stats;
 pub mod synth;
+pub mod verify;

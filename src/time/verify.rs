@@ -1,0 +1,233 @@
+//! The cross-check of the frequency domain by the time domain (issue 6, item 6): (a) buffeting
+//! RMS of every output DOF against the frequency-domain value and its 95 % sampling interval,
+//! (b) the flutter onset from damping identified on simulated free decays. The time-domain side
+//! uses only `time/`; the frequency-domain values come from `freq/` for the comparison.
+
+use super::buffeting::simulate;
+use super::integrator::Discrete;
+use super::statespace::{state_matrix, Fits};
+use super::stats::moments;
+use super::synth::{synthesize, SynthOptions, SynthPath};
+use crate::case::Case;
+use crate::freq::flutter::pk_sweep;
+use crate::freq::response::dof_stats;
+use crate::freq::sweep::{buffeting_at, SweepOptions};
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+use std::f64::consts::PI;
+
+/// One buffeting comparison.
+#[derive(Clone, Debug, Serialize)]
+pub struct RmsCheck {
+    pub speed_m_s: f64,
+    pub node: i64,
+    pub dof: &'static str,
+    pub frequency_domain: f64,
+    /// Half-width of the 95 % interval of the mean of `records` record RMS values predicted by
+    /// the frequency domain (Var σ̂² = (1/T)∫S_x² dn per record).
+    pub interval: f64,
+    pub time_domain_mean: f64,
+    /// Every record's RMS.
+    pub records: Vec<f64>,
+    pub pass: bool,
+}
+
+/// The flutter comparison.
+#[derive(Clone, Debug, Serialize)]
+pub struct FlutterCheck {
+    pub frequency_domain_m_s: Option<f64>,
+    /// (speed, identified damping ratio) of the flutter mode's free decays.
+    pub decays: Vec<(f64, f64)>,
+    pub time_domain_m_s: Option<f64>,
+    pub pass: bool,
+}
+
+/// All checks.
+#[derive(Clone, Debug, Serialize)]
+pub struct Verification {
+    pub seeds: Vec<u64>,
+    pub record_s: f64,
+    pub dt_s: f64,
+    pub rfa_errors: Vec<f64>,
+    pub buffeting: Vec<RmsCheck>,
+    pub flutter: FlutterCheck,
+    /// Vortex lock-in in time: not built yet (issue 6 item 4).
+    pub vortex: Option<()>,
+}
+
+impl Verification {
+    pub fn pass(&self) -> bool {
+        self.buffeting.iter().all(|c| c.pass) && self.flutter.pass
+    }
+}
+
+/// Damping ratio identified from a free decay of mode `mode` at `speed`: the slope of ln of the
+/// successive positive peaks of its modal coordinate, divided by the peak-spacing frequency.
+pub fn free_decay_damping(case: &Case, fits: &Fits, speed: f64, mode: usize, periods: f64) -> f64 {
+    let a = state_matrix(&case.model, &case.site, speed, fits);
+    let n = a.nrows();
+    let w = case.model.modes.omega(mode);
+    let dt = 2.0 * PI / w / 40.0;
+    let d = Discrete::new(&a, &DMatrix::zeros(n, 1), dt);
+    let mut z = DVector::zeros(n);
+    z[mode] = 1.0;
+    let zero = DVector::zeros(1);
+    let steps = (periods * 40.0) as usize;
+    let mut x = Vec::with_capacity(steps);
+    for _ in 0..steps {
+        z = d.step(&z, &zero, &zero);
+        x.push(z[mode]);
+    }
+    // Peaks after the first two periods (the other modes' transients).
+    let peaks: Vec<(f64, f64)> = (81..x.len() - 1)
+        .filter(|&i| x[i] > x[i - 1] && x[i] >= x[i + 1] && x[i] > 0.0)
+        .map(|i| (i as f64 * dt, x[i].ln()))
+        .collect();
+    if peaks.len() < 3 {
+        return f64::NAN;
+    }
+    let np = peaks.len() as f64;
+    let (mt, my) = (
+        peaks.iter().map(|p| p.0).sum::<f64>() / np,
+        peaks.iter().map(|p| p.1).sum::<f64>() / np,
+    );
+    let slope = peaks.iter().map(|p| (p.0 - mt) * (p.1 - my)).sum::<f64>()
+        / peaks.iter().map(|p| (p.0 - mt).powi(2)).sum::<f64>();
+    let wd = 2.0 * PI * (np - 1.0) / (peaks[peaks.len() - 1].0 - peaks[0].0);
+    -slope / wd
+}
+
+/// Runs the checks at `speeds` with `seeds` records of `record_s` (plus 100 s dropped) at `dt_s`.
+pub fn verify(
+    case: &Case,
+    speeds: &[f64],
+    seeds: &[u64],
+    record_s: f64,
+    dt_s: f64,
+    mut progress: impl FnMut(usize, usize),
+) -> Verification {
+    let top = speeds
+        .iter()
+        .cloned()
+        .fold(0.0, f64::max)
+        .max(case.analysis.wind_speeds_m_s.last().copied().unwrap_or(0.0));
+    let fits = Fits::new(&case.model, top, 3);
+    let model = &case.model;
+    let m = model.modes.len();
+    let drop_s = 100.0;
+    let total = speeds.len() * seeds.len() + 1;
+    let mut done = 0;
+    // Frequency domain over the band the records hold.
+    let mut fc = case.clone();
+    fc.analysis.frequency_min_hz = 0.5 / (record_s + drop_s);
+    fc.analysis.frequency_max_hz = fc.analysis.frequency_max_hz.max(0.3 / dt_s);
+    let mut buffeting = Vec::new();
+    for &u in speeds {
+        let (pk, _) = pk_sweep(model, &case.site, &[u], 0.25, |_| ());
+        let inwind: Vec<(f64, f64)> = (0..m)
+            .map(|i| (pk.frequency_hz[0][i], pk.damping[0][i]))
+            .collect();
+        if inwind.iter().any(|x| x.1 <= 0.0) {
+            continue; // at or past flutter: no stationary buffeting
+        }
+        let twist = vec![0.0; model.nodes.len()];
+        let (g, b) = buffeting_at(&fc, u, &twist, &inwind, &SweepOptions::default());
+        let mut td: Vec<Vec<f64>> = vec![Vec::new(); 3 * case.analysis.output_nodes.len()];
+        for &s in seeds {
+            let opt = SynthOptions {
+                duration_s: record_s + drop_s,
+                dt_s,
+                seed: s,
+                path: SynthPath::Auto,
+            };
+            if let Ok(field) = synthesize(model, &case.site, u, &opt, |_, _| ()) {
+                let q = simulate(model, &case.site, u, &fits, &field);
+                let skip = (drop_s / dt_s) as usize;
+                for (k, &node) in case.analysis.output_nodes.iter().enumerate() {
+                    for d in 0..3 {
+                        let x: Vec<f64> = (skip..q[0].len())
+                            .map(|t| {
+                                (0..m)
+                                    .map(|i| model.modes.shapes[(3 * node + d, i)] * q[i][t])
+                                    .sum()
+                            })
+                            .collect();
+                        td[3 * k + d].push(moments(&x)[1].sqrt());
+                    }
+                }
+            }
+            done += 1;
+            progress(done, total);
+        }
+        for (k, &node) in case.analysis.output_nodes.iter().enumerate() {
+            for d in 0..3 {
+                let phi: Vec<f64> = model
+                    .modes
+                    .shapes
+                    .row(3 * node + d)
+                    .iter()
+                    .copied()
+                    .collect();
+                let sf = dof_stats(&phi, &b.cov, case.analysis.averaging_time_s).rms[0];
+                if sf <= 0.0 {
+                    continue;
+                }
+                // Sampling variance of one record's σ̂: Var(σ̂²)/(4σ²) with Var(σ̂²) = (1/T)∫S²dn.
+                let spec = &b.spectra[3 * k + d];
+                let s2: f64 = spec.iter().zip(&g.weight_hz).map(|(s, w)| s * s * w).sum();
+                let se = ((s2 / record_s).sqrt() / (2.0 * sf)) / (seeds.len() as f64).sqrt();
+                let rec = td[3 * k + d].clone();
+                let mean = rec.iter().sum::<f64>() / rec.len().max(1) as f64;
+                let half = 1.96 * se;
+                buffeting.push(RmsCheck {
+                    speed_m_s: u,
+                    node: model.nodes[node].id,
+                    dof: ["xi", "eta", "theta"][d],
+                    frequency_domain: sf,
+                    interval: half,
+                    time_domain_mean: mean,
+                    records: rec,
+                    pass: (mean - sf).abs() <= half,
+                });
+            }
+        }
+    }
+    // Flutter: the frequency-domain onset, then free decays from 0.9 to 1.1 of it.
+    let grid: Vec<f64> = (1..=40).map(|i| 1.3 * top * i as f64 / 40.0).collect();
+    let (_, onset) = pk_sweep(model, &case.site, &grid, 0.25, |_| ());
+    let mut flutter = FlutterCheck {
+        frequency_domain_m_s: onset.map(|o| o.speed_m_s),
+        decays: vec![],
+        time_domain_m_s: None,
+        pass: false,
+    };
+    if let Some(o) = onset {
+        for k in 0..=8 {
+            let u = o.speed_m_s * (0.9 + 0.025 * k as f64);
+            let z = free_decay_damping(case, &fits, u, o.mode, 60.0);
+            flutter.decays.push((u, z));
+        }
+        for w in flutter.decays.windows(2) {
+            let ((u0, z0), (u1, z1)) = (w[0], w[1]);
+            if z0 > 0.0 && z1 <= 0.0 {
+                flutter.time_domain_m_s = Some(u0 + (u1 - u0) * z0 / (z0 - z1));
+                break;
+            }
+        }
+        flutter.pass = flutter
+            .time_domain_m_s
+            .is_some_and(|ut| (ut - o.speed_m_s).abs() <= 0.02 * o.speed_m_s);
+    } else {
+        flutter.pass = true; // nothing to compare below the top speed
+    }
+    progress(total, total);
+    Verification {
+        seeds: seeds.to_vec(),
+        record_s,
+        dt_s,
+        rfa_errors: fits.rfa.iter().flatten().map(|r| r.error).collect(),
+        buffeting,
+        flutter,
+        vortex: None,
+    }
+}
