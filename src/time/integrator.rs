@@ -40,6 +40,64 @@ impl Discrete {
     }
 }
 
+impl Discrete {
+    /// Advances K independent input series of the same system together (the seeds of one wind
+    /// speed): Z (n × K) ← Φ Z + Γ0 U_k + Γ1 (U_{k+1} − U_k), one matrix product per step.
+    /// `inputs[s]` is series s as p × steps; returns the RMS of the first `rms_states` states of
+    /// each series over the steps from `skip` on (nothing else is stored).
+    pub fn run_batch_rms(
+        &self,
+        inputs: &[DMatrix<f64>],
+        rms_states: usize,
+        skip: usize,
+    ) -> Vec<Vec<f64>> {
+        let k = inputs.len();
+        if k == 0 {
+            return vec![];
+        }
+        let n = self.phi.nrows();
+        let p = self.gamma0.ncols();
+        let steps = inputs[0].ncols();
+        let g = DMatrix::from_fn(n, 2 * p, |i, j| {
+            if j < p {
+                self.gamma0[(i, j)] - self.gamma1[(i, j)]
+            } else {
+                self.gamma1[(i, j - p)]
+            }
+        });
+        let mut z = DMatrix::zeros(n, k);
+        let mut znew = DMatrix::zeros(n, k);
+        let mut u = DMatrix::zeros(2 * p, k);
+        let mut sum2 = DMatrix::<f64>::zeros(rms_states, k);
+        for t in 1..steps {
+            for (s, inp) in inputs.iter().enumerate() {
+                for j in 0..p {
+                    u[(j, s)] = inp[(j, t - 1)];
+                    u[(p + j, s)] = inp[(j, t)];
+                }
+            }
+            znew.gemm(1.0, &self.phi, &z, 0.0);
+            znew.gemm(1.0, &g, &u, 1.0);
+            std::mem::swap(&mut z, &mut znew);
+            if t >= skip {
+                for s in 0..k {
+                    for i in 0..rms_states {
+                        sum2[(i, s)] += z[(i, s)] * z[(i, s)];
+                    }
+                }
+            }
+        }
+        let count = steps.saturating_sub(skip.max(1)).max(1) as f64;
+        (0..k)
+            .map(|s| {
+                (0..rms_states)
+                    .map(|i| (sum2[(i, s)] / count).sqrt())
+                    .collect()
+            })
+            .collect()
+    }
+}
+
 /// The single-degree-of-freedom system q̈ + 2ζω q̇ + ω² q = u as (A, B), state [q, q̇].
 pub fn sdof(omega: f64, zeta: f64) -> (DMatrix<f64>, DMatrix<f64>) {
     let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -omega * omega, -2.0 * zeta * omega]);
@@ -107,6 +165,34 @@ mod tests {
         }
         let want = 1.0 / ((w * w - om * om).powi(2) + (2.0 * z * w * om).powi(2)).sqrt();
         assert!((peak / want - 1.0).abs() < 1e-3, "{peak} vs {want}");
+    }
+
+    #[test]
+    fn batched_series_equal_single_runs() {
+        let (a, b) = sdof(2.0, 0.03);
+        let d = Discrete::new(&a, &b, 0.1);
+        let inputs: Vec<DMatrix<f64>> = (0..3)
+            .map(|s| DMatrix::from_fn(1, 400, |_, t| ((t * (s + 3)) as f64 * 0.37).sin()))
+            .collect();
+        let rms = d.run_batch_rms(&inputs, 2, 100);
+        for (s, inp) in inputs.iter().enumerate() {
+            let mut z = DVector::zeros(2);
+            let mut acc = [0.0; 2];
+            for t in 1..400 {
+                z = d.step(
+                    &z,
+                    &DVector::from_element(1, inp[(0, t - 1)]),
+                    &DVector::from_element(1, inp[(0, t)]),
+                );
+                if t >= 100 {
+                    acc[0] += z[0] * z[0];
+                    acc[1] += z[1] * z[1];
+                }
+            }
+            for i in 0..2 {
+                assert!((rms[s][i] - (acc[i] / 300.0).sqrt()).abs() < 1e-12);
+            }
+        }
     }
 
     #[test]

@@ -74,6 +74,9 @@ fn solve(ks: &[f64], q: &[[[Complex64; 3]; 3]], lags: &[f64]) -> (Vec<[[f64; 3];
         }
     }
     let svd = m.clone().svd(true, true);
+    // Relative rank threshold: nearly collinear lag columns must not trade huge opposite
+    // coefficients (which would make the state matrix ill-conditioned).
+    let tol = 1e-9 * svd.singular_values.max();
     let mut a = vec![[[0.0; 3]; 3]; nu];
     let mut res = 0.0;
     for r in 0..3 {
@@ -90,7 +93,7 @@ fn solve(ks: &[f64], q: &[[[Complex64; 3]; 3]], lags: &[f64]) -> (Vec<[[f64; 3];
             if norm2 == 0.0 {
                 continue;
             }
-            let x = svd.solve(&y, 1e-12).unwrap_or_else(|_| DVector::zeros(nu));
+            let x = svd.solve(&y, tol).unwrap_or_else(|_| DVector::zeros(nu));
             for u in 0..nu {
                 a[u][r][c] = x[u];
             }
@@ -113,7 +116,16 @@ pub fn fit(src: &DerivativeSource, k_lo: f64, k_hi: f64, n_lags: usize) -> Rfa {
     let clamp = |x: f64| x.clamp(lo, hi);
     let cost = |lnd: &[f64]| {
         let d: Vec<f64> = lnd.iter().map(|x| clamp(*x).exp()).collect();
-        let pen: f64 = lnd.iter().map(|x| (x - clamp(*x)).powi(2)).sum();
+        let mut pen: f64 = lnd.iter().map(|x| (x - clamp(*x)).powi(2)).sum();
+        // Lags closer than a factor 1.5 duplicate each other: penalise.
+        for i in 0..d.len() {
+            for j in 0..i {
+                let gap = (d[i] / d[j]).ln().abs();
+                if gap < 1.5f64.ln() {
+                    pen += (1.5f64.ln() - gap).powi(2) * 100.0;
+                }
+            }
+        }
         solve(&ks, &q, &d).1 * (1.0 + pen)
     };
     // Start: lags spread over the range; Nelder-Mead on ln d.
