@@ -89,20 +89,22 @@ pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
     bar.finish();
     let io = |e: spanwind::report::ReportError| CliError::Input(e.to_string());
     let mut md = format!("# Time-domain cross-check: {}\n\nSeeds {:?}, records of {} s (100 s start-up dropped), Δt = {} s. Roger fits (3 lags), relative errors {:?}.\n\n", c.title, v.seeds, v.record_s, v.dt_s, v.rfa_errors.iter().map(|e| format!("{e:.4}")).collect::<Vec<_>>());
-    md += "## (a) Buffeting RMS\n\nThe time-domain mean of the record RMS values must lie within the 95 % sampling interval of the frequency-domain value (Var σ̂² = (1/T)∫S_x² dn per record).\n\n| U (m/s) | node | DOF | frequency domain | ± 95 % | time domain (mean) | verdict |\n|---|---|---|---|---|---|---|\n";
+    md += "## (a) Buffeting RMS\n\nThe time-domain mean of the record RMS values must lie within the 95 % sampling interval of the frequency-domain value (Var σ̂² = (1/T)∫S_x² dn per record). Peak factors (informative): Eq. 63 over one record and the records' mean max|x − x̄|/σ.\n\n| U (m/s) | node | DOF | frequency domain | ± 95 % | time domain (mean) | g freq. | g time | verdict |\n|---|---|---|---|---|---|---|---|---|\n";
     for r in &v.buffeting {
         md += &format!(
-            "| {:.2} | {} | {} | {:.5e} | {:.2e} | {:.5e} | {} |\n",
+            "| {:.2} | {} | {} | {:.5e} | {:.2e} | {:.5e} | {:.2} | {:.2} | {} |\n",
             r.speed_m_s,
             r.node,
             r.dof,
             r.frequency_domain,
             r.interval,
             r.time_domain_mean,
+            r.peak_factor_frequency_domain,
+            r.peak_factor_time_domain,
             if r.pass { "pass" } else { "FAIL" }
         );
     }
-    md += "\n![RMS](rms_check.png)\n\n## (b) Flutter onset\n\n";
+    md += "\n![RMS](rms_check.png)\n\nResponse spectra of the first output node at the highest speed: the records' Welch estimate over the frequency-domain S_x(n).\n\n![spectra](spectra_overlay.png)\n\n## (b) Flutter onset\n\n";
     match (v.flutter.frequency_domain_m_s, v.flutter.time_domain_m_s) {
         (Some(f), Some(t)) => md += &format!("Frequency domain {f:.3} m/s; zero crossing of the free-decay damping {t:.3} m/s ({:+.2} %). Verdict: {}.\n\n", 100.0 * (t - f) / f, if v.flutter.pass { "pass" } else { "FAIL" }),
         (Some(f), None) => md += &format!("Frequency domain {f:.3} m/s; the free-decay damping did not cross zero between 0.9 and 1.1 of it. Verdict: FAIL.\n\n"),
@@ -158,6 +160,51 @@ pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
                 x_label: "mean wind speed U (m/s)",
                 y_label: "σ (m, rad)",
                 x_scale: Scale::Linear,
+                y_scale: Scale::Log,
+                series,
+            },
+        )
+        .map_err(io)?;
+    }
+    if let Some(top) = v
+        .spectra
+        .iter()
+        .map(|s| s.speed_m_s)
+        .fold(None, |a: Option<f64>, u| Some(a.map_or(u, |a| a.max(u))))
+    {
+        let mut series = Vec::new();
+        for s in v.spectra.iter().filter(|s| s.speed_m_s == top) {
+            series.push(Series {
+                label: format!("{} time domain", s.dof),
+                points: s.time_domain.clone(),
+            });
+            series.push(Series {
+                label: format!("{} frequency domain", s.dof),
+                points: s.frequency_domain.clone(),
+            });
+        }
+        line_chart(&a.out.join("spectra_overlay.png"), &Chart { title: &format!("Response spectra at {top} m/s: time domain (Welch, mean of records) and frequency domain"), x_label: "frequency n (Hz)", y_label: "S_x(n) (unit²/Hz)", x_scale: Scale::Log, y_scale: Scale::Log, series }).map_err(io)?;
+    }
+    if let Some(top) = v.spectra.iter().map(|s| s.speed_m_s).reduce(f64::max) {
+        let mut series = Vec::new();
+        for s in v.spectra.iter().filter(|s| s.speed_m_s == top) {
+            series.push(Series {
+                label: format!("{} time domain", s.dof),
+                points: s.time_domain.clone(),
+            });
+            series.push(Series {
+                label: format!("{} frequency domain", s.dof),
+                points: s.frequency_domain.clone(),
+            });
+        }
+        let title = format!("Response spectra at {top} m/s: time domain (Welch, mean of records) and frequency domain");
+        line_chart(
+            &a.out.join("spectra_overlay.png"),
+            &Chart {
+                title: &title,
+                x_label: "frequency n (Hz)",
+                y_label: "S_x(n) (unit²/Hz)",
+                x_scale: Scale::Log,
                 y_scale: Scale::Log,
                 series,
             },

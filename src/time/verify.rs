@@ -6,7 +6,7 @@
 use super::buffeting::simulate;
 use super::integrator::Discrete;
 use super::statespace::{state_matrix, Fits};
-use super::stats::moments;
+use super::stats::{moments, welch_cross};
 use super::synth::{synthesize, SynthOptions, SynthPath};
 use crate::case::Case;
 use crate::freq::flutter::pk_sweep;
@@ -29,7 +29,22 @@ pub struct RmsCheck {
     pub time_domain_mean: f64,
     /// Every record's RMS.
     pub records: Vec<f64>,
+    /// Peak factors: the frequency domain's (Eq. 63 over one record) and the mean over the
+    /// records of max|x − x̄|/σ (informative; no verdict).
+    pub peak_factor_frequency_domain: f64,
+    pub peak_factor_time_domain: f64,
     pub pass: bool,
+}
+
+/// Response spectra of one DOF at one speed: the Welch estimate averaged over the records and the
+/// frequency-domain S_x(n) (one-sided, unit²/Hz).
+#[derive(Clone, Debug, Serialize)]
+pub struct SpectrumOverlay {
+    pub speed_m_s: f64,
+    pub node: i64,
+    pub dof: &'static str,
+    pub time_domain: Vec<(f64, f64)>,
+    pub frequency_domain: Vec<(f64, f64)>,
 }
 
 /// The flutter comparison.
@@ -50,6 +65,7 @@ pub struct Verification {
     pub dt_s: f64,
     pub rfa_errors: Vec<f64>,
     pub buffeting: Vec<RmsCheck>,
+    pub spectra: Vec<SpectrumOverlay>,
     pub flutter: FlutterCheck,
     /// Vortex lock-in in time: not built yet (issue 6 item 4).
     pub vortex: Option<()>,
@@ -122,6 +138,7 @@ pub fn verify(
     fc.analysis.frequency_min_hz = 0.5 / (record_s + drop_s);
     fc.analysis.frequency_max_hz = fc.analysis.frequency_max_hz.max(0.3 / dt_s);
     let mut buffeting = Vec::new();
+    let mut spectra = Vec::new();
     for &u in speeds {
         let (pk, _) = pk_sweep(model, &case.site, &[u], 0.25, |_| ());
         let inwind: Vec<(f64, f64)> = (0..m)
@@ -132,7 +149,11 @@ pub fn verify(
         }
         let twist = vec![0.0; model.nodes.len()];
         let (g, b) = buffeting_at(&fc, u, &twist, &inwind, &SweepOptions::default());
-        let mut td: Vec<Vec<f64>> = vec![Vec::new(); 3 * case.analysis.output_nodes.len()];
+        let no = case.analysis.output_nodes.len();
+        let mut td: Vec<Vec<f64>> = vec![Vec::new(); 3 * no];
+        let mut pf: Vec<Vec<f64>> = vec![Vec::new(); 3 * no];
+        let seg = ((record_s / dt_s) as usize / 8).max(64);
+        let mut welch: Vec<Vec<(f64, f64)>> = vec![Vec::new(); 3 * no];
         for &s in seeds {
             let opt = SynthOptions {
                 duration_s: record_s + drop_s,
@@ -152,7 +173,21 @@ pub fn verify(
                                     .sum()
                             })
                             .collect();
-                        td[3 * k + d].push(moments(&x)[1].sqrt());
+                        let mo = moments(&x);
+                        let sd = mo[1].sqrt();
+                        td[3 * k + d].push(sd);
+                        let peak = x.iter().map(|v| (v - mo[0]).abs()).fold(0.0, f64::max);
+                        pf[3 * k + d].push(if sd > 0.0 { peak / sd } else { 0.0 });
+                        if k == 0 {
+                            let (fr, sx) = welch_cross(&x, &x, dt_s, seg);
+                            let w = &mut welch[3 * k + d];
+                            if w.is_empty() {
+                                *w = fr.iter().map(|f| (*f, 0.0)).collect();
+                            }
+                            for (a, b) in w.iter_mut().zip(&sx) {
+                                a.1 += b.re / seeds.len() as f64;
+                            }
+                        }
                     }
                 }
             }
@@ -168,7 +203,8 @@ pub fn verify(
                     .iter()
                     .copied()
                     .collect();
-                let sf = dof_stats(&phi, &b.cov, case.analysis.averaging_time_s).rms[0];
+                let st = dof_stats(&phi, &b.cov, record_s);
+                let sf = st.rms[0];
                 if sf <= 0.0 {
                     continue;
                 }
@@ -187,8 +223,25 @@ pub fn verify(
                     interval: half,
                     time_domain_mean: mean,
                     records: rec,
+                    peak_factor_frequency_domain: st.peak_factor[0],
+                    peak_factor_time_domain: pf[3 * k + d].iter().sum::<f64>()
+                        / pf[3 * k + d].len().max(1) as f64,
                     pass: (mean - sf).abs() <= half,
                 });
+                if k == 0 {
+                    spectra.push(SpectrumOverlay {
+                        speed_m_s: u,
+                        node: model.nodes[node].id,
+                        dof: ["xi", "eta", "theta"][d],
+                        time_domain: welch[3 * k + d].clone(),
+                        frequency_domain: g
+                            .n_hz
+                            .iter()
+                            .copied()
+                            .zip(spec.iter().copied())
+                            .collect(),
+                    });
+                }
             }
         }
     }
@@ -227,6 +280,7 @@ pub fn verify(
         dt_s,
         rfa_errors: fits.rfa.iter().flatten().map(|r| r.error).collect(),
         buffeting,
+        spectra,
         flutter,
         vortex: None,
     }
