@@ -15,7 +15,8 @@ use std::path::PathBuf;
 /// simulated free decays against the frequency-domain onset (within 2 %). (c), vortex lock-in in
 /// time, is not built yet and is reported as such.
 ///
-/// Writes DIR/verify.md, DIR/verify.json, DIR/rms_check.png and DIR/flutter_decays.png; exits 1 if
+/// Writes DIR/verify.md, DIR/verify.json, DIR/rms_check.png, DIR/spectra_overlay.png and
+/// DIR/flutter_decays.png; exits 1 if
 /// a check fails.
 #[derive(Args, Debug)]
 pub struct VerifyArgs {
