@@ -230,20 +230,8 @@ fn uw_apply(
         let (ju, jw, jc) = (coef(0, k).2, coef(1, k).2, coef(2, k).2);
         if k > 0 {
             let prev = &x[(k - 1) * ld..(k - 1) * ld + w];
-            let (au, bu) = (coef(0, k).0, coef(0, k - 1).1);
-            let (aw, bw) = (coef(1, k).0, coef(1, k - 1).1);
-            let (ac, bc) = (coef(2, k).0, coef(2, k - 1).1);
-            let (ltu, ltw) = lt.split_at_mut(half);
-            let (pu, pw) = prev.split_at(half);
-            for (t, p) in ltu.iter_mut().zip(pu) {
-                *t = au * (bu * *t + p);
-            }
-            for (t, p) in ltw.iter_mut().zip(pw) {
-                *t = aw * (bw * *t + p);
-            }
-            for (t, p) in lc.iter_mut().zip(prev) {
-                *t = ac * (bc * *t + p);
-            }
+            let ab = [0, 1, 2].map(|t| (coef(t, k).0, coef(t, k - 1).1));
+            recur(lt, lc, prev, half, ab);
         }
         let o = &mut y[k * ld..k * ld + w];
         let (ou, ow) = o.split_at_mut(half);
@@ -261,22 +249,8 @@ fn uw_apply(
     lc.fill(0.0);
     for k in (0..n - 1).rev() {
         let next = &x[(k + 1) * ld..(k + 1) * ld + w];
-        let (au, bu) = (coef(0, k + 1).0, coef(0, k + 1).1);
-        let (aw, bw) = (coef(1, k + 1).0, coef(1, k + 1).1);
-        let (ac, bc) = (coef(2, k + 1).0, coef(2, k + 1).1);
-        {
-            let (ltu, ltw) = lt.split_at_mut(half);
-            let (nu, nw) = next.split_at(half);
-            for (t, p) in ltu.iter_mut().zip(nu) {
-                *t = au * (bu * *t + p);
-            }
-            for (t, p) in ltw.iter_mut().zip(nw) {
-                *t = aw * (bw * *t + p);
-            }
-            for (t, p) in lc.iter_mut().zip(next) {
-                *t = ac * (bc * *t + p);
-            }
-        }
+        let ab = [0, 1, 2].map(|t| (coef(t, k + 1).0, coef(t, k + 1).1));
+        recur(lt, lc, next, half, ab);
         let o = &mut y[k * ld..k * ld + w];
         let (ou, ow) = o.split_at_mut(half);
         let (ltu, ltw) = lt.split_at(half);
@@ -285,6 +259,23 @@ fn uw_apply(
             ou[i] += ltu[i] - r * lcw[i];
             ow[i] += ltw[i] - r * lcu[i];
         }
+    }
+}
+
+/// One step of the three running sums of [`uw_apply`]: lt = [U half with (α_u, β_u) | W half
+/// with (α_w, β_w)], lc (both halves) with (α_uw, β_uw); each t ← α (β t + source).
+#[inline(always)]
+fn recur(lt: &mut [f64], lc: &mut [f64], src: &[f64], half: usize, ab: [(f64, f64); 3]) {
+    let (ltu, ltw) = lt.split_at_mut(half);
+    let (su, sw) = src.split_at(half);
+    for (part, s, (a, b)) in [(ltu, su, ab[0]), (ltw, sw, ab[1])] {
+        for (t, p) in part.iter_mut().zip(s) {
+            *t = a * (b * *t + p);
+        }
+    }
+    let (a, b) = ab[2];
+    for (t, p) in lc.iter_mut().zip(src) {
+        *t = a * (b * *t + p);
     }
 }
 
