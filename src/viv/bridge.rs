@@ -113,36 +113,31 @@ fn gauss_legendre_24() -> ([f64; 24], [f64; 24]) {
 
 fn gauss_legendre_24_compute() -> ([f64; 24], [f64; 24]) {
     // Nodes and weights by Newton iteration on P_24 (computed, not tabulated).
-    let n = 24;
-    let mut x = [0.0; 24];
-    let mut w = [0.0; 24];
-    for i in 0..n {
-        let mut z = (PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+    const N: usize = 24;
+    // (P_N(z), P_N'(z)) by the three-term recurrence.
+    let legendre = |z: f64| {
+        let (mut p0, mut p1) = (1.0, z);
+        for k in 2..=N {
+            let p2 = ((2 * k - 1) as f64 * z * p1 - (k - 1) as f64 * p0) / k as f64;
+            p0 = p1;
+            p1 = p2;
+        }
+        (p1, N as f64 * (z * p1 - p0) / (z * z - 1.0))
+    };
+    let mut x = [0.0; N];
+    let mut w = [0.0; N];
+    for i in 0..N {
+        let mut z = (PI * (i as f64 + 0.75) / (N as f64 + 0.5)).cos();
         for _ in 0..100 {
-            let (mut p0, mut p1) = (1.0, z);
-            for k in 2..=n {
-                let p2 = ((2 * k - 1) as f64 * z * p1 - (k - 1) as f64 * p0) / k as f64;
-                p0 = p1;
-                p1 = p2;
-            }
-            let dp = n as f64 * (z * p1 - p0) / (z * z - 1.0);
-            let dz = p1 / dp;
-            z -= dz;
-            if dz.abs() < 1e-15 {
-                let dp = {
-                    let (mut p0, mut p1) = (1.0, z);
-                    for k in 2..=n {
-                        let p2 = ((2 * k - 1) as f64 * z * p1 - (k - 1) as f64 * p0) / k as f64;
-                        p0 = p1;
-                        p1 = p2;
-                    }
-                    n as f64 * (z * p1 - p0) / (z * z - 1.0)
-                };
-                x[i] = z;
-                w[i] = 2.0 / ((1.0 - z * z) * dp * dp);
+            let (p, dp) = legendre(z);
+            z -= p / dp;
+            if (p / dp).abs() < 1e-15 {
                 break;
             }
         }
+        let dp = legendre(z).1;
+        x[i] = z;
+        w[i] = 2.0 / ((1.0 - z * z) * dp * dp);
     }
     (x, w)
 }
@@ -272,7 +267,7 @@ pub fn vortex_modes(
                             }
                             let sig_m = t.phi_mean[d] * sq;
                             let r = if t.x < 0.0 {
-                                let decay = ehsan_decay(&sec.correlation, d, sig_m, h, b);
+                                let decay = sec.correlation.decay(d, sig_m, h, b);
                                 self_correlation(&sec.correlation, decay, t.l, h)
                             } else {
                                 let (re, rt) =
@@ -347,23 +342,6 @@ pub fn vortex_modes(
             }
         })
         .collect()
-}
-
-/// The Ehsan & Bosch decay per √(Δs/h) of DOF `d` at mean amplitude `sig_m` (Eq. 86-87), or
-/// the exponential decay per Δs/h.
-fn ehsan_decay(corr: &VivCorrelation, d: usize, sig_m: f64, h: f64, b: f64) -> f64 {
-    match corr {
-        VivCorrelation::EhsanBosch { a } => {
-            let r = std::f64::consts::SQRT_2;
-            if d == 0 {
-                a[0] / r / (a[1] / r + sig_m / h)
-            } else {
-                a[2] / r / (a[3] / r + sig_m * b / (2.0 * h))
-            }
-        }
-        VivCorrelation::Exponential { c } => *c,
-        VivCorrelation::Full => 0.0,
-    }
 }
 
 /// Signature-turbulence response of every mode at reference speed `speed` (Eq. 95-96): the

@@ -78,6 +78,24 @@ impl VivCorrelation {
     /// Ehsan & Bosch's constants for an H-shaped section (thesis after Eq. 85).
     pub const EHSAN_BOSCH: [f64; 4] = [0.01578, 0.02694, 0.01102, 0.02116];
 
+    /// The decay c̃ of DOF `dof` (0 heave, 1 torsion) at the mean local amplitude `sigma_m`
+    /// (m for heave, rad for torsion) of Eq. 86-87, ã = a/√2: R = exp(−c̃ √(|Δs|/h)) for Ehsan &
+    /// Bosch; c of R = exp(−c|Δs|/h) for the exponential model; 0 for full correlation.
+    pub fn decay(&self, dof: usize, sigma_m: f64, h_m: f64, b_m: f64) -> f64 {
+        match self {
+            VivCorrelation::EhsanBosch { a } => {
+                let r = std::f64::consts::SQRT_2;
+                if dof == 0 {
+                    a[0] / r / (a[1] / r + sigma_m / h_m)
+                } else {
+                    a[2] / r / (a[3] / r + sigma_m * b_m / (2.0 * h_m))
+                }
+            }
+            VivCorrelation::Exponential { c } => *c,
+            VivCorrelation::Full => 0.0,
+        }
+    }
+
     /// Normalised covariances (R_η, R_θ) at separation `ds_m` for the mean local standard
     /// deviations σ_ηm (m) and σ_θm (rad) of the two points (Eq. 86-87), section height `h_m`
     /// and width `b_m`.
@@ -89,20 +107,12 @@ impl VivCorrelation {
         h_m: f64,
         b_m: f64,
     ) -> (f64, f64) {
-        match self {
-            VivCorrelation::EhsanBosch { a } => {
-                let r = std::f64::consts::SQRT_2;
-                let x = (ds_m.abs() / h_m).sqrt();
-                let ce = a[0] / r / (a[1] / r + sigma_eta_m / h_m) * x;
-                let ct = a[2] / r / (a[3] / r + sigma_theta_rad * b_m / (2.0 * h_m)) * x;
-                ((-ce).exp(), (-ct).exp())
-            }
-            VivCorrelation::Exponential { c } => {
-                let v = (-c * ds_m.abs() / h_m).exp();
-                (v, v)
-            }
-            VivCorrelation::Full => (1.0, 1.0),
-        }
+        let x = match self {
+            VivCorrelation::EhsanBosch { .. } => (ds_m.abs() / h_m).sqrt(),
+            _ => ds_m.abs() / h_m,
+        };
+        let r = |dof: usize, s: f64| (-self.decay(dof, s, h_m, b_m) * x).exp();
+        (r(0, sigma_eta_m), r(1, sigma_theta_rad))
     }
 }
 
