@@ -348,3 +348,48 @@ fn verify_writes_its_report_with_verdicts() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--speeds"));
 }
+
+#[test]
+fn verify_runs_the_vortex_check_on_its_own() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("v");
+    let o = spanwind(&[
+        "verify",
+        "data/karkinen-viv/case.toml",
+        "--checks",
+        "vortex",
+        "--seeds",
+        "2",
+        "--vortex-speeds",
+        "9,15",
+        "--vortex-record",
+        "1200",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        o.status.code() == Some(0) || o.status.code() == Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let md = std::fs::read_to_string(out.join("verify.md")).unwrap();
+    assert!(md.contains("(c) Vortex lock-in") && md.contains("| 9.00 | 1 |") && md.contains("| 15.00 | 2 |"));
+    assert!(md.contains("(a) Buffeting RMS\n\nNot asked for"));
+    assert!(out.join("vortex_check.png").is_file() && out.join("vortex_running.png").is_file());
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("verify.json")).unwrap()).unwrap();
+    assert_eq!(v["vortex"]["checks"].as_array().unwrap().len(), 2);
+    // Buffeting without speeds, and an unknown check, are input errors.
+    let o = spanwind(&["verify", "data/karkinen-viv/case.toml", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--speeds"));
+    let o = spanwind(&[
+        "verify",
+        "data/karkinen-viv/case.toml",
+        "--checks",
+        "vortx",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+}

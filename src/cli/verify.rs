@@ -5,26 +5,40 @@ use super::CliError;
 use clap::Args;
 use spanwind::report::plot::{line_chart, Chart, Scale, Series};
 use spanwind::report::write_atomic;
-use spanwind::time::verify::verify;
+use spanwind::time::verify::{verify, VerifyPlan};
 use std::path::PathBuf;
 
 /// Cross-check the frequency-domain solver with the independent time-domain one: (a) buffeting
 /// RMS of every output DOF at each speed (seeded records from `spanwind synth`'s field, loads of
 /// Eq. 24-25 with admittance filters, Roger's self-excited forces, exact integration) against the
 /// frequency-domain RMS and its 95 % sampling interval; (b) the flutter onset from the damping of
-/// simulated free decays against the frequency-domain onset (within 2 %). (c), vortex lock-in in
-/// time, is not built yet and is reported as such.
+/// simulated free decays against the frequency-domain onset (within 2 %); (c) for cases with
+/// `[members.viv]` data, the vortex-induced modal RMS simulated with band-limited loads whose
+/// bandwidth and spanwise correlation follow the running amplitude, against the frequency-domain
+/// fixed point (within 10 %), over each mode's lock-in band.
 ///
-/// Writes DIR/verify.md, DIR/verify.json, DIR/rms_check.png, DIR/spectra_overlay.png and
-/// DIR/flutter_decays.png; exits 1 if
-/// a check fails.
+/// Writes DIR/verify.md, DIR/verify.json, DIR/rms_check.png, DIR/spectra_overlay.png,
+/// DIR/flutter_decays.png and (c) DIR/vortex_check.png, DIR/vortex_running.png; exits 1 if a
+/// check fails.
 #[derive(Args, Debug)]
 pub struct VerifyArgs {
     /// The case file (TOML).
     case: PathBuf,
-    /// Mean wind speeds for the buffeting check: "a:b:step" or "u1,u2,...".
+    /// Mean wind speeds for the buffeting check (a): "a:b:step" or "u1,u2,...". Needed when
+    /// --checks includes buffeting.
     #[arg(long)]
-    speeds: String,
+    speeds: Option<String>,
+    /// The checks to run, comma-separated: buffeting, flutter, vortex (vortex only does
+    /// something for cases with vortex data).
+    #[arg(long, value_delimiter = ',', default_value = "buffeting,flutter,vortex")]
+    checks: Vec<Check>,
+    /// Speeds of the vortex check (c), as --speeds; default: up to 4 per mode across its
+    /// lock-in band on the case's wind speeds.
+    #[arg(long)]
+    vortex_speeds: Option<String>,
+    /// Vortex record length after the warm-up (6 (τ + 1/(ζω)), at least 600 s), s.
+    #[arg(long, default_value_t = 3600.0)]
+    vortex_record: f64,
     /// Records per speed (seeds 1..N).
     #[arg(long, default_value_t = 8)]
     seeds: u64,
@@ -37,6 +51,14 @@ pub struct VerifyArgs {
     /// Output folder.
     #[arg(long)]
     out: PathBuf,
+}
+
+/// A check of `spanwind verify`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Check {
+    Buffeting,
+    Flutter,
+    Vortex,
 }
 
 fn parse_speeds(s: &str) -> Option<Vec<f64>> {
@@ -57,14 +79,35 @@ fn parse_speeds(s: &str) -> Option<Vec<f64>> {
 
 pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
     let c = spanwind::case::load(&a.case)?;
-    let speeds = parse_speeds(&a.speeds)
-        .filter(|v| !v.is_empty() && v.iter().all(|u| u.is_finite() && *u > 0.0))
-        .ok_or_else(|| {
-            CliError::Input(format!(
-                "--speeds: '{}'; expected \"a:b:step\" or a comma list of positive speeds in m/s",
-                a.speeds
+    let speed_list = |flag: &str, s: &str| {
+        parse_speeds(s)
+            .filter(|v| !v.is_empty() && v.iter().all(|u| u.is_finite() && *u > 0.0))
+            .ok_or_else(|| {
+                CliError::Input(format!(
+                    "{flag}: '{s}'; expected \"a:b:step\" or a comma list of positive speeds in m/s"
+                ))
+            })
+    };
+    let speeds = match (&a.speeds, a.checks.contains(&Check::Buffeting)) {
+        (Some(s), true) => speed_list("--speeds", s)?,
+        (None, true) => {
+            return Err(CliError::Input(
+                "--speeds is needed for the buffeting check (or leave buffeting out of --checks)"
+                    .into(),
             ))
-        })?;
+        }
+        _ => vec![],
+    };
+    let vortex_speeds = match &a.vortex_speeds {
+        Some(s) => Some(speed_list("--vortex-speeds", s)?),
+        None => None,
+    };
+    if !(a.vortex_record.is_finite() && a.vortex_record > 0.0) {
+        return Err(CliError::Input(format!(
+            "--vortex-record: {}; expected a positive length in s",
+            a.vortex_record
+        )));
+    }
     if c.analysis.output_nodes.is_empty() {
         return Err(CliError::Input(format!(
             "{}: analysis.output_nodes: empty; expected at least one node id",
@@ -84,38 +127,76 @@ pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
     })?;
     let seeds: Vec<u64> = (1..=a.seeds).collect();
     let mut bar = Progress::new();
-    let v = verify(&c, &speeds, &seeds, a.record, a.dt, |i, n| {
-        bar.set("records", i, n)
-    });
+    let plan = VerifyPlan {
+        buffeting_speeds: speeds,
+        flutter: a.checks.contains(&Check::Flutter),
+        vortex: a.checks.contains(&Check::Vortex),
+        vortex_speeds,
+        seeds,
+        record_s: a.record,
+        dt_s: a.dt,
+        vortex_record_s: a.vortex_record,
+    };
+    let v = verify(&c, &plan, |i, n| bar.set("records", i, n));
     bar.finish();
     let io = |e: spanwind::report::ReportError| CliError::Input(e.to_string());
     let mut md = format!("# Time-domain cross-check: {}\n\nSeeds {:?}, records of {} s (100 s start-up dropped), Δt = {} s. Roger fits (3 lags), relative errors {:?}.\n\n", c.title, v.seeds, v.record_s, v.dt_s, v.rfa_errors.iter().map(|e| format!("{e:.4}")).collect::<Vec<_>>());
-    md += "## (a) Buffeting RMS\n\nThe time-domain mean of the record RMS values must lie within the 95 % sampling interval of the frequency-domain value (Var σ̂² = (1/T)∫S_x² dn per record). Peak factors (informative): Eq. 63 over one record and the records' mean max|x − x̄|/σ.\n\n| U (m/s) | node | DOF | frequency domain | ± 95 % | time domain (mean) | g freq. | g time | verdict |\n|---|---|---|---|---|---|---|---|---|\n";
-    for r in &v.buffeting {
-        md += &format!(
-            "| {:.2} | {} | {} | {:.5e} | {:.2e} | {:.5e} | {:.2} | {:.2} | {} |\n",
-            r.speed_m_s,
-            r.node,
-            r.dof,
-            r.frequency_domain,
-            r.interval,
-            r.time_domain_mean,
-            r.peak_factor_frequency_domain,
-            r.peak_factor_time_domain,
-            if r.pass { "pass" } else { "FAIL" }
-        );
+    if plan.buffeting_speeds.is_empty() {
+        md += "## (a) Buffeting RMS\n\nNot asked for (--checks).\n\n";
+    } else {
+        md += "## (a) Buffeting RMS\n\nThe time-domain mean of the record RMS values must lie within the 95 % sampling interval of the frequency-domain value (Var σ̂² = (1/T)∫S_x² dn per record). Peak factors (informative): Eq. 63 over one record and the records' mean max|x − x̄|/σ.\n\n| U (m/s) | node | DOF | frequency domain | ± 95 % | time domain (mean) | g freq. | g time | verdict |\n|---|---|---|---|---|---|---|---|---|\n";
+        for r in &v.buffeting {
+            md += &format!(
+                "| {:.2} | {} | {} | {:.5e} | {:.2e} | {:.5e} | {:.2} | {:.2} | {} |\n",
+                r.speed_m_s,
+                r.node,
+                r.dof,
+                r.frequency_domain,
+                r.interval,
+                r.time_domain_mean,
+                r.peak_factor_frequency_domain,
+                r.peak_factor_time_domain,
+                if r.pass { "pass" } else { "FAIL" }
+            );
+        }
+        md += "\n![RMS](rms_check.png)\n\nResponse spectra of the first output node at the highest speed: the records' Welch estimate over the frequency-domain S_x(n).\n\n![spectra](spectra_overlay.png)\n\n";
     }
-    md += "\n![RMS](rms_check.png)\n\nResponse spectra of the first output node at the highest speed: the records' Welch estimate over the frequency-domain S_x(n).\n\n![spectra](spectra_overlay.png)\n\n## (b) Flutter onset\n\n";
-    match (v.flutter.frequency_domain_m_s, v.flutter.time_domain_m_s) {
-        (Some(f), Some(t)) => md += &format!("Frequency domain {f:.3} m/s; zero crossing of the free-decay damping {t:.3} m/s ({:+.2} %). Verdict: {}.\n\n", 100.0 * (t - f) / f, if v.flutter.pass { "pass" } else { "FAIL" }),
-        (Some(f), None) => md += &format!("Frequency domain {f:.3} m/s; the free-decay damping did not cross zero between 0.9 and 1.1 of it. Verdict: FAIL.\n\n"),
-        (None, _) => md += "No frequency-domain flutter below 1.3 × the top speed: nothing to compare. Verdict: pass.\n\n",
+    md += "## (b) Flutter onset\n\n";
+    if !v.flutter.run {
+        md += "Not asked for (--checks).\n\n";
+    } else {
+        match (v.flutter.frequency_domain_m_s, v.flutter.time_domain_m_s) {
+            (Some(f), Some(t)) => md += &format!("Frequency domain {f:.3} m/s; zero crossing of the free-decay damping {t:.3} m/s ({:+.2} %). Verdict: {}.\n\n", 100.0 * (t - f) / f, if v.flutter.pass { "pass" } else { "FAIL" }),
+            (Some(f), None) => md += &format!("Frequency domain {f:.3} m/s; the free-decay damping did not cross zero between 0.9 and 1.1 of it. Verdict: FAIL.\n\n"),
+            (None, _) => md += "No frequency-domain flutter below 1.3 × the top speed: nothing to compare. Verdict: pass.\n\n",
+        }
+        md += "| U (m/s) | identified damping ratio |\n|---|---|\n";
+        for (u, z) in &v.flutter.decays {
+            md += &format!("| {u:.3} | {z:.5} |\n");
+        }
+        if !v.flutter.decays.is_empty() {
+            md += "\n![decays](flutter_decays.png)\n";
+        }
+        md += "\n";
     }
-    md += "| U (m/s) | identified damping ratio |\n|---|---|\n";
-    for (u, z) in &v.flutter.decays {
-        md += &format!("| {u:.3} | {z:.5} |\n");
+    md += "## (c) Vortex lock-in\n\n";
+    match &v.vortex {
+        None => md += "Not run: the case has no vortex data (`[members.viv]`) or the check was not asked for.\n",
+        Some(vx) => {
+            md += &format!("Each mode's vortex-induced response simulated in time (`time/vortex.rs`): band-limited loads (Eq. 79) whose bandwidth (Eq. 78) and Ehsan & Bosch spanwise correlation (Eq. 86-87) follow the running RMS amplitude (moving average, τ = {:.0} s), integrated exactly; {:.0} s kept after a {:.0} s warm-up, started {}. The mean over the records must be within 10 % of the frequency-domain fixed point (Eq. 86-91); ± is the 95 % interval of that mean from the records' scatter (Student's t).\n\n| U (m/s) | mode | n (Hz) | U/(h n) | frequency domain σ_q | time domain σ_q (mean) | ± 95 % | difference | at node (m, rad): freq. / time | verdict |\n|---|---|---|---|---|---|---|---|---|---|\n", vx.tau_s, vx.record_s, vx.warmup_s, match vx.start { spanwind::time::vortex::VortexStart::Above => "above the largest possible response (the upper branch)", spanwind::time::vortex::VortexStart::Rest => "at rest" });
+            let h = c.model.members.iter().find_map(|m| m.viv.as_ref().map(|s| s.height_m)).unwrap_or(1.0);
+            for k in &vx.checks {
+                md += &format!(
+                    "| {:.2} | {} | {:.4} | {:.2} | {:.4e} | {:.4e} | {:.2e} | {:+.1} % | {} | {} |\n",
+                    k.speed_m_s, k.mode, k.frequency_hz, k.speed_m_s / (h * k.frequency_hz),
+                    k.frequency_domain, k.time_domain_mean, k.interval, 100.0 * k.relative_error,
+                    k.at_node.map_or("–".to_string(), |(n, d, f, t)| format!("{d} {n}: {f:.3e} / {t:.3e}")),
+                    if k.pass { "pass" } else { "FAIL" }
+                );
+            }
+            md += "\n![vortex](vortex_check.png)\n\nRunning RMS of the first record at each speed (the amplitude the loads follow), from t = 0:\n\n![running](vortex_running.png)\n";
+        }
     }
-    md += "\n![decays](flutter_decays.png)\n\n## (c) Vortex lock-in\n\nNot built yet (vortex shedding in time, issue 6 item 4): not run.\n";
     md += &format!(
         "\n**Overall: {}**\n",
         if v.pass() { "pass" } else { "FAIL" }
@@ -167,25 +248,6 @@ pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
         )
         .map_err(io)?;
     }
-    if let Some(top) = v
-        .spectra
-        .iter()
-        .map(|s| s.speed_m_s)
-        .fold(None, |a: Option<f64>, u| Some(a.map_or(u, |a| a.max(u))))
-    {
-        let mut series = Vec::new();
-        for s in v.spectra.iter().filter(|s| s.speed_m_s == top) {
-            series.push(Series {
-                label: format!("{} time domain", s.dof),
-                points: s.time_domain.clone(),
-            });
-            series.push(Series {
-                label: format!("{} frequency domain", s.dof),
-                points: s.frequency_domain.clone(),
-            });
-        }
-        line_chart(&a.out.join("spectra_overlay.png"), &Chart { title: &format!("Response spectra at {top} m/s: time domain (Welch, mean of records) and frequency domain"), x_label: "frequency n (Hz)", y_label: "S_x(n) (unit²/Hz)", x_scale: Scale::Log, y_scale: Scale::Log, series }).map_err(io)?;
-    }
     if let Some(top) = v.spectra.iter().map(|s| s.speed_m_s).reduce(f64::max) {
         let mut series = Vec::new();
         for s in v.spectra.iter().filter(|s| s.speed_m_s == top) {
@@ -228,6 +290,58 @@ pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
             },
         )
         .map_err(io)?;
+    }
+    if let Some(vx) = &v.vortex {
+        let mut modes: Vec<usize> = vx.checks.iter().map(|k| k.mode).collect();
+        modes.dedup();
+        modes.sort();
+        modes.dedup();
+        let mut series = Vec::new();
+        for &m in &modes {
+            let sel: Vec<_> = vx.checks.iter().filter(|k| k.mode == m).collect();
+            series.push(Series {
+                label: format!("mode {m} frequency domain"),
+                points: sel.iter().map(|k| (k.speed_m_s, k.frequency_domain)).collect(),
+            });
+            series.push(Series {
+                label: format!("mode {m} time domain"),
+                points: sel.iter().map(|k| (k.speed_m_s, k.time_domain_mean)).collect(),
+            });
+        }
+        if !series.is_empty() {
+            line_chart(
+                &a.out.join("vortex_check.png"),
+                &Chart {
+                    title: "Vortex-induced modal RMS: time domain (mean of records) and fixed point",
+                    x_label: "mean wind speed U (m/s)",
+                    y_label: "σ_q (modal units)",
+                    x_scale: Scale::Linear,
+                    y_scale: Scale::Linear,
+                    series,
+                },
+            )
+            .map_err(io)?;
+            let series = vx
+                .running
+                .iter()
+                .map(|(u, m, period, r)| Series {
+                    label: format!("mode {m}, {u:.2} m/s"),
+                    points: r.iter().enumerate().map(|(i, s)| (i as f64 * period, *s)).collect(),
+                })
+                .collect();
+            line_chart(
+                &a.out.join("vortex_running.png"),
+                &Chart {
+                    title: "Running RMS amplitude of the vortex-induced response (first record)",
+                    x_label: "time t (s)",
+                    y_label: "running σ_q (modal units)",
+                    x_scale: Scale::Linear,
+                    y_scale: Scale::Linear,
+                    series,
+                },
+            )
+            .map_err(io)?;
+        }
     }
     println!(
         "{}",

@@ -9,3 +9,4 @@ pub mod statespace;
 pub mod stats;
 pub mod synth;
 pub mod verify;
+pub mod vortex;

@@ -1,13 +1,19 @@
 //! The cross-check of the frequency domain by the time domain (issue 6, item 6): (a) buffeting
 //! RMS of every output DOF against the frequency-domain value and its 95 % sampling interval,
-//! (b) the flutter onset from damping identified on simulated free decays. The time-domain side
-//! uses only `time/`; the frequency-domain values come from `freq/` for the comparison.
+//! (b) the flutter onset from damping identified on simulated free decays, (c) the vortex-induced
+//! response simulated with the amplitude-dependent band-limited loads of [`super::vortex`]
+//! against the frequency-domain fixed point. The time-domain side uses only `time/` (and the
+//! section data of `viv::section`); the frequency-domain values come from `freq/` and
+//! `viv::bridge` for the comparison.
 
 use super::buffeting::simulate;
 use super::integrator::Discrete;
 use super::statespace::{state_matrix, Fits};
 use super::stats::{moments, welch_cross};
 use super::synth::{synthesize, SynthOptions, SynthPath};
+use super::vortex::{simulate as simulate_vortex, VortexOptions, VortexStart};
+use crate::viv::bridge::vortex_modes;
+use crate::viv::Branch;
 use crate::case::Case;
 use crate::freq::flutter::pk_sweep;
 use crate::freq::response::dof_stats;
@@ -50,6 +56,8 @@ pub struct SpectrumOverlay {
 /// The flutter comparison.
 #[derive(Clone, Debug, Serialize)]
 pub struct FlutterCheck {
+    /// Whether check (b) was asked for.
+    pub run: bool,
     pub frequency_domain_m_s: Option<f64>,
     /// (speed, identified damping ratio) of the flutter mode's free decays.
     pub decays: Vec<(f64, f64)>,
@@ -67,13 +75,215 @@ pub struct Verification {
     pub buffeting: Vec<RmsCheck>,
     pub spectra: Vec<SpectrumOverlay>,
     pub flutter: FlutterCheck,
-    /// Vortex lock-in in time: not built yet (issue 6 item 4).
-    pub vortex: Option<()>,
+    /// Vortex lock-in (none when the case has no vortex data or the check was not asked for).
+    pub vortex: Option<VortexVerification>,
 }
 
 impl Verification {
     pub fn pass(&self) -> bool {
-        self.buffeting.iter().all(|c| c.pass) && self.flutter.pass
+        self.buffeting.iter().all(|c| c.pass)
+            && self.flutter.pass
+            && self.vortex.as_ref().is_none_or(|v| v.checks.iter().all(|c| c.pass))
+    }
+}
+
+/// One vortex lock-in comparison: a mode at a speed inside its lock-in band.
+#[derive(Clone, Debug, Serialize)]
+pub struct VortexCheck {
+    pub speed_m_s: f64,
+    /// 1-based.
+    pub mode: usize,
+    pub frequency_hz: f64,
+    /// σ_q of the frequency-domain fixed point (Eq. 86-91) on the section's branch.
+    pub frequency_domain: f64,
+    /// Every stable frequency-domain solution.
+    pub stable_solutions: Vec<f64>,
+    /// Mean over the records of the simulated σ_q, and every record's.
+    pub time_domain_mean: f64,
+    pub records: Vec<f64>,
+    /// Half-width of the 95 % interval of the mean from the records' scatter (t-quantile).
+    pub interval: f64,
+    /// (time − frequency)/frequency.
+    pub relative_error: f64,
+    /// |relative error| ≤ 10 % (the issue's tolerance).
+    pub pass: bool,
+    /// The same at the first output node, in the mode's larger deck DOF there (η in m or θ in
+    /// rad): (node id, DOF, frequency domain, time domain mean) = |φ| × σ_q.
+    pub at_node: Option<(i64, &'static str, f64, f64)>,
+}
+
+/// The vortex lock-in check (c).
+#[derive(Clone, Debug, Serialize)]
+pub struct VortexVerification {
+    pub record_s: f64,
+    pub warmup_s: f64,
+    pub tau_s: f64,
+    pub start: VortexStart,
+    pub checks: Vec<VortexCheck>,
+    /// Running σ_q of the first seed per (speed, mode), once per period from t = 0, and that
+    /// record's period, s.
+    pub running: Vec<(f64, usize, f64, Vec<f64>)>,
+}
+
+/// What [`verify`] runs.
+#[derive(Clone, Debug)]
+pub struct VerifyPlan {
+    /// Speeds of the buffeting check (a); empty: no check (a).
+    pub buffeting_speeds: Vec<f64>,
+    /// Run check (b).
+    pub flutter: bool,
+    /// Run check (c) when the case has vortex data; its speeds (`None`: up to 4 per mode across
+    /// the lock-in band found on the case's wind speeds).
+    pub vortex: bool,
+    pub vortex_speeds: Option<Vec<f64>>,
+    pub seeds: Vec<u64>,
+    /// Buffeting record length (after 100 s dropped) and time step, s.
+    pub record_s: f64,
+    pub dt_s: f64,
+    /// Vortex record length, s (after the warm-up of [`VortexOptions`]).
+    pub vortex_record_s: f64,
+}
+
+/// The speeds of check (c): per mode, the case's wind speeds where the frequency-domain
+/// response exceeds 5 % of that mode's largest, thinned to at most 4 spread over the band.
+pub fn vortex_band_speeds(case: &Case) -> Vec<f64> {
+    let speeds = &case.analysis.wind_speeds_m_s;
+    let avg = case.analysis.averaging_time_s;
+    let resp: Vec<Vec<f64>> = speeds
+        .iter()
+        .map(|&u| {
+            vortex_modes(&case.model, &case.site, u, avg)
+                .iter()
+                .map(|m| m.sigma_q)
+                .collect()
+        })
+        .collect();
+    let mut out: Vec<f64> = Vec::new();
+    for i in 0..case.model.modes.len() {
+        let top = resp.iter().map(|r| r[i]).fold(0.0, f64::max);
+        if top <= 0.0 {
+            continue;
+        }
+        let band: Vec<f64> = speeds
+            .iter()
+            .zip(&resp)
+            .filter(|(_, r)| r[i] > 0.05 * top)
+            .map(|(u, _)| *u)
+            .collect();
+        let k = band.len().min(4);
+        for j in 0..k {
+            let idx = if k == 1 { 0 } else { j * (band.len() - 1) / (k - 1) };
+            out.push(band[idx]);
+        }
+    }
+    out.sort_by(f64::total_cmp);
+    out.dedup();
+    out
+}
+
+/// Check (c): at each speed, every mode with a frequency-domain response above 1 % of its
+/// largest over `speeds` is simulated with each seed and compared (Eq. 78-91 in time and in
+/// frequency).
+pub fn vortex_check(
+    case: &Case,
+    speeds: &[f64],
+    seeds: &[u64],
+    record_s: f64,
+    mut progress: impl FnMut(),
+) -> Option<VortexVerification> {
+    let model = &case.model;
+    if !model.members.iter().any(|m| m.viv.is_some()) {
+        return None;
+    }
+    let avg = case.analysis.averaging_time_s;
+    let upper = model
+        .members
+        .iter()
+        .filter_map(|m| m.viv.as_ref())
+        .any(|s| s.branch == Branch::Upper);
+    let start = if upper {
+        VortexStart::Above
+    } else {
+        VortexStart::Rest
+    };
+    let fd: Vec<_> = speeds
+        .iter()
+        .map(|&u| vortex_modes(model, &case.site, u, avg))
+        .collect();
+    let top: Vec<f64> = (0..model.modes.len())
+        .map(|i| fd.iter().map(|f| f[i].sigma_q).fold(0.0, f64::max))
+        .collect();
+    let mut out = VortexVerification {
+        record_s,
+        warmup_s: 0.0,
+        tau_s: 0.0,
+        start,
+        checks: vec![],
+        running: vec![],
+    };
+    for (&u, f) in speeds.iter().zip(&fd) {
+        let mut recs: Vec<Vec<super::vortex::VortexRecord>> = Vec::new();
+        for &s in seeds {
+            let opt = VortexOptions {
+                record_s,
+                seed: s,
+                start,
+                ..Default::default()
+            };
+            recs.push(simulate_vortex(model, &case.site, u, &opt));
+            progress();
+        }
+        for (k, r0) in recs[0].iter().enumerate() {
+            let i = r0.mode - 1;
+            let fm = &f[i];
+            if top[i] <= 0.0 || fm.sigma_q < 0.01 * top[i] {
+                continue;
+            }
+            out.warmup_s = out.warmup_s.max(r0.warmup_s);
+            out.tau_s = out.tau_s.max(r0.tau_s);
+            let records: Vec<f64> = recs.iter().map(|r| r[k].sigma_q).collect();
+            let n = records.len() as f64;
+            let mean = records.iter().sum::<f64>() / n;
+            let sd = (records.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0))
+                .sqrt();
+            let rel = (mean - fm.sigma_q) / fm.sigma_q;
+            out.running
+                .push((u, r0.mode, r0.dt_s * VortexOptions::default().steps_per_period as f64, r0.running.clone()));
+            out.checks.push(VortexCheck {
+                speed_m_s: u,
+                mode: r0.mode,
+                frequency_hz: fm.frequency_hz,
+                frequency_domain: fm.sigma_q,
+                stable_solutions: fm.stable_solutions.clone(),
+                time_domain_mean: mean,
+                records,
+                interval: student_t95(seeds.len()) * sd / n.sqrt(),
+                relative_error: rel,
+                pass: rel.abs() <= 0.10,
+                at_node: case.analysis.output_nodes.first().map(|&node| {
+                    let phi = |d: usize| model.modes.shapes[(3 * node + d, i)].abs();
+                    let d = if phi(2) > phi(1) { 2 } else { 1 };
+                    (
+                        model.nodes[node].id,
+                        ["xi", "eta", "theta"][d],
+                        phi(d) * fm.sigma_q,
+                        phi(d) * mean,
+                    )
+                }),
+            });
+        }
+    }
+    Some(out)
+}
+
+/// The two-sided 95 % quantile of Student's t with k − 1 degrees of freedom (k records).
+fn student_t95(k: usize) -> f64 {
+    const T: [f64; 10] = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228];
+    match k {
+        0 | 1 => f64::INFINITY,
+        k if k - 2 < T.len() => T[k - 2],
+        k if k <= 31 => 2.045,
+        _ => 1.96,
     }
 }
 
@@ -113,15 +323,17 @@ pub fn free_decay_damping(case: &Case, fits: &Fits, speed: f64, mode: usize, per
     -slope / wd
 }
 
-/// Runs the checks at `speeds` with `seeds` records of `record_s` (plus 100 s dropped) at `dt_s`.
-pub fn verify(
-    case: &Case,
-    speeds: &[f64],
-    seeds: &[u64],
-    record_s: f64,
-    dt_s: f64,
-    mut progress: impl FnMut(usize, usize),
-) -> Verification {
+/// Runs the checks of `plan`; `progress(done, total)` counts records.
+pub fn verify(case: &Case, plan: &VerifyPlan, mut progress: impl FnMut(usize, usize)) -> Verification {
+    let speeds = &plan.buffeting_speeds[..];
+    let seeds = &plan.seeds[..];
+    let (record_s, dt_s) = (plan.record_s, plan.dt_s);
+    let has_viv = case.model.members.iter().any(|m| m.viv.is_some());
+    let vortex_speeds = if plan.vortex && has_viv {
+        plan.vortex_speeds.clone().unwrap_or_else(|| vortex_band_speeds(case))
+    } else {
+        vec![]
+    };
     let top = speeds
         .iter()
         .cloned()
@@ -131,7 +343,7 @@ pub fn verify(
     let model = &case.model;
     let m = model.modes.len();
     let drop_s = 100.0;
-    let total = speeds.len() * seeds.len() + 1;
+    let total = (speeds.len() + vortex_speeds.len()) * seeds.len() + 1;
     let mut done = 0;
     // Frequency domain over the band the records hold.
     let mut fc = case.clone();
@@ -247,14 +459,21 @@ pub fn verify(
     }
     // Flutter: the frequency-domain onset, then free decays from 0.9 to 1.1 of it.
     let grid: Vec<f64> = (1..=40).map(|i| 1.3 * top * i as f64 / 40.0).collect();
-    let (_, onset) = pk_sweep(model, &case.site, &grid, 0.25, |_| ());
+    let onset = if plan.flutter {
+        pk_sweep(model, &case.site, &grid, 0.25, |_| ()).1
+    } else {
+        None
+    };
     let mut flutter = FlutterCheck {
+        run: plan.flutter,
         frequency_domain_m_s: onset.map(|o| o.speed_m_s),
         decays: vec![],
         time_domain_m_s: None,
         pass: false,
     };
-    if let Some(o) = onset {
+    if !plan.flutter {
+        flutter.pass = true;
+    } else if let Some(o) = onset {
         for k in 0..=8 {
             let u = o.speed_m_s * (0.9 + 0.025 * k as f64);
             let z = free_decay_damping(case, &fits, u, o.mode, 60.0);
@@ -273,6 +492,14 @@ pub fn verify(
     } else {
         flutter.pass = true; // nothing to compare below the top speed
     }
+    let vortex = if vortex_speeds.is_empty() {
+        None
+    } else {
+        vortex_check(case, &vortex_speeds, seeds, plan.vortex_record_s, || {
+            done += 1;
+            progress(done, total)
+        })
+    };
     progress(total, total);
     Verification {
         seeds: seeds.to_vec(),
@@ -282,6 +509,6 @@ pub fn verify(
         buffeting,
         spectra,
         flutter,
-        vortex: None,
+        vortex,
     }
 }
