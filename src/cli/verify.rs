@@ -156,8 +156,17 @@ pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
                 r.time_domain_mean,
                 r.peak_factor_frequency_domain,
                 r.peak_factor_time_domain,
-                if r.pass { "pass" } else { "FAIL" }
+                if !r.outside_table.is_empty() {
+                    format!("n/a: modes {:?} outside the derivative table", r.outside_table)
+                } else if r.pass {
+                    "pass".into()
+                } else {
+                    "FAIL".into()
+                }
             );
+        }
+        if v.buffeting.iter().any(|r| !r.outside_table.is_empty()) {
+            md += "\nn/a: at that speed some modes' reduced velocity U/(nB) lies outside a member's derivative table. The frequency domain holds the table's end values there (as the data prescribe); the rational fit of the time domain cannot represent held values and extrapolates its own way, so the two domains solve different aerodynamics and the line is informative only.\n";
         }
         md += "\n![RMS](rms_check.png)\n\nResponse spectra of the first output node at the highest speed: the records' Welch estimate over the frequency-domain S_x(n).\n\n![spectra](spectra_overlay.png)\n\n";
     }

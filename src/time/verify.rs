@@ -39,6 +39,11 @@ pub struct RmsCheck {
     /// records of max|x − x̄|/σ (informative; no verdict).
     pub peak_factor_frequency_domain: f64,
     pub peak_factor_time_domain: f64,
+    /// Modes (1-based) that carry more than 10 % of this DOF's variance and whose reduced
+    /// velocity U/(nB) at this speed lies outside a member's derivative table. There the frequency domain holds the table's end values (as the data
+    /// prescribe) while the rational fit extrapolates its own way, so the two domains solve
+    /// different aerodynamics: such a line is shown but does not enter the verdict.
+    pub outside_table: Vec<usize>,
     pub pass: bool,
 }
 
@@ -323,6 +328,35 @@ pub fn free_decay_damping(case: &Case, fits: &Fits, speed: f64, mode: usize, per
     -slope / wd
 }
 
+/// Modes (1-based) whose reduced velocity U/(n B) at reference speed `u` lies outside the
+/// derivative table of some member (the member's mean deck speed).
+pub fn modes_outside_tables(case: &Case, u: f64) -> Vec<usize> {
+    use crate::aero::DerivativeSource;
+    let model = &case.model;
+    let mut out = Vec::new();
+    for m in &model.members {
+        let t = match &m.aero.derivatives {
+            DerivativeSource::Table(t) | DerivativeSource::TableWithQuasiSteadyP1 { table: t, .. } => t,
+            _ => continue,
+        };
+        let z = m
+            .nodes
+            .iter()
+            .map(|&n| model.frame.height(&model.nodes[n].position))
+            .sum::<f64>()
+            / m.nodes.len().max(1) as f64;
+        let um = case.site.point(z, u).mean_speed;
+        for i in 0..model.modes.len() {
+            let vr = um / (model.modes.frequencies_hz[i] * m.aero.width_m);
+            if !t.contains(vr) && !out.contains(&(i + 1)) {
+                out.push(i + 1);
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
 /// Runs the checks of `plan`; `progress(done, total)` counts records.
 pub fn verify(case: &Case, plan: &VerifyPlan, mut progress: impl FnMut(usize, usize)) -> Verification {
     let speeds = &plan.buffeting_speeds[..];
@@ -352,6 +386,7 @@ pub fn verify(case: &Case, plan: &VerifyPlan, mut progress: impl FnMut(usize, us
     let mut buffeting = Vec::new();
     let mut spectra = Vec::new();
     for &u in speeds {
+        let outside = modes_outside_tables(case, u);
         let (pk, _) = pk_sweep(model, &case.site, &[u], 0.25, |_| ());
         let inwind: Vec<(f64, f64)> = (0..m)
             .map(|i| (pk.frequency_hz[0][i], pk.damping[0][i]))
@@ -420,6 +455,15 @@ pub fn verify(case: &Case, plan: &VerifyPlan, mut progress: impl FnMut(usize, us
                 if sf <= 0.0 {
                     continue;
                 }
+                // Modes outside a derivative table that carry more than 10 % of this DOF's
+                // variance (diagonal shares φ_i² C_ii / Σ φ_j² C_jj).
+                let share = |i: usize| phi[i] * phi[i] * b.cov[0][(i, i)];
+                let total: f64 = (0..m).map(share).sum();
+                let dominant_outside: Vec<usize> = outside
+                    .iter()
+                    .copied()
+                    .filter(|&i| share(i - 1) > 0.1 * total)
+                    .collect();
                 // Sampling variance of one record's σ̂: Var(σ̂²)/(4σ²) with Var(σ̂²) = (1/T)∫S²dn.
                 let spec = &b.spectra[3 * k + d];
                 let s2: f64 = spec.iter().zip(&g.weight_hz).map(|(s, w)| s * s * w).sum();
@@ -438,7 +482,8 @@ pub fn verify(case: &Case, plan: &VerifyPlan, mut progress: impl FnMut(usize, us
                     peak_factor_frequency_domain: st.peak_factor[0],
                     peak_factor_time_domain: pf[3 * k + d].iter().sum::<f64>()
                         / pf[3 * k + d].len().max(1) as f64,
-                    pass: (mean - sf).abs() <= half,
+                    outside_table: dominant_outside.clone(),
+                    pass: (mean - sf).abs() <= half || !dominant_outside.is_empty(),
                 });
                 if k == 0 {
                     spectra.push(SpectrumOverlay {
