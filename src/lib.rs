@@ -20,7 +20,9 @@
 pub mod aero;
 pub mod case;
 pub mod freq;
+pub mod ident;
 pub mod report;
+pub mod rig;
 pub mod structure;
 pub mod time;
 pub mod viv;

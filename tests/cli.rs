@@ -82,7 +82,7 @@ fn help_is_complete() {
     let o = spanwind(&["--help"]);
     let h = String::from_utf8_lossy(&o.stdout);
     assert!(h.contains("wind") && h.contains("check"));
-    for sub in ["wind", "check", "run", "flutter", "viv", "synth", "verify"] {
+    for sub in ["wind", "check", "run", "flutter", "viv", "synth", "verify", "rig", "identify"] {
         let o = spanwind(&[sub, "--help"]);
         assert!(o.status.success());
         assert!(String::from_utf8_lossy(&o.stdout).len() > 200);
@@ -392,4 +392,42 @@ fn verify_runs_the_vortex_check_on_its_own() {
         out.to_str().unwrap(),
     ]);
     assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn rig_records_and_identify_reads_them_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("r");
+    let o = spanwind(&[
+        "rig",
+        "data/karkinen-rig/rig.toml",
+        "--speeds",
+        "10,20",
+        "--repeats",
+        "2",
+        "--record",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let n = std::fs::read_dir(&out).unwrap().count();
+    assert_eq!(n, 4);
+    let o = spanwind(&["identify", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("H1* (true)"));
+    for f in ["identified.csv", "derivatives.csv", "identify.json", "derivatives_h.png", "derivatives_a.png", "damping.png", "fit.png"] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    let d = std::fs::read_to_string(out.join("derivatives.csv")).unwrap();
+    assert_eq!(d.lines().count(), 3);
+    // Bad inputs: an unknown rig field, and a folder with no records.
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "preset = \"karkinen\"\n[rig]\nmass = 3\n").unwrap();
+    let o = spanwind(&["rig", bad.to_str().unwrap(), "--speeds", "10", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("bad.toml"));
+    let o = spanwind(&["identify", dir.path().to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no record_*.csv"));
 }

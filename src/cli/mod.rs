@@ -3,7 +3,9 @@
 
 mod check;
 mod flutter;
+mod identify;
 mod progress;
+mod rig;
 mod run;
 mod synth;
 mod verify;
@@ -39,6 +41,8 @@ enum Command {
     Viv(viv::VivArgs),
     Synth(synth::SynthArgs),
     Verify(verify::VerifyArgs),
+    Rig(rig::RigArgs),
+    Identify(identify::IdentifyArgs),
 }
 
 /// Runs the command line; returns the process exit code (0 ok, 1 a failed check, 2 bad input).
@@ -57,6 +61,8 @@ pub fn run() -> i32 {
         Command::Flutter(a) => flutter::run(a),
         Command::Run(a) => run::run(a),
         Command::Viv(a) => viv::run(a),
+        Command::Rig(a) => rig::run(a),
+        Command::Identify(a) => identify::run(a),
         Command::Verify(a) => match verify::run(a) {
             Ok(code) => return code,
             Err(e) => Err(e),

@@ -61,7 +61,7 @@ pub enum Check {
     Vortex,
 }
 
-fn parse_speeds(s: &str) -> Option<Vec<f64>> {
+pub fn parse_speeds(s: &str) -> Option<Vec<f64>> {
     if s.contains(':') {
         let p: Vec<f64> = s
             .split(':')

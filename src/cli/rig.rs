@@ -1,0 +1,161 @@
+//! `spanwind rig`: synthetic trigger-release records of the section-model rig.
+
+use super::progress::Progress;
+use super::verify::parse_speeds;
+use super::CliError;
+use clap::Args;
+use serde::Deserialize;
+use spanwind::report::write_atomic;
+use spanwind::rig::{run as run_test, Instruments, Rig, Simulator};
+use std::path::{Path, PathBuf};
+
+/// Simulate the section-model rig of thesis §4.1 (rapier3d rigid body on eight inclined springs,
+/// own spring/damper/self-excited forces, one solver iteration per step): for every flow speed
+/// and repeat, lift the leeward edge, release, and record the two accelerometers through the
+/// measuring chain (averaging, sampling, 16-bit quantisation, noise, gain error).
+///
+/// Writes DIR/record_<U>ms_<repeat>.csv (metadata with the true derivatives in its '#' lines)
+/// for `spanwind identify DIR`. Repeat k uses seed SEED + k (noise and excitation streams).
+#[derive(Args, Debug)]
+pub struct RigArgs {
+    /// The rig file (TOML): `preset = "karkinen"` and optional [rig], [instruments] tables with
+    /// the fields of the README's rig-file reference.
+    rig: PathBuf,
+    /// Flow speeds, m/s: "a:b:step" or "u1,u2,...".
+    #[arg(long)]
+    speeds: String,
+    /// Repeats per speed.
+    #[arg(long, default_value_t = 5)]
+    repeats: u64,
+    /// Record length after the release, s.
+    #[arg(long, default_value_t = 6.0)]
+    record: f64,
+    /// Simulator: rapier (the rig) or state-space (the exact linear reference).
+    #[arg(long, value_enum, default_value_t = Sim::Rapier)]
+    simulator: Sim,
+    /// First seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Output folder.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub enum Sim {
+    Rapier,
+    StateSpace,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RigFile {
+    preset: String,
+    #[serde(default)]
+    rig: RigOverrides,
+    #[serde(default)]
+    instruments: Option<Instruments>,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct RigOverrides {
+    length_m: Option<f64>,
+    width_m: Option<f64>,
+    mass_kg_m: Option<f64>,
+    inertia_kg_m2_m: Option<f64>,
+    frequency_hz: Option<[f64; 2]>,
+    damping: Option<[f64; 2]>,
+    trigger_lift_m: Option<f64>,
+    spring_angle_deg: Option<f64>,
+}
+
+/// Reads a rig file; every problem names the file and the field.
+pub fn load_rig(path: &Path) -> Result<(Rig, Instruments), CliError> {
+    let at = |what: String| CliError::Input(format!("{}: {what}", path.display()));
+    let text = std::fs::read_to_string(path).map_err(|e| at(format!("cannot read ({e})")))?;
+    let f: RigFile = toml::from_str(&text).map_err(|e| at(e.to_string()))?;
+    if f.preset != "karkinen" {
+        return Err(at(format!("preset: '{}'; expected \"karkinen\"", f.preset)));
+    }
+    let mut rig = Rig::karkinen();
+    let o = &f.rig;
+    let pos = |name: &str, v: f64| {
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(at(format!("rig.{name}: {v}; expected a positive number")))
+        }
+    };
+    if let Some(v) = o.length_m { rig.length_m = pos("length_m", v)?; }
+    if let Some(v) = o.width_m { rig.width_m = pos("width_m", v)?; }
+    if let Some(v) = o.mass_kg_m { rig.mass_kg_m = pos("mass_kg_m", v)?; }
+    if let Some(v) = o.inertia_kg_m2_m { rig.inertia_kg_m2_m = pos("inertia_kg_m2_m", v)?; }
+    if let Some(v) = o.frequency_hz {
+        rig.frequency_hz = [pos("frequency_hz", v[0])?, pos("frequency_hz", v[1])?];
+    }
+    if let Some(v) = o.damping {
+        for z in v {
+            if !(z.is_finite() && (0.0..1.0).contains(&z)) {
+                return Err(at(format!("rig.damping: {z}; expected a ratio in [0, 1)")));
+            }
+        }
+        rig.damping = v;
+    }
+    if let Some(v) = o.trigger_lift_m { rig.trigger_lift_m = pos("trigger_lift_m", v)?; }
+    if let Some(v) = o.spring_angle_deg {
+        if !(v.is_finite() && (0.0..80.0).contains(&v)) {
+            return Err(at(format!("rig.spring_angle_deg: {v}; expected 0 to 80")));
+        }
+        rig.spring_angle_rad = v.to_radians();
+    }
+    let inst = f.instruments.unwrap_or_default();
+    if !(inst.offset_m > 0.0 && inst.sample_rate_hz > 0.0 && inst.averaging >= 1 && inst.bits <= 32) {
+        return Err(at("instruments: expected offset_m > 0, sample_rate_hz > 0, averaging ≥ 1, bits ≤ 32".into()));
+    }
+    Ok((rig, inst))
+}
+
+pub fn run(a: RigArgs) -> Result<(), CliError> {
+    let (rig, inst) = load_rig(&a.rig)?;
+    let speeds = parse_speeds(&a.speeds)
+        .filter(|v| !v.is_empty() && v.iter().all(|u| u.is_finite() && *u >= 0.0))
+        .ok_or_else(|| CliError::Input(format!("--speeds: '{}'; expected \"a:b:step\" or a comma list of speeds ≥ 0 in m/s", a.speeds)))?;
+    if !(a.record.is_finite() && a.record > 0.0 && a.repeats >= 1) {
+        return Err(CliError::Input("--record > 0 s and --repeats ≥ 1 are expected".into()));
+    }
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| CliError::Input(format!("{}: cannot create the output folder ({e})", a.out.display())))?;
+    let sim = match a.simulator {
+        Sim::Rapier => Simulator::Rapier,
+        Sim::StateSpace => Simulator::StateSpace,
+    };
+    let mut bar = Progress::new();
+    let total = speeds.len() * a.repeats as usize;
+    let mut done = 0;
+    let mut skipped = Vec::new();
+    for &u in &speeds {
+        for k in 0..a.repeats {
+            let seed = a.seed + k;
+            match run_test(&rig, &inst, u, seed, sim, None, a.record) {
+                Some(r) => {
+                    let name = format!("record_{u:05.1}ms_{k:02}.csv");
+                    write_atomic(&a.out.join(name), r.to_csv().as_bytes())
+                        .map_err(|e| CliError::Input(e.to_string()))?;
+                }
+                None => {
+                    skipped.push(u);
+                    break;
+                }
+            }
+            done += 1;
+            bar.set("records", done, total);
+        }
+    }
+    bar.finish();
+    for u in skipped {
+        eprintln!("warning: {u} m/s is at or beyond flutter of the rig: no free decay, no record");
+    }
+    println!("records in {}", a.out.display());
+    Ok(())
+}
