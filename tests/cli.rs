@@ -416,7 +416,7 @@ fn rig_records_and_identify_reads_them_back() {
     let o = spanwind(&["identify", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stdout).contains("H1* (true)"));
-    for f in ["identified.csv", "derivatives.csv", "identify.json", "derivatives_h.png", "derivatives_a.png", "damping.png", "fit.png"] {
+    for f in ["identified.csv", "derivatives.csv", "identify.json", "derivatives_h.png", "derivatives_a.png", "damping.png", "fit_heave.png", "fit_torsion.png"] {
         assert!(out.join(f).is_file(), "{f}");
     }
     let d = std::fs::read_to_string(out.join("derivatives.csv")).unwrap();

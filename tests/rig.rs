@@ -138,3 +138,22 @@ fn records_round_trip_through_csv_and_bad_ones_are_named() {
     let e = Record::from_csv(&bad).unwrap_err().to_string();
     assert!(e.contains("line") && e.contains("three numbers"), "{e}");
 }
+
+#[test]
+fn turbulence_keeps_the_model_moving_after_the_decay() {
+    // A free decay dies out; with turbulence (σ_w/U = 5 %) the last second stays excited, in
+    // rapier and in the state space alike.
+    let rig = Rig::karkinen();
+    let inst = Instruments { bits: 0, ..Default::default() };
+    let ex = sim::Excitation { turbulence_intensity_w: 0.05, turbulence_scale_m: 0.5, ..Default::default() };
+    let tail_rms = |r: &Record| {
+        let n = r.samples.len();
+        let s = &r.samples[n - 300..];
+        (s.iter().map(|v| v[0] * v[0]).sum::<f64>() / s.len() as f64).sqrt()
+    };
+    for simulator in [Simulator::Rapier, Simulator::StateSpace] {
+        let free = run(&rig, &inst, 30.0, 1, simulator, None, 6.0).unwrap();
+        let turb = run(&rig, &inst, 30.0, 1, simulator, Some(&ex), 6.0).unwrap();
+        assert!(tail_rms(&turb) > 10.0 * tail_rms(&free), "{simulator:?}");
+    }
+}

@@ -15,8 +15,10 @@ use std::path::PathBuf;
 /// consistent with the trigger (Eq. 116), the matrix logarithm and Eq. 110, then Eq. 100.
 ///
 /// Writes DIR/identified.csv (every record), DIR/derivatives.csv (mean and standard deviation
-/// over the repeats per speed, with the truth), DIR/identify.json, DIR/derivatives_h.png,
-/// DIR/derivatives_a.png (against U/(nB)), DIR/damping.png (Fig. 16) and DIR/fit.png (Fig. 17).
+/// over the repeats per speed, with the truth), DIR/accuracy.csv (errors relative to each
+/// derivative's range over the speeds), DIR/identify.json, DIR/derivatives_h.png,
+/// DIR/derivatives_a.png (against U/(nB)), DIR/damping.png (Fig. 16), DIR/fit_heave.png and DIR/fit_torsion.png (Fig. 17: the
+/// first 2 s of the record at the highest speed).
 #[derive(Args, Debug)]
 pub struct IdentifyArgs {
     /// Folder written by `spanwind rig`.
@@ -33,6 +35,11 @@ pub struct IdentifyArgs {
     /// Ideal FFT band-pass "lo:hi" in Hz (default: none; see the README on why).
     #[arg(long)]
     band: Option<String>,
+    /// Average blocks of this many samples first (keeps Eq. 104 exact, divides white-noise
+    /// variance by it). 3 takes the thesis's 300 Hz to 100 Hz, still 7.7 samples per period of
+    /// a 13 Hz torsion mode.
+    #[arg(long, default_value_t = 3)]
+    decimate: usize,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
@@ -60,6 +67,7 @@ pub fn run(a: IdentifyArgs) -> Result<(), CliError> {
         band_hz: band,
         shift_s: a.shift.max(0.0),
         samples: a.samples,
+        decimate: a.decimate.max(1),
         ..Default::default()
     };
     let mut files: Vec<PathBuf> = std::fs::read_dir(&a.dir)
@@ -78,6 +86,10 @@ pub fn run(a: IdentifyArgs) -> Result<(), CliError> {
         let text = std::fs::read_to_string(f).map_err(|e| CliError::Input(format!("{}: {e}", f.display())))?;
         let rec = Record::from_csv(&text).map_err(|e| CliError::Input(format!("{}: {e}", f.display())))?;
         match identify(&rec, &opt) {
+            Ok(id) if !id.converged => eprintln!(
+                "warning: {}: the IV iterations did not converge; left out",
+                f.display()
+            ),
             Ok(id) => results.push((rec, id)),
             Err(e) => eprintln!("warning: {}: not identified: {e}", f.display()),
         }
@@ -140,6 +152,20 @@ pub fn run(a: IdentifyArgs) -> Result<(), CliError> {
         table += "\n";
     }
     write_atomic(&a.dir.join("derivatives.csv"), csv.as_bytes()).map_err(io)?;
+    // Accuracy against the truth, relative to each derivative's range over the test (the
+    // issue's measure): the largest error of a speed's mean, and the mean scatter.
+    let mut acc = String::from("derivative,range,max_error_of_mean,max_error_of_mean_rel_range,mean_sd_rel_range\n");
+    table += "\naccuracy (relative to each derivative's true range over the speeds):\n";
+    for k in 0..8 {
+        let tr: Vec<f64> = rows.iter().map(|r| r.truth[k]).collect();
+        let range = tr.iter().cloned().fold(f64::MIN, f64::max) - tr.iter().cloned().fold(f64::MAX, f64::min);
+        let err = rows.iter().map(|r| (r.mean[k] - r.truth[k]).abs()).fold(0.0, f64::max);
+        let sd = rows.iter().map(|r| r.sd[k]).sum::<f64>() / rows.len() as f64;
+        let rel = |v: f64| if range > 0.0 { v / range } else { f64::NAN };
+        acc += &format!("{},{:.6},{:.6},{:.6},{:.6}\n", NAMES[k], range, err, rel(err), rel(sd));
+        table += &format!("  {}*: largest error of the mean {:.3} % of range, mean scatter {:.3} %\n", NAMES[k], 100.0 * rel(err), 100.0 * rel(sd));
+    }
+    write_atomic(&a.dir.join("accuracy.csv"), acc.as_bytes()).map_err(io)?;
     write_atomic(
         &a.dir.join("identify.json"),
         serde_json::to_string_pretty(&results.iter().map(|r| &r.1).collect::<Vec<_>>()).unwrap_or_default().as_bytes(),
@@ -162,15 +188,19 @@ pub fn run(a: IdentifyArgs) -> Result<(), CliError> {
     line_chart(&a.dir.join("damping.png"), &Chart { title: "In-wind damping ratios (Fig. 16)", x_label: "flow speed U (m/s)", y_label: "damping ratio", x_scale: Scale::Linear, y_scale: Scale::Linear, series }).map_err(io)?;
     let last = results.iter().max_by(|x, y| x.1.speed_m_s.total_cmp(&y.1.speed_m_s)).unwrap();
     let id = &last.1;
-    let pts = |v: &Vec<[f64; 2]>, d: usize| v.iter().enumerate().take(600).map(|(i, x)| (i as f64 * id.dt_s, x[d])).collect::<Vec<_>>();
-    let series = vec![
-        Series { label: "heave measured (m/s²)".into(), points: pts(&id.measured, 0) },
-        Series { label: "heave fitted".into(), points: pts(&id.fitted, 0) },
-        Series { label: "torsion measured (rad/s²)".into(), points: pts(&id.measured, 1) },
-        Series { label: "torsion fitted".into(), points: pts(&id.fitted, 1) },
-    ];
-    let title = format!("Measured and fitted accelerations at {} m/s (Fig. 17)", id.speed_m_s);
-    line_chart(&a.dir.join("fit.png"), &Chart { title: &title, x_label: "time after the trigger (s)", y_label: "acceleration", x_scale: Scale::Linear, y_scale: Scale::Linear, series }).map_err(io)?;
+    let pts = |v: &Vec<[f64; 2]>, d: usize| {
+        let n = (2.0 / id.dt_s) as usize;
+        v.iter().enumerate().take(n).map(|(i, x)| (i as f64 * id.dt_s, x[d])).collect::<Vec<_>>()
+    };
+    for (d, file, what, unit) in [(0, "fit_heave.png", "heave", "m/s²"), (1, "fit_torsion.png", "torsion", "rad/s²")] {
+        let series = vec![
+            Series { label: format!("{what} measured"), points: pts(&id.measured, d) },
+            Series { label: format!("{what} fitted (IV model response)"), points: pts(&id.fitted, d) },
+        ];
+        let title = format!("Measured and fitted {what} acceleration at {} m/s (Fig. 17)", id.speed_m_s);
+        let y = format!("{what} acceleration ({unit})");
+        line_chart(&a.dir.join(file), &Chart { title: &title, x_label: "time after the trigger (s)", y_label: &y, x_scale: Scale::Linear, y_scale: Scale::Linear, series }).map_err(io)?;
+    }
     super::print_stdout(&table);
     Ok(())
 }

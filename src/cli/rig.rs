@@ -18,8 +18,11 @@ use std::path::{Path, PathBuf};
 /// for `spanwind identify DIR`. Repeat k uses seed SEED + k (noise and excitation streams).
 #[derive(Args, Debug)]
 pub struct RigArgs {
-    /// The rig file (TOML): `preset = "karkinen"` and optional [rig], [instruments] tables with
-    /// the fields of the README's rig-file reference.
+    /// The rig file (TOML): `preset = "karkinen"` and optional tables [rig] (length_m, width_m,
+    /// mass_kg_m, inertia_kg_m2_m, frequency_hz, damping, trigger_lift_m, spring_angle_deg),
+    /// [instruments] (offset_m, averaging, sample_rate_hz, bits, range_m_s2, snr_db, gain_error)
+    /// and [excitation] (turbulence_intensity_w, turbulence_scale_m, vortex_c_rms, strouhal);
+    /// see data/karkinen-rig/rig.toml and the README.
     rig: PathBuf,
     /// Flow speeds, m/s: "a:b:step" or "u1,u2,...".
     #[arg(long)]
@@ -55,6 +58,8 @@ struct RigFile {
     rig: RigOverrides,
     #[serde(default)]
     instruments: Option<Instruments>,
+    #[serde(default)]
+    excitation: Option<spanwind::rig::sim::Excitation>,
 }
 
 #[derive(Deserialize, Default)]
@@ -71,7 +76,9 @@ struct RigOverrides {
 }
 
 /// Reads a rig file; every problem names the file and the field.
-pub fn load_rig(path: &Path) -> Result<(Rig, Instruments), CliError> {
+pub fn load_rig(
+    path: &Path,
+) -> Result<(Rig, Instruments, Option<spanwind::rig::sim::Excitation>), CliError> {
     let at = |what: String| CliError::Input(format!("{}: {what}", path.display()));
     let text = std::fs::read_to_string(path).map_err(|e| at(format!("cannot read ({e})")))?;
     let f: RigFile = toml::from_str(&text).map_err(|e| at(e.to_string()))?;
@@ -113,11 +120,19 @@ pub fn load_rig(path: &Path) -> Result<(Rig, Instruments), CliError> {
     if !(inst.offset_m > 0.0 && inst.sample_rate_hz > 0.0 && inst.averaging >= 1 && inst.bits <= 32) {
         return Err(at("instruments: expected offset_m > 0, sample_rate_hz > 0, averaging ≥ 1, bits ≤ 32".into()));
     }
-    Ok((rig, inst))
+    if let Some(e) = &f.excitation {
+        let ok = [e.turbulence_intensity_w, e.turbulence_scale_m, e.vortex_c_rms[0], e.vortex_c_rms[1], e.strouhal]
+            .iter()
+            .all(|v| v.is_finite() && *v >= 0.0);
+        if !ok {
+            return Err(at("excitation: every field must be a finite number ≥ 0".into()));
+        }
+    }
+    Ok((rig, inst, f.excitation))
 }
 
 pub fn run(a: RigArgs) -> Result<(), CliError> {
-    let (rig, inst) = load_rig(&a.rig)?;
+    let (rig, inst, excitation) = load_rig(&a.rig)?;
     let speeds = parse_speeds(&a.speeds)
         .filter(|v| !v.is_empty() && v.iter().all(|u| u.is_finite() && *u >= 0.0))
         .ok_or_else(|| CliError::Input(format!("--speeds: '{}'; expected \"a:b:step\" or a comma list of speeds ≥ 0 in m/s", a.speeds)))?;
@@ -137,7 +152,7 @@ pub fn run(a: RigArgs) -> Result<(), CliError> {
     for &u in &speeds {
         for k in 0..a.repeats {
             let seed = a.seed + k;
-            match run_test(&rig, &inst, u, seed, sim, None, a.record) {
+            match run_test(&rig, &inst, u, seed, sim, excitation.as_ref(), a.record) {
                 Some(r) => {
                     let name = format!("record_{u:05.1}ms_{k:02}.csv");
                     write_atomic(&a.out.join(name), r.to_csv().as_bytes())

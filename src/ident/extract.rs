@@ -35,6 +35,11 @@ pub struct IdentOptions {
     /// Still-air circular frequencies (rad/s) and damping ratios that Eq. 100 subtracts; `None`:
     /// the record's nominal rig data.
     pub still_air: Option<([f64; 2], [f64; 2])>,
+    /// Block averaging of this many samples before the identification (1: none). A block mean
+    /// of a free decay is again a sum of the same damped exponentials, so Eq. 104 stays exact at
+    /// the coarser step, while white noise loses a factor `decimate` in variance (as the
+    /// converter's own averaging of 100 readings does).
+    pub decimate: usize,
     /// IV iterations and their relative tolerance on [F1 F2].
     pub max_iterations: usize,
     pub tolerance: f64,
@@ -50,6 +55,7 @@ impl Default for IdentOptions {
             shift_s: 0.0,
             samples: None,
             still_air: None,
+            decimate: 3,
             max_iterations: 100,
             tolerance: 1e-10,
             initial_condition_iterations: 4,
@@ -114,12 +120,9 @@ pub fn system_matrix(f: &Arma, dt: f64) -> Option<Matrix4<f64>> {
 /// The accelerations (Ẍ) at samples 0..n from the initial state `y_b` at the trigger shifted
 /// by `shift` samples (Eq. 99, 101, 116): Ẍ_k = lower half of A B^(k+shift) Y_b, with Ẍ_{−1}
 /// = lower half of A B⁻¹ Y_b when shift = 0.
-fn consistent_start(a: &Matrix4<f64>, dt: f64, y_b: Vector4<f64>, shift: usize) -> ([f64; 2], [f64; 2]) {
+fn consistent_start(a: &Matrix4<f64>, dt: f64, y_b: Vector4<f64>, shift: f64) -> ([f64; 2], [f64; 2]) {
     let b = (a * dt).exp();
-    let mut y = y_b;
-    for _ in 0..shift {
-        y = b * y;
-    }
+    let y = (a * (dt * shift)).exp() * y_b;
     let d0 = a * y;
     let d1 = a * (b * y);
     ([d0[2], d0[3]], [d1[2], d1[3]])
@@ -128,7 +131,8 @@ fn consistent_start(a: &Matrix4<f64>, dt: f64, y_b: Vector4<f64>, shift: usize) 
 /// Identifies the eight derivatives from `rec` (thesis §4.1.3).
 pub fn identify(rec: &Record, opt: &IdentOptions) -> Result<Identified, IdentError> {
     let m = &rec.meta;
-    let dt = rec.dt_s;
+    let k_dec = opt.decimate.max(1);
+    let dt = rec.dt_s * k_dec as f64;
     let mut rig = Rig::karkinen();
     rig.width_m = m.width_m;
     rig.mass_kg_m = m.mass_kg_m;
@@ -140,11 +144,21 @@ pub fn identify(rec: &Record, opt: &IdentOptions) -> Result<Identified, IdentErr
         rig.frequency_hz = [w[0] / (2.0 * PI), w[1] / (2.0 * PI)];
         rig.damping = z;
     }
-    let all = rec.heave_torsion();
-    let shift = (opt.shift_s / dt).round() as usize;
-    let end = opt
+    let raw = rec.heave_torsion();
+    let shift0 = (opt.shift_s / rec.dt_s).round() as usize;
+    let end0 = opt
         .samples
-        .map_or(all.len(), |n| (shift + n).min(all.len()));
+        .map_or(raw.len(), |n| (shift0 + n).min(raw.len()));
+    let all: Vec<[f64; 2]> = raw[shift0.min(end0)..end0]
+        .chunks_exact(k_dec)
+        .map(|c| {
+            let n = c.len() as f64;
+            [c.iter().map(|v| v[0]).sum::<f64>() / n, c.iter().map(|v| v[1]).sum::<f64>() / n]
+        })
+        .collect();
+    let shift = 0;
+    let shift_steps = shift0 as f64 / k_dec as f64;
+    let end = all.len();
     if end <= shift + 32 {
         return Err(IdentError::TooShort(end.saturating_sub(shift)));
     }
@@ -162,9 +176,12 @@ pub fn identify(rec: &Record, opt: &IdentOptions) -> Result<Identified, IdentErr
         converged = false;
         f = delayed_iv(&x).ok_or(IdentError::Singular)?;
         for _ in 0..opt.initial_condition_iterations.max(1) {
-            // Eq. 116: initial accelerations consistent with the trigger state and the current A.
-            let a = system_matrix(&f, dt).ok_or(IdentError::NoLogarithm)?;
-            let (z0, z1) = consistent_start(&a, dt, y_b, shift);
+            // Eq. 116: initial accelerations consistent with the trigger state and the current A
+            // (the data's first two samples if the current estimate has no logarithm).
+            let Some(a) = system_matrix(&f, dt) else {
+                break;
+            };
+            let (z0, z1) = consistent_start(&a, dt, y_b, shift_steps);
             // The trigger's state is known only up to the rig's zero level and the gains: scale
             // the consistent start to the data's (least squares on the first period).
             let per = ((2.0 * PI / rig.omega(0)) / dt).ceil() as usize;
@@ -179,7 +196,11 @@ pub fn identify(rec: &Record, opt: &IdentOptions) -> Result<Identified, IdentErr
             for _ in 0..opt.max_iterations {
                 iterations += 1;
                 z = simulate(&f, z0, z1, n);
-                let g = iv_step(&x, &z).ok_or(IdentError::Singular)?;
+                // A diverging iteration (an unstable instrument, singular equations) stops at
+                // the last good estimate, reported as not converged.
+                let Some(g) = iv_step(&x, &z) else {
+                    break;
+                };
                 let change = (g - f).norm() / f.norm().max(1e-300);
                 f = g;
                 if change < opt.tolerance {

@@ -17,8 +17,9 @@ use rapier3d_f64::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-/// Optional excitation besides the self-excited forces.
+/// Optional excitation besides the self-excited forces (the rig file's `[excitation]`).
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct Excitation {
     /// Vertical turbulence σ_w/U (0: smooth flow) and its integral length scale, m: an
     /// exponentially correlated w(t), quasi-steady flat-plate loads V = −½ρU²B·2π w/U,
