@@ -431,3 +431,46 @@ fn rig_records_and_identify_reads_them_back() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("no record_*.csv"));
 }
+
+#[test]
+fn rig_takes_a_derivative_table_or_a_rational_fit() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv_of = |name: &str| std::fs::read_to_string(dir.path().join(name).join("derivatives.csv")).unwrap();
+    let col = |text: &str, name: &str| -> Vec<f64> {
+        let mut l = text.lines();
+        let head: Vec<&str> = l.next().unwrap().split(',').collect();
+        let i = head.iter().position(|h| *h == name).unwrap();
+        l.map(|r| r.split(',').nth(i).unwrap().parse().unwrap()).collect()
+    };
+    // The bundled box-girder table.
+    let out = dir.path().join("box");
+    let o = spanwind(&["rig", "data/box-girder-section/rig.toml", "--speeds", "20", "--repeats", "1", "--record", "4", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(spanwind(&["identify", out.to_str().unwrap()]).status.code(), Some(0));
+    let t = csv_of("box");
+    // The box girder's H2* is positive at U/(nB) ≈ 3 (the flat plate's is negative), and it is
+    // recovered.
+    let (h2, h2t) = (col(&t, "H2_mean")[0], col(&t, "H2_true")[0]);
+    assert!(h2t > 0.0 && (h2 - h2t).abs() < 0.01 * h2t.abs() + 1e-3, "{h2} vs {h2t}");
+    // A rational fit of the flat plate: its truth is the plate's within the fit error.
+    let rfa = dir.path().join("rfa.toml");
+    std::fs::write(&rfa, "preset = \"karkinen\"\n[flutter]\nsource = \"rational_fit\"\nlags = 3\n").unwrap();
+    let plate = dir.path().join("plate.toml");
+    std::fs::write(&plate, "preset = \"karkinen\"\n").unwrap();
+    for (f, name) in [(&rfa, "r"), (&plate, "p")] {
+        let out = dir.path().join(name);
+        let o = spanwind(&["rig", f.to_str().unwrap(), "--speeds", "30", "--repeats", "1", "--record", "3", "--simulator", "state-space", "--out", out.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+        assert_eq!(spanwind(&["identify", out.to_str().unwrap()]).status.code(), Some(0));
+    }
+    let (r, p) = (csv_of("r"), csv_of("p"));
+    for n in ["H1", "H3", "A1", "A3"] {
+        let (a, b) = (col(&r, &format!("{n}_true"))[0], col(&p, &format!("{n}_true"))[0]);
+        assert!((a - b).abs() < 0.01 * b.abs(), "{n}: fit {a} vs plate {b}");
+    }
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "preset = \"karkinen\"\n[flutter]\nsource = \"tabel\"\n").unwrap();
+    let o = spanwind(&["rig", bad.to_str().unwrap(), "--speeds", "10", "--out", dir.path().join("x").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("flutter.source"));
+}

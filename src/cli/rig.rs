@@ -21,7 +21,8 @@ pub struct RigArgs {
     /// The rig file (TOML): `preset = "karkinen"` and optional tables [rig] (length_m, width_m,
     /// mass_kg_m, inertia_kg_m2_m, frequency_hz, damping, trigger_lift_m, spring_angle_deg),
     /// [instruments] (offset_m, averaging, sample_rate_hz, bits, range_m_s2, snr_db, gain_error)
-    /// and [excitation] (turbulence_intensity_w, turbulence_scale_m, vortex_c_rms, strouhal);
+    /// [excitation] (turbulence_intensity_w, turbulence_scale_m, vortex_c_rms, strouhal) and
+    /// [flutter] (source = "flat_plate" | "table" | "rational_fit", file, lags);
     /// see data/karkinen-rig/rig.toml and the README.
     rig: PathBuf,
     /// Flow speeds, m/s: "a:b:step" or "u1,u2,...".
@@ -60,6 +61,42 @@ struct RigFile {
     instruments: Option<Instruments>,
     #[serde(default)]
     excitation: Option<spanwind::rig::sim::Excitation>,
+    #[serde(default)]
+    flutter: Option<FlutterTable>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FlutterTable {
+    /// "flat_plate", "table" or "rational_fit".
+    source: String,
+    /// The table (CSV: reduced_velocity and any of P1..A6; missing columns are zero), relative to
+    /// the rig file; for "table", and for "rational_fit" of a table.
+    file: Option<PathBuf>,
+    /// For "rational_fit": the number of lags (1-4, default 3).
+    lags: Option<usize>,
+}
+
+fn read_table(path: &Path, shown: &Path) -> Result<spanwind::aero::DerivativeSource, CliError> {
+    let at = |what: String| CliError::Input(format!("{}: {what}", shown.display()));
+    let mut rd = csv::Reader::from_path(path).map_err(|e| at(format!("cannot read ({e})")))?;
+    let head: Vec<String> = rd.headers().map_err(|e| at(e.to_string()))?.iter().map(|h| h.trim().to_string()).collect();
+    let names = ["P1", "P2", "P3", "P4", "P5", "P6", "H1", "H2", "H3", "H4", "H5", "H6", "A1", "A2", "A3", "A4", "A5", "A6"];
+    let xcol = head.iter().position(|h| h == "reduced_velocity").ok_or_else(|| at("header: no reduced_velocity column; expected reduced_velocity and derivative columns P1..A6".into()))?;
+    let cols: Vec<Option<usize>> = names.iter().map(|n| head.iter().position(|h| h == n)).collect();
+    let (mut x, mut v) = (Vec::new(), vec![Vec::new(); 18]);
+    for (i, row) in rd.records().enumerate() {
+        let row = row.map_err(|e| at(format!("row {}: {e}", i + 2)))?;
+        let num = |c: usize| -> Result<f64, CliError> {
+            row.get(c).and_then(|s| s.trim().parse::<f64>().ok()).filter(|f| f.is_finite()).ok_or_else(|| at(format!("row {}, column {}: expected a finite number", i + 2, head[c])))
+        };
+        x.push(num(xcol)?);
+        for (k, c) in cols.iter().enumerate() {
+            v[k].push(match c { Some(c) => num(*c)?, None => 0.0 });
+        }
+    }
+    let t = spanwind::aero::table::Table1d::new(x, v).map_err(|e| at(e.to_string()))?;
+    Ok(spanwind::aero::DerivativeSource::Table(t))
 }
 
 #[derive(Deserialize, Default)]
@@ -115,6 +152,30 @@ pub fn load_rig(
             return Err(at(format!("rig.spring_angle_deg: {v}; expected 0 to 80")));
         }
         rig.spring_angle_rad = v.to_radians();
+    }
+    if let Some(fl) = &f.flutter {
+        let base = path.parent().unwrap_or(Path::new("."));
+        let table = |fl: &FlutterTable| match &fl.file {
+            Some(file) => read_table(&base.join(file), &base.join(file)),
+            None => Err(at("flutter.file: missing; expected the derivative table (CSV)".into())),
+        };
+        match fl.source.as_str() {
+            "flat_plate" => {}
+            "table" => rig.derivatives = table(fl)?,
+            "rational_fit" => {
+                if fl.file.is_some() {
+                    rig.derivatives = table(fl)?;
+                }
+                let lags = fl.lags.unwrap_or(3);
+                if !(1..=4).contains(&lags) {
+                    return Err(at(format!("flutter.lags: {lags}; expected 1 to 4")));
+                }
+                // K from U/(nB) = 30 to 1.
+                let pi2 = 2.0 * std::f64::consts::PI;
+                rig.rational_fit = Some(spanwind::time::rfa::fit(&rig.derivatives, pi2 / 30.0, pi2, lags));
+            }
+            other => return Err(at(format!("flutter.source: '{other}'; expected \"flat_plate\", \"table\" or \"rational_fit\""))),
+        }
     }
     let inst = f.instruments.unwrap_or_default();
     if !(inst.offset_m > 0.0 && inst.sample_rate_hz > 0.0 && inst.averaging >= 1 && inst.bits <= 32) {

@@ -27,6 +27,9 @@ pub struct Rig {
     pub trigger_lift_m: f64,
     /// Self-excited forces.
     pub derivatives: DerivativeSource,
+    /// When set, the self-excited forces come from this rational-function approximation of
+    /// the derivatives (`time::rfa`) instead of `derivatives` itself.
+    pub rational_fit: Option<crate::time::rfa::Rfa>,
 }
 
 /// One spring: body attachment point (x, y) in the section plane, at span position z, and the
@@ -56,6 +59,7 @@ impl Rig {
             spring_length_m: 0.4,
             trigger_lift_m: 0.003,
             derivatives: DerivativeSource::FlatPlate(crate::aero::ApparentMass::Full),
+            rational_fit: None,
         }
     }
 

@@ -94,7 +94,8 @@ pub fn modes(a: &Matrix4<f64>, width_m: f64) -> Option<[(f64, f64); 2]> {
     Some([f(pairs[0].0), f(pairs[1].0)])
 }
 
-/// The truth at flow speed `u` (m/s): the derivatives of `rig.derivatives` at the in-wind
+/// The truth at flow speed `u` (m/s): the derivatives of `rig.derivatives` (or of its
+/// rational fit) at the in-wind
 /// frequencies, found by fixed-point iteration from the still-air ones; `None` at flutter or
 /// beyond (an in-wind damping ≤ 0) or if the iteration does not settle.
 pub fn truth(rig: &Rig, u: f64) -> Option<Truth> {
@@ -103,6 +104,22 @@ pub fn truth(rig: &Rig, u: f64) -> Option<Truth> {
     let derivs = |w: [f64; 2]| -> [f64; 8] {
         if u <= 0.0 {
             return [0.0; 8];
+        }
+        if let Some(r) = &rig.rational_fit {
+            // Q(K) = K² [.. [H4 + iH1, H3 + iH2], [A4 + iA1, A3 + iA2]] (rows η, θ).
+            let (ke, kt) = (b * w[0] / u, b * w[1] / u);
+            let (qe, qt) = (r.eval(ke), r.eval(kt));
+            let (e2, t2) = (ke * ke, kt * kt);
+            return [
+                qe[1][1].im / e2,
+                qt[1][2].im / t2,
+                qt[1][2].re / t2,
+                qe[1][1].re / e2,
+                qe[2][1].im / e2,
+                qt[2][2].im / t2,
+                qt[2][2].re / t2,
+                qe[2][1].re / e2,
+            ];
         }
         let de = rig.derivatives.at(b * w[0] / u);
         let dt = rig.derivatives.at(b * w[1] / u);
