@@ -18,6 +18,7 @@
 //! K = Bω/U; one-sided spectra per hertz; SI units throughout.
 
 pub mod aero;
+pub mod campaign;
 pub mod case;
 pub mod freq;
 pub mod ident;

@@ -8,6 +8,7 @@ mod progress;
 mod rig;
 mod run;
 mod synth;
+mod validate;
 mod verify;
 mod viv;
 mod wind;
@@ -43,6 +44,7 @@ enum Command {
     Verify(verify::VerifyArgs),
     Rig(rig::RigArgs),
     Identify(identify::IdentifyArgs),
+    Validate(validate::ValidateArgs),
 }
 
 /// Runs the command line; returns the process exit code (0 ok, 1 a failed check, 2 bad input).
@@ -64,6 +66,10 @@ pub fn run() -> i32 {
         Command::Rig(a) => rig::run(a),
         Command::Identify(a) => identify::run(a),
         Command::Verify(a) => match verify::run(a) {
+            Ok(code) => return code,
+            Err(e) => Err(e),
+        },
+        Command::Validate(a) => match validate::run(a) {
             Ok(code) => return code,
             Err(e) => Err(e),
         },

@@ -1,0 +1,238 @@
+//! The campaigns. Each function returns the checks its validation/ README describes.
+
+use super::{absolute, relative, Campaign, CampaignError, Check};
+use crate::case::{load, Case};
+use crate::freq::sweep::{flutter, SweepOptions};
+use crate::ident::{identify, IdentOptions, Method};
+use crate::rig::{run as rig_run, Instruments, Rig, Simulator};
+use crate::time::verify::{verify, vortex_band_speeds, VerifyPlan};
+use crate::viv::bridge::vortex_modes;
+use crate::wind::{CoherenceModel, Profile, Site, TurbulenceModel, UwModel};
+use std::f64::consts::PI;
+use std::path::Path;
+
+pub const FLAT_PLATE: &str = "flutter of a Theodorsen flat-plate section: Selberg's formula, and the two flutter methods against each other";
+pub const TYPICAL_SECTION: &str = "flutter of Hodges & Pierce's typical section (elastic axis and centre of mass off mid-chord)";
+pub const TABLE3: &str = "thesis Table 3: the derived wind parameters of both bridges";
+pub const KARKINEN_VIV: &str = "smooth-flow vortex-induced amplitude at the Kärkinen mid-span (thesis §5.3.2) on an idealised model";
+pub const TD_FLAT: &str = "time domain against frequency domain on the flat plate: buffeting RMS and flutter onset";
+pub const TD_VIV: &str = "time domain against frequency domain: vortex lock-in on the idealised Kärkinen span";
+pub const IDENTIFIER: &str = "the IV identifier on rig records with known derivatives";
+pub const TD_12: &str = "time domain against frequency domain on the 12-mode suspension bridge (slow: about 2.5 min)";
+
+fn case(root: &Path, rel: &str) -> Result<Case, CampaignError> {
+    Ok(load(&root.join(rel))?)
+}
+
+/// Both flutter onsets of a case: (p-k, spectral peak), speed and frequency.
+fn onsets(c: &Case) -> Result<((f64, f64), (f64, f64)), CampaignError> {
+    let (_, s) = flutter(c, &SweepOptions::default(), |_, _, _| ());
+    let pk = s.method.pk_eigen.ok_or_else(|| CampaignError::Failed("p-k found no flutter onset below the top speed".into()))?;
+    let sp = s.method.spectral_peak.ok_or_else(|| CampaignError::Failed("the spectral-peak method found no onset".into()))?;
+    Ok(((pk.speed_m_s, pk.frequency_hz), (sp.speed_m_s, sp.frequency_hz)))
+}
+
+pub fn flat_plate(root: &Path) -> Result<Campaign, CampaignError> {
+    let c = case(root, "data/flat-plate/case.toml")?;
+    let m = &c.model.members[0];
+    let (b, mass, j) = (m.aero.width_m, m.mass_kg_m.unwrap_or(0.0), m.inertia_kg_m2_m.unwrap_or(0.0));
+    let f = &c.model.modes.frequencies_hz;
+    let (fe, ft) = (f[0].min(f[1]), f[0].max(f[1]));
+    let rho = c.site.air_density;
+    // Selberg (SPEC-NOTES §3): U_F = 3.72 B f_θ √(m r (1 − (f_η/f_θ)²)/(ρB³)), r = √(J/m).
+    let r = (j / mass).sqrt();
+    let selberg = 3.72 * b * ft * (mass * r * (1.0 - (fe / ft).powi(2)) / (rho * b.powi(3))).sqrt();
+    let ((pk, _), (sp, _)) = onsets(&c)?;
+    Ok(Campaign {
+        name: "flat-plate",
+        title: FLAT_PLATE,
+        checks: vec![
+            relative("flutter speed, p-k (m/s)", pk, selberg, 0.03, "Selberg's formula (SPEC-NOTES §3; its stated accuracy: a few per cent for f_θ/f_η 1.5-3.2)"),
+            relative("flutter speed, spectral peak vs p-k (m/s)", sp, pk, 0.005, "the p-k onset (issue 3: the methods agree within 0.5 %)"),
+        ],
+        notes: vec![],
+    })
+}
+
+pub fn typical_section(root: &Path) -> Result<Campaign, CampaignError> {
+    let c = case(root, "data/typical-section/case.toml")?;
+    let ((pk, fpk), (sp, _)) = onsets(&c)?;
+    // b = 1 m, ω_α = 2π × 1 Hz (the case's uncoupled torsion).
+    let w_alpha = 2.0 * PI * 1.0;
+    let b = c.model.members[0].aero.width_m / 2.0;
+    Ok(Campaign {
+        name: "typical-section",
+        title: TYPICAL_SECTION,
+        checks: vec![
+            relative("U_F/(b ω_α)", pk / (b * w_alpha), 2.18, 0.01, "Hodges & Pierce, typical section with Theodorsen's aerodynamics (a = −0.2, x_α = 0.1, r² = 0.24, μ = 20, ω_h/ω_α = 0.4): ≈ 2.18"),
+            relative("flutter speed, spectral peak vs p-k (m/s)", sp, pk, 0.005, "the p-k onset (issue 3)"),
+        ],
+        notes: vec![format!("flutter frequency {fpk:.4} Hz = {:.3} ω_α (informative)", fpk / 1.0)],
+    })
+}
+
+pub fn table3_wind(_root: &Path) -> Result<Campaign, CampaignError> {
+    let site = |z0: f64, lat: f64, z: f64| Site {
+        latitude_deg: lat,
+        profile: Profile::Log { z0_m: z0 },
+        reference_height_m: z,
+        turbulence: TurbulenceModel::Esdu85020,
+        coherence: CoherenceModel::Esdu86010,
+        uw: UwModel::Kaimal,
+        air_density: 1.25,
+        ustar_override: None,
+    };
+    let mut checks: Vec<Check> = Vec::new();
+    // (bridge, z0, deck height, latitude, n1, Iu, Iw, xLu, xLw, Suu(n1), Sww(n1)) from Table 3.
+    let rows = [
+        ("Raippaluoto", 0.003, 27.5, 63.2, 0.4215, 0.112, 0.061, 133.0, 11.0, 0.4, 0.4),
+        ("Kärkinen", 0.05, 20.0, 62.1, 0.4646, 0.180, 0.099, 146.0, 12.0, 0.8, 0.9),
+    ];
+    let src = "thesis Table 3 (15 m/s at deck level)";
+    for (name, z0, z, lat, n1, iu, iw, xlu, xlw, suu, sww) in rows {
+        let p = site(z0, lat, z).point(z, 15.0);
+        checks.push(relative(&format!("{name}: I_u"), p.iu(), iu, 0.05, src));
+        checks.push(relative(&format!("{name}: I_w"), p.iw(), iw, 0.05, src));
+        checks.push(relative(&format!("{name}: xL_u (m)"), p.xlu, xlu, 0.05, src));
+        checks.push(relative(&format!("{name}: xL_w (m)"), p.xlw, xlw, 0.05, src));
+        // Printed to one digit: 10 % or half a unit of that digit, whichever is looser.
+        checks.push(absolute(&format!("{name}: S_uu(n1) (m²/s)"), p.s_uu(n1), suu, (0.1 * suu).max(0.05), src));
+        checks.push(absolute(&format!("{name}: S_ww(n1) (m²/s)"), p.s_ww(n1), sww, (0.1 * sww).max(0.05), src));
+    }
+    Ok(Campaign {
+        name: "table3-wind",
+        title: TABLE3,
+        checks,
+        notes: vec!["intensities and scales within 5 %; the spectra, printed to one digit, within 10 % or 0.05 m²/s".into()],
+    })
+}
+
+pub fn karkinen_viv(root: &Path) -> Result<Campaign, CampaignError> {
+    let c = case(root, "data/karkinen-viv/case.toml")?;
+    let mid = c.analysis.output_nodes[0];
+    let mut best: f64 = 0.0;
+    for k in 0..=48 {
+        let u = 7.0 + 0.0625 * k as f64;
+        let r = vortex_modes(&c.model, &c.site, u, 600.0);
+        let phi = c.model.modes.shapes[(3 * mid + 1, 0)];
+        best = best.max(2f64.sqrt() * (phi * r[0].sigma_q).abs());
+    }
+    Ok(Campaign {
+        name: "karkinen-viv",
+        title: KARKINEN_VIV,
+        checks: vec![relative("mid-span amplitude √2 σ_η (mm)", 1e3 * best, 8.8, 0.25, "thesis §5.3.2: 8.8 mm computed (11.3 mm in the tunnel); 25 % because the modal model is idealised")],
+        notes: vec![],
+    })
+}
+
+fn verify_plan(buffeting: Vec<f64>, flutter: bool, vortex: bool, seeds: u64, record_s: f64, dt_s: f64) -> VerifyPlan {
+    VerifyPlan {
+        buffeting_speeds: buffeting,
+        flutter,
+        vortex,
+        vortex_speeds: None,
+        seeds: (1..=seeds).collect(),
+        record_s,
+        dt_s,
+        vortex_record_s: 3600.0,
+    }
+}
+
+fn verification_checks(v: &crate::time::verify::Verification) -> Vec<Check> {
+    let mut out = Vec::new();
+    for r in v.buffeting.iter().filter(|r| r.outside_table.is_empty()) {
+        out.push(Check {
+            quantity: format!("buffeting σ {} at node {}, {} m/s", r.dof, r.node, r.speed_m_s),
+            computed: r.time_domain_mean,
+            reference: r.frequency_domain,
+            source: "the frequency domain (Eq. 57-62)".into(),
+            tolerance: format!("± {:.3e} (95 % sampling interval of the mean of {} records)", r.interval, r.records.len()),
+            pass: r.pass,
+        });
+    }
+    if let (Some(f), Some(t)) = (v.flutter.frequency_domain_m_s, v.flutter.time_domain_m_s) {
+        out.push(relative("flutter speed from free decays (m/s)", t, f, 0.02, "the frequency-domain p-k onset"));
+    }
+    if let Some(vx) = &v.vortex {
+        for k in &vx.checks {
+            out.push(relative(&format!("VIV σ_q mode {} at {} m/s", k.mode, k.speed_m_s), k.time_domain_mean, k.frequency_domain, 0.10, "the frequency-domain fixed point (Eq. 86-91)"));
+        }
+    }
+    out
+}
+
+pub fn timedomain_flat_plate(root: &Path) -> Result<Campaign, CampaignError> {
+    let c = case(root, "data/flat-plate/case.toml")?;
+    let v = verify(&c, &verify_plan(vec![20.0, 40.0, 60.0], true, false, 8, 600.0, 0.1), |_, _| ());
+    Ok(Campaign { name: "timedomain-flat-plate", title: TD_FLAT, checks: verification_checks(&v), notes: vec![] })
+}
+
+pub fn timedomain_karkinen_viv(root: &Path) -> Result<Campaign, CampaignError> {
+    let c = case(root, "data/karkinen-viv/case.toml")?;
+    let mut plan = verify_plan(vec![], false, true, 8, 600.0, 0.1);
+    plan.vortex_speeds = Some(vortex_band_speeds(&c));
+    let v = verify(&c, &plan, |_, _| ());
+    Ok(Campaign { name: "timedomain-karkinen-viv", title: TD_VIV, checks: verification_checks(&v), notes: vec![] })
+}
+
+pub fn timedomain_12_modes(root: &Path) -> Result<Campaign, CampaignError> {
+    let c = case(root, "data/suspension-12-modes/case.toml")?;
+    let v = verify(&c, &verify_plan(vec![30.0, 45.0, 60.0], true, false, 8, 600.0, 0.2), |_, _| ());
+    let na = v.buffeting.iter().filter(|r| !r.outside_table.is_empty()).count();
+    Ok(Campaign {
+        name: "timedomain-12-modes",
+        title: TD_12,
+        checks: verification_checks(&v),
+        notes: vec![format!("{na} lines left out: a mode carrying > 10 % of the DOF's variance is outside the derivative table there (validation/timedomain-12-modes/README.md)")],
+    })
+}
+
+pub fn identifier(_root: &Path) -> Result<Campaign, CampaignError> {
+    let rig = Rig::karkinen();
+    let mut checks = Vec::new();
+    // Noise-free rapier records over U/(nB) ≈ 2-12: every derivative within 0.5 % of its range.
+    let clean = Instruments { bits: 0, snr_db: None, ..Default::default() };
+    let speeds: Vec<f64> = (1..=10).map(|k| 8.0 * k as f64).collect();
+    let mut rows = Vec::new();
+    for &u in &speeds {
+        let r = rig_run(&rig, &clean, u, 1, Simulator::Rapier, None, 6.0).ok_or_else(|| CampaignError::Failed(format!("{u} m/s: at flutter")))?;
+        let id = identify(&r, &IdentOptions::default()).map_err(|e| CampaignError::Failed(format!("{u} m/s: {e}")))?;
+        rows.push((r.meta.truth.derivatives, id.derivatives));
+    }
+    let names = crate::rig::truth::NAMES;
+    for k in 0..8 {
+        let tr: Vec<f64> = rows.iter().map(|x| x.0[k]).collect();
+        let range = tr.iter().cloned().fold(f64::MIN, f64::max) - tr.iter().cloned().fold(f64::MAX, f64::min);
+        let err = rows.iter().map(|x| (x.1[k] - x.0[k]).abs()).fold(0.0, f64::max);
+        checks.push(absolute(&format!("noise-free rapier: largest |error| of {}* / range", names[k]), err / range, 0.0, 0.005, "the rig's true (flat-plate) derivatives; the issue's 0.5 % of range"));
+    }
+    // 20 dB: IV error at most half the OLS error for H1*, A2*, A3*.
+    let noisy = Instruments { snr_db: Some(20.0), ..Default::default() };
+    let mut err = [[0.0f64; 3]; 2];
+    for u in [10.0, 20.0, 30.0, 40.0] {
+        for seed in 1..=5 {
+            let r = rig_run(&rig, &noisy, u, seed, Simulator::StateSpace, None, 6.0).ok_or_else(|| CampaignError::Failed(format!("{u} m/s: at flutter")))?;
+            let t = r.meta.truth.derivatives;
+            for (mi, method) in [Method::Ols, Method::Iv].into_iter().enumerate() {
+                let id = identify(&r, &IdentOptions { method, ..Default::default() });
+                for (j, k) in [0usize, 5, 6].into_iter().enumerate() {
+                    err[mi][j] += match &id {
+                        Ok(i) if i.converged => (i.derivatives[k] - t[k]).abs(),
+                        _ => 10.0 * t[k].abs(),
+                    };
+                }
+            }
+        }
+    }
+    for (j, k) in [0usize, 5, 6].into_iter().enumerate() {
+        checks.push(Check {
+            quantity: format!("20 dB: IV/OLS summed |error| of {}*", names[k]),
+            computed: err[1][j] / err[0][j],
+            reference: 0.5,
+            source: "issue 7: at 20 dB SNR the IV error is at most half the OLS error".into(),
+            tolerance: "≤ 0.5".into(),
+            pass: err[1][j] <= 0.5 * err[0][j],
+        });
+    }
+    Ok(Campaign { name: "identifier", title: IDENTIFIER, checks, notes: vec!["an OLS record with no two oscillating modes counts as an error of 10 × the true value".into()] })
+}
