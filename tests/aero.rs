@@ -52,3 +52,28 @@ fn table_derivatives_hold_the_end_values() {
     assert_eq!(at(10.0), -3.0);
     assert_eq!(at(1.0), -1.0);
 }
+
+#[test]
+fn a2_sign_reversal_is_the_plate_shape_crossing_zero_where_asked() {
+    use spanwind::aero::{derivatives::flat_plate, ApparentMass, DerivativeSource, StaticCoefficients};
+    let s = StaticCoefficients::default();
+    let src = DerivativeSource::A2SignReversal {
+        base: Box::new(DerivativeSource::QuasiSteady(s)),
+        reduced_velocity: 4.4,
+    };
+    for vr in [1.0f64, 2.0, 4.0, 4.4, 5.9, 10.0] {
+        let k = 2.0 * std::f64::consts::PI / vr;
+        let d = src.at(k);
+        let plate = flat_plate(k, ApparentMass::Full).a[1];
+        assert!((d.a[1] - plate * (1.0 - vr / 4.4)).abs() < 1e-12);
+        // Torsional damping below the reversal (A2* < 0), negative damping above it.
+        if vr < 4.4 {
+            assert!(d.a[1] < 0.0);
+        } else if vr > 4.4 {
+            assert!(d.a[1] > 0.0);
+        }
+        // The rest is the base's.
+        let q = DerivativeSource::QuasiSteady(s).at(k);
+        assert_eq!((d.h, d.p, d.a[0], d.a[2]), (q.h, q.p, q.a[0], q.a[2]));
+    }
+}

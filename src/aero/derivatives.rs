@@ -149,6 +149,14 @@ pub enum DerivativeSource {
     /// A table for the deck's own derivatives with P1* replaced by its quasi-steady value
     /// −2C_H/K (thesis Table 3).
     TableWithQuasiSteadyP1 { table: Table1d, ch: f64 },
+    /// `base` with A2* constructed as the flat plate's A2* × (1 − V_r/V_r0), V_r = U/(nB) = 2π/K:
+    /// negative (torsional damping) below V_r0 = `reduced_velocity` and positive above, the
+    /// "deduced sign reversal" of thesis Table 3 for bluff H-sections whose measured
+    /// derivatives are not public. A construction, not a measurement.
+    A2SignReversal {
+        base: Box<DerivativeSource>,
+        reduced_velocity: f64,
+    },
 }
 
 impl DerivativeSource {
@@ -162,6 +170,15 @@ impl DerivativeSource {
             DerivativeSource::TableWithQuasiSteadyP1 { table, ch } => {
                 let mut d = from_table(table, k_reduced);
                 d.p[0] = -2.0 * ch / k_reduced;
+                d
+            }
+            DerivativeSource::A2SignReversal {
+                base,
+                reduced_velocity,
+            } => {
+                let mut d = base.at(k_reduced);
+                let vr = super::reduced_velocity(k_reduced);
+                d.a[1] = flat_plate(k_reduced, ApparentMass::Full).a[1] * (1.0 - vr / reduced_velocity);
                 d
             }
         }

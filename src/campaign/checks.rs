@@ -236,3 +236,59 @@ pub fn identifier(_root: &Path) -> Result<Campaign, CampaignError> {
     }
     Ok(Campaign { name: "identifier", title: IDENTIFIER, checks, notes: vec!["an OLS record with no two oscillating modes counts as an error of 10 × the true value".into()] })
 }
+
+pub const BRIDGES: &str = "thesis Tables 5-6 and Figs. 31-34 as case studies on the idealised Kärkinen and Raippaluoto models";
+
+/// Thesis Table 5 (flutter) on the idealised bridges, with Table 6 (modal correlation) and the
+/// text on Figs. 31-34 as notes. The models are idealised and the derivatives constructed
+/// (data/*-bridge/README.md), so the tolerances are wide and the notes explain the differences.
+pub fn thesis_bridges(root: &Path) -> Result<Campaign, CampaignError> {
+    let mut checks = Vec::new();
+    let mut notes = Vec::new();
+    // (folder, U_F deck, U_F at 10 m, f_F, V_r,crit, B of the thesis's reduced velocity)
+    let rows = [
+        ("karkinen-bridge", "Kärkinen", 54.0, 47.5, 0.688, 5.9, 13.28),
+        ("raippaluoto-bridge", "Raippaluoto", 91.0, 81.0, 1.032, 5.8, 15.1),
+    ];
+    for (folder, name, uf, uf10, ff, vr, b_ref) in rows {
+        let c = case(root, &format!("data/{folder}/case.toml"))?;
+        let ((u, f), _) = onsets(&c)?;
+        let src = "thesis Table 5";
+        let tol = "15 % (idealised modes, constructed derivatives)";
+        let wide = |q: &str, comp: f64, reference: f64| Check {
+            quantity: format!("{name}: {q}"),
+            computed: comp,
+            reference,
+            source: src.into(),
+            tolerance: tol.into(),
+            pass: (comp / reference - 1.0).abs() <= 0.15,
+        };
+        checks.push(wide("flutter speed at deck level (m/s)", u, uf));
+        let u10 = c.site.mean_speed(10.0, u);
+        checks.push(wide("flutter speed at 10 m (m/s)", u10, uf10));
+        checks.push(relative(&format!("{name}: flutter frequency (Hz)"), f, ff, 0.03, "thesis Table 5; 3 %: the torsion frequency is Table 3's"));
+        checks.push(wide("critical reduced velocity U/(n B)", u / (f * b_ref), vr));
+        let t1 = c.model.modes.frequencies_hz[5];
+        notes.push(format!(
+            "{name}: downward shift from the torsional frequency {:.1} % (thesis {:.1} %): the quasi-steady A3* of Table 3's dC_M/dα is the only aerodynamic stiffness",
+            100.0 * (1.0 - f / t1),
+            if name == "Kärkinen" { 1.9 } else { 2.8 }
+        ));
+        // Table 6 and Fig. 33 as notes from one sweep at 15 m/s.
+        let mut c15 = c.clone();
+        c15.analysis.wind_speeds_m_s = vec![15.0];
+        let s = crate::freq::sweep::run(&c15, &SweepOptions::default(), |_, _, _| ());
+        if let Some(p) = s.speeds.first() {
+            let r = &p.modal_correlation[0];
+            let max = (0..4)
+                .flat_map(|i| (0..4).filter(move |&j| j > i).map(move |j| (i, j)))
+                .map(|(i, j)| r[i][j].abs())
+                .fold(0.0, f64::max);
+            notes.push(format!(
+                "{name}: largest |ρ| between the first four vertical modes at 15 m/s {max:.2} (thesis Table 6: up to {}); a symmetric and an antisymmetric sine mode have uncorrelated modal loads by symmetry, and two of one symmetry couple only through the short-range coherence; the real modes (side spans, pylons, asymmetry) couple more",
+                if name == "Kärkinen" { "0.20" } else { "0.30" }
+            ));
+        }
+    }
+    Ok(Campaign { name: "thesis-bridges", title: BRIDGES, checks, notes })
+}

@@ -70,6 +70,7 @@ pub fn all() -> Vec<Entry> {
         Entry { name: "timedomain-flat-plate", title: TD_FLAT, slow: false, run: timedomain_flat_plate },
         Entry { name: "timedomain-karkinen-viv", title: TD_VIV, slow: false, run: timedomain_karkinen_viv },
         Entry { name: "identifier", title: IDENTIFIER, slow: false, run: identifier },
+        Entry { name: "thesis-bridges", title: BRIDGES, slow: false, run: thesis_bridges },
         Entry { name: "timedomain-12-modes", title: TD_12, slow: true, run: timedomain_12_modes },
     ]
 }

@@ -647,6 +647,31 @@ impl Ctx<'_> {
         s: &StaticCoefficients,
         pr: &mut Problems,
     ) -> DerivativeSource {
+        let base = self.flutter_base(fl, key, s, pr);
+        match fl.a2_sign_reversal {
+            None => base,
+            Some(v) if v.is_finite() && v > 0.0 => DerivativeSource::A2SignReversal {
+                base: Box::new(base),
+                reduced_velocity: v,
+            },
+            Some(v) => {
+                pr.push(
+                    self.path,
+                    format!("{key}.a2_sign_reversal"),
+                    format!("{v}; expected a reduced velocity U/(nB) > 0"),
+                );
+                base
+            }
+        }
+    }
+
+    fn flutter_base(
+        &self,
+        fl: &FlutterFile,
+        key: &str,
+        s: &StaticCoefficients,
+        pr: &mut Problems,
+    ) -> DerivativeSource {
         let f = self.path;
         match fl.source.as_str() {
             "none" => DerivativeSource::None,

@@ -200,6 +200,9 @@ pub struct FlutterFile {
     pub apparent_mass: Option<String>,
     #[serde(default)]
     pub quasi_steady_p1: bool,
+    /// Replace A2* by the flat plate's A2* × (1 − U/(nB)/this): a sign reversal of the torsional
+    /// damping derivative at this reduced velocity (thesis Table 3, "deduced sign reversal").
+    pub a2_sign_reversal: Option<f64>,
 }
 
 impl Default for FlutterFile {
@@ -209,6 +212,7 @@ impl Default for FlutterFile {
             file: None,
             apparent_mass: None,
             quasi_steady_p1: false,
+            a2_sign_reversal: None,
         }
     }
 }

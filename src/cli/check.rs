@@ -76,6 +76,7 @@ fn derivative_name(d: &spanwind::aero::DerivativeSource) -> &'static str {
         QuasiSteady(_) => "quasi-steady",
         Table(_) => "table",
         TableWithQuasiSteadyP1 { .. } => "table (P1* quasi-steady)",
+        A2SignReversal { .. } => "constructed (A2* sign reversal)",
     }
 }
 

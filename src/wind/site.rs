@@ -64,6 +64,9 @@ pub struct Site {
     pub ustar_override: Option<f64>,
 }
 
+/// The lowest height at which a log-profile site evaluates its turbulence, m.
+pub const MIN_HEIGHT_M: f64 = 1.0;
+
 impl Site {
     /// Coriolis parameter f_C in 1/s (Eq. 22).
     pub fn coriolis(&self) -> f64 {
@@ -95,7 +98,13 @@ impl Site {
     }
 
     /// Turbulence at height `height_m` above ground for the reference speed (Eq. 22-23, 36-46).
+    /// ESDU 85020 is not defined at the ground: a point below [`MIN_HEIGHT_M`] (a pylon foot,
+    /// say) takes the values at that height.
     pub fn point(&self, height_m: f64, reference_speed: f64) -> PointTurbulence {
+        let height_m = match self.profile {
+            Profile::Log { z0_m } => height_m.max(MIN_HEIGHT_M).max(1.01 * z0_m),
+            Profile::Uniform => height_m,
+        };
         let u = self.mean_speed(height_m, reference_speed);
         let ustar = self.ustar(reference_speed);
         let f = self.coriolis();
