@@ -480,16 +480,19 @@ fn validate_lists_runs_and_rejects_unknown_campaigns() {
     let o = spanwind(&["validate", "--list"]);
     assert_eq!(o.status.code(), Some(0));
     let list = String::from_utf8_lossy(&o.stdout).to_string();
-    for n in ["flat-plate", "typical-section", "table3-wind", "karkinen-viv", "identifier", "timedomain-12-modes"] {
+    for n in ["flat-plate", "typical-section", "table3-wind", "karkinen-viv", "identifier", "thesis-bridges", "timedomain-12-modes"] {
         assert!(list.contains(n), "{n}");
         assert!(std::path::Path::new("validation").join(n).join("README.md").is_file(), "validation/{n}/README.md");
     }
     let dir = tempfile::tempdir().unwrap();
-    let o = spanwind(&["validate", "flat-plate", "typical-section", "table3-wind", "karkinen-viv", "--out", dir.path().to_str().unwrap()]);
+    for case in ["data/karkinen-bridge/case.toml", "data/raippaluoto-bridge/case.toml", "data/typical-section/case.toml"] {
+        assert_eq!(spanwind(&["check", case]).status.code(), Some(0), "{case}");
+    }
+    let o = spanwind(&["validate", "flat-plate", "typical-section", "table3-wind", "karkinen-viv", "thesis-bridges", "--out", dir.path().to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
     assert!(String::from_utf8_lossy(&o.stdout).contains("overall: pass"));
     let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("validate.json")).unwrap()).unwrap();
-    assert_eq!(j.as_array().unwrap().len(), 4);
+    assert_eq!(j.as_array().unwrap().len(), 5);
     let o = spanwind(&["validate", "flat-plates"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("unknown campaign"));

@@ -276,7 +276,7 @@ pub fn thesis_bridges(root: &Path) -> Result<Campaign, CampaignError> {
         ));
         // Table 6 and Fig. 33 as notes from one sweep at 15 m/s.
         let mut c15 = c.clone();
-        c15.analysis.wind_speeds_m_s = vec![15.0];
+        c15.analysis.wind_speeds_m_s = vec![15.0, 25.0, 35.0];
         let s = crate::freq::sweep::run(&c15, &SweepOptions::default(), |_, _, _| ());
         if let Some(p) = s.speeds.first() {
             let r = &p.modal_correlation[0];
@@ -287,6 +287,16 @@ pub fn thesis_bridges(root: &Path) -> Result<Campaign, CampaignError> {
             notes.push(format!(
                 "{name}: largest |ρ| between the first four vertical modes at 15 m/s {max:.2} (thesis Table 6: up to {}); a symmetric and an antisymmetric sine mode have uncorrelated modal loads by symmetry, and two of one symmetry couple only through the short-range coherence; the real modes (side spans, pylons, asymmetry) couple more",
                 if name == "Kärkinen" { "0.20" } else { "0.30" }
+            ));
+            // Fig. 33 text: signature-turbulence acceleration at most about 1/3 of buffeting.
+            let ratio = s
+                .speeds
+                .iter()
+                .filter_map(|p| p.mechanisms.first())
+                .map(|m| m.eta.signature.rms[2] / m.eta.buffeting.rms[2].max(1e-300))
+                .fold(0.0, f64::max);
+            notes.push(format!(
+                "{name}: largest signature/buffeting ratio of the vertical acceleration at the first output node over 15-35 m/s {ratio:.2} (thesis, on Fig. 33 for Kärkinen: at most about 1/3)"
             ));
         }
     }
