@@ -150,11 +150,23 @@ pub struct Workspace {
 /// coefficients times the root spectra) applied to the mode shapes ξ, η, θ of node a.
 fn project_loads(phi_t: &[f64], kcoef: &[[[f64; 3]; 4]], x: &mut [f64], m: usize) {
     #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx512f") {
+        // SAFETY: the feature this function is compiled for was detected just above.
+        unsafe { project_loads_avx512(phi_t, kcoef, x, m) };
+        return;
+    }
+    #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
         // SAFETY: the features this function is compiled for were detected just above.
         unsafe { project_loads_avx2(phi_t, kcoef, x, m) };
         return;
     }
+    project_loads_portable(phi_t, kcoef, x, m);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2,fma")]
+fn project_loads_avx512(phi_t: &[f64], kcoef: &[[[f64; 3]; 4]], x: &mut [f64], m: usize) {
     project_loads_portable(phi_t, kcoef, x, m);
 }
 
@@ -557,23 +569,13 @@ impl<'a> LoadState<'a> {
         // P = [Xr Xi]ᵀ Yr and Q = Xiᵀ Yi, Re S_Q = P_r + Q and, C being symmetric,
         // Im S_Q = Xiᵀ Yr − Xrᵀ Yi = P_i − P_iᵀ (three of the four real blocks).
         let rows = 2 * nl;
-        let x_all = View::new(&ws.x, (2 * m, rows), (1, 2 * m));
-        let y_re = View::new(&ws.y, (rows, m), (2 * m, 1));
-        gemm(
-            1.0,
-            x_all,
-            y_re,
-            0.0,
-            ViewMut::new(ws.p.as_mut_slice(), (2 * m, m), (1, 2 * m)),
-        );
-        let x_im = View::new(&ws.x[m..], (m, rows), (1, 2 * m));
-        let y_im = View::new(&ws.y[m..], (rows, m), (2 * m, 1));
-        gemm(
-            1.0,
-            x_im,
-            y_im,
-            0.0,
-            ViewMut::new(ws.q.as_mut_slice(), (m, m), (1, m)),
+        super::project::cross_products(
+            &ws.x,
+            &ws.y,
+            rows,
+            m,
+            ws.p.as_mut_slice(),
+            ws.q.as_mut_slice(),
         );
         for i in 0..m {
             for j in 0..m {

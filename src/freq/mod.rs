@@ -7,6 +7,7 @@ pub mod flutter;
 pub mod grid;
 pub mod impedance;
 pub mod loads;
+pub mod project;
 pub mod response;
 pub mod semisep;
 pub mod static_resp;

@@ -164,11 +164,35 @@ pub fn lumped_uw_apply(
     // The same code compiled for AVX2 + FMA where the processor has them (the recursions run
     // side by side over the columns, so they vectorise); the portable build otherwise.
     #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx512f") {
+        // SAFETY: the feature this function is compiled for was detected just above.
+        unsafe { uw_apply_avx512(s, l, decay, r, x, y, layout, beta, scratch) };
+        return;
+    }
+    #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
         // SAFETY: the features this function is compiled for were detected just above.
         unsafe { uw_apply_avx2(s, l, decay, r, x, y, layout, beta, scratch) };
         return;
     }
+    uw_apply(s, l, decay, r, x, y, layout, beta, scratch);
+}
+
+/// The same compiled for AVX-512 (eight columns per register).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2,fma")]
+#[allow(clippy::too_many_arguments)]
+fn uw_apply_avx512(
+    s: &[f64],
+    l: &[f64],
+    decay: [f64; 3],
+    r: f64,
+    x: &[f64],
+    y: &mut [f64],
+    layout: (usize, usize),
+    beta: f64,
+    scratch: &mut [f64],
+) {
     uw_apply(s, l, decay, r, x, y, layout, beta, scratch);
 }
 
