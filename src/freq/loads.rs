@@ -505,11 +505,12 @@ impl<'a> LoadState<'a> {
             ws.ru[a] = if su > 0.0 { sc / su } else { 0.0 };
             ws.rw[a] = if sw > 0.0 { sc / sw } else { 0.0 };
             // Real coefficient rows (Re, Im of u then w) so that the loop over modes vectorises.
+            // (Written out: array `map` here did not inline and cost ~5 % of a sweep.)
             ws.kcoef[a] = [
-                au.map(|c| c.re * su),
-                au.map(|c| c.im * su),
-                aw.map(|c| c.re * sw),
-                aw.map(|c| c.im * sw),
+                [au[0].re * su, au[1].re * su, au[2].re * su],
+                [au[0].im * su, au[1].im * su, au[2].im * su],
+                [aw[0].re * sw, aw[1].re * sw, aw[2].re * sw],
+                [aw[0].im * sw, aw[1].im * sw, aw[2].im * sw],
             ];
         }
         project_loads(&self.phi_t, &ws.kcoef, &mut ws.x, m);

@@ -254,7 +254,11 @@ fn uw_apply(
         let (ju, jw, jc) = (coef(0, k).2, coef(1, k).2, coef(2, k).2);
         if k > 0 {
             let prev = &x[(k - 1) * ld..(k - 1) * ld + w];
-            let ab = [0, 1, 2].map(|t| (coef(t, k).0, coef(t, k - 1).1));
+            let ab = [
+                (coef(0, k).0, coef(0, k - 1).1),
+                (coef(1, k).0, coef(1, k - 1).1),
+                (coef(2, k).0, coef(2, k - 1).1),
+            ];
             recur(lt, lc, prev, half, ab);
         }
         let o = &mut y[k * ld..k * ld + w];
@@ -273,7 +277,11 @@ fn uw_apply(
     lc.fill(0.0);
     for k in (0..n - 1).rev() {
         let next = &x[(k + 1) * ld..(k + 1) * ld + w];
-        let ab = [0, 1, 2].map(|t| (coef(t, k + 1).0, coef(t, k + 1).1));
+        let ab = [
+            (coef(0, k + 1).0, coef(0, k + 1).1),
+            (coef(1, k + 1).0, coef(1, k + 1).1),
+            (coef(2, k + 1).0, coef(2, k + 1).1),
+        ];
         recur(lt, lc, next, half, ab);
         let o = &mut y[k * ld..k * ld + w];
         let (ou, ow) = o.split_at_mut(half);
