@@ -63,8 +63,11 @@ pub struct LoadState<'a> {
     pub turb: Vec<PointTurbulence>,
     /// Static coefficients at each load node (after the static twist).
     pub coef: Vec<StaticCoefficients>,
-    /// Mode shapes at the load nodes, `phi_t[(3a + dof)·M + i]`.
+    /// Mode shapes at the load nodes, `phi_t[(3a + dof)·M_p + i]`, zero for i ≥ M.
     phi_t: Vec<f64>,
+    /// The number of modes padded to a multiple of 4 (zero shapes): the load rows then split into
+    /// whole SIMD registers (AVX2 and AVX-512) with no scalar remainders in the hot loops.
+    mp: usize,
     /// Admittance groups: (member, speed) with the load nodes' group index.
     groups: Vec<(usize, f64)>,
     group_of: Vec<usize>,
@@ -297,11 +300,12 @@ impl<'a> LoadState<'a> {
             group_of.push(g);
         }
         let m = model.modes.len();
-        let mut phi_t = vec![0.0; 3 * nl * m];
+        let mp = m.div_ceil(4) * 4;
+        let mut phi_t = vec![0.0; 3 * nl * mp];
         for (a, n) in nodes.iter().enumerate() {
             for d in 0..3 {
                 for i in 0..m {
-                    phi_t[(3 * a + d) * m + i] = model.modes.shapes[(3 * n.node + d, i)];
+                    phi_t[(3 * a + d) * mp + i] = model.modes.shapes[(3 * n.node + d, i)];
                 }
             }
         }
@@ -354,6 +358,7 @@ impl<'a> LoadState<'a> {
             turb,
             coef,
             phi_t,
+            mp,
             groups,
             group_of,
             dense_pairs,
@@ -374,7 +379,7 @@ impl<'a> LoadState<'a> {
     /// A workspace sized for this model.
     pub fn workspace(&self) -> Workspace {
         let nl = self.nodes.len();
-        let m = self.model.modes.len();
+        let m = self.mp;
         let dense = if self.any_dense { nl } else { 0 };
         Workspace {
             x: vec![0.0; 4 * m * nl],
@@ -444,7 +449,9 @@ impl<'a> LoadState<'a> {
     /// frequency `n_hz` into `out` (M × M, Hermitian).
     pub fn modal_spectrum(&self, n_hz: f64, ws: &mut Workspace, out: &mut DMatrix<Complex64>) {
         let nl = self.nodes.len();
-        let m = self.model.modes.len();
+        // The padded mode count sets the layout; `mr` modes are real.
+        let m = self.mp;
+        let mr = self.model.modes.len();
         let omega = 2.0 * PI * n_hz;
         let rho = self.site.air_density;
         // Admittances per group (Eq. 25-26) and one-point spectra once per distinct height
@@ -578,15 +585,15 @@ impl<'a> LoadState<'a> {
             ws.p.as_mut_slice(),
             ws.q.as_mut_slice(),
         );
-        for i in 0..m {
-            for j in 0..m {
+        for i in 0..mr {
+            for j in 0..mr {
                 let re = ws.p[(i, j)] + ws.q[(i, j)];
                 let im = ws.p[(m + i, j)] - ws.p[(m + j, i)];
                 out[(i, j)] = Complex64::new(re, im);
             }
         }
         // Exact Hermitian symmetry (removes round-off asymmetry).
-        for i in 0..m {
+        for i in 0..mr {
             out[(i, i)].im = 0.0;
             for j in 0..i {
                 let v = 0.5 * (out[(i, j)] + out[(j, i)].conj());
@@ -603,7 +610,7 @@ impl<'a> LoadState<'a> {
         let CoherenceModel::Exponential { cu, cw } = self.site.coherence else {
             return;
         };
-        let m = self.model.modes.len();
+        let m = self.mp;
         let w4 = 4 * m;
         let u = self.speed[blk.start];
         let f = omega / (2.0 * PI * u);
