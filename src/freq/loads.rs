@@ -582,6 +582,7 @@ impl<'a> LoadState<'a> {
             &ws.y,
             rows,
             m,
+            mr,
             ws.p.as_mut_slice(),
             ws.q.as_mut_slice(),
         );

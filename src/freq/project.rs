@@ -10,19 +10,31 @@
 use super::strided::{gemm, View, ViewMut};
 
 /// P (column-major 2M × M, `p[i + 2M j]`) and Q (column-major M × M, `q[i + M j]`) from X and Y
-/// (`rows` rows of 2M values each).
-pub fn cross_products(x: &[f64], y: &[f64], rows: usize, m: usize, p: &mut [f64], q: &mut [f64]) {
+/// (`rows` rows of 2M values each). Only the first `mr` ≤ M modes are needed (the rest are zero
+/// padding): the kernel fills P(i, j) and P(M + i, j) and Q(i, j) for i, j < `mr`; the portable
+/// path fills everything.
+pub fn cross_products(
+    x: &[f64],
+    y: &[f64],
+    rows: usize,
+    m: usize,
+    mr: usize,
+    p: &mut [f64],
+    q: &mut [f64],
+) {
     let w = 2 * m;
+    assert!(mr <= m, "mr ≤ M expected");
     assert!(x.len() >= rows * w && y.len() >= rows * w, "X, Y: {rows} rows of {w} expected");
     assert!(p.len() >= w * m && q.len() >= m * m, "P, Q too small");
     #[cfg(target_arch = "x86_64")]
     {
-        if m > 0 && rows > 0 && std::is_x86_feature_detected!("avx512f") {
+        if mr > 0 && rows > 0 && std::is_x86_feature_detected!("avx512f") {
             // SAFETY: the feature is present; the bounds were checked above and every access
             // in `product_avx512` stays inside rows × 2M of X and Y and the output sizes.
             unsafe {
-                product_avx512(x, y, rows, w, 0, w, 0, m, p, w);
-                product_avx512(x, y, rows, w, m, m, m, m, q, m);
+                product_avx512(x, y, rows, w, 0, mr, 0, mr, p, w, 0);
+                product_avx512(x, y, rows, w, m, mr, 0, mr, p, w, m);
+                product_avx512(x, y, rows, w, m, mr, m, mr, q, m, 0);
             }
             return;
         }
@@ -41,7 +53,8 @@ pub fn cross_products_gemm(x: &[f64], y: &[f64], rows: usize, m: usize, p: &mut 
     gemm(1.0, x_im, y_im, 0.0, ViewMut::new(q, (m, m), (1, m)));
 }
 
-/// out[i + ld j] = Σ_r x[r s + xo + i] y[r s + yo + j] for i < ni, j < nj (s the row stride).
+/// out[oo + i + ld j] = Σ_r x[r s + xo + i] y[r s + yo + j] for i < ni, j < nj (s the row
+/// stride).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 #[allow(clippy::too_many_arguments)]
@@ -56,6 +69,7 @@ unsafe fn product_avx512(
     nj: usize,
     out: &mut [f64],
     ld: usize,
+    oo: usize,
 ) {
     // Column chunks of at most 14 (14 accumulators + the row + a broadcast fit in 32 registers),
     // split evenly.
@@ -70,7 +84,7 @@ unsafe fn product_avx512(
             macro_rules! go {
                 ($($k:literal)*) => {
                     match jn {
-                        $($k => unsafe { block::<$k>(x, y, rows, s, xo + i0, n, yo + j0, out, ld, i0, j0) },)*
+                        $($k => unsafe { block::<$k>(x, y, rows, s, xo + i0, n, yo + j0, out, ld, oo + i0, j0) },)*
                         _ => unreachable!("chunks have 1-14 columns"),
                     }
                 };
@@ -125,6 +139,26 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_kernel_fills_the_real_modes_of_a_padded_layout() {
+        let (rows, m, mr) = (40, 16, 14);
+        let w = 2 * m;
+        let f = |k: usize| ((k * 7919 + 13) % 1000) as f64 / 500.0 - 1.0;
+        let x: Vec<f64> = (0..rows * w).map(|k| if k % m < mr { f(k) } else { 0.0 }).collect();
+        let y: Vec<f64> = (0..rows * w).map(|k| if k % m < mr { f(k + 5) } else { 0.0 }).collect();
+        let (mut p, mut q) = (vec![0.0; w * m], vec![0.0; m * m]);
+        let (mut p2, mut q2) = (vec![0.0; w * m], vec![0.0; m * m]);
+        cross_products(&x, &y, rows, m, mr, &mut p, &mut q);
+        cross_products_gemm(&x, &y, rows, m, &mut p2, &mut q2);
+        for i in 0..mr {
+            for j in 0..mr {
+                for (a, b) in [(p[i + w * j], p2[i + w * j]), (p[m + i + w * j], p2[m + i + w * j]), (q[i + m * j], q2[i + m * j])] {
+                    assert!((a - b).abs() < 1e-10);
+                }
+            }
+        }
+    }
+
+    #[test]
     fn both_paths_equal_the_naive_sums() {
         for (rows, m) in [(400, 14), (7, 1), (33, 9), (50, 17), (12, 30)] {
             let w = 2 * m;
@@ -133,7 +167,7 @@ mod tests {
             let y: Vec<f64> = (0..rows * w).map(|k| f(k + 17)).collect();
             let (mut p, mut q) = (vec![0.0; w * m], vec![0.0; m * m]);
             let (mut p2, mut q2) = (vec![0.0; w * m], vec![0.0; m * m]);
-            cross_products(&x, &y, rows, m, &mut p, &mut q);
+            cross_products(&x, &y, rows, m, m, &mut p, &mut q);
             cross_products_gemm(&x, &y, rows, m, &mut p2, &mut q2);
             for (a, b) in p.iter().zip(&p2).chain(q.iter().zip(&q2)) {
                 assert!((a - b).abs() < 1e-10, "kernel and gemm differ");
