@@ -8,7 +8,10 @@ use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
     let rig = Rig::karkinen();
-    let inst = Instruments { snr_db: Some(30.0), ..Default::default() };
+    let inst = Instruments {
+        snr_db: Some(30.0),
+        ..Default::default()
+    };
     let mut g = c.benchmark_group("rig");
     g.sample_size(10);
     g.bench_function("rapier record: 6 s at 30 kHz (180 000 steps)", |b| {
@@ -18,9 +21,10 @@ fn bench(c: &mut Criterion) {
         b.iter(|| black_box(run(&rig, &inst, 20.0, 1, Simulator::StateSpace, None, 6.0)))
     });
     let r = run(&rig, &inst, 20.0, 1, Simulator::StateSpace, None, 6.0).unwrap();
-    g.bench_function("IV identification of one record (600 samples after averaging by 3)", |b| {
-        b.iter(|| black_box(identify(&r, &IdentOptions::default()).unwrap()))
-    });
+    g.bench_function(
+        "IV identification of one record (600 samples after averaging by 3)",
+        |b| b.iter(|| black_box(identify(&r, &IdentOptions::default()).unwrap())),
+    );
     g.finish();
 }
 

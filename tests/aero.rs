@@ -55,7 +55,9 @@ fn table_derivatives_hold_the_end_values() {
 
 #[test]
 fn a2_sign_reversal_is_the_plate_shape_crossing_zero_where_asked() {
-    use spanwind::aero::{derivatives::flat_plate, ApparentMass, DerivativeSource, StaticCoefficients};
+    use spanwind::aero::{
+        derivatives::flat_plate, ApparentMass, DerivativeSource, StaticCoefficients,
+    };
     let s = StaticCoefficients::default();
     let src = DerivativeSource::A2SignReversal {
         base: Box::new(DerivativeSource::QuasiSteady(s)),

@@ -82,7 +82,9 @@ fn help_is_complete() {
     let o = spanwind(&["--help"]);
     let h = String::from_utf8_lossy(&o.stdout);
     assert!(h.contains("wind") && h.contains("check"));
-    for sub in ["wind", "check", "run", "flutter", "viv", "synth", "verify", "rig", "identify"] {
+    for sub in [
+        "wind", "check", "run", "flutter", "viv", "synth", "verify", "rig", "identify",
+    ] {
         let o = spanwind(&[sub, "--help"]);
         assert!(o.status.success());
         assert!(String::from_utf8_lossy(&o.stdout).len() > 200);
@@ -373,14 +375,23 @@ fn verify_runs_the_vortex_check_on_its_own() {
         String::from_utf8_lossy(&o.stderr)
     );
     let md = std::fs::read_to_string(out.join("verify.md")).unwrap();
-    assert!(md.contains("(c) Vortex lock-in") && md.contains("| 9.00 | 1 |") && md.contains("| 15.00 | 2 |"));
+    assert!(
+        md.contains("(c) Vortex lock-in")
+            && md.contains("| 9.00 | 1 |")
+            && md.contains("| 15.00 | 2 |")
+    );
     assert!(md.contains("(a) Buffeting RMS\n\nNot asked for"));
     assert!(out.join("vortex_check.png").is_file() && out.join("vortex_running.png").is_file());
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("verify.json")).unwrap()).unwrap();
     assert_eq!(v["vortex"]["checks"].as_array().unwrap().len(), 2);
     // Buffeting without speeds, and an unknown check, are input errors.
-    let o = spanwind(&["verify", "data/karkinen-viv/case.toml", "--out", out.to_str().unwrap()]);
+    let o = spanwind(&[
+        "verify",
+        "data/karkinen-viv/case.toml",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--speeds"));
     let o = spanwind(&[
@@ -410,13 +421,32 @@ fn rig_records_and_identify_reads_them_back() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let n = std::fs::read_dir(&out).unwrap().count();
     assert_eq!(n, 4);
     let o = spanwind(&["identify", out.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     assert!(String::from_utf8_lossy(&o.stdout).contains("H1* (true)"));
-    for f in ["identified.csv", "derivatives.csv", "identify.json", "derivatives_h.png", "derivatives_a.png", "damping.png", "fit_heave.png", "fit_torsion.png"] {
+    for f in [
+        "identified.csv",
+        "derivatives.csv",
+        "identify.json",
+        "derivatives_h.png",
+        "derivatives_a.png",
+        "damping.png",
+        "fit_heave.png",
+        "fit_torsion.png",
+    ] {
         assert!(out.join(f).is_file(), "{f}");
     }
     let d = std::fs::read_to_string(out.join("derivatives.csv")).unwrap();
@@ -424,7 +454,14 @@ fn rig_records_and_identify_reads_them_back() {
     // Bad inputs: an unknown rig field, and a folder with no records.
     let bad = dir.path().join("bad.toml");
     std::fs::write(&bad, "preset = \"karkinen\"\n[rig]\nmass = 3\n").unwrap();
-    let o = spanwind(&["rig", bad.to_str().unwrap(), "--speeds", "10", "--out", out.to_str().unwrap()]);
+    let o = spanwind(&[
+        "rig",
+        bad.to_str().unwrap(),
+        "--speeds",
+        "10",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("bad.toml"));
     let o = spanwind(&["identify", dir.path().to_str().unwrap()]);
@@ -435,42 +472,106 @@ fn rig_records_and_identify_reads_them_back() {
 #[test]
 fn rig_takes_a_derivative_table_or_a_rational_fit() {
     let dir = tempfile::tempdir().unwrap();
-    let csv_of = |name: &str| std::fs::read_to_string(dir.path().join(name).join("derivatives.csv")).unwrap();
+    let csv_of = |name: &str| {
+        std::fs::read_to_string(dir.path().join(name).join("derivatives.csv")).unwrap()
+    };
     let col = |text: &str, name: &str| -> Vec<f64> {
         let mut l = text.lines();
         let head: Vec<&str> = l.next().unwrap().split(',').collect();
         let i = head.iter().position(|h| *h == name).unwrap();
-        l.map(|r| r.split(',').nth(i).unwrap().parse().unwrap()).collect()
+        l.map(|r| r.split(',').nth(i).unwrap().parse().unwrap())
+            .collect()
     };
     // The bundled box-girder table.
     let out = dir.path().join("box");
-    let o = spanwind(&["rig", "data/box-girder-section/rig.toml", "--speeds", "20", "--repeats", "1", "--record", "4", "--out", out.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
-    assert_eq!(spanwind(&["identify", out.to_str().unwrap()]).status.code(), Some(0));
+    let o = spanwind(&[
+        "rig",
+        "data/box-girder-section/rig.toml",
+        "--speeds",
+        "20",
+        "--repeats",
+        "1",
+        "--record",
+        "4",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert_eq!(
+        spanwind(&["identify", out.to_str().unwrap()]).status.code(),
+        Some(0)
+    );
     let t = csv_of("box");
     // The box girder's H2* is positive at U/(nB) ≈ 3 (the flat plate's is negative), and it is
     // recovered.
     let (h2, h2t) = (col(&t, "H2_mean")[0], col(&t, "H2_true")[0]);
-    assert!(h2t > 0.0 && (h2 - h2t).abs() < 0.01 * h2t.abs() + 1e-3, "{h2} vs {h2t}");
+    assert!(
+        h2t > 0.0 && (h2 - h2t).abs() < 0.01 * h2t.abs() + 1e-3,
+        "{h2} vs {h2t}"
+    );
     // A rational fit of the flat plate: its truth is the plate's within the fit error.
     let rfa = dir.path().join("rfa.toml");
-    std::fs::write(&rfa, "preset = \"karkinen\"\n[flutter]\nsource = \"rational_fit\"\nlags = 3\n").unwrap();
+    std::fs::write(
+        &rfa,
+        "preset = \"karkinen\"\n[flutter]\nsource = \"rational_fit\"\nlags = 3\n",
+    )
+    .unwrap();
     let plate = dir.path().join("plate.toml");
     std::fs::write(&plate, "preset = \"karkinen\"\n").unwrap();
     for (f, name) in [(&rfa, "r"), (&plate, "p")] {
         let out = dir.path().join(name);
-        let o = spanwind(&["rig", f.to_str().unwrap(), "--speeds", "30", "--repeats", "1", "--record", "3", "--simulator", "state-space", "--out", out.to_str().unwrap()]);
-        assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
-        assert_eq!(spanwind(&["identify", out.to_str().unwrap()]).status.code(), Some(0));
+        let o = spanwind(&[
+            "rig",
+            f.to_str().unwrap(),
+            "--speeds",
+            "30",
+            "--repeats",
+            "1",
+            "--record",
+            "3",
+            "--simulator",
+            "state-space",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert_eq!(
+            spanwind(&["identify", out.to_str().unwrap()]).status.code(),
+            Some(0)
+        );
     }
     let (r, p) = (csv_of("r"), csv_of("p"));
     for n in ["H1", "H3", "A1", "A3"] {
-        let (a, b) = (col(&r, &format!("{n}_true"))[0], col(&p, &format!("{n}_true"))[0]);
+        let (a, b) = (
+            col(&r, &format!("{n}_true"))[0],
+            col(&p, &format!("{n}_true"))[0],
+        );
         assert!((a - b).abs() < 0.01 * b.abs(), "{n}: fit {a} vs plate {b}");
     }
     let bad = dir.path().join("bad.toml");
-    std::fs::write(&bad, "preset = \"karkinen\"\n[flutter]\nsource = \"tabel\"\n").unwrap();
-    let o = spanwind(&["rig", bad.to_str().unwrap(), "--speeds", "10", "--out", dir.path().join("x").to_str().unwrap()]);
+    std::fs::write(
+        &bad,
+        "preset = \"karkinen\"\n[flutter]\nsource = \"tabel\"\n",
+    )
+    .unwrap();
+    let o = spanwind(&[
+        "rig",
+        bad.to_str().unwrap(),
+        "--speeds",
+        "10",
+        "--out",
+        dir.path().join("x").to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("flutter.source"));
 }
@@ -480,18 +581,52 @@ fn validate_lists_runs_and_rejects_unknown_campaigns() {
     let o = spanwind(&["validate", "--list"]);
     assert_eq!(o.status.code(), Some(0));
     let list = String::from_utf8_lossy(&o.stdout).to_string();
-    for n in ["flat-plate", "typical-section", "table3-wind", "karkinen-viv", "identifier", "thesis-bridges", "timedomain-12-modes"] {
+    for n in [
+        "flat-plate",
+        "typical-section",
+        "table3-wind",
+        "karkinen-viv",
+        "identifier",
+        "thesis-bridges",
+        "timedomain-12-modes",
+    ] {
         assert!(list.contains(n), "{n}");
-        assert!(std::path::Path::new("validation").join(n).join("README.md").is_file(), "validation/{n}/README.md");
+        assert!(
+            std::path::Path::new("validation")
+                .join(n)
+                .join("README.md")
+                .is_file(),
+            "validation/{n}/README.md"
+        );
     }
     let dir = tempfile::tempdir().unwrap();
-    for case in ["data/karkinen-bridge/case.toml", "data/raippaluoto-bridge/case.toml", "data/typical-section/case.toml"] {
+    for case in [
+        "data/karkinen-bridge/case.toml",
+        "data/raippaluoto-bridge/case.toml",
+        "data/typical-section/case.toml",
+    ] {
         assert_eq!(spanwind(&["check", case]).status.code(), Some(0), "{case}");
     }
-    let o = spanwind(&["validate", "flat-plate", "typical-section", "table3-wind", "karkinen-viv", "thesis-bridges", "--out", dir.path().to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
+    let o = spanwind(&[
+        "validate",
+        "flat-plate",
+        "typical-section",
+        "table3-wind",
+        "karkinen-viv",
+        "thesis-bridges",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
     assert!(String::from_utf8_lossy(&o.stdout).contains("overall: pass"));
-    let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("validate.json")).unwrap()).unwrap();
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("validate.json")).unwrap())
+            .unwrap();
     assert_eq!(j.as_array().unwrap().len(), 5);
     let o = spanwind(&["validate", "flat-plates"]);
     assert_eq!(o.status.code(), Some(2));

@@ -16,7 +16,10 @@ fn decay(x: &[f64], dt: f64) -> (f64, f64) {
         }
     }
     let n = peaks.len() as f64;
-    let (mt, my) = (peaks.iter().map(|p| p.0).sum::<f64>() / n, peaks.iter().map(|p| p.1).sum::<f64>() / n);
+    let (mt, my) = (
+        peaks.iter().map(|p| p.0).sum::<f64>() / n,
+        peaks.iter().map(|p| p.1).sum::<f64>() / n,
+    );
     let slope = peaks.iter().map(|p| (p.0 - mt) * (p.1 - my)).sum::<f64>()
         / peaks.iter().map(|p| (p.0 - mt).powi(2)).sum::<f64>();
     let fd = (n - 1.0) / (peaks[peaks.len() - 1].0 - peaks[0].0);
@@ -40,18 +43,38 @@ fn rapier_adds_no_damping_and_keeps_the_frequencies() {
         let z = rig.damping[d];
         let fd_exact = rig.frequency_hz[d] * (1.0 - z * z).sqrt();
         eprintln!("dof {d}: ζ {zeta:.7} (Table 1 {z}), f {fd:.6} Hz (exact {fd_exact:.6})");
-        assert!((zeta - z).abs() < 0.01 * z, "dof {d}: numerical damping {}", zeta - z);
-        assert!((fd - fd_exact).abs() < 1e-4 * fd_exact, "dof {d}: frequency error {}", fd / fd_exact - 1.0);
+        assert!(
+            (zeta - z).abs() < 0.01 * z,
+            "dof {d}: numerical damping {}",
+            zeta - z
+        );
+        assert!(
+            (fd - fd_exact).abs() < 1e-4 * fd_exact,
+            "dof {d}: frequency error {}",
+            fd / fd_exact - 1.0
+        );
     }
 }
 
-fn range_errors(speeds: &[f64], inst: &Instruments, sim: Simulator, method: Method) -> Vec<[f64; 8]> {
+fn range_errors(
+    speeds: &[f64],
+    inst: &Instruments,
+    sim: Simulator,
+    method: Method,
+) -> Vec<[f64; 8]> {
     let rig = Rig::karkinen();
     let ids: Vec<_> = speeds
         .iter()
         .map(|&u| {
             let r = run(&rig, inst, u, 1, sim, None, 6.0).unwrap();
-            let id = identify(&r, &IdentOptions { method, ..Default::default() }).unwrap();
+            let id = identify(
+                &r,
+                &IdentOptions {
+                    method,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
             (r.meta.truth.derivatives, id.derivatives)
         })
         .collect();
@@ -69,11 +92,22 @@ fn range_errors(speeds: &[f64], inst: &Instruments, sim: Simulator, method: Meth
 
 #[test]
 fn noise_free_records_give_the_true_derivatives() {
-    let inst = Instruments { bits: 0, snr_db: None, ..Default::default() };
-    for (sim, method) in [(Simulator::StateSpace, Method::Ols), (Simulator::StateSpace, Method::Iv), (Simulator::Rapier, Method::Iv)] {
+    let inst = Instruments {
+        bits: 0,
+        snr_db: None,
+        ..Default::default()
+    };
+    for (sim, method) in [
+        (Simulator::StateSpace, Method::Ols),
+        (Simulator::StateSpace, Method::Iv),
+        (Simulator::Rapier, Method::Iv),
+    ] {
         for e in range_errors(&[5.0, 15.0, 25.0, 35.0], &inst, sim, method) {
             for (k, v) in e.iter().enumerate() {
-                assert!(*v < 0.005, "{sim:?} {method:?}: derivative {k} off by {v} of its range");
+                assert!(
+                    *v < 0.005,
+                    "{sim:?} {method:?}: derivative {k} off by {v} of its range"
+                );
             }
         }
     }
@@ -82,15 +116,32 @@ fn noise_free_records_give_the_true_derivatives() {
 #[test]
 fn rapier_and_state_space_records_give_the_same_derivatives() {
     let rig = Rig::karkinen();
-    let inst = Instruments { bits: 0, snr_db: None, ..Default::default() };
+    let inst = Instruments {
+        bits: 0,
+        snr_db: None,
+        ..Default::default()
+    };
     // 0.5 % of each derivative's range between 10 and 30 m/s (the measure).
     let (t10, t30) = (truth(&rig, 10.0).unwrap(), truth(&rig, 30.0).unwrap());
     for u in [10.0, 30.0] {
-        let a = identify(&run(&rig, &inst, u, 1, Simulator::Rapier, None, 6.0).unwrap(), &IdentOptions::default()).unwrap();
-        let b = identify(&run(&rig, &inst, u, 1, Simulator::StateSpace, None, 6.0).unwrap(), &IdentOptions::default()).unwrap();
+        let a = identify(
+            &run(&rig, &inst, u, 1, Simulator::Rapier, None, 6.0).unwrap(),
+            &IdentOptions::default(),
+        )
+        .unwrap();
+        let b = identify(
+            &run(&rig, &inst, u, 1, Simulator::StateSpace, None, 6.0).unwrap(),
+            &IdentOptions::default(),
+        )
+        .unwrap();
         for k in 0..8 {
             let scale = (t30.derivatives[k] - t10.derivatives[k]).abs();
-            assert!((a.derivatives[k] - b.derivatives[k]).abs() < 0.005 * scale, "{u} m/s derivative {k}: {} vs {}", a.derivatives[k], b.derivatives[k]);
+            assert!(
+                (a.derivatives[k] - b.derivatives[k]).abs() < 0.005 * scale,
+                "{u} m/s derivative {k}: {} vs {}",
+                a.derivatives[k],
+                b.derivatives[k]
+            );
         }
     }
 }
@@ -98,7 +149,10 @@ fn rapier_and_state_space_records_give_the_same_derivatives() {
 #[test]
 fn at_20_db_the_iv_error_is_at_most_half_the_ols_error() {
     let rig = Rig::karkinen();
-    let inst = Instruments { snr_db: Some(20.0), ..Default::default() };
+    let inst = Instruments {
+        snr_db: Some(20.0),
+        ..Default::default()
+    };
     // H1*, A2*, A3* (indices 0, 5, 6): mean absolute error over speeds and seeds; an OLS
     // estimate that has no two oscillating modes counts as an error of 10 × the truth.
     let mut err = [[0.0f64; 3]; 2];
@@ -107,7 +161,13 @@ fn at_20_db_the_iv_error_is_at_most_half_the_ols_error() {
             let r = run(&rig, &inst, u, seed, Simulator::StateSpace, None, 6.0).unwrap();
             let t = r.meta.truth.derivatives;
             for (m, method) in [Method::Ols, Method::Iv].into_iter().enumerate() {
-                let id = identify(&r, &IdentOptions { method, ..Default::default() });
+                let id = identify(
+                    &r,
+                    &IdentOptions {
+                        method,
+                        ..Default::default()
+                    },
+                );
                 for (j, k) in [0, 5, 6].into_iter().enumerate() {
                     err[m][j] += match &id {
                         Ok(i) => (i.derivatives[k] - t[k]).abs(),
@@ -119,14 +179,28 @@ fn at_20_db_the_iv_error_is_at_most_half_the_ols_error() {
     }
     eprintln!("OLS {:?} IV {:?}", err[0], err[1]);
     for j in 0..3 {
-        assert!(err[1][j] <= 0.5 * err[0][j], "{j}: IV {} vs OLS {}", err[1][j], err[0][j]);
+        assert!(
+            err[1][j] <= 0.5 * err[0][j],
+            "{j}: IV {} vs OLS {}",
+            err[1][j],
+            err[0][j]
+        );
     }
 }
 
 #[test]
 fn records_round_trip_through_csv_and_bad_ones_are_named() {
     let rig = Rig::karkinen();
-    let r = run(&rig, &Instruments::default(), 12.0, 7, Simulator::StateSpace, None, 1.0).unwrap();
+    let r = run(
+        &rig,
+        &Instruments::default(),
+        12.0,
+        7,
+        Simulator::StateSpace,
+        None,
+        1.0,
+    )
+    .unwrap();
     let back = Record::from_csv(&r.to_csv()).unwrap();
     assert_eq!(back.meta.seed, 7);
     assert_eq!(back.samples.len(), r.samples.len());
@@ -144,8 +218,15 @@ fn turbulence_keeps_the_model_moving_after_the_decay() {
     // A free decay dies out; with turbulence (σ_w/U = 5 %) the last second stays excited, in
     // rapier and in the state space alike.
     let rig = Rig::karkinen();
-    let inst = Instruments { bits: 0, ..Default::default() };
-    let ex = sim::Excitation { turbulence_intensity_w: 0.05, turbulence_scale_m: 0.5, ..Default::default() };
+    let inst = Instruments {
+        bits: 0,
+        ..Default::default()
+    };
+    let ex = sim::Excitation {
+        turbulence_intensity_w: 0.05,
+        turbulence_scale_m: 0.5,
+        ..Default::default()
+    };
     let tail_rms = |r: &Record| {
         let n = r.samples.len();
         let s = &r.samples[n - 300..];

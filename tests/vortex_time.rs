@@ -31,7 +31,12 @@ fn fixed_band(delta: f64, speed: f64) {
     for (k, &node) in m.nodes.iter().enumerate() {
         let z = model.frame.height(&model.nodes[node].position);
         let u = c.site.point(z, speed).mean_speed;
-        a += 0.5 * c.site.air_density * u * u * sec.c_rms[0].at(u / (h * n1)) * h
+        a += 0.5
+            * c.site.air_density
+            * u
+            * u
+            * sec.c_rms[0].at(u / (h * n1))
+            * h
             * model.modes.shapes[(3 * node + 1, 0)].abs()
             * m.interference_m[k];
     }
@@ -46,14 +51,21 @@ fn fixed_band(delta: f64, speed: f64) {
                 ..Default::default()
             };
             let r = simulate(model, &c.site, speed, &opt);
-            assert_eq!(r.len(), 1, "only the heave mode has heave vortex loads at {speed} m/s");
+            assert_eq!(
+                r.len(),
+                1,
+                "only the heave mode has heave vortex loads at {speed} m/s"
+            );
             r[0].sigma_q
         })
         .collect();
     let n = sig.len() as f64;
     let mean = sig.iter().sum::<f64>() / n;
     let sd = (sig.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
-    eprintln!("δ {delta}: simulated {mean:.4} ± {:.4} (sd of mean), Eq. 80 {exact:.4}", sd / n.sqrt());
+    eprintln!(
+        "δ {delta}: simulated {mean:.4} ± {:.4} (sd of mean), Eq. 80 {exact:.4}",
+        sd / n.sqrt()
+    );
     // 4 standard errors of the mean (the records' own scatter) plus 1 % for the finite line set.
     assert!(
         (mean - exact).abs() <= 4.0 * sd / n.sqrt() + 0.01 * exact,
@@ -83,7 +95,11 @@ fn the_amplitude_dependent_response_matches_the_frequency_domain_fixed_point() {
     for k in &v.checks {
         eprintln!(
             "{} m/s mode {}: time {:.4} frequency {:.4} ({:+.1} %)",
-            k.speed_m_s, k.mode, k.time_domain_mean, k.frequency_domain, 100.0 * k.relative_error
+            k.speed_m_s,
+            k.mode,
+            k.time_domain_mean,
+            k.frequency_domain,
+            100.0 * k.relative_error
         );
         assert!(k.pass, "{k:?}");
     }

@@ -178,7 +178,8 @@ impl DerivativeSource {
             } => {
                 let mut d = base.at(k_reduced);
                 let vr = super::reduced_velocity(k_reduced);
-                d.a[1] = flat_plate(k_reduced, ApparentMass::Full).a[1] * (1.0 - vr / reduced_velocity);
+                d.a[1] =
+                    flat_plate(k_reduced, ApparentMass::Full).a[1] * (1.0 - vr / reduced_velocity);
                 d
             }
         }

@@ -12,13 +12,17 @@ use std::f64::consts::PI;
 use std::path::Path;
 
 pub const FLAT_PLATE: &str = "flutter of a Theodorsen flat-plate section: Selberg's formula, and the two flutter methods against each other";
-pub const TYPICAL_SECTION: &str = "flutter of Hodges & Pierce's typical section (elastic axis and centre of mass off mid-chord)";
+pub const TYPICAL_SECTION: &str =
+    "flutter of Hodges & Pierce's typical section (elastic axis and centre of mass off mid-chord)";
 pub const TABLE3: &str = "thesis Table 3: the derived wind parameters of both bridges";
 pub const KARKINEN_VIV: &str = "smooth-flow vortex-induced amplitude at the Kärkinen mid-span (thesis §5.3.2) on an idealised model";
-pub const TD_FLAT: &str = "time domain against frequency domain on the flat plate: buffeting RMS and flutter onset";
-pub const TD_VIV: &str = "time domain against frequency domain: vortex lock-in on the idealised Kärkinen span";
+pub const TD_FLAT: &str =
+    "time domain against frequency domain on the flat plate: buffeting RMS and flutter onset";
+pub const TD_VIV: &str =
+    "time domain against frequency domain: vortex lock-in on the idealised Kärkinen span";
 pub const IDENTIFIER: &str = "the IV identifier on rig records with known derivatives";
-pub const TD_12: &str = "time domain against frequency domain on the 12-mode suspension bridge (slow: about 2.5 min)";
+pub const TD_12: &str =
+    "time domain against frequency domain on the 12-mode suspension bridge (slow: about 2.5 min)";
 
 fn case(root: &Path, rel: &str) -> Result<Case, CampaignError> {
     Ok(load(&root.join(rel))?)
@@ -27,15 +31,27 @@ fn case(root: &Path, rel: &str) -> Result<Case, CampaignError> {
 /// Both flutter onsets of a case: (p-k, spectral peak), speed and frequency.
 fn onsets(c: &Case) -> Result<((f64, f64), (f64, f64)), CampaignError> {
     let (_, s) = flutter(c, &SweepOptions::default(), |_, _, _| ());
-    let pk = s.method.pk_eigen.ok_or_else(|| CampaignError::Failed("p-k found no flutter onset below the top speed".into()))?;
-    let sp = s.method.spectral_peak.ok_or_else(|| CampaignError::Failed("the spectral-peak method found no onset".into()))?;
-    Ok(((pk.speed_m_s, pk.frequency_hz), (sp.speed_m_s, sp.frequency_hz)))
+    let pk = s.method.pk_eigen.ok_or_else(|| {
+        CampaignError::Failed("p-k found no flutter onset below the top speed".into())
+    })?;
+    let sp = s
+        .method
+        .spectral_peak
+        .ok_or_else(|| CampaignError::Failed("the spectral-peak method found no onset".into()))?;
+    Ok((
+        (pk.speed_m_s, pk.frequency_hz),
+        (sp.speed_m_s, sp.frequency_hz),
+    ))
 }
 
 pub fn flat_plate(root: &Path) -> Result<Campaign, CampaignError> {
     let c = case(root, "data/flat-plate/case.toml")?;
     let m = &c.model.members[0];
-    let (b, mass, j) = (m.aero.width_m, m.mass_kg_m.unwrap_or(0.0), m.inertia_kg_m2_m.unwrap_or(0.0));
+    let (b, mass, j) = (
+        m.aero.width_m,
+        m.mass_kg_m.unwrap_or(0.0),
+        m.inertia_kg_m2_m.unwrap_or(0.0),
+    );
     let f = &c.model.modes.frequencies_hz;
     let (fe, ft) = (f[0].min(f[1]), f[0].max(f[1]));
     let rho = c.site.air_density;
@@ -85,19 +101,67 @@ pub fn table3_wind(_root: &Path) -> Result<Campaign, CampaignError> {
     let mut checks: Vec<Check> = Vec::new();
     // (bridge, z0, deck height, latitude, n1, Iu, Iw, xLu, xLw, Suu(n1), Sww(n1)) from Table 3.
     let rows = [
-        ("Raippaluoto", 0.003, 27.5, 63.2, 0.4215, 0.112, 0.061, 133.0, 11.0, 0.4, 0.4),
-        ("Kärkinen", 0.05, 20.0, 62.1, 0.4646, 0.180, 0.099, 146.0, 12.0, 0.8, 0.9),
+        (
+            "Raippaluoto",
+            0.003,
+            27.5,
+            63.2,
+            0.4215,
+            0.112,
+            0.061,
+            133.0,
+            11.0,
+            0.4,
+            0.4,
+        ),
+        (
+            "Kärkinen",
+            0.05,
+            20.0,
+            62.1,
+            0.4646,
+            0.180,
+            0.099,
+            146.0,
+            12.0,
+            0.8,
+            0.9,
+        ),
     ];
     let src = "thesis Table 3 (15 m/s at deck level)";
     for (name, z0, z, lat, n1, iu, iw, xlu, xlw, suu, sww) in rows {
         let p = site(z0, lat, z).point(z, 15.0);
         checks.push(relative(&format!("{name}: I_u"), p.iu(), iu, 0.05, src));
         checks.push(relative(&format!("{name}: I_w"), p.iw(), iw, 0.05, src));
-        checks.push(relative(&format!("{name}: xL_u (m)"), p.xlu, xlu, 0.05, src));
-        checks.push(relative(&format!("{name}: xL_w (m)"), p.xlw, xlw, 0.05, src));
+        checks.push(relative(
+            &format!("{name}: xL_u (m)"),
+            p.xlu,
+            xlu,
+            0.05,
+            src,
+        ));
+        checks.push(relative(
+            &format!("{name}: xL_w (m)"),
+            p.xlw,
+            xlw,
+            0.05,
+            src,
+        ));
         // Printed to one digit: 10 % or half a unit of that digit, whichever is looser.
-        checks.push(absolute(&format!("{name}: S_uu(n1) (m²/s)"), p.s_uu(n1), suu, (0.1 * suu).max(0.05), src));
-        checks.push(absolute(&format!("{name}: S_ww(n1) (m²/s)"), p.s_ww(n1), sww, (0.1 * sww).max(0.05), src));
+        checks.push(absolute(
+            &format!("{name}: S_uu(n1) (m²/s)"),
+            p.s_uu(n1),
+            suu,
+            (0.1 * suu).max(0.05),
+            src,
+        ));
+        checks.push(absolute(
+            &format!("{name}: S_ww(n1) (m²/s)"),
+            p.s_ww(n1),
+            sww,
+            (0.1 * sww).max(0.05),
+            src,
+        ));
     }
     Ok(Campaign {
         name: "table3-wind",
@@ -125,7 +189,14 @@ pub fn karkinen_viv(root: &Path) -> Result<Campaign, CampaignError> {
     })
 }
 
-fn verify_plan(buffeting: Vec<f64>, flutter: bool, vortex: bool, seeds: u64, record_s: f64, dt_s: f64) -> VerifyPlan {
+fn verify_plan(
+    buffeting: Vec<f64>,
+    flutter: bool,
+    vortex: bool,
+    seeds: u64,
+    record_s: f64,
+    dt_s: f64,
+) -> VerifyPlan {
     VerifyPlan {
         buffeting_speeds: buffeting,
         flutter,
@@ -142,20 +213,39 @@ fn verification_checks(v: &crate::time::verify::Verification) -> Vec<Check> {
     let mut out = Vec::new();
     for r in v.buffeting.iter().filter(|r| r.outside_table.is_empty()) {
         out.push(Check {
-            quantity: format!("buffeting σ {} at node {}, {} m/s", r.dof, r.node, r.speed_m_s),
+            quantity: format!(
+                "buffeting σ {} at node {}, {} m/s",
+                r.dof, r.node, r.speed_m_s
+            ),
             computed: r.time_domain_mean,
             reference: r.frequency_domain,
             source: "the frequency domain (Eq. 57-62)".into(),
-            tolerance: format!("± {:.3e} (95 % sampling interval of the mean of {} records)", r.interval, r.records.len()),
+            tolerance: format!(
+                "± {:.3e} (95 % sampling interval of the mean of {} records)",
+                r.interval,
+                r.records.len()
+            ),
             pass: r.pass,
         });
     }
     if let (Some(f), Some(t)) = (v.flutter.frequency_domain_m_s, v.flutter.time_domain_m_s) {
-        out.push(relative("flutter speed from free decays (m/s)", t, f, 0.02, "the frequency-domain p-k onset"));
+        out.push(relative(
+            "flutter speed from free decays (m/s)",
+            t,
+            f,
+            0.02,
+            "the frequency-domain p-k onset",
+        ));
     }
     if let Some(vx) = &v.vortex {
         for k in &vx.checks {
-            out.push(relative(&format!("VIV σ_q mode {} at {} m/s", k.mode, k.speed_m_s), k.time_domain_mean, k.frequency_domain, 0.10, "the frequency-domain fixed point (Eq. 86-91)"));
+            out.push(relative(
+                &format!("VIV σ_q mode {} at {} m/s", k.mode, k.speed_m_s),
+                k.time_domain_mean,
+                k.frequency_domain,
+                0.10,
+                "the frequency-domain fixed point (Eq. 86-91)",
+            ));
         }
     }
     out
@@ -163,8 +253,17 @@ fn verification_checks(v: &crate::time::verify::Verification) -> Vec<Check> {
 
 pub fn timedomain_flat_plate(root: &Path) -> Result<Campaign, CampaignError> {
     let c = case(root, "data/flat-plate/case.toml")?;
-    let v = verify(&c, &verify_plan(vec![20.0, 40.0, 60.0], true, false, 8, 600.0, 0.1), |_, _| ());
-    Ok(Campaign { name: "timedomain-flat-plate", title: TD_FLAT, checks: verification_checks(&v), notes: vec![] })
+    let v = verify(
+        &c,
+        &verify_plan(vec![20.0, 40.0, 60.0], true, false, 8, 600.0, 0.1),
+        |_, _| (),
+    );
+    Ok(Campaign {
+        name: "timedomain-flat-plate",
+        title: TD_FLAT,
+        checks: verification_checks(&v),
+        notes: vec![],
+    })
 }
 
 pub fn timedomain_karkinen_viv(root: &Path) -> Result<Campaign, CampaignError> {
@@ -172,13 +271,26 @@ pub fn timedomain_karkinen_viv(root: &Path) -> Result<Campaign, CampaignError> {
     let mut plan = verify_plan(vec![], false, true, 8, 600.0, 0.1);
     plan.vortex_speeds = Some(vortex_band_speeds(&c));
     let v = verify(&c, &plan, |_, _| ());
-    Ok(Campaign { name: "timedomain-karkinen-viv", title: TD_VIV, checks: verification_checks(&v), notes: vec![] })
+    Ok(Campaign {
+        name: "timedomain-karkinen-viv",
+        title: TD_VIV,
+        checks: verification_checks(&v),
+        notes: vec![],
+    })
 }
 
 pub fn timedomain_12_modes(root: &Path) -> Result<Campaign, CampaignError> {
     let c = case(root, "data/suspension-12-modes/case.toml")?;
-    let v = verify(&c, &verify_plan(vec![30.0, 45.0, 60.0], true, false, 8, 600.0, 0.2), |_, _| ());
-    let na = v.buffeting.iter().filter(|r| !r.outside_table.is_empty()).count();
+    let v = verify(
+        &c,
+        &verify_plan(vec![30.0, 45.0, 60.0], true, false, 8, 600.0, 0.2),
+        |_, _| (),
+    );
+    let na = v
+        .buffeting
+        .iter()
+        .filter(|r| !r.outside_table.is_empty())
+        .count();
     Ok(Campaign {
         name: "timedomain-12-modes",
         title: TD_12,
@@ -191,30 +303,59 @@ pub fn identifier(_root: &Path) -> Result<Campaign, CampaignError> {
     let rig = Rig::karkinen();
     let mut checks = Vec::new();
     // Noise-free rapier records over U/(nB) ≈ 2-12: every derivative within 0.5 % of its range.
-    let clean = Instruments { bits: 0, snr_db: None, ..Default::default() };
+    let clean = Instruments {
+        bits: 0,
+        snr_db: None,
+        ..Default::default()
+    };
     let speeds: Vec<f64> = (1..=10).map(|k| 8.0 * k as f64).collect();
     let mut rows = Vec::new();
     for &u in &speeds {
-        let r = rig_run(&rig, &clean, u, 1, Simulator::Rapier, None, 6.0).ok_or_else(|| CampaignError::Failed(format!("{u} m/s: at flutter")))?;
-        let id = identify(&r, &IdentOptions::default()).map_err(|e| CampaignError::Failed(format!("{u} m/s: {e}")))?;
+        let r = rig_run(&rig, &clean, u, 1, Simulator::Rapier, None, 6.0)
+            .ok_or_else(|| CampaignError::Failed(format!("{u} m/s: at flutter")))?;
+        let id = identify(&r, &IdentOptions::default())
+            .map_err(|e| CampaignError::Failed(format!("{u} m/s: {e}")))?;
         rows.push((r.meta.truth.derivatives, id.derivatives));
     }
     let names = crate::rig::truth::NAMES;
     for k in 0..8 {
         let tr: Vec<f64> = rows.iter().map(|x| x.0[k]).collect();
-        let range = tr.iter().cloned().fold(f64::MIN, f64::max) - tr.iter().cloned().fold(f64::MAX, f64::min);
-        let err = rows.iter().map(|x| (x.1[k] - x.0[k]).abs()).fold(0.0, f64::max);
-        checks.push(absolute(&format!("noise-free rapier: largest |error| of {}* / range", names[k]), err / range, 0.0, 0.005, "the rig's true (flat-plate) derivatives; the issue's 0.5 % of range"));
+        let range = tr.iter().cloned().fold(f64::MIN, f64::max)
+            - tr.iter().cloned().fold(f64::MAX, f64::min);
+        let err = rows
+            .iter()
+            .map(|x| (x.1[k] - x.0[k]).abs())
+            .fold(0.0, f64::max);
+        checks.push(absolute(
+            &format!(
+                "noise-free rapier: largest |error| of {}* / range",
+                names[k]
+            ),
+            err / range,
+            0.0,
+            0.005,
+            "the rig's true (flat-plate) derivatives; the issue's 0.5 % of range",
+        ));
     }
     // 20 dB: IV error at most half the OLS error for H1*, A2*, A3*.
-    let noisy = Instruments { snr_db: Some(20.0), ..Default::default() };
+    let noisy = Instruments {
+        snr_db: Some(20.0),
+        ..Default::default()
+    };
     let mut err = [[0.0f64; 3]; 2];
     for u in [10.0, 20.0, 30.0, 40.0] {
         for seed in 1..=5 {
-            let r = rig_run(&rig, &noisy, u, seed, Simulator::StateSpace, None, 6.0).ok_or_else(|| CampaignError::Failed(format!("{u} m/s: at flutter")))?;
+            let r = rig_run(&rig, &noisy, u, seed, Simulator::StateSpace, None, 6.0)
+                .ok_or_else(|| CampaignError::Failed(format!("{u} m/s: at flutter")))?;
             let t = r.meta.truth.derivatives;
             for (mi, method) in [Method::Ols, Method::Iv].into_iter().enumerate() {
-                let id = identify(&r, &IdentOptions { method, ..Default::default() });
+                let id = identify(
+                    &r,
+                    &IdentOptions {
+                        method,
+                        ..Default::default()
+                    },
+                );
                 for (j, k) in [0usize, 5, 6].into_iter().enumerate() {
                     err[mi][j] += match &id {
                         Ok(i) if i.converged => (i.derivatives[k] - t[k]).abs(),
@@ -234,7 +375,15 @@ pub fn identifier(_root: &Path) -> Result<Campaign, CampaignError> {
             pass: err[1][j] <= 0.5 * err[0][j],
         });
     }
-    Ok(Campaign { name: "identifier", title: IDENTIFIER, checks, notes: vec!["an OLS record with no two oscillating modes counts as an error of 10 × the true value".into()] })
+    Ok(Campaign {
+        name: "identifier",
+        title: IDENTIFIER,
+        checks,
+        notes: vec![
+            "an OLS record with no two oscillating modes counts as an error of 10 × the true value"
+                .into(),
+        ],
+    })
 }
 
 pub const BRIDGES: &str = "thesis Tables 5-6 and Figs. 31-34 as case studies on the idealised Kärkinen and Raippaluoto models";
@@ -248,7 +397,15 @@ pub fn thesis_bridges(root: &Path) -> Result<Campaign, CampaignError> {
     // (folder, U_F deck, U_F at 10 m, f_F, V_r,crit, B of the thesis's reduced velocity)
     let rows = [
         ("karkinen-bridge", "Kärkinen", 54.0, 47.5, 0.688, 5.9, 13.28),
-        ("raippaluoto-bridge", "Raippaluoto", 91.0, 81.0, 1.032, 5.8, 15.1),
+        (
+            "raippaluoto-bridge",
+            "Raippaluoto",
+            91.0,
+            81.0,
+            1.032,
+            5.8,
+            15.1,
+        ),
     ];
     for (folder, name, uf, uf10, ff, vr, b_ref) in rows {
         let c = case(root, &format!("data/{folder}/case.toml"))?;
@@ -266,8 +423,18 @@ pub fn thesis_bridges(root: &Path) -> Result<Campaign, CampaignError> {
         checks.push(wide("flutter speed at deck level (m/s)", u, uf));
         let u10 = c.site.mean_speed(10.0, u);
         checks.push(wide("flutter speed at 10 m (m/s)", u10, uf10));
-        checks.push(relative(&format!("{name}: flutter frequency (Hz)"), f, ff, 0.03, "thesis Table 5; 3 %: the torsion frequency is Table 3's"));
-        checks.push(wide("critical reduced velocity U/(n B)", u / (f * b_ref), vr));
+        checks.push(relative(
+            &format!("{name}: flutter frequency (Hz)"),
+            f,
+            ff,
+            0.03,
+            "thesis Table 5; 3 %: the torsion frequency is Table 3's",
+        ));
+        checks.push(wide(
+            "critical reduced velocity U/(n B)",
+            u / (f * b_ref),
+            vr,
+        ));
         let t1 = c.model.modes.frequencies_hz[5];
         notes.push(format!(
             "{name}: downward shift from the torsional frequency {:.1} % (thesis {:.1} %): the quasi-steady A3* of Table 3's dC_M/dα is the only aerodynamic stiffness",
@@ -300,5 +467,10 @@ pub fn thesis_bridges(root: &Path) -> Result<Campaign, CampaignError> {
             ));
         }
     }
-    Ok(Campaign { name: "thesis-bridges", title: BRIDGES, checks, notes })
+    Ok(Campaign {
+        name: "thesis-bridges",
+        title: BRIDGES,
+        checks,
+        notes,
+    })
 }

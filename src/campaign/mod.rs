@@ -63,15 +63,60 @@ pub struct Entry {
 pub fn all() -> Vec<Entry> {
     use checks::*;
     vec![
-        Entry { name: "flat-plate", title: FLAT_PLATE, slow: false, run: flat_plate },
-        Entry { name: "typical-section", title: TYPICAL_SECTION, slow: false, run: typical_section },
-        Entry { name: "table3-wind", title: TABLE3, slow: false, run: table3_wind },
-        Entry { name: "karkinen-viv", title: KARKINEN_VIV, slow: false, run: karkinen_viv },
-        Entry { name: "timedomain-flat-plate", title: TD_FLAT, slow: false, run: timedomain_flat_plate },
-        Entry { name: "timedomain-karkinen-viv", title: TD_VIV, slow: false, run: timedomain_karkinen_viv },
-        Entry { name: "identifier", title: IDENTIFIER, slow: false, run: identifier },
-        Entry { name: "thesis-bridges", title: BRIDGES, slow: false, run: thesis_bridges },
-        Entry { name: "timedomain-12-modes", title: TD_12, slow: true, run: timedomain_12_modes },
+        Entry {
+            name: "flat-plate",
+            title: FLAT_PLATE,
+            slow: false,
+            run: flat_plate,
+        },
+        Entry {
+            name: "typical-section",
+            title: TYPICAL_SECTION,
+            slow: false,
+            run: typical_section,
+        },
+        Entry {
+            name: "table3-wind",
+            title: TABLE3,
+            slow: false,
+            run: table3_wind,
+        },
+        Entry {
+            name: "karkinen-viv",
+            title: KARKINEN_VIV,
+            slow: false,
+            run: karkinen_viv,
+        },
+        Entry {
+            name: "timedomain-flat-plate",
+            title: TD_FLAT,
+            slow: false,
+            run: timedomain_flat_plate,
+        },
+        Entry {
+            name: "timedomain-karkinen-viv",
+            title: TD_VIV,
+            slow: false,
+            run: timedomain_karkinen_viv,
+        },
+        Entry {
+            name: "identifier",
+            title: IDENTIFIER,
+            slow: false,
+            run: identifier,
+        },
+        Entry {
+            name: "thesis-bridges",
+            title: BRIDGES,
+            slow: false,
+            run: thesis_bridges,
+        },
+        Entry {
+            name: "timedomain-12-modes",
+            title: TD_12,
+            slow: true,
+            run: timedomain_12_modes,
+        },
     ]
 }
 
@@ -88,7 +133,13 @@ pub fn run(name: &str, root: &Path) -> Result<Campaign, CampaignError> {
 }
 
 /// |computed/reference − 1| ≤ rel.
-pub(crate) fn relative(quantity: &str, computed: f64, reference: f64, rel: f64, source: &str) -> Check {
+pub(crate) fn relative(
+    quantity: &str,
+    computed: f64,
+    reference: f64,
+    rel: f64,
+    source: &str,
+) -> Check {
     Check {
         quantity: quantity.into(),
         computed,
@@ -100,7 +151,13 @@ pub(crate) fn relative(quantity: &str, computed: f64, reference: f64, rel: f64, 
 }
 
 /// |computed − reference| ≤ abs.
-pub(crate) fn absolute(quantity: &str, computed: f64, reference: f64, abs: f64, source: &str) -> Check {
+pub(crate) fn absolute(
+    quantity: &str,
+    computed: f64,
+    reference: f64,
+    abs: f64,
+    source: &str,
+) -> Check {
     Check {
         quantity: quantity.into(),
         computed,

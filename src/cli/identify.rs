@@ -54,7 +54,9 @@ pub fn run(a: IdentifyArgs) -> Result<(), CliError> {
         Some(s) => {
             let p: Vec<f64> = s.split(':').filter_map(|x| x.trim().parse().ok()).collect();
             if p.len() != 2 || !(p[0] >= 0.0 && p[1] > p[0]) {
-                return Err(CliError::Input(format!("--band: '{s}'; expected \"lo:hi\" in Hz with 0 ≤ lo < hi")));
+                return Err(CliError::Input(format!(
+                    "--band: '{s}'; expected \"lo:hi\" in Hz with 0 ≤ lo < hi"
+                )));
             }
             Some((p[0], p[1]))
         }
@@ -74,17 +76,24 @@ pub fn run(a: IdentifyArgs) -> Result<(), CliError> {
         .map_err(|e| CliError::Input(format!("{}: cannot read the folder ({e})", a.dir.display())))?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| {
-            p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with("record_") && n.ends_with(".csv"))
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with("record_") && n.ends_with(".csv"))
         })
         .collect();
     files.sort();
     if files.is_empty() {
-        return Err(CliError::Input(format!("{}: no record_*.csv files; expected the output of `spanwind rig`", a.dir.display())));
+        return Err(CliError::Input(format!(
+            "{}: no record_*.csv files; expected the output of `spanwind rig`",
+            a.dir.display()
+        )));
     }
     let mut results: Vec<(Record, Identified)> = Vec::new();
     for f in &files {
-        let text = std::fs::read_to_string(f).map_err(|e| CliError::Input(format!("{}: {e}", f.display())))?;
-        let rec = Record::from_csv(&text).map_err(|e| CliError::Input(format!("{}: {e}", f.display())))?;
+        let text = std::fs::read_to_string(f)
+            .map_err(|e| CliError::Input(format!("{}: {e}", f.display())))?;
+        let rec = Record::from_csv(&text)
+            .map_err(|e| CliError::Input(format!("{}: {e}", f.display())))?;
         match identify(&rec, &opt) {
             Ok(id) if !id.converged => eprintln!(
                 "warning: {}: the IV iterations did not converge; left out",
@@ -105,32 +114,71 @@ pub fn run(a: IdentifyArgs) -> Result<(), CliError> {
     }
     csv += ",damping_heave,damping_torsion,aero_damping_heave,aero_damping_torsion,iterations,converged\n";
     for (r, id) in &results {
-        csv += &format!("{},{},{},{:?},{:.5},{:.5}", id.speed_m_s, r.meta.seed, r.meta.simulator, id.method, id.reduced_velocity[0], id.reduced_velocity[1]);
+        csv += &format!(
+            "{},{},{},{:?},{:.5},{:.5}",
+            id.speed_m_s,
+            r.meta.seed,
+            r.meta.simulator,
+            id.method,
+            id.reduced_velocity[0],
+            id.reduced_velocity[1]
+        );
         for k in 0..8 {
-            csv += &format!(",{:.6},{:.6}", id.derivatives[k], r.meta.truth.derivatives[k]);
+            csv += &format!(
+                ",{:.6},{:.6}",
+                id.derivatives[k], r.meta.truth.derivatives[k]
+            );
         }
-        csv += &format!(",{:.6},{:.6},{:.6},{:.6},{},{}\n", id.damping[0], id.damping[1], id.aerodynamic_damping[0], id.aerodynamic_damping[1], id.iterations, id.converged);
+        csv += &format!(
+            ",{:.6},{:.6},{:.6},{:.6},{},{}\n",
+            id.damping[0],
+            id.damping[1],
+            id.aerodynamic_damping[0],
+            id.aerodynamic_damping[1],
+            id.iterations,
+            id.converged
+        );
     }
     write_atomic(&a.dir.join("identified.csv"), csv.as_bytes()).map_err(io)?;
     // Per speed: mean and standard deviation over the repeats.
     let mut speeds: Vec<f64> = results.iter().map(|r| r.1.speed_m_s).collect();
     speeds.sort_by(f64::total_cmp);
     speeds.dedup();
-    struct Row { u: f64, vr: [f64; 2], mean: [f64; 8], sd: [f64; 8], truth: [f64; 8], zeta: [f64; 2], zeta_true: [f64; 2] }
-    let rows: Vec<Row> = speeds.iter().map(|&u| {
-        let sel: Vec<&(Record, Identified)> = results.iter().filter(|r| r.1.speed_m_s == u).collect();
-        let n = sel.len() as f64;
-        let mean = [0, 1, 2, 3, 4, 5, 6, 7].map(|k| sel.iter().map(|r| r.1.derivatives[k]).sum::<f64>() / n);
-        let sd = [0, 1, 2, 3, 4, 5, 6, 7].map(|k| (sel.iter().map(|r| (r.1.derivatives[k] - mean[k]).powi(2)).sum::<f64>() / (n - 1.0).max(1.0)).sqrt());
-        Row {
-            u,
-            vr: [0, 1].map(|d| sel.iter().map(|r| r.1.reduced_velocity[d]).sum::<f64>() / n),
-            mean, sd,
-            truth: sel[0].0.meta.truth.derivatives,
-            zeta: [0, 1].map(|d| sel.iter().map(|r| r.1.damping[d]).sum::<f64>() / n),
-            zeta_true: sel[0].0.meta.truth.damping,
-        }
-    }).collect();
+    struct Row {
+        u: f64,
+        vr: [f64; 2],
+        mean: [f64; 8],
+        sd: [f64; 8],
+        truth: [f64; 8],
+        zeta: [f64; 2],
+        zeta_true: [f64; 2],
+    }
+    let rows: Vec<Row> = speeds
+        .iter()
+        .map(|&u| {
+            let sel: Vec<&(Record, Identified)> =
+                results.iter().filter(|r| r.1.speed_m_s == u).collect();
+            let n = sel.len() as f64;
+            let mean = [0, 1, 2, 3, 4, 5, 6, 7]
+                .map(|k| sel.iter().map(|r| r.1.derivatives[k]).sum::<f64>() / n);
+            let sd = [0, 1, 2, 3, 4, 5, 6, 7].map(|k| {
+                (sel.iter()
+                    .map(|r| (r.1.derivatives[k] - mean[k]).powi(2))
+                    .sum::<f64>()
+                    / (n - 1.0).max(1.0))
+                .sqrt()
+            });
+            Row {
+                u,
+                vr: [0, 1].map(|d| sel.iter().map(|r| r.1.reduced_velocity[d]).sum::<f64>() / n),
+                mean,
+                sd,
+                truth: sel[0].0.meta.truth.derivatives,
+                zeta: [0, 1].map(|d| sel.iter().map(|r| r.1.damping[d]).sum::<f64>() / n),
+                zeta_true: sel[0].0.meta.truth.damping,
+            }
+        })
+        .collect();
     let mut csv = String::from("speed_m_s,vr_heave,vr_torsion");
     for n in NAMES {
         csv += &format!(",{n}_mean,{n}_sd,{n}_true");
@@ -148,58 +196,163 @@ pub fn run(a: IdentifyArgs) -> Result<(), CliError> {
             csv += &format!(",{:.6},{:.6},{:.6}", r.mean[k], r.sd[k], r.truth[k]);
             table += &format!(" {:>16}", format!("{:.3} ({:.3})", r.mean[k], r.truth[k]));
         }
-        csv += &format!(",{:.6},{:.6},{:.6},{:.6}\n", r.zeta[0], r.zeta[1], r.zeta_true[0], r.zeta_true[1]);
+        csv += &format!(
+            ",{:.6},{:.6},{:.6},{:.6}\n",
+            r.zeta[0], r.zeta[1], r.zeta_true[0], r.zeta_true[1]
+        );
         table += "\n";
     }
     write_atomic(&a.dir.join("derivatives.csv"), csv.as_bytes()).map_err(io)?;
     // Accuracy against the truth, relative to each derivative's range over the test (the
     // issue's measure): the largest error of a speed's mean, and the mean scatter.
-    let mut acc = String::from("derivative,range,max_error_of_mean,max_error_of_mean_rel_range,mean_sd_rel_range\n");
+    let mut acc = String::from(
+        "derivative,range,max_error_of_mean,max_error_of_mean_rel_range,mean_sd_rel_range\n",
+    );
     table += "\naccuracy (relative to each derivative's true range over the speeds):\n";
     for k in 0..8 {
         let tr: Vec<f64> = rows.iter().map(|r| r.truth[k]).collect();
-        let range = tr.iter().cloned().fold(f64::MIN, f64::max) - tr.iter().cloned().fold(f64::MAX, f64::min);
-        let err = rows.iter().map(|r| (r.mean[k] - r.truth[k]).abs()).fold(0.0, f64::max);
+        let range = tr.iter().cloned().fold(f64::MIN, f64::max)
+            - tr.iter().cloned().fold(f64::MAX, f64::min);
+        let err = rows
+            .iter()
+            .map(|r| (r.mean[k] - r.truth[k]).abs())
+            .fold(0.0, f64::max);
         let sd = rows.iter().map(|r| r.sd[k]).sum::<f64>() / rows.len() as f64;
         let rel = |v: f64| if range > 0.0 { v / range } else { f64::NAN };
-        acc += &format!("{},{:.6},{:.6},{:.6},{:.6}\n", NAMES[k], range, err, rel(err), rel(sd));
-        table += &format!("  {}*: largest error of the mean {:.3} % of range, mean scatter {:.3} %\n", NAMES[k], 100.0 * rel(err), 100.0 * rel(sd));
+        acc += &format!(
+            "{},{:.6},{:.6},{:.6},{:.6}\n",
+            NAMES[k],
+            range,
+            err,
+            rel(err),
+            rel(sd)
+        );
+        table += &format!(
+            "  {}*: largest error of the mean {:.3} % of range, mean scatter {:.3} %\n",
+            NAMES[k],
+            100.0 * rel(err),
+            100.0 * rel(sd)
+        );
     }
     write_atomic(&a.dir.join("accuracy.csv"), acc.as_bytes()).map_err(io)?;
     write_atomic(
         &a.dir.join("identify.json"),
-        serde_json::to_string_pretty(&results.iter().map(|r| &r.1).collect::<Vec<_>>()).unwrap_or_default().as_bytes(),
-    ).map_err(io)?;
-    for (file, range, title) in [("derivatives_h.png", 0..4, "H1*-H4*: identified (mean of repeats) and true"), ("derivatives_a.png", 4..8, "A1*-A4*: identified (mean of repeats) and true")] {
+        serde_json::to_string_pretty(&results.iter().map(|r| &r.1).collect::<Vec<_>>())
+            .unwrap_or_default()
+            .as_bytes(),
+    )
+    .map_err(io)?;
+    for (file, range, title) in [
+        (
+            "derivatives_h.png",
+            0..4,
+            "H1*-H4*: identified (mean of repeats) and true",
+        ),
+        (
+            "derivatives_a.png",
+            4..8,
+            "A1*-A4*: identified (mean of repeats) and true",
+        ),
+    ] {
         let mut series = Vec::new();
         for k in range {
             let d = if uses_heave_frequency(k) { 0 } else { 1 };
-            series.push(Series { label: format!("{}* identified", NAMES[k]), points: rows.iter().map(|r| (r.vr[d], r.mean[k])).collect() });
-            series.push(Series { label: format!("{}* true", NAMES[k]), points: rows.iter().map(|r| (r.vr[d], r.truth[k])).collect() });
+            series.push(Series {
+                label: format!("{}* identified", NAMES[k]),
+                points: rows.iter().map(|r| (r.vr[d], r.mean[k])).collect(),
+            });
+            series.push(Series {
+                label: format!("{}* true", NAMES[k]),
+                points: rows.iter().map(|r| (r.vr[d], r.truth[k])).collect(),
+            });
         }
-        line_chart(&a.dir.join(file), &Chart { title, x_label: "reduced velocity U/(nB) of the derivative's mode", y_label: "derivative", x_scale: Scale::Linear, y_scale: Scale::Linear, series }).map_err(io)?;
+        line_chart(
+            &a.dir.join(file),
+            &Chart {
+                title,
+                x_label: "reduced velocity U/(nB) of the derivative's mode",
+                y_label: "derivative",
+                x_scale: Scale::Linear,
+                y_scale: Scale::Linear,
+                series,
+            },
+        )
+        .map_err(io)?;
     }
     let series = vec![
-        Series { label: "heave identified".into(), points: rows.iter().map(|r| (r.u, r.zeta[0])).collect() },
-        Series { label: "heave true".into(), points: rows.iter().map(|r| (r.u, r.zeta_true[0])).collect() },
-        Series { label: "torsion identified".into(), points: rows.iter().map(|r| (r.u, r.zeta[1])).collect() },
-        Series { label: "torsion true".into(), points: rows.iter().map(|r| (r.u, r.zeta_true[1])).collect() },
+        Series {
+            label: "heave identified".into(),
+            points: rows.iter().map(|r| (r.u, r.zeta[0])).collect(),
+        },
+        Series {
+            label: "heave true".into(),
+            points: rows.iter().map(|r| (r.u, r.zeta_true[0])).collect(),
+        },
+        Series {
+            label: "torsion identified".into(),
+            points: rows.iter().map(|r| (r.u, r.zeta[1])).collect(),
+        },
+        Series {
+            label: "torsion true".into(),
+            points: rows.iter().map(|r| (r.u, r.zeta_true[1])).collect(),
+        },
     ];
-    line_chart(&a.dir.join("damping.png"), &Chart { title: "In-wind damping ratios (Fig. 16)", x_label: "flow speed U (m/s)", y_label: "damping ratio", x_scale: Scale::Linear, y_scale: Scale::Linear, series }).map_err(io)?;
-    let last = results.iter().max_by(|x, y| x.1.speed_m_s.total_cmp(&y.1.speed_m_s)).unwrap();
+    line_chart(
+        &a.dir.join("damping.png"),
+        &Chart {
+            title: "In-wind damping ratios (Fig. 16)",
+            x_label: "flow speed U (m/s)",
+            y_label: "damping ratio",
+            x_scale: Scale::Linear,
+            y_scale: Scale::Linear,
+            series,
+        },
+    )
+    .map_err(io)?;
+    let last = results
+        .iter()
+        .max_by(|x, y| x.1.speed_m_s.total_cmp(&y.1.speed_m_s))
+        .unwrap();
     let id = &last.1;
     let pts = |v: &Vec<[f64; 2]>, d: usize| {
         let n = (2.0 / id.dt_s) as usize;
-        v.iter().enumerate().take(n).map(|(i, x)| (i as f64 * id.dt_s, x[d])).collect::<Vec<_>>()
+        v.iter()
+            .enumerate()
+            .take(n)
+            .map(|(i, x)| (i as f64 * id.dt_s, x[d]))
+            .collect::<Vec<_>>()
     };
-    for (d, file, what, unit) in [(0, "fit_heave.png", "heave", "m/s²"), (1, "fit_torsion.png", "torsion", "rad/s²")] {
+    for (d, file, what, unit) in [
+        (0, "fit_heave.png", "heave", "m/s²"),
+        (1, "fit_torsion.png", "torsion", "rad/s²"),
+    ] {
         let series = vec![
-            Series { label: format!("{what} measured"), points: pts(&id.measured, d) },
-            Series { label: format!("{what} fitted (IV model response)"), points: pts(&id.fitted, d) },
+            Series {
+                label: format!("{what} measured"),
+                points: pts(&id.measured, d),
+            },
+            Series {
+                label: format!("{what} fitted (IV model response)"),
+                points: pts(&id.fitted, d),
+            },
         ];
-        let title = format!("Measured and fitted {what} acceleration at {} m/s (Fig. 17)", id.speed_m_s);
+        let title = format!(
+            "Measured and fitted {what} acceleration at {} m/s (Fig. 17)",
+            id.speed_m_s
+        );
         let y = format!("{what} acceleration ({unit})");
-        line_chart(&a.dir.join(file), &Chart { title: &title, x_label: "time after the trigger (s)", y_label: &y, x_scale: Scale::Linear, y_scale: Scale::Linear, series }).map_err(io)?;
+        line_chart(
+            &a.dir.join(file),
+            &Chart {
+                title: &title,
+                x_label: "time after the trigger (s)",
+                y_label: &y,
+                x_scale: Scale::Linear,
+                y_scale: Scale::Linear,
+                series,
+            },
+        )
+        .map_err(io)?;
     }
     super::print_stdout(&table);
     Ok(())

@@ -80,19 +80,42 @@ struct FlutterTable {
 fn read_table(path: &Path, shown: &Path) -> Result<spanwind::aero::DerivativeSource, CliError> {
     let at = |what: String| CliError::Input(format!("{}: {what}", shown.display()));
     let mut rd = csv::Reader::from_path(path).map_err(|e| at(format!("cannot read ({e})")))?;
-    let head: Vec<String> = rd.headers().map_err(|e| at(e.to_string()))?.iter().map(|h| h.trim().to_string()).collect();
-    let names = ["P1", "P2", "P3", "P4", "P5", "P6", "H1", "H2", "H3", "H4", "H5", "H6", "A1", "A2", "A3", "A4", "A5", "A6"];
+    let head: Vec<String> = rd
+        .headers()
+        .map_err(|e| at(e.to_string()))?
+        .iter()
+        .map(|h| h.trim().to_string())
+        .collect();
+    let names = [
+        "P1", "P2", "P3", "P4", "P5", "P6", "H1", "H2", "H3", "H4", "H5", "H6", "A1", "A2", "A3",
+        "A4", "A5", "A6",
+    ];
     let xcol = head.iter().position(|h| h == "reduced_velocity").ok_or_else(|| at("header: no reduced_velocity column; expected reduced_velocity and derivative columns P1..A6".into()))?;
-    let cols: Vec<Option<usize>> = names.iter().map(|n| head.iter().position(|h| h == n)).collect();
+    let cols: Vec<Option<usize>> = names
+        .iter()
+        .map(|n| head.iter().position(|h| h == n))
+        .collect();
     let (mut x, mut v) = (Vec::new(), vec![Vec::new(); 18]);
     for (i, row) in rd.records().enumerate() {
         let row = row.map_err(|e| at(format!("row {}: {e}", i + 2)))?;
         let num = |c: usize| -> Result<f64, CliError> {
-            row.get(c).and_then(|s| s.trim().parse::<f64>().ok()).filter(|f| f.is_finite()).ok_or_else(|| at(format!("row {}, column {}: expected a finite number", i + 2, head[c])))
+            row.get(c)
+                .and_then(|s| s.trim().parse::<f64>().ok())
+                .filter(|f| f.is_finite())
+                .ok_or_else(|| {
+                    at(format!(
+                        "row {}, column {}: expected a finite number",
+                        i + 2,
+                        head[c]
+                    ))
+                })
         };
         x.push(num(xcol)?);
         for (k, c) in cols.iter().enumerate() {
-            v[k].push(match c { Some(c) => num(*c)?, None => 0.0 });
+            v[k].push(match c {
+                Some(c) => num(*c)?,
+                None => 0.0,
+            });
         }
     }
     let t = spanwind::aero::table::Table1d::new(x, v).map_err(|e| at(e.to_string()))?;
@@ -131,10 +154,18 @@ pub fn load_rig(
             Err(at(format!("rig.{name}: {v}; expected a positive number")))
         }
     };
-    if let Some(v) = o.length_m { rig.length_m = pos("length_m", v)?; }
-    if let Some(v) = o.width_m { rig.width_m = pos("width_m", v)?; }
-    if let Some(v) = o.mass_kg_m { rig.mass_kg_m = pos("mass_kg_m", v)?; }
-    if let Some(v) = o.inertia_kg_m2_m { rig.inertia_kg_m2_m = pos("inertia_kg_m2_m", v)?; }
+    if let Some(v) = o.length_m {
+        rig.length_m = pos("length_m", v)?;
+    }
+    if let Some(v) = o.width_m {
+        rig.width_m = pos("width_m", v)?;
+    }
+    if let Some(v) = o.mass_kg_m {
+        rig.mass_kg_m = pos("mass_kg_m", v)?;
+    }
+    if let Some(v) = o.inertia_kg_m2_m {
+        rig.inertia_kg_m2_m = pos("inertia_kg_m2_m", v)?;
+    }
     if let Some(v) = o.frequency_hz {
         rig.frequency_hz = [pos("frequency_hz", v[0])?, pos("frequency_hz", v[1])?];
     }
@@ -146,7 +177,9 @@ pub fn load_rig(
         }
         rig.damping = v;
     }
-    if let Some(v) = o.trigger_lift_m { rig.trigger_lift_m = pos("trigger_lift_m", v)?; }
+    if let Some(v) = o.trigger_lift_m {
+        rig.trigger_lift_m = pos("trigger_lift_m", v)?;
+    }
     if let Some(v) = o.spring_angle_deg {
         if !(v.is_finite() && (0.0..80.0).contains(&v)) {
             return Err(at(format!("rig.spring_angle_deg: {v}; expected 0 to 80")));
@@ -157,7 +190,9 @@ pub fn load_rig(
         let base = path.parent().unwrap_or(Path::new("."));
         let table = |fl: &FlutterTable| match &fl.file {
             Some(file) => read_table(&base.join(file), &base.join(file)),
-            None => Err(at("flutter.file: missing; expected the derivative table (CSV)".into())),
+            None => Err(at(
+                "flutter.file: missing; expected the derivative table (CSV)".into(),
+            )),
         };
         match fl.source.as_str() {
             "flat_plate" => {}
@@ -172,21 +207,40 @@ pub fn load_rig(
                 }
                 // K from U/(nB) = 30 to 1.
                 let pi2 = 2.0 * std::f64::consts::PI;
-                rig.rational_fit = Some(spanwind::time::rfa::fit(&rig.derivatives, pi2 / 30.0, pi2, lags));
+                rig.rational_fit = Some(spanwind::time::rfa::fit(
+                    &rig.derivatives,
+                    pi2 / 30.0,
+                    pi2,
+                    lags,
+                ));
             }
-            other => return Err(at(format!("flutter.source: '{other}'; expected \"flat_plate\", \"table\" or \"rational_fit\""))),
+            other => return Err(at(format!(
+                "flutter.source: '{other}'; expected \"flat_plate\", \"table\" or \"rational_fit\""
+            ))),
         }
     }
     let inst = f.instruments.unwrap_or_default();
-    if !(inst.offset_m > 0.0 && inst.sample_rate_hz > 0.0 && inst.averaging >= 1 && inst.bits <= 32) {
-        return Err(at("instruments: expected offset_m > 0, sample_rate_hz > 0, averaging ≥ 1, bits ≤ 32".into()));
+    if !(inst.offset_m > 0.0 && inst.sample_rate_hz > 0.0 && inst.averaging >= 1 && inst.bits <= 32)
+    {
+        return Err(at(
+            "instruments: expected offset_m > 0, sample_rate_hz > 0, averaging ≥ 1, bits ≤ 32"
+                .into(),
+        ));
     }
     if let Some(e) = &f.excitation {
-        let ok = [e.turbulence_intensity_w, e.turbulence_scale_m, e.vortex_c_rms[0], e.vortex_c_rms[1], e.strouhal]
-            .iter()
-            .all(|v| v.is_finite() && *v >= 0.0);
+        let ok = [
+            e.turbulence_intensity_w,
+            e.turbulence_scale_m,
+            e.vortex_c_rms[0],
+            e.vortex_c_rms[1],
+            e.strouhal,
+        ]
+        .iter()
+        .all(|v| v.is_finite() && *v >= 0.0);
         if !ok {
-            return Err(at("excitation: every field must be a finite number ≥ 0".into()));
+            return Err(at(
+                "excitation: every field must be a finite number ≥ 0".into()
+            ));
         }
     }
     Ok((rig, inst, f.excitation))
@@ -196,12 +250,23 @@ pub fn run(a: RigArgs) -> Result<(), CliError> {
     let (rig, inst, excitation) = load_rig(&a.rig)?;
     let speeds = parse_speeds(&a.speeds)
         .filter(|v| !v.is_empty() && v.iter().all(|u| u.is_finite() && *u >= 0.0))
-        .ok_or_else(|| CliError::Input(format!("--speeds: '{}'; expected \"a:b:step\" or a comma list of speeds ≥ 0 in m/s", a.speeds)))?;
+        .ok_or_else(|| {
+            CliError::Input(format!(
+                "--speeds: '{}'; expected \"a:b:step\" or a comma list of speeds ≥ 0 in m/s",
+                a.speeds
+            ))
+        })?;
     if !(a.record.is_finite() && a.record > 0.0 && a.repeats >= 1) {
-        return Err(CliError::Input("--record > 0 s and --repeats ≥ 1 are expected".into()));
+        return Err(CliError::Input(
+            "--record > 0 s and --repeats ≥ 1 are expected".into(),
+        ));
     }
-    std::fs::create_dir_all(&a.out)
-        .map_err(|e| CliError::Input(format!("{}: cannot create the output folder ({e})", a.out.display())))?;
+    std::fs::create_dir_all(&a.out).map_err(|e| {
+        CliError::Input(format!(
+            "{}: cannot create the output folder ({e})",
+            a.out.display()
+        ))
+    })?;
     let sim = match a.simulator {
         Sim::Rapier => Simulator::Rapier,
         Sim::StateSpace => Simulator::StateSpace,

@@ -36,7 +36,12 @@ pub fn run(a: ValidateArgs) -> Result<i32, CliError> {
     if a.list {
         let mut s = String::new();
         for e in &entries {
-            s += &format!("{:<26} {}{}\n", e.name, e.title, if e.slow { " [slow: --all]" } else { "" });
+            s += &format!(
+                "{:<26} {}{}\n",
+                e.name,
+                e.title,
+                if e.slow { " [slow: --all]" } else { "" }
+            );
         }
         super::print_stdout(&s);
         return Ok(0);
@@ -46,30 +51,50 @@ pub fn run(a: ValidateArgs) -> Result<i32, CliError> {
             if !entries.iter().any(|e| e.name == n) {
                 return Err(CliError::Input(format!(
                     "unknown campaign '{n}'; expected one of: {}",
-                    entries.iter().map(|e| e.name).collect::<Vec<_>>().join(", ")
+                    entries
+                        .iter()
+                        .map(|e| e.name)
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 )));
             }
         }
         a.names.clone()
     } else {
-        entries.iter().filter(|e| a.all || !e.slow).map(|e| e.name.to_string()).collect()
+        entries
+            .iter()
+            .filter(|e| a.all || !e.slow)
+            .map(|e| e.name.to_string())
+            .collect()
     };
     let mut bar = Progress::new();
     let mut results: Vec<Campaign> = Vec::new();
     for (i, n) in names.iter().enumerate() {
         bar.set(n, i, names.len());
-        let c = run_campaign(n, &a.root).map_err(|e| CliError::Input(format!("campaign {n}: {e}")))?;
+        let c =
+            run_campaign(n, &a.root).map_err(|e| CliError::Input(format!("campaign {n}: {e}")))?;
         results.push(c);
     }
     bar.finish();
     let mut md = String::from("| campaign | check | computed | reference | tolerance | verdict |\n|---|---|---|---|---|---|\n");
     let mut text = String::new();
     for c in &results {
-        text += &format!("{} — {}: {}\n", c.name, c.title, if c.pass() { "pass" } else { "FAIL" });
+        text += &format!(
+            "{} — {}: {}\n",
+            c.name,
+            c.title,
+            if c.pass() { "pass" } else { "FAIL" }
+        );
         for k in &c.checks {
             let v = if k.pass { "pass" } else { "FAIL" };
-            text += &format!("  {:<58} {:>12.5} vs {:>12.5}  ({})  {v}\n", k.quantity, k.computed, k.reference, k.tolerance);
-            md += &format!("| {} | {} | {:.5} | {:.5} ({}) | {} | {v} |\n", c.name, k.quantity, k.computed, k.reference, k.source, k.tolerance);
+            text += &format!(
+                "  {:<58} {:>12.5} vs {:>12.5}  ({})  {v}\n",
+                k.quantity, k.computed, k.reference, k.tolerance
+            );
+            md += &format!(
+                "| {} | {} | {:.5} | {:.5} ({}) | {} | {v} |\n",
+                c.name, k.quantity, k.computed, k.reference, k.source, k.tolerance
+            );
         }
         for n in &c.notes {
             text += &format!("  note: {n}\n");
@@ -79,9 +104,20 @@ pub fn run(a: ValidateArgs) -> Result<i32, CliError> {
     text += &format!("overall: {}\n", if pass { "pass" } else { "FAIL" });
     super::print_stdout(&text);
     if let Some(out) = &a.out {
-        std::fs::create_dir_all(out).map_err(|e| CliError::Input(format!("{}: cannot create the output folder ({e})", out.display())))?;
+        std::fs::create_dir_all(out).map_err(|e| {
+            CliError::Input(format!(
+                "{}: cannot create the output folder ({e})",
+                out.display()
+            ))
+        })?;
         let io = |e: spanwind::report::ReportError| CliError::Input(e.to_string());
-        write_atomic(&out.join("validate.json"), serde_json::to_string_pretty(&results).unwrap_or_default().as_bytes()).map_err(io)?;
+        write_atomic(
+            &out.join("validate.json"),
+            serde_json::to_string_pretty(&results)
+                .unwrap_or_default()
+                .as_bytes(),
+        )
+        .map_err(io)?;
         write_atomic(&out.join("validate.md"), md.as_bytes()).map_err(io)?;
     }
     Ok(if pass { 0 } else { 1 })

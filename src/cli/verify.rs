@@ -30,7 +30,11 @@ pub struct VerifyArgs {
     speeds: Option<String>,
     /// The checks to run, comma-separated: buffeting, flutter, vortex (vortex only does
     /// something for cases with vortex data).
-    #[arg(long, value_delimiter = ',', default_value = "buffeting,flutter,vortex")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "buffeting,flutter,vortex"
+    )]
     checks: Vec<Check>,
     /// Speeds of the vortex check (c), as --speeds; default: up to 4 per mode across its
     /// lock-in band on the case's wind speeds.
@@ -88,16 +92,15 @@ pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
                 ))
             })
     };
-    let speeds = match (&a.speeds, a.checks.contains(&Check::Buffeting)) {
-        (Some(s), true) => speed_list("--speeds", s)?,
-        (None, true) => {
-            return Err(CliError::Input(
+    let speeds =
+        match (&a.speeds, a.checks.contains(&Check::Buffeting)) {
+            (Some(s), true) => speed_list("--speeds", s)?,
+            (None, true) => return Err(CliError::Input(
                 "--speeds is needed for the buffeting check (or leave buffeting out of --checks)"
                     .into(),
-            ))
-        }
-        _ => vec![],
-    };
+            )),
+            _ => vec![],
+        };
     let vortex_speeds = match &a.vortex_speeds {
         Some(s) => Some(speed_list("--vortex-speeds", s)?),
         None => None,
@@ -157,7 +160,10 @@ pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
                 r.peak_factor_frequency_domain,
                 r.peak_factor_time_domain,
                 if !r.outside_table.is_empty() {
-                    format!("n/a: modes {:?} outside the derivative table", r.outside_table)
+                    format!(
+                        "n/a: modes {:?} outside the derivative table",
+                        r.outside_table
+                    )
                 } else if r.pass {
                     "pass".into()
                 } else {
@@ -310,18 +316,25 @@ pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
             let sel: Vec<_> = vx.checks.iter().filter(|k| k.mode == m).collect();
             series.push(Series {
                 label: format!("mode {m} frequency domain"),
-                points: sel.iter().map(|k| (k.speed_m_s, k.frequency_domain)).collect(),
+                points: sel
+                    .iter()
+                    .map(|k| (k.speed_m_s, k.frequency_domain))
+                    .collect(),
             });
             series.push(Series {
                 label: format!("mode {m} time domain"),
-                points: sel.iter().map(|k| (k.speed_m_s, k.time_domain_mean)).collect(),
+                points: sel
+                    .iter()
+                    .map(|k| (k.speed_m_s, k.time_domain_mean))
+                    .collect(),
             });
         }
         if !series.is_empty() {
             line_chart(
                 &a.out.join("vortex_check.png"),
                 &Chart {
-                    title: "Vortex-induced modal RMS: time domain (mean of records) and fixed point",
+                    title:
+                        "Vortex-induced modal RMS: time domain (mean of records) and fixed point",
                     x_label: "mean wind speed U (m/s)",
                     y_label: "σ_q (modal units)",
                     x_scale: Scale::Linear,
@@ -335,7 +348,11 @@ pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
                 .iter()
                 .map(|(u, m, period, r)| Series {
                     label: format!("mode {m}, {u:.2} m/s"),
-                    points: r.iter().enumerate().map(|(i, s)| (i as f64 * period, *s)).collect(),
+                    points: r
+                        .iter()
+                        .enumerate()
+                        .map(|(i, s)| (i as f64 * period, *s))
+                        .collect(),
                 })
                 .collect();
             line_chart(

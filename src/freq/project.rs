@@ -24,7 +24,10 @@ pub fn cross_products(
 ) {
     let w = 2 * m;
     assert!(mr <= m, "mr ≤ M expected");
-    assert!(x.len() >= rows * w && y.len() >= rows * w, "X, Y: {rows} rows of {w} expected");
+    assert!(
+        x.len() >= rows * w && y.len() >= rows * w,
+        "X, Y: {rows} rows of {w} expected"
+    );
     assert!(p.len() >= w * m && q.len() >= m * m, "P, Q too small");
     #[cfg(target_arch = "x86_64")]
     {
@@ -43,7 +46,14 @@ pub fn cross_products(
 }
 
 /// [`cross_products`] by matrixmultiply (the portable path, and the oracle of the kernel).
-pub fn cross_products_gemm(x: &[f64], y: &[f64], rows: usize, m: usize, p: &mut [f64], q: &mut [f64]) {
+pub fn cross_products_gemm(
+    x: &[f64],
+    y: &[f64],
+    rows: usize,
+    m: usize,
+    p: &mut [f64],
+    q: &mut [f64],
+) {
     let w = 2 * m;
     let x_all = View::new(x, (w, rows), (1, w));
     let y_re = View::new(y, (rows, m), (w, 1));
@@ -113,7 +123,11 @@ unsafe fn block<const J: usize>(
     j0: usize,
 ) {
     use std::arch::x86_64::*;
-    let mask: __mmask8 = if n >= 8 { 0xff } else { ((1u16 << n) - 1) as u8 };
+    let mask: __mmask8 = if n >= 8 {
+        0xff
+    } else {
+        ((1u16 << n) - 1) as u8
+    };
     let mut acc = [_mm512_setzero_pd(); J];
     let (xp, yp) = (x.as_ptr(), y.as_ptr());
     for r in 0..rows {
@@ -143,15 +157,23 @@ mod tests {
         let (rows, m, mr) = (40, 16, 14);
         let w = 2 * m;
         let f = |k: usize| ((k * 7919 + 13) % 1000) as f64 / 500.0 - 1.0;
-        let x: Vec<f64> = (0..rows * w).map(|k| if k % m < mr { f(k) } else { 0.0 }).collect();
-        let y: Vec<f64> = (0..rows * w).map(|k| if k % m < mr { f(k + 5) } else { 0.0 }).collect();
+        let x: Vec<f64> = (0..rows * w)
+            .map(|k| if k % m < mr { f(k) } else { 0.0 })
+            .collect();
+        let y: Vec<f64> = (0..rows * w)
+            .map(|k| if k % m < mr { f(k + 5) } else { 0.0 })
+            .collect();
         let (mut p, mut q) = (vec![0.0; w * m], vec![0.0; m * m]);
         let (mut p2, mut q2) = (vec![0.0; w * m], vec![0.0; m * m]);
         cross_products(&x, &y, rows, m, mr, &mut p, &mut q);
         cross_products_gemm(&x, &y, rows, m, &mut p2, &mut q2);
         for i in 0..mr {
             for j in 0..mr {
-                for (a, b) in [(p[i + w * j], p2[i + w * j]), (p[m + i + w * j], p2[m + i + w * j]), (q[i + m * j], q2[i + m * j])] {
+                for (a, b) in [
+                    (p[i + w * j], p2[i + w * j]),
+                    (p[m + i + w * j], p2[m + i + w * j]),
+                    (q[i + m * j], q2[i + m * j]),
+                ] {
                     assert!((a - b).abs() < 1e-10);
                 }
             }

@@ -19,7 +19,12 @@ fn estimate_lagged(x: &[[f64; 2]], w: &[[f64; 2]], lag: usize) -> Option<Arma> {
     let mut xw = Matrix4::<f64>::zeros();
     for i in 1 + lag..n - 1 {
         let xi = [x[i][0], x[i][1], x[i - 1][0], x[i - 1][1]];
-        let wi = [w[i - lag][0], w[i - lag][1], w[i - lag - 1][0], w[i - lag - 1][1]];
+        let wi = [
+            w[i - lag][0],
+            w[i - lag][1],
+            w[i - lag - 1][0],
+            w[i - lag - 1][1],
+        ];
         for c in 0..4 {
             for r in 0..2 {
                 yw[(r, c)] += x[i + 1][r] * wi[c];

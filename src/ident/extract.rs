@@ -120,7 +120,12 @@ pub fn system_matrix(f: &Arma, dt: f64) -> Option<Matrix4<f64>> {
 /// The accelerations (Ẍ) at samples 0..n from the initial state `y_b` at the trigger shifted
 /// by `shift` samples (Eq. 99, 101, 116): Ẍ_k = lower half of A B^(k+shift) Y_b, with Ẍ_{−1}
 /// = lower half of A B⁻¹ Y_b when shift = 0.
-fn consistent_start(a: &Matrix4<f64>, dt: f64, y_b: Vector4<f64>, shift: f64) -> ([f64; 2], [f64; 2]) {
+fn consistent_start(
+    a: &Matrix4<f64>,
+    dt: f64,
+    y_b: Vector4<f64>,
+    shift: f64,
+) -> ([f64; 2], [f64; 2]) {
     let b = (a * dt).exp();
     let y = (a * (dt * shift)).exp() * y_b;
     let d0 = a * y;
@@ -153,7 +158,10 @@ pub fn identify(rec: &Record, opt: &IdentOptions) -> Result<Identified, IdentErr
         .chunks_exact(k_dec)
         .map(|c| {
             let n = c.len() as f64;
-            [c.iter().map(|v| v[0]).sum::<f64>() / n, c.iter().map(|v| v[1]).sum::<f64>() / n]
+            [
+                c.iter().map(|v| v[0]).sum::<f64>() / n,
+                c.iter().map(|v| v[1]).sum::<f64>() / n,
+            ]
         })
         .collect();
     let shift = 0;

@@ -57,6 +57,10 @@ mod tests {
             12.0, -6500.0, 0.02, -0.4,
         ) * (1.0 / 300.0);
         let back = logm4(&a.exp()).unwrap();
-        assert!((back - a).norm() < 1e-10 * a.norm(), "{}", (back - a).norm());
+        assert!(
+            (back - a).norm() < 1e-10 * a.norm(),
+            "{}",
+            (back - a).norm()
+        );
     }
 }

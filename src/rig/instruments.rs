@@ -66,7 +66,8 @@ impl Instruments {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x6e6f_6973_65);
         if let Some(snr) = self.snr_db {
             for ch in 0..2 {
-                let rms = (out.iter().map(|v| v[ch] * v[ch]).sum::<f64>() / out.len().max(1) as f64)
+                let rms = (out.iter().map(|v| v[ch] * v[ch]).sum::<f64>()
+                    / out.len().max(1) as f64)
                     .sqrt();
                 let sd = rms * 10f64.powf(-snr / 20.0);
                 for v in out.iter_mut() {

@@ -44,7 +44,9 @@ pub struct Record {
 /// Why a record could not be read.
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
-    #[error("line 1: no '# spanwind rig record' line; expected a record written by `spanwind rig`")]
+    #[error(
+        "line 1: no '# spanwind rig record' line; expected a record written by `spanwind rig`"
+    )]
     NotARecord,
     #[error("metadata: {0}")]
     Meta(String),
@@ -77,8 +79,8 @@ impl Record {
             .next()
             .and_then(|(_, l)| l.strip_prefix("# meta: "))
             .ok_or_else(|| RecordError::Meta("line 2: expected '# meta: {json}'".into()))?;
-        let meta: RecordMeta =
-            serde_json::from_str(meta_line).map_err(|e| RecordError::Meta(format!("line 2: {e}")))?;
+        let meta: RecordMeta = serde_json::from_str(meta_line)
+            .map_err(|e| RecordError::Meta(format!("line 2: {e}")))?;
         lines.next(); // header
         let mut samples = Vec::new();
         let mut times = Vec::new();

@@ -88,9 +88,13 @@ fn self_excited(rig: &Rig, t: &Truth, x: [f64; 4]) -> [f64; 2] {
     // Subtract the structural part: what remains is the aerodynamic row per unit mass.
     let (w0, w1) = (rig.omega(0), rig.omega(1));
     let (z0, z1) = (rig.damping[0], rig.damping[1]);
-    let he = (a[(2, 0)] + w0 * w0) * x[0] + a[(2, 1)] * x[1] + (a[(2, 2)] + 2.0 * z0 * w0) * x[2]
+    let he = (a[(2, 0)] + w0 * w0) * x[0]
+        + a[(2, 1)] * x[1]
+        + (a[(2, 2)] + 2.0 * z0 * w0) * x[2]
         + a[(2, 3)] * x[3];
-    let th = a[(3, 0)] * x[0] + (a[(3, 1)] + w1 * w1) * x[1] + a[(3, 2)] * x[2]
+    let th = a[(3, 0)] * x[0]
+        + (a[(3, 1)] + w1 * w1) * x[1]
+        + a[(3, 2)] * x[2]
         + (a[(3, 3)] + 2.0 * z1 * w1) * x[3];
     [he * rig.mass_kg_m, th * rig.inertia_kg_m2_m]
 }

@@ -33,7 +33,12 @@ pub struct Truth {
 /// The system matrix of Eq. 100 for derivatives `d` ([`NAMES`] order) at in-wind frequencies
 /// `omega_tilde` (rad/s): per unit length, heave row with m, torsion row with J.
 pub fn system_matrix(rig: &Rig, d: &[f64; 8], omega_tilde: [f64; 2]) -> Matrix4<f64> {
-    let (rho, b, m, j) = (rig.air_density, rig.width_m, rig.mass_kg_m, rig.inertia_kg_m2_m);
+    let (rho, b, m, j) = (
+        rig.air_density,
+        rig.width_m,
+        rig.mass_kg_m,
+        rig.inertia_kg_m2_m,
+    );
     let (we, wt) = (omega_tilde[0], omega_tilde[1]);
     let (w0, w1) = (rig.omega(0), rig.omega(1));
     let (z0, z1) = (rig.damping[0], rig.damping[1]);
@@ -56,7 +61,12 @@ pub fn system_matrix(rig: &Rig, d: &[f64; 8], omega_tilde: [f64; 2]) -> Matrix4<
 /// Inverse of [`system_matrix`]: the derivatives from an (identified) A, the still-air ω and ζ of
 /// `rig`, and in-wind frequencies `omega_tilde` (Eq. 100 solved entry by entry).
 pub fn derivatives_from_matrix(rig: &Rig, a: &Matrix4<f64>, omega_tilde: [f64; 2]) -> [f64; 8] {
-    let (rho, b, m, j) = (rig.air_density, rig.width_m, rig.mass_kg_m, rig.inertia_kg_m2_m);
+    let (rho, b, m, j) = (
+        rig.air_density,
+        rig.width_m,
+        rig.mass_kg_m,
+        rig.inertia_kg_m2_m,
+    );
     let (we, wt) = (omega_tilde[0], omega_tilde[1]);
     let (w0, w1) = (rig.omega(0), rig.omega(1));
     let (z0, z1) = (rig.damping[0], rig.damping[1]);
@@ -123,7 +133,9 @@ pub fn truth(rig: &Rig, u: f64) -> Option<Truth> {
         }
         let de = rig.derivatives.at(b * w[0] / u);
         let dt = rig.derivatives.at(b * w[1] / u);
-        [de.h[0], dt.h[1], dt.h[2], de.h[3], de.a[0], dt.a[1], dt.a[2], de.a[3]]
+        [
+            de.h[0], dt.h[1], dt.h[2], de.h[3], de.a[0], dt.a[1], dt.a[2], de.a[3],
+        ]
     };
     for _ in 0..200 {
         let d = derivs(w);
@@ -142,10 +154,7 @@ pub fn truth(rig: &Rig, u: f64) -> Option<Truth> {
                 omega: w,
                 damping: [m[0].1, m[1].1],
                 derivatives: d,
-                reduced_velocity: [
-                    2.0 * PI * u / (w[0] * b),
-                    2.0 * PI * u / (w[1] * b),
-                ],
+                reduced_velocity: [2.0 * PI * u / (w[0] * b), 2.0 * PI * u / (w[1] * b)],
             });
         }
     }

@@ -12,12 +12,12 @@ use super::statespace::{state_matrix, Fits};
 use super::stats::{moments, welch_cross};
 use super::synth::{synthesize, SynthOptions, SynthPath};
 use super::vortex::{simulate as simulate_vortex, VortexOptions, VortexStart};
-use crate::viv::bridge::vortex_modes;
-use crate::viv::Branch;
 use crate::case::Case;
 use crate::freq::flutter::pk_sweep;
 use crate::freq::response::dof_stats;
 use crate::freq::sweep::{buffeting_at, SweepOptions};
+use crate::viv::bridge::vortex_modes;
+use crate::viv::Branch;
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 use std::f64::consts::PI;
@@ -88,7 +88,10 @@ impl Verification {
     pub fn pass(&self) -> bool {
         self.buffeting.iter().all(|c| c.pass)
             && self.flutter.pass
-            && self.vortex.as_ref().is_none_or(|v| v.checks.iter().all(|c| c.pass))
+            && self
+                .vortex
+                .as_ref()
+                .is_none_or(|v| v.checks.iter().all(|c| c.pass))
     }
 }
 
@@ -177,7 +180,11 @@ pub fn vortex_band_speeds(case: &Case) -> Vec<f64> {
             .collect();
         let k = band.len().min(4);
         for j in 0..k {
-            let idx = if k == 1 { 0 } else { j * (band.len() - 1) / (k - 1) };
+            let idx = if k == 1 {
+                0
+            } else {
+                j * (band.len() - 1) / (k - 1)
+            };
             out.push(band[idx]);
         }
     }
@@ -252,8 +259,12 @@ pub fn vortex_check(
             let sd = (records.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0))
                 .sqrt();
             let rel = (mean - fm.sigma_q) / fm.sigma_q;
-            out.running
-                .push((u, r0.mode, r0.dt_s * VortexOptions::default().steps_per_period as f64, r0.running.clone()));
+            out.running.push((
+                u,
+                r0.mode,
+                r0.dt_s * VortexOptions::default().steps_per_period as f64,
+                r0.running.clone(),
+            ));
             out.checks.push(VortexCheck {
                 speed_m_s: u,
                 mode: r0.mode,
@@ -283,7 +294,9 @@ pub fn vortex_check(
 
 /// The two-sided 95 % quantile of Student's t with k − 1 degrees of freedom (k records).
 fn student_t95(k: usize) -> f64 {
-    const T: [f64; 10] = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228];
+    const T: [f64; 10] = [
+        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
+    ];
     match k {
         0 | 1 => f64::INFINITY,
         k if k - 2 < T.len() => T[k - 2],
@@ -336,7 +349,8 @@ pub fn modes_outside_tables(case: &Case, u: f64) -> Vec<usize> {
     let mut out = Vec::new();
     for m in &model.members {
         let t = match &m.aero.derivatives {
-            DerivativeSource::Table(t) | DerivativeSource::TableWithQuasiSteadyP1 { table: t, .. } => t,
+            DerivativeSource::Table(t)
+            | DerivativeSource::TableWithQuasiSteadyP1 { table: t, .. } => t,
             _ => continue,
         };
         let z = m
@@ -358,13 +372,19 @@ pub fn modes_outside_tables(case: &Case, u: f64) -> Vec<usize> {
 }
 
 /// Runs the checks of `plan`; `progress(done, total)` counts records.
-pub fn verify(case: &Case, plan: &VerifyPlan, mut progress: impl FnMut(usize, usize)) -> Verification {
+pub fn verify(
+    case: &Case,
+    plan: &VerifyPlan,
+    mut progress: impl FnMut(usize, usize),
+) -> Verification {
     let speeds = &plan.buffeting_speeds[..];
     let seeds = &plan.seeds[..];
     let (record_s, dt_s) = (plan.record_s, plan.dt_s);
     let has_viv = case.model.members.iter().any(|m| m.viv.is_some());
     let vortex_speeds = if plan.vortex && has_viv {
-        plan.vortex_speeds.clone().unwrap_or_else(|| vortex_band_speeds(case))
+        plan.vortex_speeds
+            .clone()
+            .unwrap_or_else(|| vortex_band_speeds(case))
     } else {
         vec![]
     };

@@ -129,7 +129,8 @@ impl ModalVortexLoad {
                         peak = phi;
                         iu_peak = if u > 0.0 { pt.sigma_u / u } else { 0.0 };
                     }
-                    let f = 0.5 * rho * u * u * sec.c_rms[d].at(u / (h * n_i)) * h.powi(d as i32 + 1);
+                    let f =
+                        0.5 * rho * u * u * sec.c_rms[d].at(u / (h * n_i)) * h.powi(d as i32 + 1);
                     let l = m.interference_m[k];
                     if f * phi == 0.0 || l <= 0.0 {
                         continue;
@@ -169,7 +170,9 @@ impl ModalVortexLoad {
         let top = 4.0 * full;
         let n_grid = 96;
         let mut grid = vec![0.0];
-        grid.extend((0..n_grid).map(|k| small * (top / small).powf(k as f64 / (n_grid - 1) as f64)));
+        grid.extend(
+            (0..n_grid).map(|k| small * (top / small).powf(k as f64 / (n_grid - 1) as f64)),
+        );
         let parts = raw
             .into_iter()
             .map(|(mi, d, pts, peak, iu)| {
@@ -235,7 +238,10 @@ impl ModalVortexLoad {
         self.parts.iter().map(move |p| {
             let a = self.interp(&p.amp, sq);
             let s = p.peak * sq / p.scale;
-            (a, bandwidth(s, p.sigma_cr, p.delta_st, p.delta_min, p.gamma))
+            (
+                a,
+                bandwidth(s, p.sigma_cr, p.delta_st, p.delta_min, p.gamma),
+            )
         })
     }
 }
@@ -388,9 +394,8 @@ pub fn simulate_mode(load: &ModalVortexLoad, mode: usize, opt: &VortexOptions) -
 /// Builds the load law and simulates every mode with vortex data at `speed` (m/s); modes
 /// without any are left out. Parallel over modes with the `parallel` feature.
 pub fn simulate(model: &Model, site: &Site, speed: f64, opt: &VortexOptions) -> Vec<VortexRecord> {
-    let one = |i: usize| {
-        ModalVortexLoad::new(model, site, speed, i).map(|l| simulate_mode(&l, i, opt))
-    };
+    let one =
+        |i: usize| ModalVortexLoad::new(model, site, speed, i).map(|l| simulate_mode(&l, i, opt));
     let n = model.modes.len();
     #[cfg(feature = "parallel")]
     {
@@ -402,4 +407,3 @@ pub fn simulate(model: &Model, site: &Site, speed: f64, opt: &VortexOptions) -> 
         (0..n).filter_map(one).collect()
     }
 }
-
