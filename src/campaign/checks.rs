@@ -474,3 +474,57 @@ pub fn thesis_bridges(root: &Path) -> Result<Campaign, CampaignError> {
         notes,
     })
 }
+
+pub const SYNTHESIS: &str =
+    "the synthesised turbulence field against its targets (single-record checks over 8 seeds)";
+
+/// The synthesis checks of `spanwind synth --check` on 8 seeded records of the idealised
+/// Kärkinen span (ESDU 85020, exponential coherence: the O(N) Markov factor), 600 s at 4 Hz,
+/// 15 m/s. Each line has a 4-sigma tolerance of one record; the campaign passes when at most one
+/// line of all the records fails (a correct field fails one line in roughly 500 records).
+pub fn synthesis(root: &Path) -> Result<Campaign, CampaignError> {
+    use crate::time::check::verify as check_record;
+    use crate::time::synth::{synthesize, SynthOptions, SynthPath};
+    let c = case(root, "data/karkinen-viv/case.toml")?;
+    let mut lines = Vec::new();
+    for seed in 1..=8u64 {
+        let opt = SynthOptions {
+            duration_s: 600.0,
+            dt_s: 0.25,
+            seed,
+            path: SynthPath::Auto,
+        };
+        let f = synthesize(&c.model, &c.site, 15.0, &opt, |_, _| ())
+            .map_err(|e| CampaignError::Failed(format!("synthesis, seed {seed}: {e}")))?;
+        lines.extend(check_record(&f, &c.site.coherence));
+    }
+    let failed = lines.iter().filter(|l| !l.pass).count();
+    let mut checks = vec![Check {
+        quantity: format!("failed lines of {} (variance, skewness, kurtosis, octave-band spectra, co-coherence, u-w co-spectrum)", lines.len()),
+        computed: failed as f64,
+        reference: 0.0,
+        source: "the target spectra, coherence and co-spectrum (ESDU 85020, Eq. 41, Eq. 44)".into(),
+        tolerance: "≤ 1 (4 σ per line)".into(),
+        pass: failed <= 1,
+    }];
+    // The worst line, for the record.
+    if let Some(w) = lines.iter().max_by(|a, b| {
+        ((a.estimate - a.target).abs() / a.tolerance)
+            .total_cmp(&((b.estimate - b.target).abs() / b.tolerance))
+    }) {
+        checks.push(Check {
+            quantity: format!("worst line: {}", w.what),
+            computed: w.estimate,
+            reference: w.target,
+            source: "its target".into(),
+            tolerance: format!("± {:.3e} (informative)", w.tolerance),
+            pass: true,
+        });
+    }
+    Ok(Campaign {
+        name: "synthesis",
+        title: SYNTHESIS,
+        checks,
+        notes: vec!["the full ensemble statistics (48 seeds) run in tests/synth.rs".into()],
+    })
+}

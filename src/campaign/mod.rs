@@ -88,6 +88,12 @@ pub fn all() -> Vec<Entry> {
             run: karkinen_viv,
         },
         Entry {
+            name: "synthesis",
+            title: SYNTHESIS,
+            slow: false,
+            run: synthesis,
+        },
+        Entry {
             name: "timedomain-flat-plate",
             title: TD_FLAT,
             slow: false,

@@ -214,9 +214,11 @@ pub fn load_rig(
                     lags,
                 ));
             }
-            other => return Err(at(format!(
+            other => {
+                return Err(at(format!(
                 "flutter.source: '{other}'; expected \"flat_plate\", \"table\" or \"rational_fit\""
-            ))),
+            )))
+            }
         }
     }
     let inst = f.instruments.unwrap_or_default();
