@@ -578,6 +578,17 @@ fn rig_takes_a_derivative_table_or_a_rational_fit() {
 
 #[test]
 fn validate_lists_runs_and_rejects_unknown_campaigns() {
+    // Every campaign has its folder and README.
+    for e in spanwind::campaign::all() {
+        assert!(
+            std::path::Path::new("validation")
+                .join(e.name)
+                .join("README.md")
+                .is_file(),
+            "validation/{}/README.md",
+            e.name
+        );
+    }
     let o = spanwind(&["validate", "--list"]);
     assert_eq!(o.status.code(), Some(0));
     let list = String::from_utf8_lossy(&o.stdout).to_string();
@@ -586,6 +597,7 @@ fn validate_lists_runs_and_rejects_unknown_campaigns() {
         "typical-section",
         "table3-wind",
         "karkinen-viv",
+        "synthesis",
         "identifier",
         "thesis-bridges",
         "timedomain-12-modes",
