@@ -48,6 +48,8 @@ struct Block {
     line: Option<Vec<f64>>,
     /// Unit vector (wind frame components) along the member, for the J_ii decay (Eq. A6).
     unit: crate::wind::Separation,
+    /// Interference lengths of the block's nodes, m (for the O(N) path).
+    lengths: Vec<f64>,
 }
 
 /// The load model of a case for one wind speed: nodes, their turbulence, coefficients and the
@@ -257,11 +259,13 @@ impl<'a> LoadState<'a> {
                     dz: 0.0,
                 }
             };
+            let lengths = nodes[start..].iter().map(|n| n.l).collect();
             blocks.push(Block {
                 start,
                 end: nodes.len(),
                 line,
                 unit,
+                lengths,
             });
         }
         let nl = nodes.len();
@@ -619,12 +623,11 @@ impl<'a> LoadState<'a> {
         // A level member has one height, so r_u r_w (the u-w coherence magnitude) is constant.
         let rr = ws.ru[blk.start] * ws.rw[blk.start];
         let beta = if first { 0.0 } else { 1.0 };
-        let ls: Vec<f64> = (blk.start..blk.end).map(|k| self.nodes[k].l).collect();
         let base = blk.start * w4;
         let n = blk.end - blk.start;
         lumped_uw_apply(
             line,
-            &ls,
+            &blk.lengths,
             [au, aw, 0.5 * (au + aw)], // Eq. 47 for the u-w decay
             rr,
             &ws.x[base..],
