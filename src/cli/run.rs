@@ -69,6 +69,22 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
     for w in &s.warnings {
         eprintln!("warning: {w}");
     }
+    // A non-finite response is never written as a result: name where it arose and stop before
+    // any file is written.
+    for sp in s.speeds.iter().filter(|sp| sp.stable) {
+        for n in &sp.nodes {
+            for (dof, st) in [("xi", &n.xi), ("eta", &n.eta), ("theta", &n.theta)] {
+                if st.rms.iter().any(|v| !v.is_finite()) {
+                    return Err(CliError::Input(format!(
+                        "{}: the response at {} m/s, node {}, {dof} is not a finite number; check the case's loaded nodes (heights, interference lengths, coefficients)",
+                        a.case.display(),
+                        sp.speed_m_s,
+                        n.node
+                    )));
+                }
+            }
+        }
+    }
     write_outputs(&c, &s, &near, &a.out)?;
     let fl = &s.flutter;
     match (fl.speed_m_s, fl.frequency_hz, fl.mode) {
