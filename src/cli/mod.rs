@@ -19,7 +19,10 @@ use clap::{Parser, Subcommand};
 ///
 /// spanwind predicts buffeting, flutter onset, static divergence and vortex-induced response of
 /// bridges from a modal model, section aerodynamics and a site's turbulence, after the
-/// frequency-domain method of the thesis in ../shared/thesis. Units are SI throughout.
+/// frequency-domain method of the thesis in ../shared/thesis; cross-checks it in the time domain
+/// (synthesised turbulence, rational-function aeroelastic forces); simulates the thesis's
+/// section-model rig and identifies flutter derivatives from its records; and recomputes its own
+/// validation campaigns. Units are SI throughout.
 #[derive(Parser, Debug)]
 #[command(
     name = "spanwind",
