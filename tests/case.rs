@@ -250,3 +250,14 @@ fn every_problem_is_reported_at_once() {
     let e = errors_of(&t, &shapes_csv(1.0));
     assert!(e.len() >= 3, "{e:#?}");
 }
+
+#[test]
+fn a_non_positive_a2_sign_reversal_is_named() {
+    let text = good().replace(
+        "dcm = 1.2\n",
+        "dcm = 1.2\n[members.flutter]\nsource = \"quasi_steady\"\na2_sign_reversal = -4.4\n",
+    );
+    let e = errors_of(&text, &shapes_csv(1.0));
+    assert_has(&e, "case.toml: members[0].flutter.a2_sign_reversal: -4.4");
+    assert_has(&e, "expected a reduced velocity U/(nB) > 0");
+}

@@ -160,6 +160,17 @@ pub enum DerivativeSource {
 }
 
 impl DerivativeSource {
+    /// The measured table behind this source, if any (also inside an A2* sign reversal): the
+    /// range outside which its end values are held.
+    pub fn table(&self) -> Option<&Table1d> {
+        match self {
+            DerivativeSource::Table(t)
+            | DerivativeSource::TableWithQuasiSteadyP1 { table: t, .. } => Some(t),
+            DerivativeSource::A2SignReversal { base, .. } => base.table(),
+            _ => None,
+        }
+    }
+
     /// The 18 derivatives at K = Bω/U (K > 0).
     pub fn at(&self, k_reduced: f64) -> FlutterDerivatives {
         match self {

@@ -318,14 +318,7 @@ pub fn identifier(_root: &Path) -> Result<Campaign, CampaignError> {
         rows.push((r.meta.truth.derivatives, id.derivatives));
     }
     let names = crate::rig::truth::NAMES;
-    for k in 0..8 {
-        let tr: Vec<f64> = rows.iter().map(|x| x.0[k]).collect();
-        let range = tr.iter().cloned().fold(f64::MIN, f64::max)
-            - tr.iter().cloned().fold(f64::MAX, f64::min);
-        let err = rows
-            .iter()
-            .map(|x| (x.1[k] - x.0[k]).abs())
-            .fold(0.0, f64::max);
+    for (k, (range, err)) in crate::ident::range_errors(&rows).into_iter().enumerate() {
         checks.push(absolute(
             &format!(
                 "noise-free rapier: largest |error| of {}* / range",

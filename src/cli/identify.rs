@@ -209,14 +209,11 @@ pub fn run(a: IdentifyArgs) -> Result<(), CliError> {
         "derivative,range,max_error_of_mean,max_error_of_mean_rel_range,mean_sd_rel_range\n",
     );
     table += "\naccuracy (relative to each derivative's true range over the speeds):\n";
-    for k in 0..8 {
-        let tr: Vec<f64> = rows.iter().map(|r| r.truth[k]).collect();
-        let range = tr.iter().cloned().fold(f64::MIN, f64::max)
-            - tr.iter().cloned().fold(f64::MAX, f64::min);
-        let err = rows
-            .iter()
-            .map(|r| (r.mean[k] - r.truth[k]).abs())
-            .fold(0.0, f64::max);
+    let pairs: Vec<([f64; 8], [f64; 8])> = rows.iter().map(|r| (r.truth, r.mean)).collect();
+    for (k, (range, err)) in spanwind::ident::range_errors(&pairs)
+        .into_iter()
+        .enumerate()
+    {
         let sd = rows.iter().map(|r| r.sd[k]).sum::<f64>() / rows.len() as f64;
         let rel = |v: f64| if range > 0.0 { v / range } else { f64::NAN };
         acc += &format!(

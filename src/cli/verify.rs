@@ -308,7 +308,6 @@ pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
     }
     if let Some(vx) = &v.vortex {
         let mut modes: Vec<usize> = vx.checks.iter().map(|k| k.mode).collect();
-        modes.dedup();
         modes.sort();
         modes.dedup();
         let mut series = Vec::new();

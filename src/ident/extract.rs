@@ -164,15 +164,14 @@ pub fn identify(rec: &Record, opt: &IdentOptions) -> Result<Identified, IdentErr
             ]
         })
         .collect();
-    let shift = 0;
+    // The trigger lies this many (decimated) steps before the first sample.
     let shift_steps = shift0 as f64 / k_dec as f64;
-    let end = all.len();
-    if end <= shift + 32 {
-        return Err(IdentError::TooShort(end.saturating_sub(shift)));
+    if all.len() <= 32 {
+        return Err(IdentError::TooShort(all.len()));
     }
     let x = match opt.band_hz {
-        Some((lo, hi)) => band_pass(&all[shift..end], dt, lo, hi),
-        None => all[shift..end].to_vec(),
+        Some((lo, hi)) => band_pass(&all, dt, lo, hi),
+        None => all,
     };
     let n = x.len();
     let mut f = ols(&x).ok_or(IdentError::Singular)?;

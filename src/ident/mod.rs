@@ -15,3 +15,20 @@ pub mod filter;
 pub mod logm;
 
 pub use extract::{identify, IdentError, IdentOptions, Identified, Method};
+
+/// The accuracy measure: per derivative ([`crate::rig::truth::NAMES`] order), the range of
+/// the true values over `pairs` (truth, identified) and the largest |identified − true|.
+pub fn range_errors(pairs: &[([f64; 8], [f64; 8])]) -> [(f64, f64); 8] {
+    std::array::from_fn(|k| {
+        let (lo, hi) = pairs
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(p.0[k]), hi.max(p.0[k]))
+            });
+        let err = pairs
+            .iter()
+            .map(|p| (p.1[k] - p.0[k]).abs())
+            .fold(0.0, f64::max);
+        (hi - lo, err)
+    })
+}

@@ -81,22 +81,28 @@ fn excitation_series(
         .collect()
 }
 
-/// Self-excited forces per unit length (V down, M nose-up) of Eq. 17 with the truth's
-/// derivatives at its in-wind frequencies (the rows of Eq. 100 times m and J).
-fn self_excited(rig: &Rig, t: &Truth, x: [f64; 4]) -> [f64; 2] {
+/// Self-excited forces per unit length of Eq. 17 with the truth's derivatives at its in-wind
+/// frequencies, as two rows over [η, θ, η̇, θ̇]: (V down, M nose-up) = rows · x. They are the
+/// aerodynamic parts of the rows of Eq. 100 times m and J (computed once per run).
+fn self_excited_rows(rig: &Rig, t: &Truth) -> [[f64; 4]; 2] {
     let a = system_matrix(rig, &t.derivatives, t.omega);
-    // Subtract the structural part: what remains is the aerodynamic row per unit mass.
     let (w0, w1) = (rig.omega(0), rig.omega(1));
     let (z0, z1) = (rig.damping[0], rig.damping[1]);
-    let he = (a[(2, 0)] + w0 * w0) * x[0]
-        + a[(2, 1)] * x[1]
-        + (a[(2, 2)] + 2.0 * z0 * w0) * x[2]
-        + a[(2, 3)] * x[3];
-    let th = a[(3, 0)] * x[0]
-        + (a[(3, 1)] + w1 * w1) * x[1]
-        + a[(3, 2)] * x[2]
-        + (a[(3, 3)] + 2.0 * z1 * w1) * x[3];
-    [he * rig.mass_kg_m, th * rig.inertia_kg_m2_m]
+    let (m, j) = (rig.mass_kg_m, rig.inertia_kg_m2_m);
+    [
+        [
+            (a[(2, 0)] + w0 * w0) * m,
+            a[(2, 1)] * m,
+            (a[(2, 2)] + 2.0 * z0 * w0) * m,
+            a[(2, 3)] * m,
+        ],
+        [
+            a[(3, 0)] * j,
+            (a[(3, 1)] + w1 * w1) * j,
+            a[(3, 2)] * j,
+            (a[(3, 3)] + 2.0 * z1 * w1) * j,
+        ],
+    ]
 }
 
 /// Simulates a trigger release at flow speed `truth.speed_m_s` with rapier3d for `steps` steps
@@ -145,6 +151,7 @@ pub fn rapier(
         .build();
     let handle = world.bodies.insert(body);
     let ext = excitation_series(rig, u, ex, dt_s, steps, seed);
+    let aero = self_excited_rows(rig, truth);
     let c = [
         2.0 * rig.damping[0] * rig.omega(0) * m,
         2.0 * rig.damping[1] * rig.omega(1) * j,
@@ -177,7 +184,7 @@ pub fn rapier(
             fy += gy;
             tz += bx * gy - by * gx;
         }
-        let ae = self_excited(rig, truth, x);
+        let ae = [0, 1].map(|r| (0..4).map(|c| aero[r][c] * x[c]).sum::<f64>());
         let len = rig.length_m;
         // V and M act down and nose-up: −y force and −z torque.
         fy += -c[0] * v.y - (ae[0] + f_ext[0]) * len;

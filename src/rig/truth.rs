@@ -4,7 +4,7 @@
 //! (|Im λ|) of A: a fixed point, iterated here.
 
 use super::model::Rig;
-use nalgebra::{Matrix4, Vector4};
+use nalgebra::Matrix4;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -159,11 +159,6 @@ pub fn truth(rig: &Rig, u: f64) -> Option<Truth> {
         }
     }
     None
-}
-
-/// The state-vector derivative Ẏ = A Y.
-pub fn rate(a: &Matrix4<f64>, y: &Vector4<f64>) -> Vector4<f64> {
-    a * y
 }
 
 #[cfg(test)]

@@ -38,9 +38,7 @@ impl Fits {
                 let mut hi = b * 1.5 * w_max / (0.2 * top_speed);
                 // A table is fitted where it has data (K = 2π/(U/nB)); outside, the rational form
                 // extrapolates where the table would only hold its end values.
-                if let DerivativeSource::Table(t)
-                | DerivativeSource::TableWithQuasiSteadyP1 { table: t, .. } = &m.aero.derivatives
-                {
+                if let Some(t) = m.aero.derivatives.table() {
                     let x = t.x();
                     let (vr_lo, vr_hi) = (x[0].max(1e-6), x[x.len() - 1]);
                     lo = lo.max(2.0 * std::f64::consts::PI / vr_hi);

@@ -262,7 +262,7 @@ pub fn vortex_check(
             out.running.push((
                 u,
                 r0.mode,
-                r0.dt_s * VortexOptions::default().steps_per_period as f64,
+                1.0 / fm.frequency_hz, // the running σ is kept once per natural period
                 r0.running.clone(),
             ));
             out.checks.push(VortexCheck {
@@ -344,14 +344,11 @@ pub fn free_decay_damping(case: &Case, fits: &Fits, speed: f64, mode: usize, per
 /// Modes (1-based) whose reduced velocity U/(n B) at reference speed `u` lies outside the
 /// derivative table of some member (the member's mean deck speed).
 pub fn modes_outside_tables(case: &Case, u: f64) -> Vec<usize> {
-    use crate::aero::DerivativeSource;
     let model = &case.model;
     let mut out = Vec::new();
     for m in &model.members {
-        let t = match &m.aero.derivatives {
-            DerivativeSource::Table(t)
-            | DerivativeSource::TableWithQuasiSteadyP1 { table: t, .. } => t,
-            _ => continue,
+        let Some(t) = m.aero.derivatives.table() else {
+            continue;
         };
         let z = m
             .nodes
