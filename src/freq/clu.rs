@@ -24,6 +24,34 @@ impl ComplexLu {
 
     /// Factors `a` (copied). Returns false if a pivot is exactly zero (singular matrix).
     pub fn factor(&mut self, a: &DMatrix<Complex64>) -> bool {
+        // The same code compiled for AVX-512 or AVX2 + FMA where the processor has them.
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the feature this function is compiled for was detected just above.
+            return unsafe { self.factor_avx512(a) };
+        }
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            // SAFETY: the features this function is compiled for were detected just above.
+            return unsafe { self.factor_avx2(a) };
+        }
+        self.factor_portable(a)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    fn factor_avx512(&mut self, a: &DMatrix<Complex64>) -> bool {
+        self.factor_portable(a)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn factor_avx2(&mut self, a: &DMatrix<Complex64>) -> bool {
+        self.factor_portable(a)
+    }
+
+    #[inline(always)]
+    fn factor_portable(&mut self, a: &DMatrix<Complex64>) -> bool {
         let n = a.nrows();
         self.lu.copy_from(a);
         self.singular = false;
@@ -86,17 +114,66 @@ impl ComplexLu {
         out: &mut DMatrix<Complex64>,
         work: &mut SolveWork,
     ) {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the feature this function is compiled for was detected just above.
+            unsafe { self.solve_avx512(rhs, out, work) };
+            return;
+        }
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            // SAFETY: the features this function is compiled for were detected just above.
+            unsafe { self.solve_avx2(rhs, out, work) };
+            return;
+        }
+        self.solve_portable(rhs, out, work)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    fn solve_avx512(
+        &self,
+        rhs: impl Fn(usize, usize) -> Complex64,
+        out: &mut DMatrix<Complex64>,
+        work: &mut SolveWork,
+    ) {
+        self.solve_portable(rhs, out, work)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn solve_avx2(
+        &self,
+        rhs: impl Fn(usize, usize) -> Complex64,
+        out: &mut DMatrix<Complex64>,
+        work: &mut SolveWork,
+    ) {
+        self.solve_portable(rhs, out, work)
+    }
+
+    #[inline(always)]
+    fn solve_portable(
+        &self,
+        rhs: impl Fn(usize, usize) -> Complex64,
+        out: &mut DMatrix<Complex64>,
+        work: &mut SolveWork,
+    ) {
         let n = self.lu.nrows();
-        let r = out.ncols();
+        let rr = out.ncols();
         if self.singular {
             out.fill(Complex64::new(f64::INFINITY, 0.0));
             return;
         }
+        // Rows padded to whole vector registers (the padding columns stay zero), so that the
+        // substitutions have no scalar remainder.
+        let r = rr.div_ceil(8) * 8;
+        work.re.clear();
         work.re.resize(n * r, 0.0);
+        work.im.clear();
         work.im.resize(n * r, 0.0);
         let (xr, xi) = (&mut work.re, &mut work.im);
         for i in 0..n {
-            for j in 0..r {
+            for j in 0..rr {
                 let v = rhs(self.perm[i], j);
                 xr[i * r + j] = v.re;
                 xi[i * r + j] = v.im;
@@ -137,7 +214,7 @@ impl ComplexLu {
             }
         }
         for i in 0..n {
-            for j in 0..r {
+            for j in 0..rr {
                 out[(i, j)] = Complex64::new(xr[i * r + j], xi[i * r + j]);
             }
         }

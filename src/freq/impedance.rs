@@ -95,14 +95,16 @@ impl<'a> Aeroelastic<'a> {
             let (cm, km) = d.matrices(self.rho, sec.width_m, g.speed, kred);
             for r in 0..3 {
                 for s in 0..3 {
-                    let gm = &g.g[3 * r + s];
+                    // Contiguous slices, so that the loops vectorise (nalgebra's element
+                    // iterator does not).
+                    let gm = g.g[3 * r + s].as_slice();
                     if cm[r][s] != 0.0 {
-                        for (x, y) in c.iter_mut().zip(gm.iter()) {
+                        for (x, y) in c.as_mut_slice().iter_mut().zip(gm) {
                             *x += cm[r][s] * y;
                         }
                     }
                     if km[r][s] != 0.0 {
-                        for (x, y) in k.iter_mut().zip(gm.iter()) {
+                        for (x, y) in k.as_mut_slice().iter_mut().zip(gm) {
                             *x += km[r][s] * y;
                         }
                     }

@@ -9,7 +9,7 @@
 //! which for exponential coherence along a straight member are applied in O(N) (semiseparable;
 //! [`super::semisep`]) and otherwise densely.
 
-use super::semisep::lumped_uw_apply;
+use super::semisep::{lumped_uw_apply, uw_scratch_len};
 use super::strided::{gemm, View, ViewMut};
 use crate::aero::StaticCoefficients;
 use crate::structure::lumping::{corrected_pair_correlation, j_self};
@@ -393,7 +393,7 @@ impl<'a> LoadState<'a> {
             kuw: DMatrix::zeros(dense, dense),
             p: DMatrix::zeros(2 * m, m),
             q: DMatrix::zeros(m, m),
-            scratch: vec![0.0; 9 * nl.max(1) + 8 * m],
+            scratch: vec![0.0; uw_scratch_len(nl.max(1), 2 * m)],
             ru: vec![0.0; nl],
             rw: vec![0.0; nl],
             theta: Vec::with_capacity(self.groups.len()),
@@ -634,7 +634,7 @@ impl<'a> LoadState<'a> {
             &mut ws.y[base..],
             (2 * m, w4),
             beta,
-            &mut ws.scratch[..9 * n + 8 * m],
+            &mut ws.scratch[..uw_scratch_len(n, 2 * m)],
         );
     }
 }

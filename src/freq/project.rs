@@ -82,29 +82,42 @@ unsafe fn product_avx512(
     oo: usize,
 ) {
     // Column chunks of at most 14 (14 accumulators + the row + a broadcast fit in 32 registers),
-    // split evenly.
+    // split evenly. The rows are taken in panels that stay in the L1 cache while every output
+    // block passes over them (the accumulators are stored and reloaded between panels).
     let chunks = nj.div_ceil(14);
     let size = nj.div_ceil(chunks);
-    let mut j0 = 0;
-    while j0 < nj {
-        let jn = size.min(nj - j0);
-        let mut i0 = 0;
-        while i0 < ni {
-            let n = (ni - i0).min(8);
-            macro_rules! go {
-                ($($k:literal)*) => {
-                    match jn {
-                        $($k => unsafe { block::<$k>(x, y, rows, s, xo + i0, n, yo + j0, out, ld, oo + i0, j0) },)*
-                        _ => unreachable!("chunks have 1-14 columns"),
-                    }
-                };
+    let mut r0 = 0;
+    while r0 < rows {
+        let rn = PANEL.min(rows - r0);
+        let (xp, yp) = (&x[r0 * s..], &y[r0 * s..]);
+        let mut j0 = 0;
+        while j0 < nj {
+            let jn = size.min(nj - j0);
+            let mut i0 = 0;
+            while i0 < ni {
+                let n = (ni - i0).min(8);
+                let at = (xo + i0, n, yo + j0, oo + i0, j0, r0 == 0);
+                macro_rules! go {
+                    ($($k:literal)*) => {
+                        match jn {
+                            $($k => unsafe { block::<$k>(xp, yp, rn, s, at, out, ld) },)*
+                            _ => unreachable!("chunks have 1-14 columns"),
+                        }
+                    };
+                }
+                go!(1 2 3 4 5 6 7 8 9 10 11 12 13 14);
+                i0 += 8;
             }
-            go!(1 2 3 4 5 6 7 8 9 10 11 12 13 14);
-            i0 += 8;
+            j0 += jn;
         }
-        j0 += jn;
+        r0 += rn;
     }
 }
+
+/// Rows per panel of [`product_avx512`]: 48 rows of X and Y (2M ≤ 32 values each) fill
+/// about 24 KiB.
+#[cfg(target_arch = "x86_64")]
+const PANEL: usize = 48;
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
@@ -114,13 +127,9 @@ unsafe fn block<const J: usize>(
     y: &[f64],
     rows: usize,
     s: usize,
-    xo: usize,
-    n: usize,
-    yo: usize,
+    (xo, n, yo, i0, j0, first): (usize, usize, usize, usize, usize, bool),
     out: &mut [f64],
     ld: usize,
-    i0: usize,
-    j0: usize,
 ) {
     use std::arch::x86_64::*;
     let mask: __mmask8 = if n >= 8 {
@@ -128,7 +137,14 @@ unsafe fn block<const J: usize>(
     } else {
         ((1u16 << n) - 1) as u8
     };
+    let op = out.as_mut_ptr();
     let mut acc = [_mm512_setzero_pd(); J];
+    if !first {
+        for (jj, a) in acc.iter_mut().enumerate() {
+            // SAFETY: the same entries as the stores below.
+            *a = unsafe { _mm512_maskz_loadu_pd(mask, op.add((j0 + jj) * ld + i0)) };
+        }
+    }
     let (xp, yp) = (x.as_ptr(), y.as_ptr());
     for r in 0..rows {
         // SAFETY: r s + xo + n ≤ rows × s and r s + yo + J ≤ rows × s (checked by the caller's
@@ -141,7 +157,6 @@ unsafe fn block<const J: usize>(
             }
         }
     }
-    let op = out.as_mut_ptr();
     for (jj, a) in acc.iter().enumerate() {
         // SAFETY: (j0 + jj) ld + i0 + n ≤ the output's size.
         unsafe { _mm512_mask_storeu_pd(op.add((j0 + jj) * ld + i0), mask, *a) };

@@ -51,7 +51,7 @@ pub fn buffeting(
             let w = grid.weight_hz[f];
             let mut p = w;
             for g in cov.iter_mut() {
-                for (gv, sv) in g.iter_mut().zip(s.iter()) {
+                for (gv, sv) in g.as_mut_slice().iter_mut().zip(s.as_slice()) {
                     *gv += p * sv.re;
                 }
                 p *= omega * omega;

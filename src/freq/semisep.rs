@@ -148,7 +148,7 @@ fn coefficients(
 /// y_U ← β y_U + C_u U − r C_uw W and y_W ← β y_W + C_w W − r C_uw U, with the lumped
 /// exponential kernels of decays `decay = [a_u, a_w, a_uw]` (1/m; Eq. 43-44, 47, A4-A5) and
 /// `r` = r_u r_w the u-w amplitude product. Equal to four [`lumped_exp_apply`] calls;
-/// `scratch` has length ≥ 9N + 4·half.
+/// `scratch` has length ≥ [`uw_scratch_len`]`(N, half)`.
 #[allow(clippy::too_many_arguments)]
 pub fn lumped_uw_apply(
     s: &[f64],
@@ -163,19 +163,26 @@ pub fn lumped_uw_apply(
 ) {
     // The same code compiled for AVX2 + FMA where the processor has them (the recursions run
     // side by side over the columns, so they vectorise); the portable build otherwise.
+    // Column counts that are a multiple of the lane width go to the register-resident kernel
+    // (the load layout pads the modes so that they always do); anything else to the reference.
+    let chunked = layout.0 % LANES == 0;
     #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx512f") {
+    if chunked && std::is_x86_feature_detected!("avx512f") {
         // SAFETY: the feature this function is compiled for was detected just above.
         unsafe { uw_apply_avx512(s, l, decay, r, x, y, layout, beta, scratch) };
         return;
     }
     #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+    if chunked && std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
         // SAFETY: the features this function is compiled for were detected just above.
         unsafe { uw_apply_avx2(s, l, decay, r, x, y, layout, beta, scratch) };
         return;
     }
-    uw_apply(s, l, decay, r, x, y, layout, beta, scratch);
+    if chunked {
+        uw_apply_chunked::<false>(s, l, decay, r, x, y, layout, beta, scratch);
+    } else {
+        uw_apply(s, l, decay, r, x, y, layout, beta, scratch);
+    }
 }
 
 /// The same compiled for AVX-512 (eight columns per register).
@@ -193,7 +200,7 @@ fn uw_apply_avx512(
     beta: f64,
     scratch: &mut [f64],
 ) {
-    uw_apply(s, l, decay, r, x, y, layout, beta, scratch);
+    uw_apply_chunked::<true>(s, l, decay, r, x, y, layout, beta, scratch);
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -210,9 +217,11 @@ fn uw_apply_avx2(
     beta: f64,
     scratch: &mut [f64],
 ) {
-    uw_apply(s, l, decay, r, x, y, layout, beta, scratch);
+    uw_apply_chunked::<true>(s, l, decay, r, x, y, layout, beta, scratch);
 }
 
+/// The reference form of [`lumped_uw_apply`] (any column count; the oracle of the chunked
+/// kernel): the recursions run along k with all the columns side by side.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn uw_apply(
@@ -234,11 +243,7 @@ fn uw_apply(
     assert!(x.len() >= (n - 1) * ld + w && y.len() >= (n - 1) * ld + w);
     let (c, rest) = scratch.split_at_mut(9 * n);
     let (lt, lc) = rest[..2 * w].split_at_mut(w);
-    for (t, a) in decay.iter().enumerate() {
-        let (al, rest) = c[3 * t * n..3 * (t + 1) * n].split_at_mut(n);
-        let (bt, jd) = rest.split_at_mut(n);
-        coefficients(s, l, *a, 1.0, al, bt, jd);
-    }
+    uw_coefficients(s, l, decay, c);
     let coef = |t: usize, k: usize| {
         (
             c[3 * t * n + k],
@@ -290,6 +295,154 @@ fn uw_apply(
         for i in 0..half {
             ou[i] += ltu[i] - r * lcw[i];
             ow[i] += ltw[i] - r * lcu[i];
+        }
+    }
+}
+
+/// The recursion coefficients of the three kernels u, w, u-w (`decay`) into `c` (9N):
+/// [α, 1/d², J] of kernel t at `c[3tN ..]`, `c[(3t+1)N ..]`, `c[(3t+2)N ..]`.
+fn uw_coefficients(s: &[f64], l: &[f64], decay: [f64; 3], c: &mut [f64]) {
+    let n = s.len();
+    for (t, a) in decay.iter().enumerate() {
+        let (al, rest) = c[3 * t * n..3 * (t + 1) * n].split_at_mut(n);
+        let (bt, jd) = rest.split_at_mut(n);
+        coefficients(s, l, *a, 1.0, al, bt, jd);
+    }
+}
+
+/// The scratch length [`lumped_uw_apply`] needs for `n` nodes and `half` columns per half-row.
+pub const fn uw_scratch_len(n: usize, half: usize) -> usize {
+    24 * n + 4 * half
+}
+
+/// Columns per chunk of the register-resident kernel (one AVX-512 register of f64).
+const LANES: usize = 8;
+type Lane = [f64; LANES];
+
+/// a·b + c lane by lane, fused where the build has FMA (`F`).
+#[inline(always)]
+fn madd<const F: bool>(a: f64, b: &Lane, c: &Lane) -> Lane {
+    std::array::from_fn(|i| {
+        if F {
+            a.mul_add(b[i], c[i])
+        } else {
+            a * b[i] + c[i]
+        }
+    })
+}
+
+/// Per node k of the chunked kernel: the forward step (α_k β_(k−1), α_k) for u, w, u-w, the
+/// backward step (α_(k+1) β_(k+1), α_(k+1)) for the same, and J_u, J_w, J_uw.
+const PACKED: usize = 15;
+
+/// [`uw_apply`] with the loops interchanged: for each chunk of [`LANES`] columns the four
+/// running sums (U with a_u, W with a_w, U and W with a_uw) stay in registers for the whole
+/// pass along the line, and each step is one fused multiply-add on the chain
+/// (t_k = α_k β_(k−1) t_(k−1) + α_k x_(k−1)). `half` must be a multiple of [`LANES`].
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn uw_apply_chunked<const F: bool>(
+    s: &[f64],
+    l: &[f64],
+    decay: [f64; 3],
+    r: f64,
+    x: &[f64],
+    y: &mut [f64],
+    (half, ld): (usize, usize),
+    beta: f64,
+    scratch: &mut [f64],
+) {
+    let n = s.len();
+    if n == 0 {
+        return;
+    }
+    assert!(half % LANES == 0, "the chunked kernel takes whole lanes");
+    let w = 2 * half;
+    assert!(ld >= w, "rows of 2·half values expected");
+    assert!(x.len() >= (n - 1) * ld + w && y.len() >= (n - 1) * ld + w);
+    assert!(
+        scratch.len() >= 9 * n + PACKED * n,
+        "scratch: uw_scratch_len values expected"
+    );
+    let (c, rest) = scratch.split_at_mut(9 * n);
+    uw_coefficients(s, l, decay, c);
+    let pk = &mut rest[..PACKED * n];
+    for k in 0..n {
+        let at = |t: usize, part: usize, i: usize| c[(3 * t + part) * n + i];
+        let row = &mut pk[PACKED * k..PACKED * (k + 1)];
+        for t in 0..3 {
+            let (fwd_a, fwd_b) = if k > 0 {
+                (at(t, 0, k), at(t, 0, k) * at(t, 1, k - 1))
+            } else {
+                (0.0, 0.0)
+            };
+            let (bwd_a, bwd_b) = if k + 1 < n {
+                (at(t, 0, k + 1), at(t, 0, k + 1) * at(t, 1, k + 1))
+            } else {
+                (0.0, 0.0)
+            };
+            row[2 * t] = fwd_b;
+            row[2 * t + 1] = fwd_a;
+            row[6 + 2 * t] = bwd_b;
+            row[6 + 2 * t + 1] = bwd_a;
+            row[12 + t] = at(t, 2, k);
+        }
+    }
+    let pk = &*pk;
+    let accumulate = beta != 0.0;
+    let (xp, yp) = (x.as_ptr(), y.as_mut_ptr());
+    // SAFETY (every `get`/`put` below): offsets are k·ld + o + c0 with k < n, o ∈ {0, half},
+    // c0 + LANES ≤ half, so the lane ends at most at (n − 1)·ld + w ≤ len (asserted above).
+    let get =
+        |at: usize| -> Lane { unsafe { std::ptr::read_unaligned(xp.add(at) as *const Lane) } };
+    let scaled = |a: f64, p: &Lane| -> Lane { std::array::from_fn(|i| a * p[i]) };
+    for c0 in (0..half).step_by(LANES) {
+        let zero = [0.0; LANES];
+        let (mut tu, mut tw, mut cu, mut cw) = (zero, zero, zero, zero);
+        let (mut pu, mut pw) = (zero, zero);
+        for (k, q) in pk.chunks_exact(PACKED).enumerate() {
+            // Forward: t_k = α_k β_(k−1) t_(k−1) + α_k x_(k−1) (zero coefficients at k = 0).
+            tu = madd::<F>(q[0], &tu, &scaled(q[1], &pu));
+            tw = madd::<F>(q[2], &tw, &scaled(q[3], &pw));
+            cu = madd::<F>(q[4], &cu, &scaled(q[5], &pu));
+            cw = madd::<F>(q[4], &cw, &scaled(q[5], &pw));
+            let (xu, xw) = (get(k * ld + c0), get(k * ld + half + c0));
+            // vu = tu + J_u xu − r (cw + J_uw xw), vw = tw + J_w xw − r (cu + J_uw xu)
+            let vu = madd::<F>(-r, &madd::<F>(q[14], &xw, &cw), &madd::<F>(q[12], &xu, &tu));
+            let vw = madd::<F>(-r, &madd::<F>(q[14], &xu, &cu), &madd::<F>(q[13], &xw, &tw));
+            for (off, v) in [(c0, vu), (half + c0, vw)] {
+                // SAFETY: as for `get` (y has the same bounds).
+                unsafe {
+                    let o = yp.add(k * ld + off) as *mut Lane;
+                    let v = if accumulate {
+                        let old = std::ptr::read_unaligned(o);
+                        std::array::from_fn(|i| old[i] + v[i])
+                    } else {
+                        v
+                    };
+                    std::ptr::write_unaligned(o, v);
+                }
+            }
+            (pu, pw) = (xu, xw);
+        }
+        let (mut tu, mut tw, mut cu, mut cw) = (zero, zero, zero, zero);
+        for k in (0..n - 1).rev() {
+            let q = &pk[PACKED * k..PACKED * (k + 1)];
+            let (pu, pw) = (get((k + 1) * ld + c0), get((k + 1) * ld + half + c0));
+            tu = madd::<F>(q[6], &tu, &scaled(q[7], &pu));
+            tw = madd::<F>(q[8], &tw, &scaled(q[9], &pw));
+            cu = madd::<F>(q[10], &cu, &scaled(q[11], &pu));
+            cw = madd::<F>(q[10], &cw, &scaled(q[11], &pw));
+            let vu = madd::<F>(-r, &cw, &tu);
+            let vw = madd::<F>(-r, &cu, &tw);
+            for (off, v) in [(c0, vu), (half + c0, vw)] {
+                // SAFETY: as for `get`.
+                unsafe {
+                    let o = yp.add(k * ld + off) as *mut Lane;
+                    let old = std::ptr::read_unaligned(o);
+                    std::ptr::write_unaligned(o, std::array::from_fn(|i| old[i] + v[i]));
+                }
+            }
         }
     }
 }
@@ -427,6 +580,71 @@ mod tests {
                 y[k],
                 want[k]
             );
+        }
+    }
+
+    #[test]
+    fn chunked_kernel_equals_the_reference_form() {
+        // Whole lanes (half = 8, 16), a spare column in each row, both β, both builds of the
+        // chunked kernel and the run-time dispatch, against the reference recursion.
+        let n = 9;
+        let s: Vec<f64> = (0..n)
+            .map(|k| 5.0 * k as f64 + if k > 4 { 1.5 } else { 0.0 })
+            .collect();
+        let l: Vec<f64> = (0..n)
+            .map(|k| if k == 0 || k == n - 1 { 2.5 } else { 4.5 })
+            .collect();
+        let decay = [0.07, 0.03, 0.05];
+        for half in [8, 16] {
+            let ld = 2 * half + 1;
+            let x: Vec<f64> = (0..n * ld).map(|k| ((k * 13 % 11) as f64) - 4.5).collect();
+            for beta in [0.0, 1.0] {
+                let mut want = vec![0.25; n * ld];
+                let mut sc = vec![0.0; uw_scratch_len(n, half)];
+                uw_apply(&s, &l, decay, 0.4, &x, &mut want, (half, ld), beta, &mut sc);
+                let mut got = [vec![0.25; n * ld], vec![0.25; n * ld], vec![0.25; n * ld]];
+                uw_apply_chunked::<false>(
+                    &s,
+                    &l,
+                    decay,
+                    0.4,
+                    &x,
+                    &mut got[0],
+                    (half, ld),
+                    beta,
+                    &mut sc,
+                );
+                uw_apply_chunked::<true>(
+                    &s,
+                    &l,
+                    decay,
+                    0.4,
+                    &x,
+                    &mut got[1],
+                    (half, ld),
+                    beta,
+                    &mut sc,
+                );
+                lumped_uw_apply(
+                    &s,
+                    &l,
+                    decay,
+                    0.4,
+                    &x,
+                    &mut got[2],
+                    (half, ld),
+                    beta,
+                    &mut sc,
+                );
+                for g in &got {
+                    for k in 0..n * ld {
+                        assert!(
+                            (g[k] - want[k]).abs() < 1e-13 * want[k].abs().max(1.0),
+                            "{k}"
+                        );
+                    }
+                }
+            }
         }
     }
 }
