@@ -9,7 +9,7 @@
 //! which for exponential coherence along a straight member are applied in O(N) (semiseparable;
 //! [`super::semisep`]) and otherwise densely.
 
-use super::semisep::{lumped_uw_apply, uw_scratch_len};
+use super::semisep::{lumped_uw_apply_line, uw_scratch_len, LineGeometry};
 use super::strided::{gemm, View, ViewMut};
 use crate::aero::StaticCoefficients;
 use crate::structure::lumping::{corrected_pair_correlation, j_self};
@@ -44,12 +44,11 @@ pub struct LoadNode {
 struct Block {
     start: usize,
     end: usize,
-    /// Sorted lateral coordinates if the member qualifies for the O(N) path.
-    line: Option<Vec<f64>>,
+    /// Sorted lateral coordinates and interference lengths if the member qualifies for the
+    /// O(N) path.
+    line: Option<LineGeometry>,
     /// Unit vector (wind frame components) along the member, for the J_ii decay (Eq. A6).
     unit: crate::wind::Separation,
-    /// Interference lengths of the block's nodes, m (for the O(N) path).
-    lengths: Vec<f64>,
 }
 
 /// The load model of a case for one wind speed: nodes, their turbulence, coefficients and the
@@ -140,9 +139,9 @@ pub struct Workspace {
     cww: DMatrix<f64>,
     /// r_u,a C_uw,ab r_w,b (the u-w cross kernel with the spectral amplitude ratios).
     kuw: DMatrix<f64>,
-    /// [Re; Im] Xᵀ Re Y (2M × M) and Im Xᵀ Im Y (M × M).
-    p: DMatrix<f64>,
-    q: DMatrix<f64>,
+    /// Re S_Q (upper triangle) and A = Xiᵀ Yr (M × M each; see `project`).
+    re: DMatrix<f64>,
+    a: DMatrix<f64>,
     ru: Vec<f64>,
     rw: Vec<f64>,
     scratch: Vec<f64>,
@@ -242,7 +241,11 @@ impl<'a> LoadState<'a> {
                     l: m.interference_m[k],
                 });
             }
-            let line = qualifies.then(|| idx.iter().map(|k| pts[*k][lat]).collect());
+            let lengths: Vec<f64> = idx.iter().map(|k| m.interference_m[*k]).collect();
+            let line = qualifies.then(|| {
+                let s: Vec<f64> = idx.iter().map(|k| pts[*k][lat]).collect();
+                LineGeometry::new(&s, &lengths)
+            });
             // Unit separation along the member (its first segment), or lateral.
             let unit = if pts.len() > 1 {
                 let s = frame.separation(&pts[0], &pts[pts.len() - 1]);
@@ -259,13 +262,11 @@ impl<'a> LoadState<'a> {
                     dz: 0.0,
                 }
             };
-            let lengths = nodes[start..].iter().map(|n| n.l).collect();
             blocks.push(Block {
                 start,
                 end: nodes.len(),
                 line,
                 unit,
-                lengths,
             });
         }
         let nl = nodes.len();
@@ -391,8 +392,8 @@ impl<'a> LoadState<'a> {
             cuu: DMatrix::zeros(dense, dense),
             cww: DMatrix::zeros(dense, dense),
             kuw: DMatrix::zeros(dense, dense),
-            p: DMatrix::zeros(2 * m, m),
-            q: DMatrix::zeros(m, m),
+            re: DMatrix::zeros(m, m),
+            a: DMatrix::zeros(m, m),
             scratch: vec![0.0; uw_scratch_len(nl.max(1), 2 * m)],
             ru: vec![0.0; nl],
             rw: vec![0.0; nl],
@@ -577,33 +578,28 @@ impl<'a> LoadState<'a> {
             self.apply_line(blk, line, omega, ws, first);
             first = false;
         }
-        // S_Q = Σ_rows Xᵀ Ȳ over the 2N rows of the stacked loads, in real parts: with
-        // P = [Xr Xi]ᵀ Yr and Q = Xiᵀ Yi, Re S_Q = P_r + Q and, C being symmetric,
-        // Im S_Q = Xiᵀ Yr − Xrᵀ Yi = P_i − P_iᵀ (three of the four real blocks).
-        let rows = 2 * nl;
-        super::project::cross_products(
+        // S_Q = Xᵀ C X̄ in real parts (C real symmetric): Re S_Q = Xrᵀ Yr + Xiᵀ Yi (symmetric,
+        // its upper triangle) and Im S_Q = A − Aᵀ with A = Xiᵀ Yr, so S_Q is Hermitian by
+        // construction.
+        super::project::hermitian_products(
             &ws.x,
             &ws.y,
-            rows,
+            nl,
             m,
             mr,
-            ws.p.as_mut_slice(),
-            ws.q.as_mut_slice(),
+            ws.re.as_mut_slice(),
+            ws.a.as_mut_slice(),
         );
-        for i in 0..mr {
-            for j in 0..mr {
-                let re = ws.p[(i, j)] + ws.q[(i, j)];
-                let im = ws.p[(m + i, j)] - ws.p[(m + j, i)];
+        for j in 0..mr {
+            for i in 0..=j {
+                let re = ws.re[(i, j)];
+                let im = if i == j {
+                    0.0
+                } else {
+                    ws.a[(i, j)] - ws.a[(j, i)]
+                };
                 out[(i, j)] = Complex64::new(re, im);
-            }
-        }
-        // Exact Hermitian symmetry (removes round-off asymmetry).
-        for i in 0..mr {
-            out[(i, i)].im = 0.0;
-            for j in 0..i {
-                let v = 0.5 * (out[(i, j)] + out[(j, i)].conj());
-                out[(i, j)] = v;
-                out[(j, i)] = v.conj();
+                out[(j, i)] = Complex64::new(re, -im);
             }
         }
     }
@@ -611,7 +607,14 @@ impl<'a> LoadState<'a> {
     /// The O(N) product for one straight, level member with exponential coherence: the kernel
     /// e^(−a|Δs|) J_AB off the diagonal and J_ii on it ([`lumped_exp_apply`]). `first` means
     /// Y has not been written yet (overwrite instead of accumulate).
-    fn apply_line(&self, blk: &Block, line: &[f64], omega: f64, ws: &mut Workspace, first: bool) {
+    fn apply_line(
+        &self,
+        blk: &Block,
+        line: &LineGeometry,
+        omega: f64,
+        ws: &mut Workspace,
+        first: bool,
+    ) {
         let CoherenceModel::Exponential { cu, cw } = self.site.coherence else {
             return;
         };
@@ -625,9 +628,8 @@ impl<'a> LoadState<'a> {
         let beta = if first { 0.0 } else { 1.0 };
         let base = blk.start * w4;
         let n = blk.end - blk.start;
-        lumped_uw_apply(
+        lumped_uw_apply_line(
             line,
-            &blk.lengths,
             [au, aw, 0.5 * (au + aw)], // Eq. 47 for the u-w decay
             rr,
             &ws.x[base..],

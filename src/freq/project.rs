@@ -1,70 +1,77 @@
 //! The two real products that project the stacked loads on the modes (Eq. 56; see
-//! `LoadState::modal_spectrum`): P = [Xr Xi]ᵀ Yr (2M × M) and Q = Xiᵀ Yi (M × M), summed over the
-//! 2N stacked rows of X and Y (each row [Re of M modes | Im of M modes], row stride 2M).
+//! `LoadState::modal_spectrum`). The loads X and their coherence products Y = C X are stored
+//! node-major, row a = [Re U | Im U | Re W | Im W] over M (padded) modes. With C real and
+//! symmetric, S_Q = Xᵀ C X̄ has
 //!
-//! The operands are small (2M ≈ 28 by 2N ≈ 400), so a general GEMM spends as long packing them
+//! - Re S_Q = Xrᵀ Yr + Xiᵀ Yi: one sum over all 4N rows of M values, symmetric, so only its
+//!   upper triangle is formed (`re`);
+//! - Im S_Q = Xiᵀ Yr − Xrᵀ Yi = A − Aᵀ with A = Xiᵀ Yr over the 2N (u, w) rows (`a`).
+//!
+//! The operands are small (M ≈ 14 by 4N ≈ 800), so a general GEMM spends as long packing them
 //! as multiplying. On CPUs with AVX-512 a packing-free kernel reads each row once per output
-//! block: eight output rows in one register, up to 14 output columns as broadcasts. Elsewhere
-//! the products go to matrixmultiply (`strided::gemm`).
+//! block: eight output rows in one register, up to 14 output columns as broadcasts, over row
+//! panels that stay in the L1 cache. Elsewhere the products go to matrixmultiply
+//! (`strided::gemm`), which is also the kernel's test oracle.
 
 use super::strided::{gemm, View, ViewMut};
 
-/// P (column-major 2M × M, `p[i + 2M j]`) and Q (column-major M × M, `q[i + M j]`) from X and Y
-/// (`rows` rows of 2M values each). Only the first `mr` ≤ M modes are needed (the rest are zero
-/// padding): the kernel fills P(i, j) and P(M + i, j) and Q(i, j) for i, j < `mr`; the portable
-/// path fills everything.
-pub fn cross_products(
+/// `re` (column-major M × M, `re[i + M j]`): Σ over the `nodes`·4 rows of M values of
+/// x_i y_j, for i ≤ j < `mr` (at least; the kernel leaves the rest of the lower triangle
+/// unspecified). `a` (M × M): Σ over the `nodes`·2 rows of 2M values of x_(M+i) y_j for
+/// i, j < `mr`. `mr` ≤ M are the real modes (the rest is zero padding).
+pub fn hermitian_products(
     x: &[f64],
     y: &[f64],
-    rows: usize,
+    nodes: usize,
     m: usize,
     mr: usize,
-    p: &mut [f64],
-    q: &mut [f64],
+    re: &mut [f64],
+    a: &mut [f64],
 ) {
-    let w = 2 * m;
     assert!(mr <= m, "mr ≤ M expected");
+    let len = 4 * m * nodes;
     assert!(
-        x.len() >= rows * w && y.len() >= rows * w,
-        "X, Y: {rows} rows of {w} expected"
+        x.len() >= len && y.len() >= len,
+        "X, Y: {nodes} node rows of {} expected",
+        4 * m
     );
-    assert!(p.len() >= w * m && q.len() >= m * m, "P, Q too small");
+    assert!(re.len() >= m * m && a.len() >= m * m, "outputs too small");
     #[cfg(target_arch = "x86_64")]
     {
-        if mr > 0 && rows > 0 && std::is_x86_feature_detected!("avx512f") {
+        if mr > 0 && nodes > 0 && std::is_x86_feature_detected!("avx512f") {
             // SAFETY: the feature is present; the bounds were checked above and every access
-            // in `product_avx512` stays inside rows × 2M of X and Y and the output sizes.
+            // in `product_avx512` stays inside the rows of X and Y and the output sizes.
             unsafe {
-                product_avx512(x, y, rows, w, 0, mr, 0, mr, p, w, 0);
-                product_avx512(x, y, rows, w, m, mr, 0, mr, p, w, m);
-                product_avx512(x, y, rows, w, m, mr, m, mr, q, m, 0);
+                product_avx512(x, y, 4 * nodes, m, (0, mr, 0, mr), re, m, true);
+                product_avx512(x, y, 2 * nodes, 2 * m, (m, mr, 0, mr), a, m, false);
             }
             return;
         }
     }
-    cross_products_gemm(x, y, rows, m, p, q);
+    hermitian_products_gemm(x, y, nodes, m, re, a);
 }
 
-/// [`cross_products`] by matrixmultiply (the portable path, and the oracle of the kernel).
-pub fn cross_products_gemm(
+/// [`hermitian_products`] by matrixmultiply, both outputs in full (the portable path, and
+/// the oracle of the kernel).
+pub fn hermitian_products_gemm(
     x: &[f64],
     y: &[f64],
-    rows: usize,
+    nodes: usize,
     m: usize,
-    p: &mut [f64],
-    q: &mut [f64],
+    re: &mut [f64],
+    a: &mut [f64],
 ) {
-    let w = 2 * m;
-    let x_all = View::new(x, (w, rows), (1, w));
-    let y_re = View::new(y, (rows, m), (w, 1));
-    gemm(1.0, x_all, y_re, 0.0, ViewMut::new(p, (w, m), (1, w)));
-    let x_im = View::new(&x[m..], (m, rows), (1, w));
-    let y_im = View::new(&y[m..], (rows, m), (w, 1));
-    gemm(1.0, x_im, y_im, 0.0, ViewMut::new(q, (m, m), (1, m)));
+    let (r4, r2, w) = (4 * nodes, 2 * nodes, 2 * m);
+    let x_all = View::new(x, (m, r4), (1, m));
+    let y_all = View::new(y, (r4, m), (m, 1));
+    gemm(1.0, x_all, y_all, 0.0, ViewMut::new(re, (m, m), (1, m)));
+    let x_im = View::new(&x[m..], (m, r2), (1, w));
+    let y_re = View::new(y, (r2, m), (w, 1));
+    gemm(1.0, x_im, y_re, 0.0, ViewMut::new(a, (m, m), (1, m)));
 }
 
-/// out[oo + i + ld j] = Σ_r x[r s + xo + i] y[r s + yo + j] for i < ni, j < nj (s the row
-/// stride).
+/// out[i + ld j] = Σ_r x[r s + xo + i] y[r s + yo + j] for i < ni, j < nj (s the row stride),
+/// with `(xo, ni, yo, nj)`; with `upper`, only the column blocks that reach i ≤ j.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 #[allow(clippy::too_many_arguments)]
@@ -73,30 +80,28 @@ unsafe fn product_avx512(
     y: &[f64],
     rows: usize,
     s: usize,
-    xo: usize,
-    ni: usize,
-    yo: usize,
-    nj: usize,
+    (xo, ni, yo, nj): (usize, usize, usize, usize),
     out: &mut [f64],
     ld: usize,
-    oo: usize,
+    upper: bool,
 ) {
     // Column chunks of at most 14 (14 accumulators + the row + a broadcast fit in 32 registers),
     // split evenly. The rows are taken in panels that stay in the L1 cache while every output
     // block passes over them (the accumulators are stored and reloaded between panels).
-    let chunks = nj.div_ceil(14);
-    let size = nj.div_ceil(chunks);
     let mut r0 = 0;
     while r0 < rows {
-        let rn = PANEL.min(rows - r0);
+        let rn = (PANEL_VALUES / s).max(8).min(rows - r0);
         let (xp, yp) = (&x[r0 * s..], &y[r0 * s..]);
-        let mut j0 = 0;
-        while j0 < nj {
-            let jn = size.min(nj - j0);
-            let mut i0 = 0;
-            while i0 < ni {
-                let n = (ni - i0).min(8);
-                let at = (xo + i0, n, yo + j0, oo + i0, j0, r0 == 0);
+        let mut i0 = 0;
+        while i0 < ni {
+            let n = (ni - i0).min(8);
+            let js = if upper { i0 } else { 0 };
+            let chunks = (nj - js).div_ceil(14);
+            let size = (nj - js).div_ceil(chunks);
+            let mut j0 = js;
+            while j0 < nj {
+                let jn = size.min(nj - j0);
+                let at = (xo + i0, n, yo + j0, i0, j0, r0 == 0);
                 macro_rules! go {
                     ($($k:literal)*) => {
                         match jn {
@@ -106,18 +111,18 @@ unsafe fn product_avx512(
                     };
                 }
                 go!(1 2 3 4 5 6 7 8 9 10 11 12 13 14);
-                i0 += 8;
+                j0 += jn;
             }
-            j0 += jn;
+            i0 += 8;
         }
         r0 += rn;
     }
 }
 
-/// Rows per panel of [`product_avx512`]: 48 rows of X and Y (2M ≤ 32 values each) fill
-/// about 24 KiB.
+/// Values per operand in one row panel of [`product_avx512`]: X and Y panels of 1536 values
+/// fill about 24 KiB.
 #[cfg(target_arch = "x86_64")]
-const PANEL: usize = 48;
+const PANEL_VALUES: usize = 1536;
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
@@ -167,58 +172,46 @@ unsafe fn block<const J: usize>(
 mod tests {
     use super::*;
 
-    #[test]
-    fn the_kernel_fills_the_real_modes_of_a_padded_layout() {
-        let (rows, m, mr) = (40, 16, 14);
-        let w = 2 * m;
-        let f = |k: usize| ((k * 7919 + 13) % 1000) as f64 / 500.0 - 1.0;
-        let x: Vec<f64> = (0..rows * w)
+    fn data(nodes: usize, m: usize, mr: usize, seed: usize) -> Vec<f64> {
+        let f = |k: usize| ((k * 7919 + 13 + seed) % 1000) as f64 / 500.0 - 1.0;
+        (0..4 * m * nodes)
             .map(|k| if k % m < mr { f(k) } else { 0.0 })
-            .collect();
-        let y: Vec<f64> = (0..rows * w)
-            .map(|k| if k % m < mr { f(k + 5) } else { 0.0 })
-            .collect();
-        let (mut p, mut q) = (vec![0.0; w * m], vec![0.0; m * m]);
-        let (mut p2, mut q2) = (vec![0.0; w * m], vec![0.0; m * m]);
-        cross_products(&x, &y, rows, m, mr, &mut p, &mut q);
-        cross_products_gemm(&x, &y, rows, m, &mut p2, &mut q2);
-        for i in 0..mr {
-            for j in 0..mr {
-                for (a, b) in [
-                    (p[i + w * j], p2[i + w * j]),
-                    (p[m + i + w * j], p2[m + i + w * j]),
-                    (q[i + m * j], q2[i + m * j]),
-                ] {
-                    assert!((a - b).abs() < 1e-10);
-                }
-            }
-        }
+            .collect()
     }
 
     #[test]
     fn both_paths_equal_the_naive_sums() {
-        for (rows, m) in [(400, 14), (7, 1), (33, 9), (50, 17), (12, 30)] {
-            let w = 2 * m;
-            let f = |k: usize| ((k * 7919 + 13) % 1000) as f64 / 500.0 - 1.0;
-            let x: Vec<f64> = (0..rows * w).map(f).collect();
-            let y: Vec<f64> = (0..rows * w).map(|k| f(k + 17)).collect();
-            let (mut p, mut q) = (vec![0.0; w * m], vec![0.0; m * m]);
-            let (mut p2, mut q2) = (vec![0.0; w * m], vec![0.0; m * m]);
-            cross_products(&x, &y, rows, m, m, &mut p, &mut q);
-            cross_products_gemm(&x, &y, rows, m, &mut p2, &mut q2);
-            for (a, b) in p.iter().zip(&p2).chain(q.iter().zip(&q2)) {
-                assert!((a - b).abs() < 1e-10, "kernel and gemm differ");
-            }
-            for i in 0..w {
-                for j in 0..m {
-                    let want: f64 = (0..rows).map(|r| x[r * w + i] * y[r * w + j]).sum();
-                    assert!((p[i + w * j] - want).abs() < 1e-10, "P {rows} {m} {i} {j}");
-                }
-            }
-            for i in 0..m {
-                for j in 0..m {
-                    let want: f64 = (0..rows).map(|r| x[r * w + m + i] * y[r * w + m + j]).sum();
-                    assert!((q[i + m * j] - want).abs() < 1e-10, "Q {rows} {m} {i} {j}");
+        // Padded and unpadded layouts, one panel and several, mode counts across the 8-row
+        // tiles and the 14-column chunks.
+        for (nodes, m, mr) in [
+            (200, 16, 14),
+            (4, 1, 1),
+            (17, 9, 9),
+            (25, 17, 17),
+            (6, 32, 30),
+        ] {
+            let (x, y) = (data(nodes, m, mr, 0), data(nodes, m, mr, 17));
+            let (mut re, mut a) = (vec![0.0; m * m], vec![0.0; m * m]);
+            let (mut re2, mut a2) = (vec![0.0; m * m], vec![0.0; m * m]);
+            hermitian_products(&x, &y, nodes, m, mr, &mut re, &mut a);
+            hermitian_products_gemm(&x, &y, nodes, m, &mut re2, &mut a2);
+            for j in 0..mr {
+                for i in 0..mr {
+                    // Re S_Q over the 4N rows of M values; A over the 2N rows of 2M values.
+                    let want_re: f64 = (0..4 * nodes).map(|r| x[r * m + i] * y[r * m + j]).sum();
+                    let want_a: f64 = (0..2 * nodes)
+                        .map(|r| x[r * 2 * m + m + i] * y[r * 2 * m + j])
+                        .sum();
+                    let tol = 1e-10 * (1.0 + want_re.abs() + want_a.abs());
+                    if i <= j {
+                        assert!(
+                            (re[i + m * j] - want_re).abs() < tol,
+                            "re {nodes} {m} {i} {j}"
+                        );
+                    }
+                    assert!((re2[i + m * j] - want_re).abs() < tol, "gemm re {i} {j}");
+                    assert!((a[i + m * j] - want_a).abs() < tol, "a {nodes} {m} {i} {j}");
+                    assert!((a2[i + m * j] - want_a).abs() < tol, "gemm a {i} {j}");
                 }
             }
         }

@@ -85,6 +85,19 @@ pub fn lumped_exp_apply(
     }
 }
 
+/// ln(sinh x / x), without overflow or cancellation (the lumping factor d of app. A as a
+/// logarithm).
+fn ln_d(x: f64) -> f64 {
+    let x = x.abs();
+    if x > 20.0 {
+        x - (2.0 * x).ln()
+    } else if x < 1e-4 {
+        x * x / 6.0
+    } else {
+        (x.sinh() / x).ln()
+    }
+}
+
 /// The recursion coefficients of the lumped exponential kernel (see [`lumped_exp_apply`]):
 /// α_k, 1/d_k² and scale·J_kk.
 fn coefficients(
@@ -97,16 +110,6 @@ fn coefficients(
     jd: &mut [f64],
 ) {
     let n = s.len();
-    let ln_d = |x: f64| {
-        let x = x.abs();
-        if x > 20.0 {
-            x - (2.0 * x).ln()
-        } else if x < 1e-4 {
-            x * x / 6.0
-        } else {
-            (x.sinh() / x).ln()
-        }
-    };
     // Coefficients, reusing the previous node's where its geometry is the same (a uniform mesh
     // needs only a handful of transcendental evaluations).
     let mut prev: Option<(f64, f64, f64, f64)> = None; // (l_{k-1}, l_k, Δ, α)
@@ -143,6 +146,168 @@ fn coefficients(
     }
 }
 
+/// The fixed geometry of one line for [`lumped_uw_apply_line`]: positions, interference
+/// lengths and the nodes grouped into classes that share (l_(k−1), l_k, l_(k+1), Δ_k, Δ_(k+1)),
+/// so that the recursion coefficients are evaluated once per class and frequency (a uniform
+/// mesh has five classes) instead of once per node.
+#[derive(Clone, Debug)]
+pub struct LineGeometry {
+    s: Vec<f64>,
+    l: Vec<f64>,
+    class_of: Vec<u32>,
+    /// l_(k−1), l_k, l_(k+1), Δ_k, Δ_(k+1) (m); NaN where the neighbour is absent.
+    classes: Vec<[f64; 5]>,
+}
+
+impl LineGeometry {
+    /// From positions `s` (ascending, m) and interference lengths `l` (m).
+    pub fn new(s: &[f64], l: &[f64]) -> Self {
+        assert_eq!(s.len(), l.len(), "one interference length per node");
+        let n = s.len();
+        let nan = f64::NAN;
+        let same = |a: f64, b: f64| {
+            (a.is_nan() && b.is_nan()) || (a - b).abs() <= 1e-13 * a.abs().max(b.abs())
+        };
+        let mut classes: Vec<[f64; 5]> = Vec::new();
+        let mut class_of = Vec::with_capacity(n);
+        for k in 0..n {
+            let key = [
+                if k > 0 { l[k - 1] } else { nan },
+                l[k],
+                if k + 1 < n { l[k + 1] } else { nan },
+                if k > 0 { s[k] - s[k - 1] } else { nan },
+                if k + 1 < n { s[k + 1] - s[k] } else { nan },
+            ];
+            // The most recent classes only: enough for any mesh with uniform stretches.
+            let lo = classes.len().saturating_sub(8);
+            let found = (lo..classes.len())
+                .rev()
+                .find(|&c| classes[c].iter().zip(&key).all(|(a, b)| same(*a, *b)));
+            class_of.push(match found {
+                Some(c) => c as u32,
+                None => {
+                    classes.push(key);
+                    (classes.len() - 1) as u32
+                }
+            });
+        }
+        LineGeometry {
+            s: s.to_vec(),
+            l: l.to_vec(),
+            class_of,
+            classes,
+        }
+    }
+
+    /// Number of nodes.
+    pub fn len(&self) -> usize {
+        self.s.len()
+    }
+
+    /// True for a line without nodes.
+    pub fn is_empty(&self) -> bool {
+        self.s.is_empty()
+    }
+
+    /// Number of distinct node classes.
+    pub fn classes(&self) -> usize {
+        self.classes.len()
+    }
+
+    /// The [`PACKED`] coefficients of every class for the decays `decay` (1/m) into `out`.
+    fn pack(&self, decay: [f64; 3], out: &mut [f64]) {
+        for (cls, row) in self.classes.iter().zip(out.chunks_exact_mut(PACKED)) {
+            let [lp, l, ln, dp, dn] = *cls;
+            for (t, &a) in decay.iter().enumerate() {
+                let ld = ln_d(0.5 * a * l);
+                let (fwd_b, fwd_a) = if dp.is_nan() {
+                    (0.0, 0.0)
+                } else {
+                    let ldp = ln_d(0.5 * a * lp);
+                    let al = (-a * dp + ld + ldp).exp();
+                    (al * (-2.0 * ldp).exp(), al)
+                };
+                let (bwd_b, bwd_a) = if dn.is_nan() {
+                    (0.0, 0.0)
+                } else {
+                    let ldn = ln_d(0.5 * a * ln);
+                    let al = (-a * dn + ldn + ld).exp();
+                    (al * (-2.0 * ldn).exp(), al)
+                };
+                row[2 * t] = fwd_b;
+                row[2 * t + 1] = fwd_a;
+                row[6 + 2 * t] = bwd_b;
+                row[6 + 2 * t + 1] = bwd_a;
+                row[12 + t] = crate::structure::lumping::j_self(a, l);
+            }
+        }
+    }
+}
+
+/// [`lumped_uw_apply`] on a precomputed [`LineGeometry`] (the per-frequency path of the
+/// sweep): the same product, with the recursion coefficients evaluated per node class.
+/// `scratch` has length ≥ [`uw_scratch_len`]`(N, half)`.
+#[allow(clippy::too_many_arguments)]
+pub fn lumped_uw_apply_line(
+    line: &LineGeometry,
+    decay: [f64; 3],
+    r: f64,
+    x: &[f64],
+    y: &mut [f64],
+    layout: (usize, usize),
+    beta: f64,
+    scratch: &mut [f64],
+) {
+    if layout.0 % LANES != 0 {
+        uw_apply(&line.s, &line.l, decay, r, x, y, layout, beta, scratch);
+        return;
+    }
+    let tab = &mut scratch[..PACKED * line.classes.len()];
+    line.pack(decay, tab);
+    let tab = &*tab;
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx512f") {
+        // SAFETY: the feature this function is compiled for was detected just above.
+        unsafe { chunked_avx512(line, tab, r, x, y, layout, beta) };
+        return;
+    }
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+        // SAFETY: the features this function is compiled for were detected just above.
+        unsafe { chunked_avx2(line, tab, r, x, y, layout, beta) };
+        return;
+    }
+    uw_chunked::<false>(&line.class_of, tab, r, x, y, layout, beta);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2,fma")]
+fn chunked_avx512(
+    line: &LineGeometry,
+    tab: &[f64],
+    r: f64,
+    x: &[f64],
+    y: &mut [f64],
+    layout: (usize, usize),
+    beta: f64,
+) {
+    uw_chunked::<true>(&line.class_of, tab, r, x, y, layout, beta);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn chunked_avx2(
+    line: &LineGeometry,
+    tab: &[f64],
+    r: f64,
+    x: &[f64],
+    y: &mut [f64],
+    layout: (usize, usize),
+    beta: f64,
+) {
+    uw_chunked::<true>(&line.class_of, tab, r, x, y, layout, beta);
+}
+
 /// The u-w product of the buffeting loads along one line, fused into one forward and one
 /// backward pass: for node rows x_k = [U_k | W_k] (each `half` values, row stride `ld`),
 /// y_U ← β y_U + C_u U − r C_uw W and y_W ← β y_W + C_w W − r C_uw U, with the lumped
@@ -161,63 +326,18 @@ pub fn lumped_uw_apply(
     beta: f64,
     scratch: &mut [f64],
 ) {
-    // The same code compiled for AVX2 + FMA where the processor has them (the recursions run
-    // side by side over the columns, so they vectorise); the portable build otherwise.
-    // Column counts that are a multiple of the lane width go to the register-resident kernel
-    // (the load layout pads the modes so that they always do); anything else to the reference.
-    let chunked = layout.0 % LANES == 0;
-    #[cfg(target_arch = "x86_64")]
-    if chunked && std::is_x86_feature_detected!("avx512f") {
-        // SAFETY: the feature this function is compiled for was detected just above.
-        unsafe { uw_apply_avx512(s, l, decay, r, x, y, layout, beta, scratch) };
-        return;
-    }
-    #[cfg(target_arch = "x86_64")]
-    if chunked && std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
-        // SAFETY: the features this function is compiled for were detected just above.
-        unsafe { uw_apply_avx2(s, l, decay, r, x, y, layout, beta, scratch) };
-        return;
-    }
-    if chunked {
-        uw_apply_chunked::<false>(s, l, decay, r, x, y, layout, beta, scratch);
-    } else {
-        uw_apply(s, l, decay, r, x, y, layout, beta, scratch);
-    }
-}
-
-/// The same compiled for AVX-512 (eight columns per register).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx2,fma")]
-#[allow(clippy::too_many_arguments)]
-fn uw_apply_avx512(
-    s: &[f64],
-    l: &[f64],
-    decay: [f64; 3],
-    r: f64,
-    x: &[f64],
-    y: &mut [f64],
-    layout: (usize, usize),
-    beta: f64,
-    scratch: &mut [f64],
-) {
-    uw_apply_chunked::<true>(s, l, decay, r, x, y, layout, beta, scratch);
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-#[allow(clippy::too_many_arguments)]
-fn uw_apply_avx2(
-    s: &[f64],
-    l: &[f64],
-    decay: [f64; 3],
-    r: f64,
-    x: &[f64],
-    y: &mut [f64],
-    layout: (usize, usize),
-    beta: f64,
-    scratch: &mut [f64],
-) {
-    uw_apply_chunked::<true>(s, l, decay, r, x, y, layout, beta, scratch);
+    // (Allocates the geometry; the sweep keeps one per member and calls
+    // [`lumped_uw_apply_line`].)
+    lumped_uw_apply_line(
+        &LineGeometry::new(s, l),
+        decay,
+        r,
+        x,
+        y,
+        layout,
+        beta,
+        scratch,
+    );
 }
 
 /// The reference form of [`lumped_uw_apply`] (any column count; the oracle of the chunked
@@ -338,21 +458,19 @@ const PACKED: usize = 15;
 /// [`uw_apply`] with the loops interchanged: for each chunk of [`LANES`] columns the four
 /// running sums (U with a_u, W with a_w, U and W with a_uw) stay in registers for the whole
 /// pass along the line, and each step is one fused multiply-add on the chain
-/// (t_k = α_k β_(k−1) t_(k−1) + α_k x_(k−1)). `half` must be a multiple of [`LANES`].
+/// (t_k = α_k β_(k−1) t_(k−1) + α_k x_(k−1)). Node k's coefficients are row `class_of[k]` of
+/// `tab` ([`LineGeometry`]); `half` must be a multiple of [`LANES`].
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn uw_apply_chunked<const F: bool>(
-    s: &[f64],
-    l: &[f64],
-    decay: [f64; 3],
+fn uw_chunked<const F: bool>(
+    class_of: &[u32],
+    tab: &[f64],
     r: f64,
     x: &[f64],
     y: &mut [f64],
     (half, ld): (usize, usize),
     beta: f64,
-    scratch: &mut [f64],
 ) {
-    let n = s.len();
+    let n = class_of.len();
     if n == 0 {
         return;
     }
@@ -360,38 +478,18 @@ fn uw_apply_chunked<const F: bool>(
     let w = 2 * half;
     assert!(ld >= w, "rows of 2·half values expected");
     assert!(x.len() >= (n - 1) * ld + w && y.len() >= (n - 1) * ld + w);
+    let classes = tab.len() / PACKED;
     assert!(
-        scratch.len() >= 9 * n + PACKED * n,
-        "scratch: uw_scratch_len values expected"
+        class_of.iter().all(|c| (*c as usize) < classes),
+        "a class for every node"
     );
-    let (c, rest) = scratch.split_at_mut(9 * n);
-    uw_coefficients(s, l, decay, c);
-    let pk = &mut rest[..PACKED * n];
-    for k in 0..n {
-        let at = |t: usize, part: usize, i: usize| c[(3 * t + part) * n + i];
-        let row = &mut pk[PACKED * k..PACKED * (k + 1)];
-        for t in 0..3 {
-            let (fwd_a, fwd_b) = if k > 0 {
-                (at(t, 0, k), at(t, 0, k) * at(t, 1, k - 1))
-            } else {
-                (0.0, 0.0)
-            };
-            let (bwd_a, bwd_b) = if k + 1 < n {
-                (at(t, 0, k + 1), at(t, 0, k + 1) * at(t, 1, k + 1))
-            } else {
-                (0.0, 0.0)
-            };
-            row[2 * t] = fwd_b;
-            row[2 * t + 1] = fwd_a;
-            row[6 + 2 * t] = bwd_b;
-            row[6 + 2 * t + 1] = bwd_a;
-            row[12 + t] = at(t, 2, k);
-        }
-    }
-    let pk = &*pk;
+    let coef = |k: usize| -> &[f64] {
+        let c = class_of[k] as usize;
+        &tab[PACKED * c..PACKED * (c + 1)]
+    };
     let accumulate = beta != 0.0;
     let (xp, yp) = (x.as_ptr(), y.as_mut_ptr());
-    // SAFETY (every `get`/`put` below): offsets are k·ld + o + c0 with k < n, o ∈ {0, half},
+    // SAFETY (every `get` and store below): offsets are k·ld + o + c0 with k < n, o ∈ {0, half},
     // c0 + LANES ≤ half, so the lane ends at most at (n − 1)·ld + w ≤ len (asserted above).
     let get =
         |at: usize| -> Lane { unsafe { std::ptr::read_unaligned(xp.add(at) as *const Lane) } };
@@ -400,7 +498,8 @@ fn uw_apply_chunked<const F: bool>(
         let zero = [0.0; LANES];
         let (mut tu, mut tw, mut cu, mut cw) = (zero, zero, zero, zero);
         let (mut pu, mut pw) = (zero, zero);
-        for (k, q) in pk.chunks_exact(PACKED).enumerate() {
+        for k in 0..n {
+            let q = coef(k);
             // Forward: t_k = α_k β_(k−1) t_(k−1) + α_k x_(k−1) (zero coefficients at k = 0).
             tu = madd::<F>(q[0], &tu, &scaled(q[1], &pu));
             tw = madd::<F>(q[2], &tw, &scaled(q[3], &pw));
@@ -427,7 +526,7 @@ fn uw_apply_chunked<const F: bool>(
         }
         let (mut tu, mut tw, mut cu, mut cw) = (zero, zero, zero, zero);
         for k in (0..n - 1).rev() {
-            let q = &pk[PACKED * k..PACKED * (k + 1)];
+            let q = coef(k);
             let (pu, pw) = (get((k + 1) * ld + c0), get((k + 1) * ld + half + c0));
             tu = madd::<F>(q[6], &tu, &scaled(q[7], &pu));
             tw = madd::<F>(q[8], &tw, &scaled(q[9], &pw));
@@ -586,62 +685,44 @@ mod tests {
     #[test]
     fn chunked_kernel_equals_the_reference_form() {
         // Whole lanes (half = 8, 16), a spare column in each row, both β, both builds of the
-        // chunked kernel and the run-time dispatch, against the reference recursion.
+        // chunked kernel and the run-time dispatch, against the reference recursion; on a
+        // uniform mesh and on one with a jump in spacing and in interference length.
         let n = 9;
-        let s: Vec<f64> = (0..n)
+        let uniform: Vec<f64> = (0..n).map(|k| 5.0 * k as f64).collect();
+        let jump: Vec<f64> = (0..n)
             .map(|k| 5.0 * k as f64 + if k > 4 { 1.5 } else { 0.0 })
             .collect();
-        let l: Vec<f64> = (0..n)
-            .map(|k| if k == 0 || k == n - 1 { 2.5 } else { 4.5 })
+        let l_uniform: Vec<f64> = (0..n)
+            .map(|k| if k == 0 || k == n - 1 { 2.5 } else { 5.0 })
             .collect();
+        let mut l_jump = l_uniform.clone();
+        l_jump[5] = 4.0;
         let decay = [0.07, 0.03, 0.05];
-        for half in [8, 16] {
-            let ld = 2 * half + 1;
-            let x: Vec<f64> = (0..n * ld).map(|k| ((k * 13 % 11) as f64) - 4.5).collect();
-            for beta in [0.0, 1.0] {
-                let mut want = vec![0.25; n * ld];
-                let mut sc = vec![0.0; uw_scratch_len(n, half)];
-                uw_apply(&s, &l, decay, 0.4, &x, &mut want, (half, ld), beta, &mut sc);
-                let mut got = [vec![0.25; n * ld], vec![0.25; n * ld], vec![0.25; n * ld]];
-                uw_apply_chunked::<false>(
-                    &s,
-                    &l,
-                    decay,
-                    0.4,
-                    &x,
-                    &mut got[0],
-                    (half, ld),
-                    beta,
-                    &mut sc,
-                );
-                uw_apply_chunked::<true>(
-                    &s,
-                    &l,
-                    decay,
-                    0.4,
-                    &x,
-                    &mut got[1],
-                    (half, ld),
-                    beta,
-                    &mut sc,
-                );
-                lumped_uw_apply(
-                    &s,
-                    &l,
-                    decay,
-                    0.4,
-                    &x,
-                    &mut got[2],
-                    (half, ld),
-                    beta,
-                    &mut sc,
-                );
-                for g in &got {
-                    for k in 0..n * ld {
-                        assert!(
-                            (g[k] - want[k]).abs() < 1e-13 * want[k].abs().max(1.0),
-                            "{k}"
-                        );
+        for (s, l, classes) in [(&uniform, &l_uniform, Some(5)), (&jump, &l_jump, None)] {
+            let geo = LineGeometry::new(s, l);
+            if let Some(c) = classes {
+                assert_eq!(geo.classes(), c, "a uniform mesh has five node classes");
+            }
+            let mut tab = vec![0.0; PACKED * geo.classes()];
+            geo.pack(decay, &mut tab);
+            for half in [8, 16] {
+                let ld = 2 * half + 1;
+                let x: Vec<f64> = (0..n * ld).map(|k| ((k * 13 % 11) as f64) - 4.5).collect();
+                for beta in [0.0, 1.0] {
+                    let mut want = vec![0.25; n * ld];
+                    let mut sc = vec![0.0; uw_scratch_len(n, half)];
+                    uw_apply(s, l, decay, 0.4, &x, &mut want, (half, ld), beta, &mut sc);
+                    let mut got = vec![vec![0.25; n * ld]; 4];
+                    let lay = (half, ld);
+                    uw_chunked::<false>(&geo.class_of, &tab, 0.4, &x, &mut got[0], lay, beta);
+                    uw_chunked::<true>(&geo.class_of, &tab, 0.4, &x, &mut got[1], lay, beta);
+                    lumped_uw_apply(s, l, decay, 0.4, &x, &mut got[2], lay, beta, &mut sc);
+                    lumped_uw_apply_line(&geo, decay, 0.4, &x, &mut got[3], lay, beta, &mut sc);
+                    for g in &got {
+                        for k in 0..n * ld {
+                            let tol = 1e-13 * want[k].abs().max(1.0);
+                            assert!((g[k] - want[k]).abs() < tol, "{k}: {} vs {}", g[k], want[k]);
+                        }
                     }
                 }
             }
