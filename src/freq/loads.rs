@@ -171,17 +171,35 @@ fn project_loads(phi_t: &[f64], kcoef: &[[[f64; 3]; 4]], x: &mut [f64], m: usize
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx2,fma")]
 fn project_loads_avx512(phi_t: &[f64], kcoef: &[[[f64; 3]; 4]], x: &mut [f64], m: usize) {
-    project_loads_portable(phi_t, kcoef, x, m);
+    project_loads_impl::<true>(phi_t, kcoef, x, m);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn project_loads_avx2(phi_t: &[f64], kcoef: &[[[f64; 3]; 4]], x: &mut [f64], m: usize) {
-    project_loads_portable(phi_t, kcoef, x, m);
+    project_loads_impl::<true>(phi_t, kcoef, x, m);
 }
 
-#[inline(always)]
 fn project_loads_portable(phi_t: &[f64], kcoef: &[[[f64; 3]; 4]], x: &mut [f64], m: usize) {
+    project_loads_impl::<false>(phi_t, kcoef, x, m);
+}
+
+/// The four rows of a node from one pass over its three mode-shape rows, fused
+/// multiply-adds where the build has FMA (`F`).
+#[inline(always)]
+fn project_loads_impl<const F: bool>(
+    phi_t: &[f64],
+    kcoef: &[[[f64; 3]; 4]],
+    x: &mut [f64],
+    m: usize,
+) {
+    let dot = |k: &[f64; 3], a: f64, b: f64, c: f64| {
+        if F {
+            k[0].mul_add(a, k[1].mul_add(b, k[2] * c))
+        } else {
+            k[0] * a + k[1] * b + k[2] * c
+        }
+    };
     for ((ph, k), row) in phi_t
         .chunks_exact(3 * m)
         .zip(kcoef)
@@ -189,10 +207,16 @@ fn project_loads_portable(phi_t: &[f64], kcoef: &[[[f64; 3]; 4]], x: &mut [f64],
     {
         let (p0, rest) = ph.split_at(m);
         let (p1, p2) = rest.split_at(m);
-        for (dst, kk) in row.chunks_exact_mut(m).zip(k) {
-            for (((d, x0), x1), x2) in dst.iter_mut().zip(p0).zip(p1).zip(p2) {
-                *d = kk[0] * x0 + kk[1] * x1 + kk[2] * x2;
-            }
+        let (r0, rest) = row.split_at_mut(m);
+        let (r1, rest) = rest.split_at_mut(m);
+        let (r2, r3) = rest.split_at_mut(m);
+        assert!(p2.len() == m && r3.len() == m);
+        for i in 0..m {
+            let (a, b, c) = (p0[i], p1[i], p2[i]);
+            r0[i] = dot(&k[0], a, b, c);
+            r1[i] = dot(&k[1], a, b, c);
+            r2[i] = dot(&k[2], a, b, c);
+            r3[i] = dot(&k[3], a, b, c);
         }
     }
 }
