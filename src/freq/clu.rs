@@ -126,7 +126,7 @@ impl ComplexLu {
             unsafe { self.solve_avx2(rhs, out, work) };
             return;
         }
-        self.solve_portable(rhs, out, work)
+        self.solve_portable::<false>(rhs, out, work)
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -137,7 +137,7 @@ impl ComplexLu {
         out: &mut DMatrix<Complex64>,
         work: &mut SolveWork,
     ) {
-        self.solve_portable(rhs, out, work)
+        self.solve_portable::<true>(rhs, out, work)
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -148,11 +148,11 @@ impl ComplexLu {
         out: &mut DMatrix<Complex64>,
         work: &mut SolveWork,
     ) {
-        self.solve_portable(rhs, out, work)
+        self.solve_portable::<true>(rhs, out, work)
     }
 
     #[inline(always)]
-    fn solve_portable(
+    fn solve_portable<const F: bool>(
         &self,
         rhs: impl Fn(usize, usize) -> Complex64,
         out: &mut DMatrix<Complex64>,
@@ -191,7 +191,7 @@ impl ComplexLu {
                 .enumerate()
             {
                 let l = lu[(k + 1 + i, k)];
-                axpy_neg(l, kr, ki, rr, ri);
+                axpy_neg::<F>(l, kr, ki, rr, ri);
             }
         }
         // Back: U x = y.
@@ -210,7 +210,7 @@ impl ComplexLu {
                 .zip(top_i.chunks_exact_mut(r))
                 .enumerate()
             {
-                axpy_neg(lu[(i, k)], kr, ki, rr, ri);
+                axpy_neg::<F>(lu[(i, k)], kr, ki, rr, ri);
             }
         }
         for i in 0..n {
@@ -230,10 +230,16 @@ pub struct SolveWork {
 
 /// (dr + i di) −= c (sr + i si), element-wise.
 #[inline(always)]
-fn axpy_neg(c: Complex64, sr: &[f64], si: &[f64], dr: &mut [f64], di: &mut [f64]) {
+fn axpy_neg<const F: bool>(c: Complex64, sr: &[f64], si: &[f64], dr: &mut [f64], di: &mut [f64]) {
     for (((dr, di), sr), si) in dr.iter_mut().zip(di.iter_mut()).zip(sr).zip(si) {
-        *dr -= c.re * sr - c.im * si;
-        *di -= c.re * si + c.im * sr;
+        if F {
+            // Fused where the build has FMA: d − c s = (d + c_i s_i) − c_r s_r, and so on.
+            *dr = (-c.re).mul_add(*sr, c.im.mul_add(*si, *dr));
+            *di = (-c.re).mul_add(*si, (-c.im).mul_add(*sr, *di));
+        } else {
+            *dr -= c.re * sr - c.im * si;
+            *di -= c.re * si + c.im * sr;
+        }
     }
 }
 
