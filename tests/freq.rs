@@ -460,3 +460,55 @@ fn static_twist_feedback_and_divergence_of_one_torsion_mode() {
     let theta = q[0] * c.model.modes.shapes[(2, 0)];
     assert!((theta / (theta0 / (1.0 - 0.36)) - 1.0).abs() < 1e-9);
 }
+
+/// The dense pairs of the fast path (one coherence per distinct pair geometry, pairs whose
+/// coherence is provably below e^(−60) left out) against the plain dense path, on models with
+/// pylons and stays, ESDU 86010 and exponential coherence, up to frequencies where most pairs
+/// are negligible.
+#[test]
+fn dense_pair_shortcuts_change_no_modal_load_spectrum() {
+    use spanwind::wind::CoherenceModel;
+    let karkinen = case::load(Path::new("data/karkinen-bridge/case.toml")).unwrap();
+    let mut exponential = case::load(Path::new("data/karkinen-bridge/case.toml")).unwrap();
+    exponential.site.coherence = CoherenceModel::Exponential {
+        cu: [3.0, 10.0, 10.0],
+        cw: [3.0, 6.5, 6.5],
+    };
+    let twelve = case::load(Path::new("data/suspension-12-modes/case.toml")).unwrap();
+    for (name, c) in [
+        ("Kärkinen, ESDU", &karkinen),
+        ("Kärkinen, exponential", &exponential),
+        ("12 modes, ESDU", &twelve),
+    ] {
+        let m = c.model.modes.len();
+        let twist = vec![0.0; c.model.nodes.len()];
+        for u in [12.0, 35.0] {
+            let fast = LoadState::new(&c.model, &c.site, u, &twist, CoherencePath::Fast);
+            let dense = LoadState::new(&c.model, &c.site, u, &twist, CoherencePath::Dense);
+            let (pairs, classes, _) = fast.dense_pair_counts(0.0);
+            assert!(
+                pairs > 0 && classes < pairs,
+                "{name}: {classes} classes of {pairs} pairs"
+            );
+            let (_, _, dead_hi) = fast.dense_pair_counts(3.0);
+            assert!(dead_hi > 0, "{name}: no pair negligible at 3 Hz");
+            assert_eq!(
+                dense.dense_pair_counts(3.0).2,
+                0,
+                "the dense path drops nothing"
+            );
+            let (mut w1, mut w2) = (fast.workspace(), dense.workspace());
+            let (mut a, mut b) = (DMatrix::zeros(m, m), DMatrix::zeros(m, m));
+            for n in [0.002, 0.05, 0.3, 1.0, 3.0] {
+                fast.modal_spectrum(n, &mut w1, &mut a);
+                dense.modal_spectrum(n, &mut w2, &mut b);
+                let scale = b.iter().map(|x: &Complex64| x.norm()).fold(0.0, f64::max);
+                let diff = (&a - &b).iter().map(|x| x.norm()).fold(0.0, f64::max);
+                assert!(
+                    diff <= 1e-12 * scale,
+                    "{name}, {u} m/s, {n} Hz: {diff} vs {scale}"
+                );
+            }
+        }
+    }
+}

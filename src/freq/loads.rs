@@ -73,6 +73,12 @@ pub struct LoadState<'a> {
     groups: Vec<(usize, f64)>,
     group_of: Vec<usize>,
     dense_pairs: Vec<Pair>,
+    /// Distinct coherence inputs among the dense pairs (a uniform member repeats each
+    /// separation many times): one representative pair each, and the largest `omega_dead` of
+    /// the pairs that use it. `Pair::coh` indexes this.
+    coh_classes: Vec<(Pair, f64)>,
+    /// ESDU 86010 constants (u, w) of each load node's unit separation along its member.
+    unit_esdu: Vec<[EsduPair; 2]>,
     any_dense: bool,
     /// Index of each load node's turbulence among the distinct heights (`unique_turb`).
     turb_index: Vec<usize>,
@@ -93,6 +99,54 @@ struct Pair {
     sum_speed: f64,
     esdu_u: EsduPair,
     esdu_w: EsduPair,
+    /// Above this circular frequency (rad/s) the pair's u, w and u-w coherences, with the
+    /// lumping correction, are provably below e^(−[`DEAD_LN`]) and are left at zero.
+    omega_dead: f64,
+    /// Index of the pair's coherence class (`LoadState::coh_classes`; unused on the diagonal).
+    coh: u32,
+}
+
+/// −ln of the coherence below which a dense pair is dropped: e^(−60) ≈ 1e-26, far below the
+/// round-off of the diagonal terms (which are 1).
+const DEAD_LN: f64 = 60.0;
+
+/// The frequency above which a pair's coherence is provably negligible (see `Pair::omega_dead`).
+///
+/// Every coherence here is e^(−decay·distance) averaged over the two loaded lengths (app. A;
+/// e^(ln χ) for pairs on different members), and every distance between the two intervals is at
+/// least the gap g = Δs − (l_a + l_b)/2 (Δs for pairs on different members). The decay is
+/// −ln χ/Δs with −ln χ ≥ k (base + w²)^p for ESDU 86010 (c ≥ 1 in Eq. 45) and = ωD/(πΣU) for the
+/// exponential model (Eq. 43-44), both increasing in ω; so the pair is negligible once
+/// −ln χ · g/Δs > DEAD_LN for u and for w (the u-w term takes their mean, Eq. 47).
+fn dead_omega(p: &Pair, coherence: &CoherenceModel, gap_ratio: f64) -> f64 {
+    if gap_ratio <= 0.0 || !gap_ratio.is_finite() {
+        return f64::INFINITY;
+    }
+    let need = DEAD_LN / gap_ratio; // −ln χ that makes the pair negligible
+    match coherence {
+        CoherenceModel::Exponential { cu, cw } => {
+            let d = |c: &[f64; 3]| {
+                ((c[0] * p.sep.dx).powi(2) + (c[1] * p.sep.dy).powi(2) + (c[2] * p.sep.dz).powi(2))
+                    .sqrt()
+            };
+            let dmin = d(cu).min(d(cw));
+            if dmin > 0.0 {
+                need * PI * p.sum_speed / dmin
+            } else {
+                f64::INFINITY
+            }
+        }
+        CoherenceModel::Esdu86010 => {
+            let d2 = p.sep.dy * p.sep.dy + p.sep.dz * p.sep.dz;
+            if d2 <= 0.0 || p.esdu_u.c0 == 0.0 || p.esdu_w.c0 == 0.0 {
+                return f64::INFINITY;
+            }
+            // k (base + w²)^p ≥ need  ⇔  w² ≥ (need/k)^(1/p) − base, with w² = ω²Δ²/Ū_m².
+            let w2 = |e: &EsduPair, k: f64, pw: f64| ((need / k).powf(1.0 / pw) - e.base).max(0.0);
+            let w2_dead = w2(&p.esdu_u, 1.15, 0.75).max(w2(&p.esdu_w, 0.65, 0.65));
+            (w2_dead / d2).sqrt() * p.u_mid
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, Default)]
@@ -126,6 +180,56 @@ impl EsduPair {
     }
 }
 
+/// Groups the dense off-diagonal pairs by the inputs of their coherence (member, separation
+/// components, loaded lengths, mean speeds, ESDU 86010 constants; equal to 12 significant
+/// digits), sets each pair's `coh` and returns one representative per class with the class's
+/// largest `omega_dead`.
+fn coherence_classes(pairs: &mut [Pair], nodes: &[LoadNode]) -> Vec<(Pair, f64)> {
+    let q = |x: f64| -> i64 {
+        if x == 0.0 || !x.is_finite() {
+            return 0;
+        }
+        let e = x.abs().log10().floor();
+        let mant = (x / 10f64.powf(e - 11.0)).round() as i64;
+        mant.wrapping_mul(1000).wrapping_add(e as i64)
+    };
+    let key = |p: &Pair| {
+        let (la, lb) = (nodes[p.a].l, nodes[p.b].l);
+        [
+            p.same_member as i64,
+            q(p.ds),
+            q(la.min(lb)),
+            q(la.max(lb)),
+            q(p.sep.dx.abs()),
+            q(p.sep.dy.abs()),
+            q(p.sep.dz.abs()),
+            q(p.u_mid),
+            q(p.sum_speed),
+            q(p.esdu_u.base),
+            q(p.esdu_u.b),
+            q(p.esdu_u.c0),
+            q(p.esdu_w.base),
+            q(p.esdu_w.b),
+            q(p.esdu_w.c0),
+        ]
+    };
+    let mut index: std::collections::HashMap<[i64; 15], u32> = std::collections::HashMap::new();
+    let mut classes: Vec<(Pair, f64)> = Vec::new();
+    for p in pairs.iter_mut() {
+        if p.a == p.b {
+            continue; // the diagonal terms depend on the node's own turbulence: per node
+        }
+        let c = *index.entry(key(p)).or_insert_with(|| {
+            classes.push((*p, 0.0));
+            (classes.len() - 1) as u32
+        });
+        p.coh = c;
+        let dead = &mut classes[c as usize].1;
+        *dead = dead.max(p.omega_dead);
+    }
+    classes
+}
+
 /// Per-thread scratch for one frequency.
 ///
 /// The load vectors are stored node-major: row a holds [Re U, Im U, Re W, Im W] over the M
@@ -147,6 +251,7 @@ pub struct Workspace {
     scratch: Vec<f64>,
     theta: Vec<[[Complex64; 2]; 3]>,
     amps: Vec<[f64; 3]>,
+    coh_vals: Vec<[f64; 3]>,
     kcoef: Vec<[[f64; 3]; 4]>,
 }
 
@@ -351,7 +456,7 @@ impl<'a> LoadState<'a> {
                 let pb = model.nodes[nodes[b].node].position;
                 let sep = frame.separation(&pa, &pb);
                 let mid = site.point(0.5 * (heights[a] + heights[b]), speed);
-                dense_pairs.push(Pair {
+                let mut pair = Pair {
                     a,
                     b,
                     same_member: same,
@@ -361,9 +466,34 @@ impl<'a> LoadState<'a> {
                     sum_speed: speed_a[a] + speed_a[b],
                     esdu_u: EsduPair::new(mid.ylu, mid.zlu, &sep),
                     esdu_w: EsduPair::new(mid.ylw, mid.zlw, &sep),
-                });
+                    omega_dead: f64::INFINITY,
+                    coh: 0,
+                };
+                // g/Δs: the lumped pairs of one member are averaged over their loaded lengths.
+                let gap_ratio = if a == b || pair.ds <= 0.0 {
+                    0.0
+                } else if same {
+                    (pair.ds - 0.5 * (nodes[a].l + nodes[b].l)) / pair.ds
+                } else {
+                    1.0
+                };
+                if path == CoherencePath::Fast {
+                    pair.omega_dead = dead_omega(&pair, &site.coherence, gap_ratio);
+                }
+                dense_pairs.push(pair);
             }
         }
+        let coh_classes = coherence_classes(&mut dense_pairs, &nodes);
+        // The ESDU 86010 constants of each node's unit separation along its member (J_ii).
+        let unit_esdu = (0..nl)
+            .map(|a| {
+                let (t, unit) = (&turb[a], &blocks[nodes[a].member].unit);
+                [
+                    EsduPair::new(t.ylu, t.zlu, unit),
+                    EsduPair::new(t.ylw, t.zlw, unit),
+                ]
+            })
+            .collect();
         let any_dense = !dense_pairs.is_empty();
         let mut unique_turb: Vec<PointTurbulence> = Vec::new();
         let turb_index = turb
@@ -391,6 +521,8 @@ impl<'a> LoadState<'a> {
             groups,
             group_of,
             dense_pairs,
+            coh_classes,
+            unit_esdu,
             any_dense,
         }
     }
@@ -403,6 +535,19 @@ impl<'a> LoadState<'a> {
     /// Whether there are no load nodes.
     pub fn is_empty(&self) -> bool {
         self.nodes.is_empty()
+    }
+
+    /// The dense pairs (node pairs outside the O(N) blocks, the diagonal included), their
+    /// distinct coherence geometries, and how many are provably negligible (coherence below
+    /// e^(−60), so left out) at `n_hz`.
+    pub fn dense_pair_counts(&self, n_hz: f64) -> (usize, usize, usize) {
+        let omega = 2.0 * PI * n_hz;
+        let dead = self
+            .dense_pairs
+            .iter()
+            .filter(|p| omega > p.omega_dead)
+            .count();
+        (self.dense_pairs.len(), self.coh_classes.len(), dead)
     }
 
     /// A workspace sized for this model.
@@ -423,7 +568,27 @@ impl<'a> LoadState<'a> {
             rw: vec![0.0; nl],
             theta: Vec::with_capacity(self.groups.len()),
             amps: Vec::with_capacity(self.unique_turb.len()),
+            coh_vals: Vec::with_capacity(self.coh_classes.len()),
             kcoef: vec![[[0.0; 3]; 4]; nl],
+        }
+    }
+
+    /// The u, w and u-w coherences of a dense pair at ω with the load-lumping correction
+    /// (Eq. 43-47, app. A: J_ii on the diagonal, Eq. A5 along one member).
+    fn pair_coherence(&self, p: &Pair, omega: f64) -> [f64; 3] {
+        if p.a == p.b {
+            let (du, dw) = self.unit_decay(p.a, omega);
+            let l = self.nodes[p.a].l;
+            return [j_self(du, l), j_self(dw, l), j_self(0.5 * (du + dw), l)];
+        }
+        let (lu, lw) = self.ln_coherence(p, omega);
+        let luw = 0.5 * (lu + lw); // Eq. 47
+        if p.same_member && p.ds > 0.0 {
+            let (la, lb) = (self.nodes[p.a].l, self.nodes[p.b].l);
+            let f = |lc: f64| corrected_pair_correlation(-lc / p.ds, la, lb, p.ds);
+            [f(lu), f(lw), f(luw)]
+        } else {
+            [lu.exp(), lw.exp(), luw.exp()]
         }
     }
 
@@ -455,7 +620,6 @@ impl<'a> LoadState<'a> {
     /// separation, as the thesis does for J_ii).
     fn unit_decay(&self, a: usize, omega: f64) -> (f64, f64) {
         let blk = &self.blocks[self.nodes[a].member];
-        let t = &self.turb[a];
         let u = self.speed[a];
         match self.site.coherence {
             CoherenceModel::Exponential { cu, cw } => {
@@ -466,8 +630,7 @@ impl<'a> LoadState<'a> {
                 (f * d(cu), f * d(cw))
             }
             CoherenceModel::Esdu86010 => {
-                let eu = EsduPair::new(t.ylu, t.zlu, &blk.unit);
-                let ew = EsduPair::new(t.ylw, t.zlw, &blk.unit);
+                let [eu, ew] = &self.unit_esdu[a];
                 let w2 = omega * omega / (u * u);
                 (-eu.ln_chi(w2, 1.15, 0.75), -ew.ln_chi(w2, 0.65, 0.65))
             }
@@ -560,20 +723,25 @@ impl<'a> LoadState<'a> {
             ws.cuu.fill(0.0);
             ws.cww.fill(0.0);
             ws.kuw.fill(0.0);
-            for p in &self.dense_pairs {
-                let (lu, lw) = self.ln_coherence(p, omega);
-                let luw = 0.5 * (lu + lw); // Eq. 47
-                                           // The coherence times the correction J (app. A).
-                let (vu, vw, vuw) = if p.a == p.b {
-                    let (du, dw) = self.unit_decay(p.a, omega);
-                    let l = self.nodes[p.a].l;
-                    (j_self(du, l), j_self(dw, l), j_self(0.5 * (du + dw), l))
-                } else if p.same_member && p.ds > 0.0 {
-                    let (la, lb) = (self.nodes[p.a].l, self.nodes[p.b].l);
-                    let f = |lc: f64| corrected_pair_correlation(-lc / p.ds, la, lb, p.ds);
-                    (f(lu), f(lw), f(luw))
+            // The coherences (the costly part: powers and exponentials) once per distinct pair
+            // geometry; the diagonal terms per node.
+            let mut vals = std::mem::take(&mut ws.coh_vals);
+            vals.clear();
+            vals.extend(self.coh_classes.iter().map(|(rep, dead)| {
+                if omega > *dead {
+                    [0.0; 3] // unused: every pair of the class is dead
                 } else {
-                    (lu.exp(), lw.exp(), luw.exp())
+                    self.pair_coherence(rep, omega)
+                }
+            }));
+            for p in &self.dense_pairs {
+                if omega > p.omega_dead {
+                    continue; // provably below e^(−60): the entries stay zero
+                }
+                let [vu, vw, vuw] = if p.a == p.b {
+                    self.pair_coherence(p, omega)
+                } else {
+                    vals[p.coh as usize]
                 };
                 for (mat, v) in [(&mut ws.cuu, vu), (&mut ws.cww, vw)] {
                     mat[(p.a, p.b)] = v;
@@ -582,6 +750,7 @@ impl<'a> LoadState<'a> {
                 ws.kuw[(p.a, p.b)] = ws.ru[p.a] * vuw * ws.rw[p.b];
                 ws.kuw[(p.b, p.a)] = ws.ru[p.b] * vuw * ws.rw[p.a];
             }
+            ws.coh_vals = vals;
             let sq = (nl, nl);
             let k_mat = View::new(ws.kuw.as_slice(), sq, (1, nl));
             let k_tr = View::new(ws.kuw.as_slice(), sq, (nl, 1));
