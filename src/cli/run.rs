@@ -25,7 +25,8 @@ pub struct RunArgs {
     /// Output folder (created if missing).
     #[arg(long)]
     out: PathBuf,
-    /// Use the dense coherence products everywhere (the O(N) path's test oracle; slower).
+    /// Use the plain dense coherence products everywhere: no O(N) recursion, every pair's
+    /// coherence computed (the test oracle of the fast paths; slower).
     #[arg(long)]
     dense: bool,
     /// Divide every frequency spacing by this factor (2 halves them: a convergence check).

@@ -9,6 +9,7 @@
 //! which for exponential coherence along a straight member are applied in O(N) (semiseparable;
 //! [`super::semisep`]) and otherwise densely.
 
+use super::pairs::{coherence_classes, dead_omega, EsduPair, Pair};
 use super::semisep::{lumped_uw_apply_line, uw_scratch_len, LineGeometry};
 use super::strided::{gemm, View, ViewMut};
 use crate::aero::StaticCoefficients;
@@ -23,9 +24,10 @@ use std::f64::consts::PI;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum CoherencePath {
     /// O(N) recursion where a member qualifies (exponential coherence, straight, level), dense
-    /// elsewhere.
+    /// elsewhere, with one coherence per distinct pair geometry and provably negligible pairs
+    /// (below e^(−60)) left out.
     Fast,
-    /// Dense everywhere (the test oracle).
+    /// Dense everywhere, every pair computed (the test oracle).
     Dense,
 }
 
@@ -83,151 +85,6 @@ pub struct LoadState<'a> {
     /// Index of each load node's turbulence among the distinct heights (`unique_turb`).
     turb_index: Vec<usize>,
     unique_turb: Vec<PointTurbulence>,
-}
-
-/// Geometry of a pair of load nodes for the dense path.
-#[derive(Clone, Copy, Debug)]
-struct Pair {
-    a: usize,
-    b: usize,
-    same_member: bool,
-    /// Separation length used for c_Eq (Eq. A6), m.
-    ds: f64,
-    sep: crate::wind::Separation,
-    /// Mean speed at the mean height and ESDU length scales there.
-    u_mid: f64,
-    sum_speed: f64,
-    esdu_u: EsduPair,
-    esdu_w: EsduPair,
-    /// Above this circular frequency (rad/s) the pair's u, w and u-w coherences, with the
-    /// lumping correction, are provably below e^(−[`DEAD_LN`]) and are left at zero.
-    omega_dead: f64,
-    /// Index of the pair's coherence class (`LoadState::coh_classes`; unused on the diagonal).
-    coh: u32,
-}
-
-/// −ln of the coherence below which a dense pair is dropped: e^(−60) ≈ 1e-26, far below the
-/// round-off of the diagonal terms (which are 1).
-const DEAD_LN: f64 = 60.0;
-
-/// The frequency above which a pair's coherence is provably negligible (see `Pair::omega_dead`).
-///
-/// Every coherence here is e^(−decay·distance) averaged over the two loaded lengths (app. A;
-/// e^(ln χ) for pairs on different members), and every distance between the two intervals is at
-/// least the gap g = Δs − (l_a + l_b)/2 (Δs for pairs on different members). The decay is
-/// −ln χ/Δs with −ln χ ≥ k (base + w²)^p for ESDU 86010 (c ≥ 1 in Eq. 45) and = ωD/(πΣU) for the
-/// exponential model (Eq. 43-44), both increasing in ω; so the pair is negligible once
-/// −ln χ · g/Δs > DEAD_LN for u and for w (the u-w term takes their mean, Eq. 47).
-fn dead_omega(p: &Pair, coherence: &CoherenceModel, gap_ratio: f64) -> f64 {
-    if gap_ratio <= 0.0 || !gap_ratio.is_finite() {
-        return f64::INFINITY;
-    }
-    let need = DEAD_LN / gap_ratio; // −ln χ that makes the pair negligible
-    match coherence {
-        CoherenceModel::Exponential { cu, cw } => {
-            let d = |c: &[f64; 3]| {
-                ((c[0] * p.sep.dx).powi(2) + (c[1] * p.sep.dy).powi(2) + (c[2] * p.sep.dz).powi(2))
-                    .sqrt()
-            };
-            let dmin = d(cu).min(d(cw));
-            if dmin > 0.0 {
-                need * PI * p.sum_speed / dmin
-            } else {
-                f64::INFINITY
-            }
-        }
-        CoherenceModel::Esdu86010 => {
-            let d2 = p.sep.dy * p.sep.dy + p.sep.dz * p.sep.dz;
-            if d2 <= 0.0 || p.esdu_u.c0 == 0.0 || p.esdu_w.c0 == 0.0 {
-                return f64::INFINITY;
-            }
-            // k (base + w²)^p ≥ need  ⇔  w² ≥ (need/k)^(1/p) − base, with w² = ω²Δ²/Ū_m².
-            let w2 = |e: &EsduPair, k: f64, pw: f64| ((need / k).powf(1.0 / pw) - e.base).max(0.0);
-            let w2_dead = w2(&p.esdu_u, 1.15, 0.75).max(w2(&p.esdu_w, 0.65, 0.65));
-            (w2_dead / d2).sqrt() * p.u_mid
-        }
-    }
-}
-
-#[derive(Clone, Copy, Debug, Default)]
-struct EsduPair {
-    base: f64,
-    b: f64,
-    c0: f64,
-}
-
-impl EsduPair {
-    fn new(yl: f64, zl: f64, s: &crate::wind::Separation) -> Self {
-        let d2 = s.dy * s.dy + s.dz * s.dz;
-        if d2 <= 0.0 {
-            return EsduPair::default();
-        }
-        let r = d2 / (2.0 * ((yl * s.dy).powi(2) + (zl * s.dz).powi(2)).sqrt());
-        EsduPair {
-            base: (0.747 * r).powi(2),
-            b: 0.175 * r.powf(0.2),
-            c0: 1.6 * r.powf(0.13),
-        }
-    }
-
-    /// ln χ of Eq. 45 for ω²Δ²/Ū_m² = `w2`; (k, p) = (1.15, 0.75) for u, (0.65, 0.65) for w.
-    fn ln_chi(&self, w2: f64, k: f64, p: f64) -> f64 {
-        if self.c0 == 0.0 {
-            return 0.0;
-        }
-        let c = (self.c0 / (self.base + w2).powf(self.b)).max(1.0);
-        -k * (self.base + c * c * w2).powf(p)
-    }
-}
-
-/// Groups the dense off-diagonal pairs by the inputs of their coherence (member, separation
-/// components, loaded lengths, mean speeds, ESDU 86010 constants; equal to 12 significant
-/// digits), sets each pair's `coh` and returns one representative per class with the class's
-/// largest `omega_dead`.
-fn coherence_classes(pairs: &mut [Pair], nodes: &[LoadNode]) -> Vec<(Pair, f64)> {
-    let q = |x: f64| -> i64 {
-        if x == 0.0 || !x.is_finite() {
-            return 0;
-        }
-        let e = x.abs().log10().floor();
-        let mant = (x / 10f64.powf(e - 11.0)).round() as i64;
-        mant.wrapping_mul(1000).wrapping_add(e as i64)
-    };
-    let key = |p: &Pair| {
-        let (la, lb) = (nodes[p.a].l, nodes[p.b].l);
-        [
-            p.same_member as i64,
-            q(p.ds),
-            q(la.min(lb)),
-            q(la.max(lb)),
-            q(p.sep.dx.abs()),
-            q(p.sep.dy.abs()),
-            q(p.sep.dz.abs()),
-            q(p.u_mid),
-            q(p.sum_speed),
-            q(p.esdu_u.base),
-            q(p.esdu_u.b),
-            q(p.esdu_u.c0),
-            q(p.esdu_w.base),
-            q(p.esdu_w.b),
-            q(p.esdu_w.c0),
-        ]
-    };
-    let mut index: std::collections::HashMap<[i64; 15], u32> = std::collections::HashMap::new();
-    let mut classes: Vec<(Pair, f64)> = Vec::new();
-    for p in pairs.iter_mut() {
-        if p.a == p.b {
-            continue; // the diagonal terms depend on the node's own turbulence: per node
-        }
-        let c = *index.entry(key(p)).or_insert_with(|| {
-            classes.push((*p, 0.0));
-            (classes.len() - 1) as u32
-        });
-        p.coh = c;
-        let dead = &mut classes[c as usize].1;
-        *dead = dead.max(p.omega_dead);
-    }
-    classes
 }
 
 /// Per-thread scratch for one frequency.
@@ -581,7 +438,7 @@ impl<'a> LoadState<'a> {
             let l = self.nodes[p.a].l;
             return [j_self(du, l), j_self(dw, l), j_self(0.5 * (du + dw), l)];
         }
-        let (lu, lw) = self.ln_coherence(p, omega);
+        let (lu, lw) = p.ln_coherence(&self.site.coherence, omega);
         let luw = 0.5 * (lu + lw); // Eq. 47
         if p.same_member && p.ds > 0.0 {
             let (la, lb) = (self.nodes[p.a].l, self.nodes[p.b].l);
@@ -589,30 +446,6 @@ impl<'a> LoadState<'a> {
             [f(lu), f(lw), f(luw)]
         } else {
             [lu.exp(), lw.exp(), luw.exp()]
-        }
-    }
-
-    /// ln of the root coherences (u, w) of a dense pair at ω (Eq. 43-45).
-    fn ln_coherence(&self, p: &Pair, omega: f64) -> (f64, f64) {
-        match self.site.coherence {
-            CoherenceModel::Exponential { cu, cw } => {
-                let d = |c: [f64; 3]| {
-                    ((c[0] * p.sep.dx).powi(2)
-                        + (c[1] * p.sep.dy).powi(2)
-                        + (c[2] * p.sep.dz).powi(2))
-                    .sqrt()
-                };
-                let f = -omega / (PI * p.sum_speed);
-                (f * d(cu), f * d(cw))
-            }
-            CoherenceModel::Esdu86010 => {
-                let w2 = omega * omega / (p.u_mid * p.u_mid)
-                    * (p.sep.dy * p.sep.dy + p.sep.dz * p.sep.dz);
-                (
-                    p.esdu_u.ln_chi(w2, 1.15, 0.75),
-                    p.esdu_w.ln_chi(w2, 0.65, 0.65),
-                )
-            }
         }
     }
 

@@ -7,6 +7,7 @@ pub mod flutter;
 pub mod grid;
 pub mod impedance;
 pub mod loads;
+mod pairs;
 pub mod project;
 pub mod response;
 pub mod semisep;

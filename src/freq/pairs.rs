@@ -1,0 +1,180 @@
+//! The dense node pairs of the modal load spectra (those outside the O(N) blocks of
+//! [`super::semisep`]): their geometry, the two-point coherences of Eq. 43-47 (ESDU 86010 or
+//! exponential), and two exact shortcuts of the fast path: one coherence per distinct pair
+//! geometry ([`coherence_classes`]) and pairs whose coherence is provably negligible at a
+//! frequency left out ([`dead_omega`]).
+
+use super::loads::LoadNode;
+use crate::wind::CoherenceModel;
+use std::f64::consts::PI;
+
+/// Geometry of a pair of load nodes for the dense path.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Pair {
+    pub(super) a: usize,
+    pub(super) b: usize,
+    pub(super) same_member: bool,
+    /// Separation length used for c_Eq (Eq. A6), m.
+    pub(super) ds: f64,
+    pub(super) sep: crate::wind::Separation,
+    /// Mean speed at the mean height and ESDU length scales there.
+    pub(super) u_mid: f64,
+    pub(super) sum_speed: f64,
+    pub(super) esdu_u: EsduPair,
+    pub(super) esdu_w: EsduPair,
+    /// Above this circular frequency (rad/s) the pair's u, w and u-w coherences, with the
+    /// lumping correction, are provably below e^(−[`DEAD_LN`]) and are left at zero.
+    pub(super) omega_dead: f64,
+    /// Index of the pair's coherence class (`LoadState::coh_classes`; unused on the diagonal).
+    pub(super) coh: u32,
+}
+
+/// −ln of the coherence below which a dense pair is dropped: e^(−60) ≈ 1e-26, far below the
+/// round-off of the diagonal terms (which are 1).
+const DEAD_LN: f64 = 60.0;
+
+/// The frequency above which a pair's coherence is provably negligible (see `Pair::omega_dead`).
+///
+/// Every coherence here is e^(−decay·distance) averaged over the two loaded lengths (app. A;
+/// e^(ln χ) for pairs on different members), and every distance between the two intervals is at
+/// least the gap g = Δs − (l_a + l_b)/2 (Δs for pairs on different members). The decay is
+/// −ln χ/Δs with −ln χ ≥ k (base + w²)^p for ESDU 86010 (c ≥ 1 in Eq. 45) and = ωD/(πΣU) for the
+/// exponential model (Eq. 43-44), both increasing in ω; so the pair is negligible once
+/// −ln χ · g/Δs > DEAD_LN for u and for w (the u-w term takes their mean, Eq. 47).
+pub(super) fn dead_omega(p: &Pair, coherence: &CoherenceModel, gap_ratio: f64) -> f64 {
+    if gap_ratio <= 0.0 || !gap_ratio.is_finite() {
+        return f64::INFINITY;
+    }
+    let need = DEAD_LN / gap_ratio; // −ln χ that makes the pair negligible
+    match coherence {
+        CoherenceModel::Exponential { cu, cw } => {
+            let d = |c: &[f64; 3]| {
+                ((c[0] * p.sep.dx).powi(2) + (c[1] * p.sep.dy).powi(2) + (c[2] * p.sep.dz).powi(2))
+                    .sqrt()
+            };
+            let dmin = d(cu).min(d(cw));
+            if dmin > 0.0 {
+                need * PI * p.sum_speed / dmin
+            } else {
+                f64::INFINITY
+            }
+        }
+        CoherenceModel::Esdu86010 => {
+            let d2 = p.sep.dy * p.sep.dy + p.sep.dz * p.sep.dz;
+            if d2 <= 0.0 || p.esdu_u.c0 == 0.0 || p.esdu_w.c0 == 0.0 {
+                return f64::INFINITY;
+            }
+            // k (base + w²)^p ≥ need  ⇔  w² ≥ (need/k)^(1/p) − base, with w² = ω²Δ²/Ū_m².
+            let w2 = |e: &EsduPair, k: f64, pw: f64| ((need / k).powf(1.0 / pw) - e.base).max(0.0);
+            let w2_dead = w2(&p.esdu_u, 1.15, 0.75).max(w2(&p.esdu_w, 0.65, 0.65));
+            (w2_dead / d2).sqrt() * p.u_mid
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct EsduPair {
+    pub(super) base: f64,
+    pub(super) b: f64,
+    pub(super) c0: f64,
+}
+
+impl EsduPair {
+    pub(super) fn new(yl: f64, zl: f64, s: &crate::wind::Separation) -> Self {
+        let d2 = s.dy * s.dy + s.dz * s.dz;
+        if d2 <= 0.0 {
+            return EsduPair::default();
+        }
+        let r = d2 / (2.0 * ((yl * s.dy).powi(2) + (zl * s.dz).powi(2)).sqrt());
+        EsduPair {
+            base: (0.747 * r).powi(2),
+            b: 0.175 * r.powf(0.2),
+            c0: 1.6 * r.powf(0.13),
+        }
+    }
+
+    /// ln χ of Eq. 45 for ω²Δ²/Ū_m² = `w2`; (k, p) = (1.15, 0.75) for u, (0.65, 0.65) for w.
+    pub(super) fn ln_chi(&self, w2: f64, k: f64, p: f64) -> f64 {
+        if self.c0 == 0.0 {
+            return 0.0;
+        }
+        let c = (self.c0 / (self.base + w2).powf(self.b)).max(1.0);
+        -k * (self.base + c * c * w2).powf(p)
+    }
+}
+
+/// Groups the dense off-diagonal pairs by the inputs of their coherence (member, separation
+/// components, loaded lengths, mean speeds, ESDU 86010 constants; equal to 12 significant
+/// digits), sets each pair's `coh` and returns one representative per class with the class's
+/// largest `omega_dead`.
+pub(super) fn coherence_classes(pairs: &mut [Pair], nodes: &[LoadNode]) -> Vec<(Pair, f64)> {
+    let q = |x: f64| -> i64 {
+        if x == 0.0 || !x.is_finite() {
+            return 0;
+        }
+        let e = x.abs().log10().floor();
+        let mant = (x / 10f64.powf(e - 11.0)).round() as i64;
+        mant.wrapping_mul(1000).wrapping_add(e as i64)
+    };
+    let key = |p: &Pair| {
+        let (la, lb) = (nodes[p.a].l, nodes[p.b].l);
+        [
+            p.same_member as i64,
+            q(p.ds),
+            q(la.min(lb)),
+            q(la.max(lb)),
+            q(p.sep.dx.abs()),
+            q(p.sep.dy.abs()),
+            q(p.sep.dz.abs()),
+            q(p.u_mid),
+            q(p.sum_speed),
+            q(p.esdu_u.base),
+            q(p.esdu_u.b),
+            q(p.esdu_u.c0),
+            q(p.esdu_w.base),
+            q(p.esdu_w.b),
+            q(p.esdu_w.c0),
+        ]
+    };
+    let mut index: std::collections::HashMap<[i64; 15], u32> = std::collections::HashMap::new();
+    let mut classes: Vec<(Pair, f64)> = Vec::new();
+    for p in pairs.iter_mut() {
+        if p.a == p.b {
+            continue; // the diagonal terms depend on the node's own turbulence: per node
+        }
+        let c = *index.entry(key(p)).or_insert_with(|| {
+            classes.push((*p, 0.0));
+            (classes.len() - 1) as u32
+        });
+        p.coh = c;
+        let dead = &mut classes[c as usize].1;
+        *dead = dead.max(p.omega_dead);
+    }
+    classes
+}
+
+impl Pair {
+    /// ln of the root coherences (u, w) of the pair at ω (Eq. 43-45).
+    pub(super) fn ln_coherence(&self, coherence: &CoherenceModel, omega: f64) -> (f64, f64) {
+        match *coherence {
+            CoherenceModel::Exponential { cu, cw } => {
+                let d = |c: [f64; 3]| {
+                    ((c[0] * self.sep.dx).powi(2)
+                        + (c[1] * self.sep.dy).powi(2)
+                        + (c[2] * self.sep.dz).powi(2))
+                    .sqrt()
+                };
+                let f = -omega / (PI * self.sum_speed);
+                (f * d(cu), f * d(cw))
+            }
+            CoherenceModel::Esdu86010 => {
+                let w2 = omega * omega / (self.u_mid * self.u_mid)
+                    * (self.sep.dy * self.sep.dy + self.sep.dz * self.sep.dz);
+                (
+                    self.esdu_u.ln_chi(w2, 1.15, 0.75),
+                    self.esdu_w.ln_chi(w2, 0.65, 0.65),
+                )
+            }
+        }
+    }
+}
