@@ -394,9 +394,9 @@ impl<'a> LoadState<'a> {
         self.nodes.is_empty()
     }
 
-    /// The dense pairs (node pairs outside the O(N) blocks, the diagonal included), their
-    /// distinct coherence geometries, and how many are provably negligible (coherence below
-    /// e^(−60), so left out) at `n_hz`.
+    /// The dense pairs (node pairs outside the O(N) blocks, the diagonal included, whose
+    /// coherences of Eq. 43-47 are computed one by one), their distinct coherence geometries,
+    /// and how many are provably negligible (coherence below e^(−60), so left out) at `n_hz`.
     pub fn dense_pair_counts(&self, n_hz: f64) -> (usize, usize, usize) {
         let omega = 2.0 * PI * n_hz;
         let dead = self

@@ -15,7 +15,8 @@
 
 use super::strided::{gemm, View, ViewMut};
 
-/// `re` (column-major M × M, `re[i + M j]`): Σ over the `nodes`·4 rows of M values of
+/// The two real parts of S_Q = Xᵀ C X̄ (Eq. 56 with Eq. 34-35). `re` (column-major M × M,
+/// `re[i + M j]`): Σ over the `nodes`·4 rows of M values of
 /// x_i y_j, for i ≤ j < `mr` (at least; the kernel leaves the rest of the lower triangle
 /// unspecified). `a` (M × M): Σ over the `nodes`·2 rows of 2M values of x_(M+i) y_j for
 /// i, j < `mr`. `mr` ≤ M are the real modes (the rest is zero padding).

@@ -146,8 +146,8 @@ fn coefficients(
     }
 }
 
-/// The fixed geometry of one line for [`lumped_uw_apply_line`]: positions, interference
-/// lengths and the nodes grouped into classes that share (l_(k−1), l_k, l_(k+1), Δ_k, Δ_(k+1)),
+/// The fixed geometry of one line for [`lumped_uw_apply_line`] (app. A: the interference
+/// lengths of Eq. A4-A5): positions, interference lengths and the nodes grouped into classes that share (l_(k−1), l_k, l_(k+1), Δ_k, Δ_(k+1)),
 /// so that the recursion coefficients are evaluated once per class and frequency (a uniform
 /// mesh has five classes) instead of once per node.
 #[derive(Clone, Debug)]
@@ -245,7 +245,8 @@ impl LineGeometry {
 }
 
 /// [`lumped_uw_apply`] on a precomputed [`LineGeometry`] (the per-frequency path of the
-/// sweep): the same product, with the recursion coefficients evaluated per node class.
+/// sweep): the same product (Eq. 43-44, 47 with the lumping correction of Eq. A4-A5), with the
+/// recursion coefficients evaluated per node class.
 /// `scratch` has length ≥ [`uw_scratch_len`]`(N, half)`.
 #[allow(clippy::too_many_arguments)]
 pub fn lumped_uw_apply_line(
