@@ -9,7 +9,7 @@
 //! which for exponential coherence along a straight member are applied in O(N) (semiseparable;
 //! [`super::semisep`]) and otherwise densely.
 
-use super::pairs::{coherence_classes, dead_omega, EsduPair, Pair};
+use super::pairs::{coherence_classes, dead_omega, live_prefix, EsduPair, Pair};
 use super::semisep::{lumped_uw_apply_line, uw_scratch_len, LineGeometry};
 use super::strided::{gemm, View, ViewMut};
 use crate::aero::StaticCoefficients;
@@ -335,12 +335,14 @@ impl<'a> LoadState<'a> {
                     1.0
                 };
                 if path == CoherencePath::Fast {
-                    pair.omega_dead = dead_omega(&pair, &site.coherence, gap_ratio);
+                    let dead = dead_omega(&pair, &site.coherence, gap_ratio);
+                    // (A NaN bound would sort first and hide every pair: keep such a pair.)
+                    pair.omega_dead = if dead >= 0.0 { dead } else { f64::INFINITY };
                 }
                 dense_pairs.push(pair);
             }
         }
-        let coh_classes = coherence_classes(&mut dense_pairs, &nodes);
+        let coh_classes = coherence_classes(&mut dense_pairs, &nodes, path == CoherencePath::Fast);
         // The ESDU 86010 constants of each node's unit separation along its member (J_ii).
         let unit_esdu = (0..nl)
             .map(|a| {
@@ -553,24 +555,22 @@ impl<'a> LoadState<'a> {
         // CU_a = r_u,a U_a, CW_b = r_w,b W_b).
         let w4 = 4 * m;
         if self.any_dense {
-            ws.cuu.fill(0.0);
-            ws.cww.fill(0.0);
-            ws.kuw.fill(0.0);
+            for c in [&mut ws.cuu, &mut ws.cww, &mut ws.kuw] {
+                c.as_mut_slice().fill(0.0);
+            }
             // The coherences (the costly part: powers and exponentials) once per distinct pair
-            // geometry; the diagonal terms per node.
+            // geometry; the diagonal terms per node. Classes and pairs are sorted so that the
+            // live ones (coherence not provably below e^(−60)) come first; the rest stay zero.
+            let live_classes = live_prefix(&self.coh_classes, omega, |c| c.1);
+            let live_pairs = live_prefix(&self.dense_pairs, omega, |p| p.omega_dead);
             let mut vals = std::mem::take(&mut ws.coh_vals);
             vals.clear();
-            vals.extend(self.coh_classes.iter().map(|(rep, dead)| {
-                if omega > *dead {
-                    [0.0; 3] // unused: every pair of the class is dead
-                } else {
-                    self.pair_coherence(rep, omega)
-                }
-            }));
-            for p in &self.dense_pairs {
-                if omega > p.omega_dead {
-                    continue; // provably below e^(−60): the entries stay zero
-                }
+            vals.extend(
+                self.coh_classes[..live_classes]
+                    .iter()
+                    .map(|(rep, _)| self.pair_coherence(rep, omega)),
+            );
+            for p in &self.dense_pairs[..live_pairs] {
                 let [vu, vw, vuw] = if p.a == p.b {
                     self.pair_coherence(p, omega)
                 } else {

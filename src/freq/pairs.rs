@@ -106,8 +106,13 @@ impl EsduPair {
 /// Groups the dense off-diagonal pairs by the inputs of their coherence (member, separation
 /// components, loaded lengths, mean speeds, ESDU 86010 constants; equal to 12 significant
 /// digits), sets each pair's `coh` and returns one representative per class with the class's
-/// largest `omega_dead`.
-pub(super) fn coherence_classes(pairs: &mut [Pair], nodes: &[LoadNode]) -> Vec<(Pair, f64)> {
+/// largest `omega_dead`; classes and pairs come back sorted by descending `omega_dead`.
+/// With `merge` false every off-diagonal pair is a class of its own (the plain dense path).
+pub(super) fn coherence_classes(
+    pairs: &mut [Pair],
+    nodes: &[LoadNode],
+    merge: bool,
+) -> Vec<(Pair, f64)> {
     let q = |x: f64| -> i64 {
         if x == 0.0 || !x.is_finite() {
             return 0;
@@ -142,15 +147,39 @@ pub(super) fn coherence_classes(pairs: &mut [Pair], nodes: &[LoadNode]) -> Vec<(
         if p.a == p.b {
             continue; // the diagonal terms depend on the node's own turbulence: per node
         }
-        let c = *index.entry(key(p)).or_insert_with(|| {
+        let c = if merge {
+            *index.entry(key(p)).or_insert_with(|| {
+                classes.push((*p, 0.0));
+                (classes.len() - 1) as u32
+            })
+        } else {
             classes.push((*p, 0.0));
             (classes.len() - 1) as u32
-        });
+        };
         p.coh = c;
         let dead = &mut classes[c as usize].1;
         *dead = dead.max(p.omega_dead);
     }
+    // Classes and pairs in descending `omega_dead`, so that at each frequency the live ones are
+    // a prefix (`live_prefix`) and the dead ones are not even visited.
+    let mut order: Vec<usize> = (0..classes.len()).collect();
+    order.sort_by(|a, b| classes[*b].1.total_cmp(&classes[*a].1));
+    let mut new_index = vec![0u32; classes.len()];
+    for (new, old) in order.iter().enumerate() {
+        new_index[*old] = new as u32;
+    }
+    let classes: Vec<(Pair, f64)> = order.iter().map(|c| classes[*c]).collect();
+    for p in pairs.iter_mut().filter(|p| p.a != p.b) {
+        p.coh = new_index[p.coh as usize];
+    }
+    pairs.sort_by(|a, b| b.omega_dead.total_cmp(&a.omega_dead));
     classes
+}
+
+/// The number of leading entries whose `omega_dead` (by `dead`) is at least `omega`: the live
+/// part of a list sorted by [`coherence_classes`].
+pub(super) fn live_prefix<T>(items: &[T], omega: f64, dead: impl Fn(&T) -> f64) -> usize {
+    items.partition_point(|x| dead(x) >= omega)
 }
 
 impl Pair {
