@@ -277,4 +277,45 @@ mod tests {
             }
         );
     }
+
+    #[test]
+    fn every_build_of_the_substitutions_solves_alike() {
+        let n = 14; // the padded rows have a remainder (14 of 16)
+        let a = DMatrix::from_fn(n, n, |i, j| {
+            let x = ((i * 13 + j * 7) % 11) as f64 - 5.0 + if i == j { 20.0 } else { 0.0 };
+            Complex64::new(x, ((i + 2 * j) % 5) as f64 - 2.0)
+        });
+        let xs = DMatrix::from_fn(n, n, |i, j| {
+            Complex64::new(i as f64 - j as f64, 0.5 * j as f64)
+        });
+        let b = &a * &xs;
+        let mut lu = ComplexLu::new(n);
+        assert!(lu.factor(&a));
+        let mut work = SolveWork::default();
+        let mut outs = Vec::new();
+        let mut out = DMatrix::zeros(n, n);
+        lu.solve_portable::<false>(|i, j| b[(i, j)], &mut out, &mut work);
+        outs.push(out.clone());
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+                // SAFETY: the features were detected just above.
+                unsafe { lu.solve_avx2(|i, j| b[(i, j)], &mut out, &mut work) };
+                outs.push(out.clone());
+                let mut lu2 = ComplexLu::new(n);
+                // SAFETY: as above.
+                assert!(unsafe { lu2.factor_avx2(&a) });
+                lu2.solve_portable::<false>(|i, j| b[(i, j)], &mut out, &mut work);
+                outs.push(out.clone());
+            }
+            if std::is_x86_feature_detected!("avx512f") {
+                // SAFETY: the feature was detected just above.
+                unsafe { lu.solve_avx512(|i, j| b[(i, j)], &mut out, &mut work) };
+                outs.push(out.clone());
+            }
+        }
+        for o in &outs {
+            assert!((o - &xs).norm() < 1e-10 * xs.norm());
+        }
+    }
 }

@@ -666,3 +666,53 @@ impl<'a> LoadState<'a> {
         );
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_build_of_the_load_projection_is_the_same_sum() {
+        let (nl, m) = (5, 8);
+        let phi: Vec<f64> = (0..3 * nl * m)
+            .map(|k| ((k * 37 % 19) as f64) - 9.0)
+            .collect();
+        let kc: Vec<[[f64; 3]; 4]> = (0..nl)
+            .map(|a| {
+                std::array::from_fn(|r| {
+                    std::array::from_fn(|d| (a + 2 * r + 3 * d) as f64 * 0.25 - 1.0)
+                })
+            })
+            .collect();
+        let want: Vec<f64> = (0..nl * 4 * m)
+            .map(|at| {
+                let (a, r, i) = (at / (4 * m), (at / m) % 4, at % m);
+                (0..3).map(|d| kc[a][r][d] * phi[(3 * a + d) * m + i]).sum()
+            })
+            .collect();
+        let mut outs = Vec::new();
+        let mut x = vec![0.0; nl * 4 * m];
+        project_loads(&phi, &kc, &mut x, m);
+        outs.push(x.clone());
+        project_loads_portable(&phi, &kc, &mut x, m);
+        outs.push(x.clone());
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+                // SAFETY: the features were detected just above.
+                unsafe { project_loads_avx2(&phi, &kc, &mut x, m) };
+                outs.push(x.clone());
+            }
+            if std::is_x86_feature_detected!("avx512f") {
+                // SAFETY: the feature was detected just above.
+                unsafe { project_loads_avx512(&phi, &kc, &mut x, m) };
+                outs.push(x.clone());
+            }
+        }
+        for o in &outs {
+            for (g, w) in o.iter().zip(&want) {
+                assert!((g - w).abs() < 1e-12 * w.abs().max(1.0));
+            }
+        }
+    }
+}

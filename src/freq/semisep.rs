@@ -719,6 +719,25 @@ mod tests {
                     uw_chunked::<true>(&geo.class_of, &tab, 0.4, &x, &mut got[1], lay, beta);
                     lumped_uw_apply(s, l, decay, 0.4, &x, &mut got[2], lay, beta, &mut sc);
                     lumped_uw_apply_line(&geo, decay, 0.4, &x, &mut got[3], lay, beta, &mut sc);
+                    // Each instruction-set build that this processor can run, called directly
+                    // (the dispatch above takes only the best one).
+                    #[cfg(target_arch = "x86_64")]
+                    {
+                        let mut g = vec![0.25; n * ld];
+                        if std::is_x86_feature_detected!("avx2")
+                            && std::is_x86_feature_detected!("fma")
+                        {
+                            // SAFETY: the features were detected just above.
+                            unsafe { chunked_avx2(&geo, &tab, 0.4, &x, &mut g, lay, beta) };
+                            got.push(g.clone());
+                        }
+                        if std::is_x86_feature_detected!("avx512f") {
+                            g.fill(0.25);
+                            // SAFETY: the feature was detected just above.
+                            unsafe { chunked_avx512(&geo, &tab, 0.4, &x, &mut g, lay, beta) };
+                            got.push(g);
+                        }
+                    }
                     for g in &got {
                         for k in 0..n * ld {
                             let tol = 1e-13 * want[k].abs().max(1.0);
