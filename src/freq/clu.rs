@@ -159,21 +159,21 @@ impl ComplexLu {
         work: &mut SolveWork,
     ) {
         let n = self.lu.nrows();
-        let rr = out.ncols();
+        let cols = out.ncols();
         if self.singular {
             out.fill(Complex64::new(f64::INFINITY, 0.0));
             return;
         }
         // Rows padded to whole vector registers (the padding columns stay zero), so that the
         // substitutions have no scalar remainder.
-        let r = rr.div_ceil(8) * 8;
+        let r = cols.div_ceil(8) * 8;
         work.re.clear();
         work.re.resize(n * r, 0.0);
         work.im.clear();
         work.im.resize(n * r, 0.0);
         let (xr, xi) = (&mut work.re, &mut work.im);
         for i in 0..n {
-            for j in 0..rr {
+            for j in 0..cols {
                 let v = rhs(self.perm[i], j);
                 xr[i * r + j] = v.re;
                 xi[i * r + j] = v.im;
@@ -214,7 +214,7 @@ impl ComplexLu {
             }
         }
         for i in 0..n {
-            for j in 0..rr {
+            for j in 0..cols {
                 out[(i, j)] = Complex64::new(xr[i * r + j], xi[i * r + j]);
             }
         }

@@ -227,10 +227,10 @@ impl<'a> LoadState<'a> {
                     l: m.interference_m[k],
                 });
             }
-            let lengths: Vec<f64> = idx.iter().map(|k| m.interference_m[*k]).collect();
             let line = qualifies.then(|| {
                 let s: Vec<f64> = idx.iter().map(|k| pts[*k][lat]).collect();
-                LineGeometry::new(&s, &lengths)
+                let l: Vec<f64> = idx.iter().map(|k| m.interference_m[*k]).collect();
+                LineGeometry::new(&s, &l)
             });
             // Unit separation along the member (its first segment), or lateral.
             let unit = if pts.len() > 1 {
@@ -400,13 +400,9 @@ impl<'a> LoadState<'a> {
     /// coherences of Eq. 43-47 are computed one by one), their distinct coherence geometries,
     /// and how many are provably negligible (coherence below e^(−60), so left out) at `n_hz`.
     pub fn dense_pair_counts(&self, n_hz: f64) -> (usize, usize, usize) {
-        let omega = 2.0 * PI * n_hz;
-        let dead = self
-            .dense_pairs
-            .iter()
-            .filter(|p| omega > p.omega_dead)
-            .count();
-        (self.dense_pairs.len(), self.coh_classes.len(), dead)
+        let live = live_prefix(&self.dense_pairs, 2.0 * PI * n_hz, |p| p.omega_dead);
+        let total = self.dense_pairs.len();
+        (total, self.coh_classes.len(), total - live)
     }
 
     /// A workspace sized for this model.

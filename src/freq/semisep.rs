@@ -147,9 +147,10 @@ fn coefficients(
 }
 
 /// The fixed geometry of one line for [`lumped_uw_apply_line`] (app. A: the interference
-/// lengths of Eq. A4-A5): positions, interference lengths and the nodes grouped into classes that share (l_(k−1), l_k, l_(k+1), Δ_k, Δ_(k+1)),
-/// so that the recursion coefficients are evaluated once per class and frequency (a uniform
-/// mesh has five classes) instead of once per node.
+/// lengths of Eq. A4-A5): positions, interference lengths and the nodes grouped into classes
+/// that share (l_(k−1), l_k, l_(k+1), Δ_k, Δ_(k+1)), so that the recursion coefficients are
+/// evaluated once per class and frequency (a uniform mesh has five classes) instead of once
+/// per node.
 #[derive(Clone, Debug)]
 pub struct LineGeometry {
     s: Vec<f64>,
@@ -431,9 +432,11 @@ fn uw_coefficients(s: &[f64], l: &[f64], decay: [f64; 3], c: &mut [f64]) {
     }
 }
 
-/// The scratch length [`lumped_uw_apply`] needs for `n` nodes and `half` columns per half-row.
+/// The scratch length [`lumped_uw_apply`] needs for `n` nodes and `half` columns per half-row:
+/// the chunked kernel's class table (at most [`PACKED`] values a node) or the reference
+/// recursion's coefficients and running sums (9N + 4·half), whichever is longer.
 pub const fn uw_scratch_len(n: usize, half: usize) -> usize {
-    24 * n + 4 * half
+    PACKED * n + 4 * half
 }
 
 /// Columns per chunk of the register-resident kernel (one AVX-512 register of f64).
@@ -479,11 +482,8 @@ fn uw_chunked<const F: bool>(
     let w = 2 * half;
     assert!(ld >= w, "rows of 2·half values expected");
     assert!(x.len() >= (n - 1) * ld + w && y.len() >= (n - 1) * ld + w);
-    let classes = tab.len() / PACKED;
-    assert!(
-        class_of.iter().all(|c| (*c as usize) < classes),
-        "a class for every node"
-    );
+    // (A node's class row is taken by checked slicing: a bad class index panics, never reads
+    // out of bounds.)
     let coef = |k: usize| -> &[f64] {
         let c = class_of[k] as usize;
         &tab[PACKED * c..PACKED * (c + 1)]
