@@ -42,15 +42,48 @@ fn flat_plate_matrices_follow_eq_19_20() {
 }
 
 #[test]
-fn table_derivatives_hold_the_end_values() {
+fn table_derivatives_hold_the_end_values_when_asked() {
+    use spanwind::aero::{DerivativeTable, Extrapolation};
     let x = vec![2.0, 4.0];
     let mut cols = vec![vec![0.0, 0.0]; 18];
     cols[6] = vec![-1.0, -3.0]; // H1
-    let src = DerivativeSource::Table(Table1d::new(x, cols).unwrap());
+    let src = DerivativeSource::Table(
+        DerivativeTable::new(Table1d::new(x, cols).unwrap()).with_extrapolation(Extrapolation::Hold),
+    );
     let at = |vr: f64| src.at(2.0 * PI / vr).h[0];
     assert!((at(3.0) + 2.0).abs() < 1e-12);
     assert_eq!(at(10.0), -3.0);
     assert_eq!(at(1.0), -1.0);
+}
+
+#[test]
+fn tables_extrapolate_quasi_steadily_by_default() {
+    // Closed form: outside [2, 4] the per-unit coefficients K·X* (damping group), K²·X*
+    // (H3*, A3*, P3*) of the end row are held, the other six derivatives are held.
+    use spanwind::aero::DerivativeTable;
+    let x = vec![2.0, 4.0];
+    let cols: Vec<Vec<f64>> = (0..18).map(|c| vec![1.0 + c as f64, 2.0 + c as f64]).collect();
+    let src = DerivativeSource::Table(DerivativeTable::new(Table1d::new(x, cols).unwrap()));
+    let growth = [1, 1, 2, 0, 1, 0, 1, 1, 2, 0, 1, 0, 1, 1, 2, 0, 1, 0];
+    for (vr, end, row) in [(10.0, 4.0, 1), (1.0, 2.0, 0), (3100.0, 4.0, 1)] {
+        let d = src.at(2.0 * PI / vr).to_array();
+        for c in 0..18 {
+            let want = (row + 1 + c) as f64 * (vr / end).powi(growth[c]);
+            assert!(
+                (d[c] - want).abs() <= 1e-12 * want.abs(),
+                "column {c} at U/(nB) = {vr}: {} vs {want}",
+                d[c]
+            );
+        }
+    }
+    // Inside, plain linear interpolation.
+    assert!((src.at(2.0 * PI / 3.0).h[0] - 7.5).abs() < 1e-12);
+    // The aeroelastic matrices then follow quasi-steady scaling: c ∝ U, k ∝ U² at low K.
+    let (rho, b) = (1.25, 30.0);
+    let (c1, k1) = src.at(2.0 * PI / 40.0).matrices(rho, b, 40.0, 2.0 * PI / 40.0);
+    let (c2, k2) = src.at(2.0 * PI / 80.0).matrices(rho, b, 80.0, 2.0 * PI / 80.0);
+    assert!((c2[1][1] / c1[1][1] - 2.0).abs() < 1e-12);
+    assert!((k2[1][2] / k1[1][2] - 4.0).abs() < 1e-12);
 }
 
 #[test]

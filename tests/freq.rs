@@ -512,3 +512,212 @@ fn dense_pair_shortcuts_change_no_modal_load_spectrum() {
         }
     }
 }
+
+/// The 12-mode case with its derivative table cut at U/(nB) = `cut` (a copy in `dir`).
+fn twelve_modes_with_cut_table(dir: &Path, cut: f64) -> Case {
+    let src = Path::new("data/suspension-12-modes");
+    for f in ["mode_shapes.csv", "modes.csv"] {
+        std::fs::copy(src.join(f), dir.join(f)).unwrap();
+    }
+    let table = std::fs::read_to_string(src.join("flutter_derivatives.csv")).unwrap();
+    let kept: Vec<&str> = table
+        .lines()
+        .enumerate()
+        .filter(|(i, l)| *i == 0 || l.split(',').next().unwrap().parse::<f64>().unwrap() <= cut)
+        .map(|(_, l)| l)
+        .collect();
+    std::fs::write(dir.join("flutter_derivatives.csv"), kept.join("\n") + "\n").unwrap();
+    let case = std::fs::read_to_string(src.join("uniform.toml")).unwrap();
+    let p = dir.join("case.toml");
+    std::fs::write(&p, case).unwrap();
+    case::load(&p).unwrap()
+}
+
+#[test]
+fn a_table_cut_at_17_extrapolates_to_the_full_table_and_the_same_response() {
+    // The source states that its rows beyond the measured range (U/(nB) ≈ 17) follow the
+    // quasi-steady rule; extrapolating the cut table must reproduce them.
+    let dir = tempfile::tempdir().unwrap();
+    let cut = twelve_modes_with_cut_table(dir.path(), 17.0);
+    let full = case::load(Path::new("data/suspension-12-modes/uniform.toml")).unwrap();
+    let (dc, df) = (
+        &cut.model.members[0].aero.derivatives,
+        &full.model.members[0].aero.derivatives,
+    );
+    let table = df.table().unwrap();
+    let mut checked = 0;
+    for &vr in table.table.x().iter().filter(|v| **v > 17.0) {
+        let k = 2.0 * PI / vr;
+        let (a, b) = (dc.at(k).to_array(), df.at(k).to_array());
+        for c in 0..18 {
+            let scale = b[c].abs().max(1e-12);
+            assert!(
+                (a[c] - b[c]).abs() <= 1e-9 * scale.max(1e-6),
+                "column {c} at U/(nB) = {vr}: {} vs {}",
+                a[c],
+                b[c]
+            );
+        }
+        checked += 1;
+    }
+    assert!(checked > 1000);
+    // And the buffeting response at 45 m/s (modes 1-3 far outside the cut table) within 0.1 %.
+    for u in [45.0, 60.0] {
+        let r = |c: &Case| {
+            let twist = vec![0.0; c.model.nodes.len()];
+            let (_, b) = buffeting_at(c, u, &twist, &inwind(c, u), &SweepOptions::default());
+            let k = c.analysis.output_nodes[0];
+            (0..3)
+                .map(|d| {
+                    let phi: Vec<f64> = c.model.modes.shapes.row(3 * k + d).iter().copied().collect();
+                    dof_stats(&phi, &b.cov, 600.0).rms[0]
+                })
+                .collect::<Vec<_>>()
+        };
+        let (a, b) = (r(&cut), r(&full));
+        for d in 0..3 {
+            assert!((a[d] / b[d] - 1.0).abs() < 1e-3, "{u} m/s, DOF {d}: {} vs {}", a[d], b[d]);
+        }
+    }
+}
+
+#[test]
+fn holding_a_cut_table_freezes_the_lateral_damping() {
+    // The reason for the default: held Scanlan-form values stop the aerodynamic damping of the
+    // lateral mode (U/(nB) > 17 from about 27 m/s) from growing with U, as quasi-steady
+    // theory (ζ_ae ∝ U) says it must.
+    let dir = tempfile::tempdir().unwrap();
+    let mut held = twelve_modes_with_cut_table(dir.path(), 17.0);
+    if let spanwind::aero::DerivativeSource::Table(t) = &mut held.model.members[0].aero.derivatives {
+        t.extrapolate = spanwind::aero::Extrapolation::Hold;
+    } else {
+        panic!("expected a table");
+    }
+    let qs = case::load(Path::new("data/suspension-12-modes/uniform.toml")).unwrap();
+    let z = |c: &Case, u: f64| inwind(c, u)[0].1 - 0.003;
+    let (q45, q60) = (z(&qs, 45.0), z(&qs, 60.0));
+    let (h45, h60) = (z(&held, 45.0), z(&held, 60.0));
+    // Quasi-steady: the aerodynamic damping of the lateral mode grows with U; held, it
+    // falls (c ∝ U·K·P1* with K ∝ 1/U and P1* fixed) and ends well below.
+    assert!(q60 > 1.1 * q45, "quasi-steady {q45} → {q60}");
+    assert!(h60 < h45, "held {h45} → {h60}");
+    assert!(h60 < 0.9 * q60, "{h60} vs {q60}");
+}
+
+#[test]
+fn bundled_tables_agree_with_their_static_coefficients() {
+    use spanwind::aero::consistency::check_table;
+    use spanwind::aero::{DerivativeTable, StaticCoefficients, Table1d};
+    for p in ["data/suspension-12-modes/case.toml", "data/suspension-12-modes/uniform.toml"] {
+        let c = case::load(Path::new(p)).unwrap();
+        assert!(c.model.members[0].aero.derivatives.table().is_some());
+        let w = case::warnings(&c);
+        assert!(w.is_empty(), "{p}: {w:?}");
+    }
+    // The box-girder section of data/box-girder-section (static coefficients of its SOURCE.md).
+    let text = std::fs::read_to_string("data/box-girder-section/flutter_derivatives.csv").unwrap();
+    let mut rows = text.lines();
+    rows.next();
+    let mut x = Vec::new();
+    let mut cols = vec![Vec::new(); 18];
+    for l in rows {
+        let v: Vec<f64> = l.split(',').map(|s| s.parse().unwrap()).collect();
+        x.push(v[0]);
+        for c in 0..18 {
+            cols[c].push(v[c + 1]);
+        }
+    }
+    let t = DerivativeTable::new(Table1d::new(x, cols).unwrap());
+    let s = StaticCoefficients {
+        cd: 0.077,
+        dcd: 0.27,
+        cl: 0.067,
+        dcl: 4.37,
+        cm: 0.028,
+        dcm: 1.17,
+    };
+    assert!(check_table(&t, &s).is_empty(), "{:?}", check_table(&t, &s));
+    // The superseded sign convention (η up) is caught, naming the derivatives.
+    let mut flipped = t.clone();
+    let names = spanwind::aero::consistency::NAMES;
+    let mut x = flipped.table.x().to_vec();
+    let mut cols: Vec<Vec<f64>> = (0..18)
+        .map(|c| x.iter().map(|&vr| flipped.table.at(c, vr)).collect())
+        .collect();
+    for c in [8usize, 12] {
+        // H3*, A1*
+        cols[c].iter_mut().for_each(|v| *v = -*v);
+    }
+    x.shrink_to_fit();
+    flipped.table = Table1d::new(x, cols).unwrap();
+    let found: Vec<&str> = check_table(&flipped, &s).iter().map(|w| names[w.column]).collect();
+    assert_eq!(found, ["H3", "A1"]);
+}
+
+#[test]
+fn twelve_mode_uniform_benchmark_flutter_matches_the_independent_reference() {
+    // The independent implementation with the corrected data: uniform wind, no static
+    // twist: 69.85 m/s, 0.2175 Hz, mode 9. The case's top speed is 60 m/s: both methods must
+    // search beyond it (to 1.3 × 60 = 78 m/s).
+    let c = case::load(Path::new("data/suspension-12-modes/uniform.toml")).unwrap();
+    let (_, fl) = flutter(&c, &SweepOptions::default(), |_, _, _| ());
+    for o in [fl.method.spectral_peak.unwrap(), fl.method.pk_eigen.unwrap()] {
+        assert!((o.speed_m_s - 69.85).abs() < 0.05, "{o:?}");
+        assert!((o.frequency_hz - 0.2175).abs() < 0.0005, "{o:?}");
+        assert_eq!(o.mode, 9);
+    }
+    assert_eq!(fl.searched_to_m_s, Some(78.0));
+}
+
+#[test]
+fn pk_branches_never_share_a_root_and_the_torsional_branch_flutters() {
+    // Flat plate, B = 31 m, 0.100 / 0.278 Hz: the heave branch becomes non-oscillatory near
+    // 75 m/s; it must not take over the torsional root (the onset is mode 2, as the
+    // spectral-peak method says).
+    let text = std::fs::read_to_string("data/flat-plate/case.toml")
+        .unwrap()
+        .replace("frequencies_hz = [0.15, 0.30]", "frequencies_hz = [0.100, 0.278]")
+        .replace("width_m = 30.0", "width_m = 31.0")
+        .replace("mass_kg_m = 20000.0", "mass_kg_m = 22740.0")
+        .replace("inertia_kg_m2_m = 2.5e6", "inertia_kg_m2_m = 2.47e6")
+        .replace("damping_ratio = 0.0", "damping_ratio = 0.003");
+    let mut c = load_str(&text, Path::new("data/flat-plate/case.toml")).unwrap();
+    c.analysis.wind_speeds_m_s = (1..=20).map(|i| 5.0 * i as f64).collect();
+    let (pk, fl) = flutter(&c, &SweepOptions::default(), |_, _, _| ());
+    assert_eq!(fl.method.pk_eigen.unwrap().mode, 2);
+    assert_eq!(fl.method.spectral_peak.unwrap().mode, 2);
+    for (s, f) in pk.frequency_hz.iter().enumerate() {
+        let (a, b) = (f[0], f[1]);
+        if a.is_finite() && b.is_finite() {
+            let (za, zb) = (pk.damping[s][0], pk.damping[s][1]);
+            assert!(
+                (a - b).abs() > 1e-6 * b || (za - zb).abs() > 1e-6,
+                "branches share a root at {} m/s",
+                pk.speeds_m_s[s]
+            );
+        }
+    }
+}
+
+#[test]
+fn static_twist_switch_linearises_about_zero_angle() {
+    use spanwind::freq::sweep::run;
+    let mut c = case::load(Path::new("data/suspension-12-modes/uniform.toml")).unwrap();
+    c.analysis.wind_speeds_m_s = vec![45.0];
+    let opt = SweepOptions {
+        spectral_peak: false,
+        ..Default::default()
+    };
+    let off = run(&c, &opt, |_, _, _| ());
+    // Independent path: the buffeting with an explicit zero twist.
+    let direct = rms_eta(&c, 45.0, 1.0, CoherencePath::Fast);
+    let got = off.speeds[0].nodes[0].eta.rms[0];
+    // (the two in-wind mode sets differ in their p-k step: the grids differ by round-off)
+    assert!((got / direct - 1.0).abs() < 1e-6, "{got} vs {direct}");
+    // The static response is still reported, and with the twist fed back the response moves.
+    assert!(off.speeds[0].static_response[0].theta.abs() > 0.0);
+    c.analysis.static_twist = true;
+    let on = run(&c, &opt, |_, _, _| ());
+    let got_on = on.speeds[0].nodes[0].eta.rms[0];
+    assert!((got_on / got - 1.0).abs() > 1e-4, "{got_on} vs {got}");
+}

@@ -134,6 +134,87 @@ pub fn quasi_steady(k_reduced: f64, s: &StaticCoefficients) -> FlutterDerivative
     d
 }
 
+/// What a derivative table gives outside its tabulated range of U/(nB).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Extrapolation {
+    /// Quasi-steady: the per-unit coefficients K·X* (damping group H1*, H2*, H5*, A1*, A2*,
+    /// A5*, P1*, P2*, P5*) and K²·X* (stiffness group H3*, A3*, P3*) of the nearest end row are
+    /// held, so those derivatives grow like U/(nB) and (U/(nB))²; H4*, H6*, A4*, A6*, P4*, P6*
+    /// are held. The forces then follow quasi-steady theory (Eq. 24) at the table's end values,
+    /// which is what the box-girder and suspension-bridge sources state beyond their
+    /// measurements.
+    #[default]
+    QuasiSteady,
+    /// The end values of the Scanlan-form derivatives are held (the aerodynamic damping then
+    /// stops growing with the speed: kept for comparison with older runs).
+    Hold,
+}
+
+/// Growth exponent of each derivative (column order P1..P6, H1..H6, A1..A6) with U/(nB) under
+/// quasi-steady extrapolation: 1 for the damping group, 2 for H3*, A3*, P3*, 0 for the rest.
+pub const QUASI_STEADY_EXPONENT: [i32; 18] = [
+    1, 1, 2, 0, 1, 0, // P1..P6
+    1, 1, 2, 0, 1, 0, // H1..H6
+    1, 1, 2, 0, 1, 0, // A1..A6
+];
+
+/// A measured table of all 18 derivatives against U/(nB) (columns P1..P6, H1..H6, A1..A6),
+/// linear interpolation inside and the rule `extrapolate` outside.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DerivativeTable {
+    pub table: Table1d,
+    pub extrapolate: Extrapolation,
+}
+
+impl DerivativeTable {
+    /// A table with the default (quasi-steady) extrapolation.
+    pub fn new(table: Table1d) -> Self {
+        DerivativeTable {
+            table,
+            extrapolate: Extrapolation::QuasiSteady,
+        }
+    }
+
+    /// The same table with another rule outside its range.
+    pub fn with_extrapolation(mut self, extrapolate: Extrapolation) -> Self {
+        self.extrapolate = extrapolate;
+        self
+    }
+
+    /// Tabulated range of U/(nB), `[first, last]`.
+    pub fn range(&self) -> [f64; 2] {
+        let x = self.table.x();
+        [x[0], x[x.len() - 1]]
+    }
+
+    /// Whether U/(nB) = `vr` lies inside the tabulated range.
+    pub fn contains(&self, vr: f64) -> bool {
+        self.table.contains(vr)
+    }
+
+    /// The 18 derivatives at reduced velocity `vr` = U/(nB) (column order P1..P6, H1..H6,
+    /// A1..A6).
+    pub fn at_reduced_velocity(&self, vr: f64) -> [f64; 18] {
+        let mut v = [0.0; 18];
+        self.table.all_at(vr, &mut v);
+        if self.extrapolate == Extrapolation::QuasiSteady && vr.is_finite() && vr > 0.0 {
+            let [lo, hi] = self.range();
+            let end = if vr > hi {
+                hi
+            } else if vr < lo && lo > 0.0 {
+                lo
+            } else {
+                return v;
+            };
+            let r = vr / end;
+            for (x, e) in v.iter_mut().zip(QUASI_STEADY_EXPONENT) {
+                *x *= r.powi(e);
+            }
+        }
+        v
+    }
+}
+
 /// Where a member's flutter derivatives come from.
 #[derive(Clone, Debug, PartialEq)]
 pub enum DerivativeSource {
@@ -144,11 +225,11 @@ pub enum DerivativeSource {
     /// Quasi-steady theory from the member's static coefficients.
     QuasiSteady(StaticCoefficients),
     /// A table of all 18 against U/(nB) (columns P1..P6, H1..H6, A1..A6), linear
-    /// interpolation, end values held outside.
-    Table(Table1d),
+    /// interpolation, quasi-steady or held outside (its [`Extrapolation`]).
+    Table(DerivativeTable),
     /// A table for the deck's own derivatives with P1* replaced by its quasi-steady value
     /// −2C_H/K (thesis Table 3).
-    TableWithQuasiSteadyP1 { table: Table1d, ch: f64 },
+    TableWithQuasiSteadyP1 { table: DerivativeTable, ch: f64 },
     /// `base` with A2* constructed as the flat plate's A2* × (1 − V_r/V_r0), V_r = U/(nB) = 2π/K:
     /// negative (torsional damping) below V_r0 = `reduced_velocity` and positive above, the
     /// "deduced sign reversal" of thesis Table 3 for bluff H-sections whose measured
@@ -160,9 +241,8 @@ pub enum DerivativeSource {
 }
 
 impl DerivativeSource {
-    /// The measured table behind this source, if any (also inside an A2* sign reversal): the
-    /// range outside which its end values are held.
-    pub fn table(&self) -> Option<&Table1d> {
+    /// The measured table behind this source, if any (also inside an A2* sign reversal).
+    pub fn table(&self) -> Option<&DerivativeTable> {
         match self {
             DerivativeSource::Table(t)
             | DerivativeSource::TableWithQuasiSteadyP1 { table: t, .. } => Some(t),
@@ -197,10 +277,8 @@ impl DerivativeSource {
     }
 }
 
-fn from_table(t: &Table1d, k_reduced: f64) -> FlutterDerivatives {
-    let mut v = [0.0; 18];
-    t.all_at(super::reduced_velocity(k_reduced), &mut v);
-    FlutterDerivatives::from_array(&v)
+fn from_table(t: &DerivativeTable, k_reduced: f64) -> FlutterDerivatives {
+    FlutterDerivatives::from_array(&t.at_reduced_velocity(super::reduced_velocity(k_reduced)))
 }
 
 #[cfg(test)]

@@ -5,6 +5,7 @@
 //! Reduced frequency K = Bω/U (Eq. 6); k = K/2 = bω/U; reduced velocity U/(nB) = 2π/K.
 
 pub mod admittance;
+pub mod consistency;
 pub mod derivatives;
 pub mod section;
 pub mod static_coeffs;
@@ -12,7 +13,9 @@ pub mod table;
 pub mod theodorsen;
 
 pub use admittance::{Admittance, AdmittanceSet};
-pub use derivatives::{ApparentMass, DerivativeSource, FlutterDerivatives};
+pub use derivatives::{
+    ApparentMass, DerivativeSource, DerivativeTable, Extrapolation, FlutterDerivatives,
+};
 pub use section::SectionAero;
 pub use static_coeffs::{GlobalCoefficients, StaticCoefficients};
 pub use table::Table1d;

@@ -1,7 +1,8 @@
 //! One-dimensional tables with linear interpolation.
 //!
-//! Rule outside the table: the end values are held (as the measured-derivative tables in
-//! ../shared/external state); [`Table1d::contains`] tells a caller that wants to warn.
+//! Rule outside the table: the end values are held; [`Table1d::contains`] tells a caller that
+//! wants another rule (the derivative tables extrapolate quasi-steadily by default:
+//! [`crate::aero::DerivativeTable`]).
 
 /// A table of several columns against one ascending abscissa.
 #[derive(Clone, Debug, PartialEq)]

@@ -5,8 +5,8 @@ use super::problems::{CaseError, Problems};
 use super::schema::*;
 use super::{Analysis, Case};
 use crate::aero::{
-    Admittance, AdmittanceSet, ApparentMass, DerivativeSource, GlobalCoefficients, SectionAero,
-    StaticCoefficients, Table1d,
+    Admittance, AdmittanceSet, ApparentMass, DerivativeSource, DerivativeTable, Extrapolation,
+    GlobalCoefficients, SectionAero, StaticCoefficients, Table1d,
 };
 use crate::structure::geometry::{cable_interference, line_interference};
 use crate::structure::modes::{mass_normalise, member_mass_weights, modal_mass};
@@ -204,16 +204,23 @@ impl Ctx<'_> {
                 TurbulenceModel::Esdu85020
             }
             m @ ("von_karman" | "kaimal") => {
-                let mut need = |v: Option<f64>, key: &str, what: &str| -> f64 {
+                // `zero_ok`: intensities may be 0 (one-component turbulence, as section
+                // benchmarks specify); length scales must be positive. A bad value is reported
+                // once and replaced by a neutral one that raises no second message.
+                let mut need = |v: Option<f64>, key: &str, what: &str, zero_ok: bool| -> f64 {
                     match v {
-                        Some(x) if x.is_finite() && x > 0.0 => x,
+                        Some(x) if x.is_finite() && (x > 0.0 || (zero_ok && x == 0.0)) => x,
                         Some(x) => {
                             pr.push(
                                 f,
                                 format!("site.turbulence.{key}"),
                                 format!("{x} is out of range; expected {what}"),
                             );
-                            1.0
+                            if zero_ok {
+                                0.0
+                            } else {
+                                1.0
+                            }
                         }
                         None => {
                             pr.push(
@@ -221,22 +228,19 @@ impl Ctx<'_> {
                                 format!("site.turbulence.{key}"),
                                 format!("missing; the {m} model needs {what}"),
                             );
-                            1.0
+                            if zero_ok {
+                                0.0
+                            } else {
+                                1.0
+                            }
                         }
                     }
                 };
-                let iu = need(
-                    t.iu,
-                    "iu",
-                    "a turbulence intensity as a fraction (0.1 = 10 %)",
-                );
-                let iw = need(
-                    t.iw,
-                    "iw",
-                    "a turbulence intensity as a fraction (0.1 = 10 %)",
-                );
-                let xlu_m = need(t.xlu_m, "xlu_m", "a length scale in m");
-                let xlw_m = need(t.xlw_m, "xlw_m", "a length scale in m");
+                let intensity = "a turbulence intensity as a fraction, 0 or more (0.1 = 10 %; 0 turns the component off)";
+                let iu = need(t.iu, "iu", intensity, true);
+                let iw = need(t.iw, "iw", intensity, true);
+                let xlu_m = need(t.xlu_m, "xlu_m", "a length scale in m, above 0", false);
+                let xlw_m = need(t.xlw_m, "xlw_m", "a length scale in m, above 0", false);
                 for (v, k) in [(iu, "iu"), (iw, "iw")] {
                     if v >= 1.0 {
                         pr.push(f, format!("site.turbulence.{k}"), format!("{v} is out of range; expected a fraction below 1 (was it given in per cent?)"));
@@ -735,7 +739,21 @@ impl Ctx<'_> {
                         "non-positive value; expected U/(nB) > 0",
                     );
                 }
-                match Table1d::new(x, cols) {
+                let extrapolate = match fl.extrapolate.as_deref() {
+                    None | Some("quasi_steady") => Extrapolation::QuasiSteady,
+                    Some("hold") => Extrapolation::Hold,
+                    Some(other) => {
+                        pr.push(
+                            f,
+                            format!("{key}.extrapolate"),
+                            format!("'{other}'; expected \"quasi_steady\" or \"hold\""),
+                        );
+                        Extrapolation::QuasiSteady
+                    }
+                };
+                match Table1d::new(x, cols)
+                    .map(|t| DerivativeTable::new(t).with_extrapolation(extrapolate))
+                {
                     Ok(table) if fl.quasi_steady_p1 => {
                         DerivativeSource::TableWithQuasiSteadyP1 { table, ch: s.cd }
                     }
@@ -1153,6 +1171,7 @@ impl Ctx<'_> {
             resonance_step_hz: rstep,
             output_nodes,
             averaging_time_s: t,
+            static_twist: a.static_twist.unwrap_or(true),
         }
     }
 }

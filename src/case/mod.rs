@@ -34,6 +34,11 @@ pub struct Analysis {
     pub output_nodes: Vec<usize>,
     /// Averaging time T of the peak factors (Eq. 63) in s.
     pub averaging_time_s: f64,
+    /// Whether the static twist of Eq. 65 is fed into the buffeting and self-excited
+    /// coefficients (the thesis's default). `false` linearises about the undeformed angle of
+    /// attack, as most codes and published benchmarks do; the static response is still
+    /// reported.
+    pub static_twist: bool,
 }
 
 /// A loaded and validated case.
@@ -57,4 +62,24 @@ pub fn load(path: &Path) -> Result<Case, CaseError> {
         )
     })?;
     load_str(&text, path)
+}
+
+/// Warnings about a loaded case that do not stop it: data that contradict each other in a way
+/// a sign slip or a unit slip would cause. Each names the member and what was found; `spanwind
+/// check` prints them.
+pub fn warnings(case: &Case) -> Vec<String> {
+    let mut out = Vec::new();
+    for m in &case.model.members {
+        if let Some(t) = m.aero.derivatives.table() {
+            for w in crate::aero::consistency::check_table(t, &m.aero.coefficients) {
+                out.push(format!(
+                    "{}: member '{}': flutter derivative table: {}",
+                    case.path.display(),
+                    m.name,
+                    w.message
+                ));
+            }
+        }
+    }
+    out
 }

@@ -203,6 +203,8 @@ pub struct FlutterFile {
     /// Replace A2* by the flat plate's A2* × (1 − U/(nB)/this): a sign reversal of the torsional
     /// damping derivative at this reduced velocity (thesis Table 3, "deduced sign reversal").
     pub a2_sign_reversal: Option<f64>,
+    /// Outside a table's range: "quasi_steady" (default) or "hold".
+    pub extrapolate: Option<String>,
 }
 
 impl Default for FlutterFile {
@@ -213,6 +215,7 @@ impl Default for FlutterFile {
             apparent_mass: None,
             quasi_steady_p1: false,
             a2_sign_reversal: None,
+            extrapolate: None,
         }
     }
 }
@@ -287,4 +290,5 @@ pub struct AnalysisFile {
     pub resonance_step_hz: Option<f64>,
     pub output_nodes: Option<Vec<i64>>,
     pub averaging_time_s: Option<f64>,
+    pub static_twist: Option<bool>,
 }

@@ -1,5 +1,6 @@
 //! `spanwind check`: validate a case and print its summary.
 
+use super::say;
 use super::CliError;
 use clap::Args;
 use spanwind::case;
@@ -17,21 +18,21 @@ pub struct CheckArgs {
 pub fn run(a: CheckArgs) -> Result<(), CliError> {
     let c = case::load(&a.case)?;
     let m = &c.model;
-    println!("{}", c.title);
-    println!("  file: {}", c.path.display());
+    say!("{}", c.title);
+    say!("  file: {}", c.path.display());
     let s = &c.site;
-    println!(
+    say!(
         "  site: latitude {}°, {:?}, reference height {} m, ρ = {} kg/m³",
         s.latitude_deg, s.profile, s.reference_height_m, s.air_density
     );
-    println!(
+    say!(
         "        turbulence {:?}; coherence {:?}; u-w {:?}",
         s.turbulence, s.coherence, s.uw
     );
-    println!("  nodes: {} (loaded or reported)", m.nodes.len());
-    println!("  members:");
+    say!("  nodes: {} (loaded or reported)", m.nodes.len());
+    say!("  members:");
     for mem in &m.members {
-        println!(
+        say!(
             "    {:<12} {:<6} {:>4} nodes  B = {:>6.3} m  loaded length {:>9.2} m  derivatives {}",
             mem.name,
             mem.kind.name(),
@@ -41,11 +42,11 @@ pub fn run(a: CheckArgs) -> Result<(), CliError> {
             derivative_name(&mem.aero.derivatives)
         );
     }
-    println!("  modes:");
+    say!("  modes:");
     let weights = edge_weights(m);
     for i in 0..m.modes.len() {
         let dof = ["lateral (ξ)", "vertical (η)", "torsion (θ)"][m.modes.dominant_dof(i, &weights)];
-        println!(
+        say!(
             "    {:>3}  {:>9.5} Hz  ζ = {:<7.4}  {}",
             i + 1,
             m.modes.frequencies_hz[i],
@@ -54,7 +55,7 @@ pub fn run(a: CheckArgs) -> Result<(), CliError> {
         );
     }
     let a = &c.analysis;
-    println!(
+    say!(
         "  analysis: {} wind speeds, {}-{} Hz, step {} Hz ({} Hz at resonances), {} output nodes, T = {} s",
         a.wind_speeds_m_s.len(),
         a.frequency_min_hz,
@@ -64,7 +65,11 @@ pub fn run(a: CheckArgs) -> Result<(), CliError> {
         a.output_nodes.len(),
         a.averaging_time_s
     );
-    println!("ok");
+    let warnings = case::warnings(&c);
+    for w in &warnings {
+        eprintln!("warning: {w}");
+    }
+    say!("ok");
     Ok(())
 }
 

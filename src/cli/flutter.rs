@@ -38,9 +38,9 @@ pub struct FlutterArgs {
 
 pub fn run(a: FlutterArgs) -> Result<(), CliError> {
     let c = super::load_with_speeds(&a.case)?;
-    if a.pk_step.is_nan() || a.pk_step <= 0.0 {
+    if !(a.pk_step.is_finite() && (1e-3..=10.0).contains(&a.pk_step)) {
         return Err(CliError::Input(format!(
-            "--pk-step: {} is out of range; expected a positive step in m/s",
+            "--pk-step: {} is out of range; expected a step of 0.001 to 10 m/s",
             a.pk_step
         )));
     }
@@ -61,6 +61,7 @@ pub fn run(a: FlutterArgs) -> Result<(), CliError> {
                 "speeds_m_s": pk.speeds_m_s,
                 "frequency_hz": pk.frequency_hz.iter().map(|r| r[i]).collect::<Vec<_>>(),
                 "damping_ratio": pk.damping.iter().map(|r| r[i]).collect::<Vec<_>>(),
+                "branch_ended_m_s": pk.branch_ended_m_s.get(i).copied().flatten(),
             })
         })
         .collect();
@@ -71,6 +72,7 @@ pub fn run(a: FlutterArgs) -> Result<(), CliError> {
         "mode": fl.mode,
         "method": fl.method,
         "agreement_percent": fl.agreement_percent,
+        "searched_to_m_s": fl.searched_to_m_s,
         "modes": modes,
     });
     if a.json {
@@ -89,7 +91,7 @@ pub fn run(a: FlutterArgs) -> Result<(), CliError> {
         _ => outln!(
             o,
             "  no flutter below {:.1} m/s",
-            c.analysis.wind_speeds_m_s.last().copied().unwrap_or(0.0)
+            fl.searched_to_m_s.unwrap_or(0.0)
         ),
     }
     for (name, onset) in [
@@ -104,7 +106,16 @@ pub fn run(a: FlutterArgs) -> Result<(), CliError> {
                 x.frequency_hz,
                 x.mode
             ),
-            None => outln!(o, "    {name:<20} none found"),
+            None => outln!(
+                o,
+                "    {name:<20} none below {:.1} m/s",
+                fl.searched_to_m_s.unwrap_or(0.0)
+            ),
+        }
+    }
+    for (i, u) in pk.branch_ended_m_s.iter().enumerate() {
+        if let Some(u) = u {
+            outln!(o, "  the p-k branch of mode {} ends at {u:.2} m/s (no root of its own: it became non-oscillatory or met another branch's root)", i + 1);
         }
     }
     if let Some(p) = fl.agreement_percent {
@@ -119,12 +130,12 @@ pub fn run(a: FlutterArgs) -> Result<(), CliError> {
     for (s, u) in pk.speeds_m_s.iter().enumerate() {
         out!(o, "    {u:>7.2}");
         for i in 0..m {
-            out!(
-                o,
-                " {:>8.4}/{:<7.4}",
-                pk.frequency_hz[s][i],
-                pk.damping[s][i]
-            );
+            let (f, z) = (pk.frequency_hz[s][i], pk.damping[s][i]);
+            if f.is_finite() && z.is_finite() {
+                out!(o, " {f:>8.4}/{z:<7.4}");
+            } else {
+                out!(o, " {:>16}", "ended");
+            }
         }
         outln!(o);
     }

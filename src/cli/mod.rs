@@ -15,11 +15,36 @@ mod wind;
 
 use clap::{Parser, Subcommand};
 
+/// `println!` that ends the process quietly (exit 0) when stdout is a closed pipe
+/// (`spanwind check CASE | head -3`), as ripgrep does, instead of panicking.
+macro_rules! say {
+    () => {
+        $crate::cli::say_line(format_args!(""))
+    };
+    ($($t:tt)*) => {
+        $crate::cli::say_line(format_args!($($t)*))
+    };
+}
+pub(crate) use say;
+
+/// One line to stdout; a closed pipe ends the process with exit code 0.
+pub fn say_line(args: std::fmt::Arguments) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = writeln!(out, "{args}") {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+    }
+}
+
 /// Wind-induced vibration and aeroelastic stability of long-span bridges.
 ///
 /// spanwind predicts buffeting, flutter onset, static divergence and vortex-induced response of
 /// bridges from a modal model, section aerodynamics and a site's turbulence, after the
-/// frequency-domain method of the thesis in ../shared/thesis; cross-checks it in the time domain
+/// frequency-domain method of the doctoral thesis "Frequency-domain approach for calculating
+/// wind-induced vibration and aeroelastic stability characteristics of long-span bridges"
+/// (Laboratory of Bridge Engineering, Helsinki University of Technology); cross-checks it in the time domain
 /// (synthesised turbulence, rational-function aeroelastic forces); simulates the thesis's
 /// section-model rig and identifies flutter derivatives from its records; and recomputes its own
 /// validation campaigns. Units are SI throughout.
@@ -99,12 +124,15 @@ pub enum CliError {
     Input(String),
 }
 
-/// Writes to stdout, ignoring a closed pipe (`spanwind … | head` must not panic).
+/// Writes to stdout; a closed pipe (`spanwind … | head`) ends the process quietly with exit 0.
 pub fn print_stdout(text: &str) {
     use std::io::Write;
     let mut out = std::io::stdout().lock();
-    let _ = out.write_all(text.as_bytes());
-    let _ = out.flush();
+    if let Err(e) = out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+    }
 }
 
 /// Loads a case that must have wind speeds to sweep (`run`, `flutter`).

@@ -1,5 +1,6 @@
 //! `spanwind rig`: synthetic trigger-release records of the section-model rig.
 
+use super::say;
 use super::progress::Progress;
 use super::verify::parse_speeds;
 use super::CliError;
@@ -75,9 +76,15 @@ struct FlutterTable {
     file: Option<PathBuf>,
     /// For "rational_fit": the number of lags (1-4, default 3).
     lags: Option<usize>,
+    /// Outside the table's range: "quasi_steady" (default) or "hold".
+    extrapolate: Option<String>,
 }
 
-fn read_table(path: &Path, shown: &Path) -> Result<spanwind::aero::DerivativeSource, CliError> {
+fn read_table(
+    path: &Path,
+    shown: &Path,
+    extrapolate: spanwind::aero::Extrapolation,
+) -> Result<spanwind::aero::DerivativeSource, CliError> {
     let at = |what: String| CliError::Input(format!("{}: {what}", shown.display()));
     let mut rd = csv::Reader::from_path(path).map_err(|e| at(format!("cannot read ({e})")))?;
     let head: Vec<String> = rd
@@ -119,7 +126,9 @@ fn read_table(path: &Path, shown: &Path) -> Result<spanwind::aero::DerivativeSou
         }
     }
     let t = spanwind::aero::table::Table1d::new(x, v).map_err(|e| at(e.to_string()))?;
-    Ok(spanwind::aero::DerivativeSource::Table(t))
+    Ok(spanwind::aero::DerivativeSource::Table(
+        spanwind::aero::DerivativeTable::new(t).with_extrapolation(extrapolate),
+    ))
 }
 
 #[derive(Deserialize, Default)]
@@ -188,8 +197,17 @@ pub fn load_rig(
     }
     if let Some(fl) = &f.flutter {
         let base = path.parent().unwrap_or(Path::new("."));
+        let extrapolate = match fl.extrapolate.as_deref() {
+            None | Some("quasi_steady") => spanwind::aero::Extrapolation::QuasiSteady,
+            Some("hold") => spanwind::aero::Extrapolation::Hold,
+            Some(other) => {
+                return Err(at(format!(
+                    "flutter.extrapolate: '{other}'; expected \"quasi_steady\" or \"hold\""
+                )))
+            }
+        };
         let table = |fl: &FlutterTable| match &fl.file {
-            Some(file) => read_table(&base.join(file), &base.join(file)),
+            Some(file) => read_table(&base.join(file), &base.join(file), extrapolate),
             None => Err(at(
                 "flutter.file: missing; expected the derivative table (CSV)".into(),
             )),
@@ -299,6 +317,6 @@ pub fn run(a: RigArgs) -> Result<(), CliError> {
     for u in skipped {
         eprintln!("warning: {u} m/s is at or beyond flutter of the rig: no free decay, no record");
     }
-    println!("records in {}", a.out.display());
+    say!("records in {}", a.out.display());
     Ok(())
 }

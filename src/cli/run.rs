@@ -1,12 +1,12 @@
 //! `spanwind run`: the whole wind-speed sweep of a case, written as JSON, CSV and PNG.
 
+use super::say;
 use super::progress::Progress;
 use super::CliError;
 use clap::Args;
 use spanwind::case::Case;
 use spanwind::freq::flutter::pk_sweep;
 use spanwind::freq::loads::CoherencePath;
-use spanwind::freq::static_resp::static_modal;
 use spanwind::freq::sweep::{buffeting_at, run as sweep, Sweep, SweepOptions};
 use spanwind::report::plot::{line_chart, Chart, Scale, Series};
 use spanwind::report::{cell, write_atomic};
@@ -89,17 +89,17 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
     write_outputs(&c, &s, &near, &a.out)?;
     let fl = &s.flutter;
     match (fl.speed_m_s, fl.frequency_hz, fl.mode) {
-        (Some(u), Some(f), Some(m)) => println!("flutter: {u:.3} m/s, {f:.4} Hz, mode {m}"),
-        _ => println!(
+        (Some(u), Some(f), Some(m)) => say!("flutter: {u:.3} m/s, {f:.4} Hz, mode {m}"),
+        _ => say!(
             "flutter: none below {:.1} m/s",
             c.analysis.wind_speeds_m_s.last().copied().unwrap_or(0.0)
         ),
     }
     match s.divergence_speed_m_s {
-        Some(u) => println!("divergence: {u:.3} m/s"),
-        None => println!("divergence: none below the top speed"),
+        Some(u) => say!("divergence: {u:.3} m/s"),
+        None => say!("divergence: none below the top speed"),
     }
-    println!("results in {}", a.out.display());
+    say!("results in {}", a.out.display());
     Ok(())
 }
 
@@ -125,13 +125,7 @@ fn near_flutter_spectra(
             let inwind: Vec<(f64, f64)> = (0..m)
                 .map(|i| (pk.frequency_hz[si][i], pk.damping[si][i]))
                 .collect();
-            let twist = match static_modal(&c.model, &c.site, u) {
-                Some(q) => {
-                    let x = &c.model.modes.shapes * q;
-                    (0..c.model.nodes.len()).map(|k| x[3 * k + 2]).collect()
-                }
-                None => vec![0.0; c.model.nodes.len()],
-            };
+            let twist = spanwind::freq::sweep::static_twist(c, u);
             let (g, b) = buffeting_at(c, u, &twist, &inwind, opt);
             (u, g.n_hz, b.spectra)
         })

@@ -1,5 +1,6 @@
 //! `spanwind synth`: the turbulence field of a case at its loaded nodes.
 
+use super::say;
 use super::progress::Progress;
 use super::{print_stdout, CliError};
 use clap::{Args, ValueEnum};
@@ -123,7 +124,7 @@ pub fn run(a: SynthArgs) -> Result<i32, CliError> {
             .as_bytes(),
     )
     .map_err(io)?;
-    println!(
+    say!(
         "{} points × (u, w), {} steps of {} s, seed {}, {} factor; written to {}",
         f.points.len(),
         f.report.steps,

@@ -1,5 +1,6 @@
 //! `spanwind verify`: the time-domain cross-check of the frequency domain, as a Markdown report.
 
+use super::say;
 use super::progress::Progress;
 use super::CliError;
 use clap::Args;
@@ -368,7 +369,7 @@ pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
             .map_err(io)?;
         }
     }
-    println!(
+    say!(
         "{}",
         if v.pass() {
             "verify: pass"
@@ -376,6 +377,6 @@ pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
             "verify: FAIL"
         }
     );
-    println!("report in {}", a.out.join("verify.md").display());
+    say!("report in {}", a.out.join("verify.md").display());
     Ok(if v.pass() { 0 } else { 1 })
 }

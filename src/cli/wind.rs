@@ -1,5 +1,6 @@
 //! `spanwind wind`: the site's turbulence at one height (ESDU 85020, Eq. 22-23, 36-46).
 
+use super::say;
 use super::CliError;
 use clap::Args;
 use spanwind::wind::{CoherenceModel, Profile, Site, TurbulenceModel, UwModel};
@@ -92,38 +93,38 @@ pub fn run(a: WindArgs) -> Result<(), CliError> {
         obj["suw"] = p.s_uw(n).into();
     }
     if a.json {
-        println!("{obj}");
+        say!("{obj}");
         return Ok(());
     }
-    println!(
+    say!(
         "ESDU 85020 at z = {} m, U = {} m/s, z0 = {} m, latitude {}°",
         a.height, a.speed, a.z0, a.latitude
     );
-    println!("  friction velocity u*       {:10.4} m/s", ustar);
-    println!(
+    say!("  friction velocity u*       {:10.4} m/s", ustar);
+    say!(
         "  boundary-layer height h    {:10.1} m",
         p.boundary_layer_height.unwrap_or(f64::NAN)
     );
-    println!(
+    say!(
         "  intensity I_u, I_w         {:10.4} {:10.4}",
         p.iu(),
         p.iw()
     );
-    println!(
+    say!(
         "  xL_u, xL_w                 {:10.2} {:10.2} m",
         p.xlu, p.xlw
     );
-    println!(
+    say!(
         "  yL_u, zL_u                 {:10.2} {:10.2} m",
         p.ylu, p.zlu
     );
-    println!(
+    say!(
         "  yL_w, zL_w                 {:10.2} {:10.2} m",
         p.ylw, p.zlw
     );
     if let Some(n) = a.frequency {
-        println!("  at n = {n} Hz (one-sided):");
-        println!(
+        say!("  at n = {n} Hz (one-sided):");
+        say!(
             "  S_uu, S_ww, S_uw           {:10.4} {:10.4} {:10.4} m²/s",
             p.s_uu(n),
             p.s_ww(n),

@@ -51,9 +51,12 @@ impl Branch {
 #[derive(Clone, Debug, Default, serde::Serialize)]
 pub struct PkSweep {
     pub speeds_m_s: Vec<f64>,
-    /// `frequency_hz[s][i]`: mode i at speed s.
+    /// `frequency_hz[s][i]`: mode i at speed s (NaN, written as null, after its branch ended).
     pub frequency_hz: Vec<Vec<f64>>,
     pub damping: Vec<Vec<f64>>,
+    /// Per mode: the speed (m/s) at which its branch ended (no root of its own: the mode
+    /// became non-oscillatory or met another branch's root), or `None`.
+    pub branch_ended_m_s: Vec<Option<f64>>,
 }
 
 /// The real modal state matrix [[0, I], [−(Ω² − K̃_Ae(ω)), −(2ζΩ − C̃_Ae(ω))]] (Eq. 52 as a
@@ -106,14 +109,50 @@ fn mac(u: &DVector<Complex64>, v: &DVector<Complex64>) -> f64 {
     d / (u.norm_squared() * v.norm_squared()).max(1e-300)
 }
 
+/// Two roots closer than this (relative to |λ|) are one root.
+const SAME_ROOT: f64 = 1e-6;
+
+/// Whether `l` lies within `tol` · |l| of one of `taken`.
+fn near(l: Complex64, taken: &[Complex64], tol: f64) -> bool {
+    taken.iter().any(|t| (l - t).norm() <= tol * l.norm().max(1e-300))
+}
+
+/// Whether the root (`l`, `v`) is one of the branches `taken`: the same eigenvalue, or the
+/// same eigenvector family (MAC above 0.99: that eigenvalue evaluated at another frequency,
+/// a second p-k fixed point of a root another branch holds).
+fn is_taken(l: Complex64, v: &DVector<Complex64>, taken: &[Branch], tol: f64) -> bool {
+    taken
+        .iter()
+        .any(|t| (l - t.lambda).norm() <= tol * l.norm().max(1e-300) || mac(v, &t.vector) > 0.99)
+}
+
 /// One p-k solution for the branch that continues `prev` at the aeroelastic state `aero`.
 fn pk_solve(model: &Model, aero: &Aeroelastic, prev: &Branch) -> Option<Branch> {
+    pk_solve_excluding(model, aero, prev, &[])
+}
+
+/// [`pk_solve`] that may not land on any of the roots `taken` (held by other branches):
+/// candidates near them are skipped during the iteration, and a converged root that is one of
+/// them is no solution (`None`: the branch has no root of its own).
+fn pk_solve_excluding(
+    model: &Model,
+    aero: &Aeroelastic,
+    prev: &Branch,
+    taken: &[Branch],
+) -> Option<Branch> {
+    if !prev.lambda.is_finite() {
+        return None;
+    }
     let mut omega = prev.lambda.im.max(1e-6);
     let mut best: Option<Branch> = None;
     for _ in 0..60 {
         let a = state_matrix(model, aero, omega);
         let eig = a.clone().complex_eigenvalues();
-        let mut cands: Vec<Complex64> = eig.iter().copied().filter(|l| l.im > 1e-9).collect();
+        let mut cands: Vec<Complex64> = eig
+            .iter()
+            .copied()
+            .filter(|l| l.im > 1e-9)
+            .collect();
         // The three eigenvalues nearest to the previous one, then the best eigenvector match.
         cands.sort_by(|x, y| {
             (x - prev.lambda)
@@ -123,7 +162,7 @@ fn pk_solve(model: &Model, aero: &Aeroelastic, prev: &Branch) -> Option<Branch> 
         cands.truncate(3);
         let mut pick: Option<(f64, Branch)> = None;
         for l in cands {
-            if let Some(v) = eigenvector(&a, l) {
+            if let Some(v) = eigenvector(&a, l).filter(|v| !is_taken(l, v, taken, 1e-3)) {
                 let score = mac(&v, &prev.vector);
                 if pick.as_ref().is_none_or(|(s, _)| score > *s) {
                     pick = Some((
@@ -144,7 +183,17 @@ fn pk_solve(model: &Model, aero: &Aeroelastic, prev: &Branch) -> Option<Branch> 
             break;
         }
     }
-    best
+    best.filter(|b| !is_taken(b.lambda, &b.vector, taken, SAME_ROOT))
+}
+
+/// A branch that has no root of its own any more (its mode became non-oscillatory, or its
+/// only nearby root is another branch's): frequency and damping are NaN from then on, written
+/// as null in JSON and empty in CSV.
+fn ended(m: usize) -> Branch {
+    Branch {
+        lambda: Complex64::new(f64::NAN, f64::NAN),
+        vector: DVector::zeros(m),
+    }
 }
 
 /// Still-air branches: λ_i = ω_i(−ζ_i + i√(1 − ζ_i²)), vectors e_i.
@@ -163,19 +212,52 @@ fn still_air(model: &Model) -> Vec<Branch> {
         .collect()
 }
 
-/// Tracks all branches from `from` to speed `speed` (one step).
+/// Tracks all branches from `from` to speed `speed` (one step). No two branches share a root:
+/// where two land on one, the branch whose previous eigenvalue lies nearer keeps it and the
+/// other is solved again with that root excluded; a branch left without a root of its own
+/// ends (see [`ended`]). A branch whose solve fails keeps its previous state.
 fn track(model: &Model, site: &Site, speed: f64, from: &[Branch]) -> Vec<Branch> {
     let aero = Aeroelastic::new(model, site, speed);
-    let one = |b: &Branch| pk_solve(model, &aero, b).unwrap_or_else(|| b.clone());
+    let m = model.modes.len();
+    let one = |b: &Branch| {
+        if !b.lambda.is_finite() {
+            return b.clone();
+        }
+        pk_solve(model, &aero, b).unwrap_or_else(|| b.clone())
+    };
     #[cfg(feature = "parallel")]
-    {
+    let mut next: Vec<Branch> = {
         use rayon::prelude::*;
         from.par_iter().map(one).collect()
-    }
+    };
     #[cfg(not(feature = "parallel"))]
-    {
-        from.iter().map(one).collect()
+    let mut next: Vec<Branch> = from.iter().map(one).collect();
+    // Each pass settles one shared root; at most one pass per branch.
+    for _ in 0..next.len() {
+        let pair = (0..next.len()).find_map(|i| {
+            (i + 1..next.len())
+                .find(|&j| {
+                    next[i].lambda.is_finite()
+                        && next[j].lambda.is_finite()
+                        && near(next[i].lambda, &[next[j].lambda], SAME_ROOT)
+                })
+                .map(|j| (i, j))
+        });
+        let Some((i, j)) = pair else { break };
+        let root = next[i].lambda;
+        let loser = if (from[i].lambda - root).norm() <= (from[j].lambda - root).norm() {
+            j
+        } else {
+            i
+        };
+        let taken: Vec<Branch> = (0..next.len())
+            .filter(|&k| k != loser && next[k].lambda.is_finite())
+            .map(|k| next[k].clone())
+            .collect();
+        next[loser] =
+            pk_solve_excluding(model, &aero, &from[loser], &taken).unwrap_or_else(|| ended(m));
     }
+    next
 }
 
 /// p-k sweep over the ascending `speeds` (m/s), refined to steps of at most `max_step` m/s
@@ -198,6 +280,7 @@ pub fn pk_sweep(
             .push(st.iter().map(Branch::frequency_hz).collect());
         out.damping.push(st.iter().map(Branch::damping).collect());
     };
+    out.branch_ended_m_s = vec![None; state.len()];
     for (si, &u) in speeds.iter().enumerate() {
         // Sub-steps from u_prev to u.
         let start = if u_prev == 0.0 {
@@ -205,7 +288,8 @@ pub fn pk_sweep(
         } else {
             u_prev
         };
-        let n = (((u - start) / max_step).ceil() as usize).max(1);
+        // At most 100 000 sub-steps per interval, however small `max_step` is.
+        let n = (((u - start) / max_step).ceil()).clamp(1.0, 1e5) as usize;
         if u_prev == 0.0 {
             state = track(model, site, start, &state);
             u_prev = start;
@@ -213,6 +297,11 @@ pub fn pk_sweep(
         for k in 1..=n {
             let uk = start + (u - start) * k as f64 / n as f64;
             let next = track(model, site, uk, &state);
+            for (i, b) in next.iter().enumerate() {
+                if !b.lambda.is_finite() && out.branch_ended_m_s[i].is_none() {
+                    out.branch_ended_m_s[i] = Some(uk);
+                }
+            }
             if onset.is_none() {
                 if let Some(i) =
                     (0..next.len()).find(|i| next[*i].damping() < 0.0 && state[*i].damping() >= 0.0)

@@ -12,7 +12,7 @@ use super::static_resp::{divergence_speed, static_modal};
 use crate::case::Case;
 use crate::viv::bridge::{nodal, signature_modes, vortex_modes, ModeSignature, ModeVortex};
 use crate::viv::combine::combine;
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 /// Options of a sweep.
@@ -49,6 +49,9 @@ pub struct FlutterSummary {
     pub method: FlutterMethods,
     /// |U_a − U_b|/U_b in per cent, when both found an onset.
     pub agreement_percent: Option<f64>,
+    /// The highest speed (m/s) both methods searched: 30 % above the case's top speed. With
+    /// no onset, "none below this".
+    pub searched_to_m_s: Option<f64>,
 }
 
 /// The onsets found by each method (mode 1-based).
@@ -164,9 +167,20 @@ pub fn flutter(
     let site = &case.site;
     let speeds = &case.analysis.wind_speeds_m_s;
     let n = speeds.len();
-    let (pk, pk_onset) = pk_sweep(model, site, speeds, opt.pk_step_m_s, |i| {
-        progress("p-k", i + 1, n)
+    // p-k over the case's speeds and on to 30 % above the top one (the range of the
+    // spectral-peak search), so that an onset just above the top is found by both methods;
+    // the branches are reported at the case's speeds only.
+    let searched_to = speeds.last().map(|u| 1.3 * u);
+    let mut extended = speeds.clone();
+    extended.extend(searched_to);
+    let (mut pk, pk_onset) = pk_sweep(model, site, &extended, opt.pk_step_m_s, |i| {
+        progress("p-k", (i + 1).min(n), n)
     });
+    if searched_to.is_some() {
+        pk.speeds_m_s.pop();
+        pk.frequency_hz.pop();
+        pk.damping.pop();
+    }
     let sp = if opt.spectral_peak && !speeds.is_empty() {
         let top = speeds[n - 1] * 1.3;
         let lo = speeds[0].min(0.2 * top);
@@ -201,6 +215,7 @@ pub fn flutter(
             pk_eigen: one(pk_onset),
         },
         agreement_percent: agreement,
+        searched_to_m_s: searched_to,
     };
     (pk, summary)
 }
@@ -235,6 +250,24 @@ pub fn buffeting_at(
     (g, b)
 }
 
+/// The static twist θ (rad) per model node fed into the loads (Eq. 65) from the static nodal
+/// displacements `x_static`: zero where there is no static state or the case's
+/// `static_twist` switch is off.
+pub fn twist_of(case: &Case, x_static: Option<&DVector<f64>>) -> Vec<f64> {
+    let n = case.model.nodes.len();
+    match x_static {
+        Some(x) if case.analysis.static_twist => (0..n).map(|k| x[3 * k + 2]).collect(),
+        _ => vec![0.0; n],
+    }
+}
+
+/// The static twist (rad) per model node at reference speed `speed` (m/s) for the loads:
+/// [`static_modal`] (Eq. 65) through [`twist_of`].
+pub fn static_twist(case: &Case, speed: f64) -> Vec<f64> {
+    let x = static_modal(&case.model, &case.site, speed).map(|q| &case.model.modes.shapes * q);
+    twist_of(case, x.as_ref())
+}
+
 /// Runs the whole sweep of a case.
 pub fn run(case: &Case, opt: &SweepOptions, mut progress: impl FnMut(&str, usize, usize)) -> Sweep {
     let model = &case.model;
@@ -261,9 +294,7 @@ pub fn run(case: &Case, opt: &SweepOptions, mut progress: impl FnMut(&str, usize
             None
         };
         let x_static = q.as_ref().map(|q| &model.modes.shapes * q);
-        let twist: Vec<f64> = (0..model.nodes.len())
-            .map(|k| x_static.as_ref().map_or(0.0, |x| x[3 * k + 2]))
-            .collect();
+        let twist = twist_of(case, x_static.as_ref());
         let static_response = a
             .output_nodes
             .iter()

@@ -6,7 +6,7 @@
 //! is only its check.
 
 use super::rfa::{fit, Rfa};
-use crate::aero::DerivativeSource;
+use crate::aero::{DerivativeSource, Extrapolation};
 use crate::structure::Model;
 use crate::wind::Site;
 use nalgebra::DMatrix;
@@ -36,11 +36,19 @@ impl Fits {
                 let b = m.aero.width_m;
                 let mut lo = b * 0.5 * w_min / (1.3 * top_speed);
                 let mut hi = b * 1.5 * w_max / (0.2 * top_speed);
-                // A table is fitted where it has data (K = 2π/(U/nB)); outside, the rational form
-                // extrapolates where the table would only hold its end values.
-                if let Some(t) = m.aero.derivatives.table() {
-                    let x = t.x();
-                    let (vr_lo, vr_hi) = (x[0].max(1e-6), x[x.len() - 1]);
+                // A table that holds its end values is fitted only where it has data
+                // (K = 2π/(U/nB)): held Scanlan-form values are not a rational function of iK.
+                // Quasi-steady extrapolation is (A0 + A1 iK + A2 (iK)² exactly), so such a
+                // table is fitted over the whole range the modes meet, as the frequency domain
+                // evaluates it.
+                if let Some(t) = m
+                    .aero
+                    .derivatives
+                    .table()
+                    .filter(|t| t.extrapolate == Extrapolation::Hold)
+                {
+                    let [vr_lo, vr_hi] = t.range();
+                    let vr_lo = vr_lo.max(1e-6);
                     lo = lo.max(2.0 * std::f64::consts::PI / vr_hi);
                     hi = hi.min(2.0 * std::f64::consts::PI / vr_lo);
                     if hi <= lo {

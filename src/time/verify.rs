@@ -342,12 +342,19 @@ pub fn free_decay_damping(case: &Case, fits: &Fits, speed: f64, mode: usize, per
 }
 
 /// Modes (1-based) whose reduced velocity U/(n B) at reference speed `u` lies outside the
-/// derivative table of some member (the member's mean deck speed).
+/// derivative table of some member that holds its end values (the member's mean deck speed).
 pub fn modes_outside_tables(case: &Case, u: f64) -> Vec<usize> {
     let model = &case.model;
     let mut out = Vec::new();
     for m in &model.members {
-        let Some(t) = m.aero.derivatives.table() else {
+        // Quasi-steady extrapolation is fitted exactly by the rational form: only tables that
+        // hold their end values leave modes outside what the time domain can represent.
+        let Some(t) = m
+            .aero
+            .derivatives
+            .table()
+            .filter(|t| t.extrapolate == crate::aero::Extrapolation::Hold)
+        else {
             continue;
         };
         let z = m
