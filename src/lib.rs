@@ -21,6 +21,7 @@ pub mod aero;
 pub mod campaign;
 pub mod case;
 pub mod freq;
+pub mod numeric;
 pub mod ident;
 pub mod report;
 pub mod rig;

@@ -507,11 +507,11 @@ fn rig_takes_a_derivative_table_or_a_rational_fit() {
         Some(0)
     );
     let t = csv_of("box");
-    // The box girder's H2* is positive at U/(nB) ≈ 3 (the flat plate's is negative), and it is
-    // recovered.
+    // The box girder's H2* at U/(nB) ≈ 3 is small (|H2*| < 0.1; the flat plate's is below
+    // −1 there: SPEC-NOTES §3), and it is recovered.
     let (h2, h2t) = (col(&t, "H2_mean")[0], col(&t, "H2_true")[0]);
     assert!(
-        h2t > 0.0 && (h2 - h2t).abs() < 0.01 * h2t.abs() + 1e-3,
+        h2t.abs() < 0.1 && (h2 - h2t).abs() < 0.01 * h2t.abs() + 1e-3,
         "{h2} vs {h2t}"
     );
     // A rational fit of the flat plate: its truth is the plate's within the fit error.

@@ -585,7 +585,7 @@ fn a_table_cut_at_17_extrapolates_to_the_full_table_and_the_same_response() {
 fn holding_a_cut_table_freezes_the_lateral_damping() {
     // The reason for the default: held Scanlan-form values stop the aerodynamic damping of the
     // lateral mode (U/(nB) > 17 from about 27 m/s) from growing with U, as quasi-steady
-    // theory (ζ_ae ∝ U) says it must.
+    // theory says it must.
     let dir = tempfile::tempdir().unwrap();
     let mut held = twelve_modes_with_cut_table(dir.path(), 17.0);
     if let spanwind::aero::DerivativeSource::Table(t) = &mut held.model.members[0].aero.derivatives {
@@ -597,10 +597,10 @@ fn holding_a_cut_table_freezes_the_lateral_damping() {
     let z = |c: &Case, u: f64| inwind(c, u)[0].1 - 0.003;
     let (q45, q60) = (z(&qs, 45.0), z(&qs, 60.0));
     let (h45, h60) = (z(&held, 45.0), z(&held, 60.0));
-    // Quasi-steady: the aerodynamic damping of the lateral mode grows with U; held, it
-    // falls (c ∝ U·K·P1* with K ∝ 1/U and P1* fixed) and ends well below.
+    // Quasi-steady: the aerodynamic damping of the lateral mode grows with U. Held, it is
+    // frozen: c = q̄BK/U·P1* = ½ρB²ω P1* does not depend on U once P1* is fixed.
     assert!(q60 > 1.1 * q45, "quasi-steady {q45} → {q60}");
-    assert!(h60 < h45, "held {h45} → {h60}");
+    assert!((h60 / h45 - 1.0).abs() < 0.01, "held {h45} → {h60}");
     assert!(h60 < 0.9 * q60, "{h60} vs {q60}");
 }
 

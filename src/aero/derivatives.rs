@@ -192,6 +192,34 @@ impl DerivativeTable {
         self.table.contains(vr)
     }
 
+    /// The range of U/(nB) that holds measured data: the tabulated range without the rows at
+    /// either end that merely continue the end row quasi-steadily (tables that were extended
+    /// by the rule of [`Extrapolation::QuasiSteady`], as the bundled ones are).
+    pub fn measured_range(&self) -> [f64; 2] {
+        let x = self.table.x();
+        let n = x.len();
+        let [lo, hi] = self.range();
+        if n < 3 {
+            return [lo, hi];
+        }
+        let follows = |r: usize, end: usize| {
+            (0..18).all(|c| {
+                let a = self.table.at(c, x[r]) * (x[end] / x[r]).powi(QUASI_STEADY_EXPONENT[c]);
+                let b = self.table.at(c, x[end]);
+                (a - b).abs() <= 1e-6 * b.abs().max(1e-9)
+            })
+        };
+        let mut top = n - 1;
+        while top > 1 && follows(top - 1, n - 1) {
+            top -= 1;
+        }
+        let mut bottom = 0;
+        while bottom + 1 < top && follows(bottom + 1, 0) {
+            bottom += 1;
+        }
+        [x[bottom], x[top]]
+    }
+
     /// The 18 derivatives at reduced velocity `vr` = U/(nB) (column order P1..P6, H1..H6,
     /// A1..A6).
     pub fn at_reduced_velocity(&self, vr: f64) -> [f64; 18] {

@@ -70,7 +70,10 @@ pub fn load_str(text: &str, path: &Path) -> Result<Case, CaseError> {
         })
         .collect();
     let modes = ctx.modes(&file.modes, &nodes, &members, &mut pr);
-    let analysis = ctx.analysis(&file.analysis, &nodes, &output_ids, &mut pr);
+    let mut analysis = ctx.analysis(&file.analysis, &nodes, &output_ids, &mut pr);
+    if file.analysis.frequency_min_hz.is_none() && pr.is_empty() {
+        analysis.frequency_min_hz = automatic_frequency_min(&site, &analysis);
+    }
     let model = Model {
         nodes,
         members,
@@ -136,14 +139,13 @@ impl Ctx<'_> {
 
     fn site(&self, s: &SiteFile, pr: &mut Problems) -> (Site, WindFrame) {
         let f = self.path;
-        pr.check(
-            s.latitude_deg > 0.0 && s.latitude_deg <= 90.0,
-            f,
-            "site.latitude_deg",
-            s.latitude_deg,
-            "degrees in (0, 90] (the Coriolis parameter needs a non-zero latitude)",
-        );
-        pr.positive(f, "site.reference_height_m", s.reference_height_m, "m");
+        // Both hemispheres: the Coriolis parameter is taken from |φ| (Eq. 22). The ESDU profile
+        // needs it away from the equator; a uniform profile does not use it.
+        pr.range(f, "site.latitude_deg", s.latitude_deg, -90.0, 90.0, "degrees (north positive)");
+        if s.z0_m.is_some() && s.latitude_deg.is_finite() && s.latitude_deg.abs() < 1.0 {
+            pr.push(f, "site.latitude_deg", format!("{} is out of range for the ESDU 85020 profile; expected |latitude| of 1 to 90 degrees (at the equator the Coriolis parameter and with it the boundary-layer height are undefined)", s.latitude_deg));
+        }
+        pr.range(f, "site.reference_height_m", s.reference_height_m, 1.0, 1000.0, "m above the ground");
         pr.check(
             s.air_density_kg_m3 > 0.5 && s.air_density_kg_m3 < 2.0,
             f,
@@ -307,8 +309,11 @@ impl Ctx<'_> {
                 CoherenceModel::Esdu86010
             }
         };
+        if uw == UwModel::Kaimal && s.z0_m.is_none() && s.ustar_m_s.is_none() {
+            pr.push(f, "site.uw_cospectrum", "\"kaimal\" on a uniform profile (no z0_m) has no friction velocity; expected site.ustar_m_s (u* in m/s) or uw_cospectrum = \"none\"");
+        }
         if let Some(us) = s.ustar_m_s {
-            pr.positive(f, "site.ustar_m_s", us, "m/s");
+            pr.range(f, "site.ustar_m_s", us, 0.01, 10.0, "m/s (friction velocity)");
         }
         let site = Site {
             latitude_deg: s.latitude_deg,
@@ -453,6 +458,11 @@ impl Ctx<'_> {
                     continue;
                 }
             };
+            for (k, id) in ids.iter().enumerate() {
+                if ids[..k].contains(id) {
+                    pr.push(f, key("nodes"), format!("node {id} is listed twice; expected each node once along the member"));
+                }
+            }
             let mut idx = Vec::new();
             for id in &ids {
                 match index.get(id) {
@@ -477,22 +487,24 @@ impl Ctx<'_> {
             } else if ids.len() < min_nodes {
                 pr.push(f, key("nodes"), "no nodes; expected at least one");
             }
-            pr.positive(f, &key("width_m"), m.width_m, "m");
+            if kind == MemberKind::Deck {
+                pr.range(f, &key("width_m"), m.width_m, 0.5, 100.0, "m (deck width B)");
+            } else {
+                pr.range(f, &key("width_m"), m.width_m, 0.01, 100.0, "m (pylon or cable diameter)");
+            }
             if let Some(d) = m.depth_m {
-                pr.positive(f, &key("depth_m"), d, "m");
+                pr.range(f, &key("depth_m"), d, 0.01, 100.0, "m (section depth)");
             }
             for (v, k) in [
                 (m.mass_kg_m, "mass_kg_m"),
                 (m.inertia_kg_m2_m, "inertia_kg_m2_m"),
             ] {
                 if let Some(v) = v {
-                    pr.check(
-                        v.is_finite() && v > 0.0,
-                        f,
-                        &key(k),
-                        v,
-                        "a positive mass per length (kg/m, kg m²/m)",
-                    );
+                    if k == "mass_kg_m" {
+                        pr.range(f, &key(k), v, 1.0, 1e6, "kg/m (mass per length)");
+                    } else {
+                        pr.range(f, &key(k), v, 1e-3, 1e10, "kg m²/m (polar inertia per length)");
+                    }
                 }
             }
             if idx.len() != ids.len() {
@@ -513,12 +525,13 @@ impl Ctx<'_> {
                         );
                     }
                     for (k, v) in l.iter().enumerate() {
-                        pr.check(
-                            v.is_finite() && *v >= 0.0,
+                        pr.range(
                             f,
                             &format!("{}[{k}]", key("interference_lengths_m")),
                             *v,
-                            "a length ≥ 0 in m",
+                            0.0,
+                            1e4,
+                            "m (loaded length of the node)",
                         );
                     }
                     l.clone()
@@ -906,8 +919,8 @@ impl Ctx<'_> {
             }
         }
         for (k, fr) in freqs.iter().enumerate() {
-            if !(fr.is_finite() && *fr > 0.0 && *fr < 50.0) {
-                pr.push(&prop_path, format!("mode {} frequency_hz", numbers[k]), format!("{fr} is out of range; expected a natural frequency in Hz between 0 and 50 (was it given in rad/s?)"));
+            if !(fr.is_finite() && *fr >= 1e-3 && *fr <= 50.0) {
+                pr.push(&prop_path, format!("mode {} frequency_hz", numbers[k]), format!("{fr} is out of range; expected a natural frequency of 1e-3 to 50 Hz (was it given in rad/s?)"));
             }
         }
         let n_all = numbers.len();
@@ -989,6 +1002,13 @@ impl Ctx<'_> {
         }
         if modal == ModalMass::FromMembers && members.iter().any(|m| m.mass_kg_m.is_none()) {
             pr.push(f, "modes.modal_mass", "\"from-members\" but a member has no mass_kg_m; expected mass_kg_m (and inertia_kg_m2_m) on every member");
+        }
+        // Mode numbers must identify the modes: a duplicate would silently take another
+        // mode's shape columns.
+        for (k, n) in numbers.iter().enumerate() {
+            if numbers[..k].contains(n) {
+                pr.push(&prop_path, format!("mode {n}"), format!("mode number {n} appears more than once (row {}); expected each mode once", k + 2));
+            }
         }
         // Which modes to keep.
         let keep: Vec<usize> = match &m.select {
@@ -1083,7 +1103,19 @@ impl Ctx<'_> {
                     .collect()
             }
         };
-        if masses.iter().any(|m| !(m.is_finite() && *m > 0.0)) {
+        let bad: Vec<String> = keep
+            .iter()
+            .zip(&masses)
+            .filter(|(_, m)| !(m.is_finite() && **m > 0.0))
+            .map(|(i, m)| format!("mode {} ({m})", numbers[*i]))
+            .collect();
+        if !bad.is_empty() {
+            let why = if modal == ModalMass::FromMembers {
+                " (from the members: is mass_kg_m or inertia_kg_m2_m missing for the DOF the mode moves?)"
+            } else {
+                ""
+            };
+            pr.push(f, "modes.modal_mass", format!("{} has no positive modal mass{why}; expected a positive modal mass for every selected mode", bad.join(", ")));
             return empty;
         }
         Modes {
@@ -1140,11 +1172,14 @@ impl Ctx<'_> {
                 pr.push(f, format!("analysis.wind_speeds_m_s[{k}]"), format!("{u} is not above the speed before it; expected ascending speeds (the static state is carried from one to the next)"));
             }
         }
+        // (frequency_min_hz absent: chosen from the spectra after loading, see
+        // `automatic_frequency_min`; 0.0005 Hz only stands in for the range checks.)
         let fmin = a.frequency_min_hz.unwrap_or(0.0005);
         let fmax = a.frequency_max_hz.unwrap_or(2.0);
         let fstep = a.frequency_step_hz.unwrap_or(0.005);
         let rstep = a.resonance_step_hz.unwrap_or(0.001);
-        pr.positive(f, "analysis.frequency_min_hz", fmin, "Hz");
+        pr.range(f, "analysis.frequency_min_hz", fmin, 1e-6, 10.0, "Hz");
+        pr.range(f, "analysis.frequency_max_hz", fmax, 1e-3, 100.0, "Hz");
         pr.check(
             fmax > fmin,
             f,
@@ -1152,13 +1187,13 @@ impl Ctx<'_> {
             fmax,
             "a frequency in Hz above frequency_min_hz",
         );
-        pr.positive(f, "analysis.frequency_step_hz", fstep, "Hz");
-        pr.positive(f, "analysis.resonance_step_hz", rstep, "Hz");
+        pr.range(f, "analysis.frequency_step_hz", fstep, 1e-6, 10.0, "Hz");
+        pr.range(f, "analysis.resonance_step_hz", rstep, 1e-6, 1.0, "Hz");
         if fstep > 0.0 && fmax > fmin && (fmax - fmin) / fstep > 2.0e6 {
-            pr.push(f, "analysis.frequency_step_hz", format!("{fstep} Hz gives more than two million frequencies; expected a coarser background step"));
+            pr.push(f, "analysis.frequency_step_hz", format!("{fstep} Hz gives {:.3e} frequencies from {fmin} to {fmax} Hz; expected at most two million (a coarser background step)", (fmax - fmin) / fstep));
         }
         let t = a.averaging_time_s.unwrap_or(600.0);
-        pr.positive(f, "analysis.averaging_time_s", t, "s");
+        pr.range(f, "analysis.averaging_time_s", t, 1.0, 1e6, "s");
         let output_nodes = output_ids
             .iter()
             .filter_map(|id| nodes.iter().position(|n| n.id == *id))
@@ -1174,6 +1209,21 @@ impl Ctx<'_> {
             static_twist: a.static_twist.unwrap_or(true),
         }
     }
+}
+
+/// Share of every load component's variance that may lie below the automatic lower frequency
+/// limit.
+pub const LOW_BAND_SHARE: f64 = 1e-3;
+
+/// The automatic lower limit of the frequency grid (Hz): the highest frequency below which the
+/// u and w spectra at the reference height hold at most 0.1 % of their variance at the lowest
+/// analysis speed (where the share below a fixed frequency, about 4 n ˣL/U, is largest). The
+/// buffeting loads follow these spectra at low frequency (the admittances tend to one there).
+/// Clamped to [1e-5, 0.01] Hz.
+pub fn automatic_frequency_min(site: &Site, a: &Analysis) -> f64 {
+    let u = a.wind_speeds_m_s.first().copied().unwrap_or(10.0);
+    let p = site.point(site.reference_height_m, u);
+    p.low_band_limit(LOW_BAND_SHARE).clamp(1e-5, 0.01).min(0.5 * a.frequency_max_hz)
 }
 
 /// Checks every listed column (reporting all bad cells, not just the first column's).

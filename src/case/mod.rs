@@ -69,14 +69,44 @@ pub fn load(path: &Path) -> Result<Case, CaseError> {
 /// check` prints them.
 pub fn warnings(case: &Case) -> Vec<String> {
     let mut out = Vec::new();
+    let file = case.path.display();
+    // The explicit lower frequency limit against the spectra (the automatic one keeps 0.1 %).
+    if let Some(&u) = case.analysis.wind_speeds_m_s.first() {
+        let p = case.site.point(case.site.reference_height_m, u);
+        let (su, sw) = p.variance_share_below(case.analysis.frequency_min_hz);
+        if su.max(sw) > 0.005 {
+            out.push(format!(
+                "{file}: analysis.frequency_min_hz: {} Hz leaves out {:.1} % of the u and {:.1} % of the w turbulence variance at {u} m/s (the loads follow it at low frequency); omit the key for an automatic limit that keeps all but 0.1 %",
+                case.analysis.frequency_min_hz,
+                100.0 * su,
+                100.0 * sw
+            ));
+        }
+    }
+    let frame = &case.model.frame;
     for m in &case.model.members {
+        // Deck members at more than 30° from the normal to the wind: the strip loads of Eq. 25
+        // take the wind normal to the member.
+        if m.kind == crate::structure::MemberKind::Deck && m.nodes.len() > 1 {
+            let a = case.model.nodes[m.nodes[0]].position;
+            let b = case.model.nodes[m.nodes[m.nodes.len() - 1]].position;
+            let s = frame.separation(&a, &b);
+            let horizontal = (s.dx * s.dx + s.dy * s.dy).sqrt();
+            if horizontal > 0.0 {
+                let angle = s.dx.atan2(s.dy).to_degrees();
+                if angle > 30.0 {
+                    out.push(format!(
+                        "{file}: member '{}': the deck runs at {angle:.0}° to the normal of the wind (site.wind_along); the loads assume the wind normal to the deck and take only the speed component along the wind axis — is wind_along right?",
+                        m.name
+                    ));
+                }
+            }
+        }
         if let Some(t) = m.aero.derivatives.table() {
             for w in crate::aero::consistency::check_table(t, &m.aero.coefficients) {
                 out.push(format!(
-                    "{}: member '{}': flutter derivative table: {}",
-                    case.path.display(),
-                    m.name,
-                    w.message
+                    "{file}: member '{}': flutter derivative table: {}",
+                    m.name, w.message
                 ));
             }
         }

@@ -88,6 +88,18 @@ impl Problems {
         }
     }
 
+    /// A finite number in the plausible physical range [lo, hi] (`what` names the unit and
+    /// the quantity): `file: field: value is out of range; expected lo to hi unit`.
+    pub fn range(&mut self, file: &Path, field: &str, value: f64, lo: f64, hi: f64, what: &str) {
+        self.check(
+            value.is_finite() && value >= lo && value <= hi,
+            file,
+            field,
+            value,
+            &format!("{} to {} {what}", fmt_bound(lo), fmt_bound(hi)),
+        );
+    }
+
     /// A positive finite number.
     pub fn positive(&mut self, file: &Path, field: &str, value: f64, unit: &str) {
         self.check(
@@ -113,5 +125,15 @@ impl Problems {
                 problems: self.list,
             })
         }
+    }
+}
+
+/// A bound as a person writes it: 0.5, 100, 1e-3, 2e6.
+fn fmt_bound(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 || (1e-2..1e5).contains(&a) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
     }
 }

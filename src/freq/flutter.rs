@@ -147,7 +147,7 @@ fn pk_solve_excluding(
     let mut best: Option<Branch> = None;
     for _ in 0..60 {
         let a = state_matrix(model, aero, omega);
-        let eig = a.clone().complex_eigenvalues();
+        let eig = crate::numeric::eigenvalues(&a)?;
         let mut cands: Vec<Complex64> = eig
             .iter()
             .copied()

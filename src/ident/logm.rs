@@ -8,7 +8,7 @@ use num_complex::Complex64;
 /// ln of a real 4×4 matrix with distinct eigenvalues off the negative real axis; `None`
 /// otherwise (or if the eigenvectors are singular).
 pub fn logm4(b: &Matrix4<f64>) -> Option<Matrix4<f64>> {
-    let ev = b.complex_eigenvalues();
+    let ev = crate::numeric::eigenvalues(&DMatrix::from_fn(4, 4, |i, j| b[(i, j)]))?;
     let bc = DMatrix::<Complex64>::from_fn(4, 4, |i, j| Complex64::new(b[(i, j)], 0.0));
     let mut v = DMatrix::<Complex64>::zeros(4, 4);
     let mut ln = Vec::with_capacity(4);

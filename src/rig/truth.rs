@@ -85,7 +85,7 @@ pub fn derivatives_from_matrix(rig: &Rig, a: &Matrix4<f64>, omega_tilde: [f64; 2
 /// The two modes of A: (|Im λ|, ζ = −Re λ/|λ|) for heave and torsion, the heave mode being the
 /// one whose eigenvector has the larger |η| against (B/2)|θ|.
 pub fn modes(a: &Matrix4<f64>, width_m: f64) -> Option<[(f64, f64); 2]> {
-    let ev = a.complex_eigenvalues();
+    let ev = crate::numeric::eigenvalues(&nalgebra::DMatrix::from_fn(4, 4, |i, j| a[(i, j)]))?;
     let mut pairs: Vec<(num_complex::Complex64, f64)> = Vec::new();
     for l in ev.iter().filter(|l| l.im > 0.0) {
         // Eigenvector from the 2×2 block: for [q, λq], (λ² I − A21 − λ A22) q = 0.

@@ -6,7 +6,7 @@
 //! is only its check.
 
 use super::rfa::{fit, Rfa};
-use crate::aero::{DerivativeSource, Extrapolation};
+use crate::aero::DerivativeSource;
 use crate::structure::Model;
 use crate::wind::Site;
 use nalgebra::DMatrix;
@@ -36,18 +36,12 @@ impl Fits {
                 let b = m.aero.width_m;
                 let mut lo = b * 0.5 * w_min / (1.3 * top_speed);
                 let mut hi = b * 1.5 * w_max / (0.2 * top_speed);
-                // A table that holds its end values is fitted only where it has data
-                // (K = 2π/(U/nB)): held Scanlan-form values are not a rational function of iK.
-                // Quasi-steady extrapolation is (A0 + A1 iK + A2 (iK)² exactly), so such a
-                // table is fitted over the whole range the modes meet, as the frequency domain
-                // evaluates it.
-                if let Some(t) = m
-                    .aero
-                    .derivatives
-                    .table()
-                    .filter(|t| t.extrapolate == Extrapolation::Hold)
-                {
-                    let [vr_lo, vr_hi] = t.range();
+                // A table is fitted where it has measured data (K = 2π/(U/nB)): Roger's form
+                // cannot follow held Scanlan-form values, and over a range much wider than the
+                // measurements (a quasi-steady extension to U/(nB) = 3100) its shared lags
+                // settle on the long quasi-steady tail and miss the measured range by 10-30 %.
+                if let Some(t) = m.aero.derivatives.table() {
+                    let [vr_lo, vr_hi] = t.measured_range();
                     let vr_lo = vr_lo.max(1e-6);
                     lo = lo.max(2.0 * std::f64::consts::PI / vr_hi);
                     hi = hi.min(2.0 * std::f64::consts::PI / vr_lo);
@@ -85,21 +79,41 @@ pub fn state_matrix_with_mass(
         lags: Vec<f64>,
         a: Vec<DMatrix<f64>>,
     }
-    let mut groups = Vec::new();
+    // Groups: one per member and band of 1 % in mean speed. Within a group one speed sets
+    // the reduced frequency (B/U in the A1, A2 terms, the lag rates d U/B); across groups
+    // each keeps its own, as the frequency domain evaluates K = Bω/U at every node. (One
+    // group per member misplaced the flutter speed of a cambered deck, whose mid-span stands
+    // higher in the wind than its side spans, by 2 %.)
+    let mut groups: Vec<G> = Vec::new();
+    let mut keys: Vec<(usize, i64)> = Vec::new();
+    let mut sums: Vec<(f64, f64)> = Vec::new();
     for (mi, mem) in model.members.iter().enumerate() {
         let Some(rfa) = &fits.rfa[mi] else { continue };
         let b = mem.aero.width_m;
         let r = [1.0, 1.0, b];
-        let (mut wsum, mut usum) = (0.0, 0.0);
-        let mut a: Vec<DMatrix<f64>> = vec![DMatrix::zeros(m, m); rfa.a.len()];
         for (k, &node) in mem.nodes.iter().enumerate() {
             let z = model.frame.height(&model.nodes[node].position);
             let u = site.mean_speed(z, speed);
             let l = mem.interference_m[k];
-            wsum += l;
-            usum += l * u;
+            let key = (mi, ((u / speed).ln() / 0.01).round() as i64);
+            let gi = match keys.iter().position(|x| *x == key) {
+                Some(g) => g,
+                None => {
+                    keys.push(key);
+                    sums.push((0.0, 0.0));
+                    groups.push(G {
+                        u: 0.0,
+                        b,
+                        lags: rfa.lags.clone(),
+                        a: vec![DMatrix::zeros(m, m); rfa.a.len()],
+                    });
+                    groups.len() - 1
+                }
+            };
+            sums[gi].0 += l;
+            sums[gi].1 += l * u;
             let q = 0.5 * site.air_density * u * u;
-            for (ak, fitted) in a.iter_mut().zip(&rfa.a) {
+            for (ak, fitted) in groups[gi].a.iter_mut().zip(&rfa.a) {
                 for i in 0..m {
                     for j in 0..m {
                         let mut v = 0.0;
@@ -121,15 +135,15 @@ pub fn state_matrix_with_mass(
                 }
             }
         }
+    }
+    let mut kept = Vec::with_capacity(groups.len());
+    for (mut g, (wsum, usum)) in groups.into_iter().zip(sums) {
         if wsum > 0.0 {
-            groups.push(G {
-                u: usum / wsum,
-                b,
-                lags: rfa.lags.clone(),
-                a,
-            });
+            g.u = usum / wsum;
+            kept.push(g);
         }
     }
+    let groups = kept;
     let n_lag: usize = groups.iter().map(|g| g.lags.len()).sum();
     let n = m * (2 + n_lag);
     let mut mass = DMatrix::<f64>::identity(m, m);
@@ -174,11 +188,16 @@ pub fn state_matrix_with_mass(
 /// flutter. (Lag poles are real and stable; complex pairs are the modes.)
 pub fn max_growth(model: &Model, site: &Site, speed: f64, fits: &Fits) -> f64 {
     let a = state_matrix(model, site, speed, fits);
-    a.complex_eigenvalues()
-        .iter()
-        .filter(|l| l.im.abs() > 1e-9)
-        .map(|l| l.re)
-        .fold(f64::NEG_INFINITY, f64::max)
+    // A matrix whose eigenvalues cannot be found is taken as unstable (NaN would compare
+    // false everywhere): the caller then brackets the onset below it.
+    match crate::numeric::eigenvalues(&a) {
+        Some(ev) => ev
+            .iter()
+            .filter(|l| l.im.abs() > 1e-9)
+            .map(|l| l.re)
+            .fold(f64::NEG_INFINITY, f64::max),
+        None => f64::INFINITY,
+    }
 }
 
 /// The state-space flutter speed: the first speed of `grid` where [`max_growth`] turns positive,

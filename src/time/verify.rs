@@ -342,21 +342,17 @@ pub fn free_decay_damping(case: &Case, fits: &Fits, speed: f64, mode: usize, per
 }
 
 /// Modes (1-based) whose reduced velocity U/(n B) at reference speed `u` lies outside the
-/// derivative table of some member that holds its end values (the member's mean deck speed).
+/// measured range of some member's derivative table (the member's mean deck speed).
 pub fn modes_outside_tables(case: &Case, u: f64) -> Vec<usize> {
     let model = &case.model;
     let mut out = Vec::new();
     for m in &model.members {
-        // Quasi-steady extrapolation is fitted exactly by the rational form: only tables that
-        // hold their end values leave modes outside what the time domain can represent.
-        let Some(t) = m
-            .aero
-            .derivatives
-            .table()
-            .filter(|t| t.extrapolate == crate::aero::Extrapolation::Hold)
-        else {
+        // The rational fit covers the table's measured range (`statespace::Fits`); beyond it
+        // the two domains solve different aerodynamics.
+        let Some(t) = m.aero.derivatives.table() else {
             continue;
         };
+        let [vr_lo, vr_hi] = t.measured_range();
         let z = m
             .nodes
             .iter()
@@ -366,7 +362,7 @@ pub fn modes_outside_tables(case: &Case, u: f64) -> Vec<usize> {
         let um = case.site.point(z, u).mean_speed;
         for i in 0..model.modes.len() {
             let vr = um / (model.modes.frequencies_hz[i] * m.aero.width_m);
-            if !t.contains(vr) && !out.contains(&(i + 1)) {
+            if !(vr_lo..=vr_hi).contains(&vr) && !out.contains(&(i + 1)) {
                 out.push(i + 1);
             }
         }

@@ -5,9 +5,10 @@ pub const VON_KARMAN: f64 = 0.4;
 /// Angular velocity of the Earth Ω_E in rad/s (thesis, after Eq. 22).
 pub const EARTH_ROTATION_RAD_S: f64 = 72.9e-6;
 
-/// Coriolis parameter f_C = 2 Ω_E sin φ in 1/s (Eq. 22), latitude φ in degrees.
+/// Coriolis parameter f_C = 2 Ω_E sin |φ| in 1/s (Eq. 22), latitude φ in degrees (south
+/// negative: the boundary layer depends on its magnitude only).
 pub fn coriolis_parameter(latitude_deg: f64) -> f64 {
-    2.0 * EARTH_ROTATION_RAD_S * latitude_deg.to_radians().sin()
+    2.0 * EARTH_ROTATION_RAD_S * latitude_deg.abs().to_radians().sin()
 }
 
 /// Friction velocity u* in m/s from the mean speed `speed_m_s` at height `height_m` (Eq. 23,

@@ -54,6 +54,57 @@ impl PointTurbulence {
         self.sigma_w / self.mean_speed
     }
 
+    /// The shares of the u and w variance below `n_hz` (Hz): ∫₀ⁿ S dn/σ² by the trapezoidal
+    /// rule in ln n from 1e-8 Hz (the flat low-frequency end below it taken as S(1e-8)·1e-8).
+    pub fn variance_share_below(&self, n_hz: f64) -> (f64, f64) {
+        let share = |s: &dyn Fn(f64) -> f64, var: f64| {
+            if var <= 0.0 || n_hz <= 0.0 {
+                return 0.0;
+            }
+            let lo = 1e-8f64.min(n_hz);
+            let k = 400;
+            let (a, b) = (lo.ln(), n_hz.ln());
+            let mut sum = s(lo) * lo;
+            let mut prev = s(lo) * lo;
+            for i in 1..=k {
+                let n = (a + (b - a) * i as f64 / k as f64).exp();
+                let cur = s(n) * n;
+                sum += 0.5 * (prev + cur) * (b - a) / k as f64;
+                prev = cur;
+            }
+            sum / var
+        };
+        (
+            share(&|n| self.s_uu(n), self.sigma_u * self.sigma_u),
+            share(&|n| self.s_ww(n), self.sigma_w * self.sigma_w),
+        )
+    }
+
+    /// The highest frequency (Hz) below which both the u and the w spectrum hold at most
+    /// `share` of their variance (bisection in ln n between 1e-7 and 1 Hz).
+    pub fn low_band_limit(&self, share: f64) -> f64 {
+        let worst = |n: f64| {
+            let (u, w) = self.variance_share_below(n);
+            u.max(w)
+        };
+        let (mut lo, mut hi) = (1e-7f64, 1.0f64);
+        if worst(lo) > share {
+            return lo;
+        }
+        if worst(hi) <= share {
+            return hi;
+        }
+        for _ in 0..60 {
+            let mid = (lo * hi).sqrt();
+            if worst(mid) > share {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        lo
+    }
+
     /// One-sided u spectrum S_uu(n) in m²/s, n in Hz (Eq. 36).
     pub fn s_uu(&self, n_hz: f64) -> f64 {
         if n_hz <= 0.0 {
