@@ -721,3 +721,54 @@ fn static_twist_switch_linearises_about_zero_angle() {
     let got_on = on.speeds[0].nodes[0].eta.rms[0];
     assert!((got_on / got - 1.0).abs() > 1e-4, "{got_on} vs {got}");
 }
+
+#[test]
+fn the_automatic_lower_frequency_limit_keeps_the_low_band() {
+    // 12-mode model, ESDU site, 15 m/s: the automatic limit leaves at most 0.1 % of the u and w
+    // variance below it (an independent integration of the spectra, linear grid), and the
+    // response matches a grid from 1e-6 Hz; 0.001 Hz loses a visible share of the lateral and
+    // torsional response.
+    let mut c = case::load(Path::new("data/suspension-12-modes/case.toml")).unwrap();
+    c.analysis.wind_speeds_m_s = vec![15.0];
+    let fmin = c.analysis.frequency_min_hz;
+    assert!(fmin > 1e-6 && fmin < 1e-3, "{fmin}");
+    let p = c.site.point(c.site.reference_height_m, 15.0);
+    let n = 200_000;
+    let (mut su, mut sw) = (0.0, 0.0);
+    for k in 0..n {
+        let f = (k as f64 + 0.5) * fmin / n as f64;
+        su += p.s_uu(f) * fmin / n as f64;
+        sw += p.s_ww(f) * fmin / n as f64;
+    }
+    let (su, sw) = (su / p.sigma_u.powi(2), sw / p.sigma_w.powi(2));
+    assert!(su <= 1.05e-3 && sw <= 1.05e-3, "{su} {sw}");
+    assert!(su.max(sw) > 0.5e-3, "not needlessly low: {su} {sw}");
+    let rms = |c: &Case| {
+        let twist = vec![0.0; c.model.nodes.len()];
+        let (_, b) = buffeting_at(c, 15.0, &twist, &inwind(c, 15.0), &SweepOptions::default());
+        let k = c.analysis.output_nodes[0];
+        (0..3)
+            .map(|d| {
+                let phi: Vec<f64> = c.model.modes.shapes.row(3 * k + d).iter().copied().collect();
+                dof_stats(&phi, &b.cov, 600.0).rms[0]
+            })
+            .collect::<Vec<_>>()
+    };
+    let auto = rms(&c);
+    let mut wide = c.clone();
+    wide.analysis.frequency_min_hz = 1e-6;
+    let wide = rms(&wide);
+    let mut cut = c.clone();
+    cut.analysis.frequency_min_hz = 1e-3;
+    let cut = rms(&cut);
+    for d in 0..3 {
+        assert!((auto[d] / wide[d] - 1.0).abs() < 1e-3, "DOF {d}: {} vs {}", auto[d], wide[d]);
+    }
+    assert!(cut[0] < 0.998 * auto[0] && cut[2] < 0.998 * auto[2], "{cut:?} vs {auto:?}");
+    // And the explicit 0.001 Hz is warned about, with its share.
+    let mut text = std::fs::read_to_string("data/suspension-12-modes/case.toml").unwrap();
+    text = text.replace("frequency_max_hz = 1.0", "frequency_min_hz = 0.001\nfrequency_max_hz = 1.0");
+    let warned = case::load_str(&text, Path::new("data/suspension-12-modes/case.toml")).unwrap();
+    let w = case::warnings(&warned);
+    assert!(w.iter().any(|w| w.contains("analysis.frequency_min_hz") && w.contains('%')), "{w:?}");
+}

@@ -20,8 +20,14 @@ use std::path::{Path, PathBuf};
 pub fn load_str(text: &str, path: &Path) -> Result<Case, CaseError> {
     let mut unknown = Vec::new();
     let de = toml::Deserializer::parse(text).map_err(|e| toml_error(path, text, e))?;
-    let file: CaseFile = serde_ignored::deserialize(de, |p| unknown.push(p.to_string()))
-        .map_err(|e| toml_error(path, text, e))?;
+    let file: CaseFile = deserialize_located(de, &mut unknown).map_err(|(p, e)| {
+        let mut err = toml_error(path, text, e);
+        if let (Some(field), Some(pb)) = (p, err.problems.first_mut()) {
+            // "members[0].width_m (line 32)": the field path a person looks for first.
+            pb.field = format!("{field} ({})", pb.field);
+        }
+        err
+    })?;
     let mut pr = Problems::default();
     for u in unknown {
         pr.push(path, &u, "unknown key; expected one of the keys documented in the README's \"Case files\" section");
@@ -88,6 +94,25 @@ pub fn load_str(text: &str, path: &Path) -> Result<Case, CaseError> {
         model,
         analysis,
     })
+}
+
+/// Deserialises a TOML document, collecting unknown keys into `unknown` and naming the field
+/// path (`members[0].width_m`) of a type error.
+pub(crate) fn deserialize_located<'de, T: serde::Deserialize<'de>>(
+    de: toml::Deserializer<'de>,
+    unknown: &mut Vec<String>,
+) -> Result<T, (Option<String>, toml::de::Error)> {
+    let mut track = serde_path_to_error::Track::new();
+    let mut note = |p: serde_ignored::Path| unknown.push(p.to_string());
+    let inner = serde_ignored::Deserializer::new(de, &mut note);
+    let tracked = serde_path_to_error::Deserializer::new(inner, &mut track);
+    match T::deserialize(tracked) {
+        Ok(v) => Ok(v),
+        Err(e) => {
+            let p = track.path().to_string();
+            Err(((!p.is_empty() && p != ".").then_some(p), e))
+        }
+    }
 }
 
 fn toml_error(path: &Path, text: &str, e: toml::de::Error) -> CaseError {

@@ -113,3 +113,32 @@ pub fn warnings(case: &Case) -> Vec<String> {
     }
     out
 }
+
+/// Parses a TOML document of any of the tool's files (rig files, say): unknown keys are
+/// returned, a type error names the field path and the line, as `file: field (line N): what;
+/// expected what`.
+pub fn parse_toml<T: serde::de::DeserializeOwned>(
+    text: &str,
+    path: &Path,
+    what: &str,
+) -> Result<(T, Vec<String>), CaseError> {
+    let located = |field: String, e: &toml::de::Error| {
+        let line = e
+            .span()
+            .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+        let field = match line {
+            Some(l) => format!("{field} (line {l})"),
+            None => field,
+        };
+        CaseError::single(
+            path,
+            field,
+            format!("{}; expected {what}", e.message().trim().replace('\n', " ")),
+        )
+    };
+    let de = toml::Deserializer::parse(text).map_err(|e| located("syntax".into(), &e))?;
+    let mut unknown = Vec::new();
+    let v = build::deserialize_located(de, &mut unknown)
+        .map_err(|(field, e)| located(field.unwrap_or_else(|| "document".into()), &e))?;
+    Ok((v, unknown))
+}

@@ -294,11 +294,11 @@ pub fn load_section(path: &Path) -> Result<SectionCase, CaseError> {
             format!("{}; expected TOML", e.message().trim()),
         )
     })?;
-    let f: SectionModelFile = serde_ignored::deserialize(de, |p| unknown.push(p.to_string()))
-        .map_err(|e| {
+    let f: SectionModelFile = super::build::deserialize_located(de, &mut unknown)
+        .map_err(|(field, e)| {
             CaseError::single(
                 path,
-                "syntax",
+                field.unwrap_or_else(|| "syntax".into()),
                 format!(
                     "{}; expected a section-model file (see the README)",
                     e.message().trim()

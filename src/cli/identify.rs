@@ -193,12 +193,15 @@ pub fn run(a: IdentifyArgs) -> Result<(), CliError> {
         csv += &format!("{},{:.5},{:.5}", r.u, r.vr[0], r.vr[1]);
         table += &format!("{:>8.2} {:>7.3} {:>7.3}", r.u, r.vr[0], r.vr[1]);
         for k in 0..8 {
-            csv += &format!(",{:.6},{:.6},{:.6}", r.mean[k], r.sd[k], r.truth[k]);
+            csv += &format!(",{},{},{}", c6(r.mean[k]), c6(r.sd[k]), c6(r.truth[k]));
             table += &format!(" {:>16}", format!("{:.3} ({:.3})", r.mean[k], r.truth[k]));
         }
         csv += &format!(
-            ",{:.6},{:.6},{:.6},{:.6}\n",
-            r.zeta[0], r.zeta[1], r.zeta_true[0], r.zeta_true[1]
+            ",{},{},{},{}\n",
+            c6(r.zeta[0]),
+            c6(r.zeta[1]),
+            c6(r.zeta_true[0]),
+            c6(r.zeta_true[1])
         );
         table += "\n";
     }
@@ -215,21 +218,30 @@ pub fn run(a: IdentifyArgs) -> Result<(), CliError> {
         .enumerate()
     {
         let sd = rows.iter().map(|r| r.sd[k]).sum::<f64>() / rows.len() as f64;
+        // A derivative whose truth does not change over the speeds (one speed, say) has no
+        // range: its relative errors are undefined, left empty in the CSV and said so.
         let rel = |v: f64| if range > 0.0 { v / range } else { f64::NAN };
         acc += &format!(
-            "{},{:.6},{:.6},{:.6},{:.6}\n",
+            "{},{},{},{},{}\n",
             NAMES[k],
-            range,
-            err,
-            rel(err),
-            rel(sd)
+            c6(range),
+            c6(err),
+            c6(rel(err)),
+            c6(rel(sd))
         );
-        table += &format!(
-            "  {}*: largest error of the mean {:.3} % of range, mean scatter {:.3} %\n",
-            NAMES[k],
-            100.0 * rel(err),
-            100.0 * rel(sd)
-        );
+        if range > 0.0 {
+            table += &format!(
+                "  {}*: largest error of the mean {:.3} % of range, mean scatter {:.3} %\n",
+                NAMES[k],
+                100.0 * rel(err),
+                100.0 * rel(sd)
+            );
+        } else {
+            table += &format!(
+                "  {}*: largest error of the mean {:.3e} (no range over the speeds: the relative errors are undefined)\n",
+                NAMES[k], err
+            );
+        }
     }
     write_atomic(&a.dir.join("accuracy.csv"), acc.as_bytes()).map_err(io)?;
     write_atomic(
@@ -353,4 +365,13 @@ pub fn run(a: IdentifyArgs) -> Result<(), CliError> {
     }
     super::print_stdout(&table);
     Ok(())
+}
+
+/// A CSV cell with six decimals; empty for an undefined (non-finite) value.
+fn c6(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:.6}")
+    } else {
+        String::new()
+    }
 }

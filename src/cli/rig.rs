@@ -150,7 +150,8 @@ pub fn load_rig(
 ) -> Result<(Rig, Instruments, Option<spanwind::rig::sim::Excitation>), CliError> {
     let at = |what: String| CliError::Input(format!("{}: {what}", path.display()));
     let text = std::fs::read_to_string(path).map_err(|e| at(format!("cannot read ({e})")))?;
-    let f: RigFile = toml::from_str(&text).map_err(|e| at(e.to_string()))?;
+    let (f, _unknown): (RigFile, Vec<String>) =
+        spanwind::case::parse_toml(&text, path, "a rig file (see the README)")?;
     if f.preset != "karkinen" {
         return Err(at(format!("preset: '{}'; expected \"karkinen\"", f.preset)));
     }
@@ -240,12 +241,27 @@ pub fn load_rig(
         }
     }
     let inst = f.instruments.unwrap_or_default();
-    if !(inst.offset_m > 0.0 && inst.sample_rate_hz > 0.0 && inst.averaging >= 1 && inst.bits <= 32)
-    {
-        return Err(at(
-            "instruments: expected offset_m > 0, sample_rate_hz > 0, averaging ≥ 1, bits ≤ 32"
-                .into(),
-        ));
+    let range = |name: &str, v: f64, lo: f64, hi: f64, what: &str| {
+        if v.is_finite() && v >= lo && v <= hi {
+            Ok(())
+        } else {
+            Err(at(format!(
+                "instruments.{name}: {v} is out of range; expected {lo} to {hi} {what}"
+            )))
+        }
+    };
+    range("offset_m", inst.offset_m, 1e-3, 10.0, "m")?;
+    range("sample_rate_hz", inst.sample_rate_hz, 1.0, 1e5, "Hz")?;
+    range("averaging", inst.averaging as f64, 1.0, 1e4, "readings per sample")?;
+    range("bits", inst.bits as f64, 0.0, 32.0, "bits (0: no quantisation)")?;
+    if let Some(v) = inst.snr_db {
+        range("snr_db", v, -20.0, 200.0, "dB")?;
+    }
+    if let Some(v) = inst.range_m_s2 {
+        range("range_m_s2", v, 1e-6, 1e6, "m/s²")?;
+    }
+    for (k, g) in inst.gain_error.iter().enumerate() {
+        range(&format!("gain_error[{k}]"), *g, -0.5, 0.5, "(relative gain error)")?;
     }
     if let Some(e) = &f.excitation {
         let ok = [
@@ -276,10 +292,36 @@ pub fn run(a: RigArgs) -> Result<(), CliError> {
                 a.speeds
             ))
         })?;
-    if !(a.record.is_finite() && a.record > 0.0 && a.repeats >= 1) {
-        return Err(CliError::Input(
-            "--record > 0 s and --repeats ≥ 1 are expected".into(),
-        ));
+    if !(a.record.is_finite() && a.record >= 0.1 && a.record <= 600.0) {
+        return Err(CliError::Input(format!(
+            "--record: {} is out of range; expected a record of 0.1 to 600 s",
+            a.record
+        )));
+    }
+    if !(1..=1000).contains(&a.repeats) {
+        return Err(CliError::Input(format!(
+            "--repeats: {} is out of range; expected 1 to 1000 releases per speed",
+            a.repeats
+        )));
+    }
+    if speeds.len() > 1000 || speeds.iter().any(|u| *u > 300.0) {
+        return Err(CliError::Input(format!(
+            "--speeds: '{}' gives {} speeds up to {} m/s; expected at most 1000 speeds of 0 to 300 m/s",
+            a.speeds,
+            speeds.len(),
+            speeds.iter().cloned().fold(0.0, f64::max)
+        )));
+    }
+    // The simulation runs at sample_rate × averaging steps a second.
+    let steps = speeds.len() as f64
+        * a.repeats as f64
+        * a.record
+        * inst.sample_rate_hz
+        * inst.averaging as f64;
+    if steps > 2e10 {
+        return Err(CliError::Input(format!(
+            "--speeds/--repeats/--record: {steps:.2e} simulation steps (speeds × repeats × record × sample_rate_hz × averaging); expected at most 2e10 (hours of work): fewer speeds, repeats or a shorter record"
+        )));
     }
     std::fs::create_dir_all(&a.out).map_err(|e| {
         CliError::Input(format!(

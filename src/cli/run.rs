@@ -89,7 +89,10 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
             }
         }
     }
+    let io = |e: spanwind::report::ReportError| CliError::Input(e.to_string());
+    spanwind::report::begin_output(&a.out, "spanwind run").map_err(io)?;
     write_outputs(&c, &s, &near, &a.out)?;
+    spanwind::report::finish_output(&a.out).map_err(io)?;
     let fl = &s.flutter;
     match (fl.speed_m_s, fl.frequency_hz, fl.mode) {
         (Some(u), Some(f), Some(m)) => say!("flutter: {u:.3} m/s, {f:.4} Hz, mode {m}"),

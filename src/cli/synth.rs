@@ -6,7 +6,7 @@ use super::{print_stdout, CliError};
 use clap::{Args, ValueEnum};
 use spanwind::report::write_atomic;
 use spanwind::time::check::verify;
-use spanwind::time::synth::{synthesize, Field, SynthOptions, SynthPath};
+use spanwind::time::synth::{synthesize, synthesize_within, Field, SynthOptions, SynthPath};
 use std::path::PathBuf;
 
 /// Output format of the field.
@@ -62,6 +62,9 @@ pub struct SynthArgs {
     /// SEED + 1, ...), the ensemble view of the validation report.
     #[arg(long, default_value_t = 1)]
     ensemble: u64,
+    /// Refuse a field that needs more memory than this, GiB (estimated before allocating).
+    #[arg(long, default_value_t = 8.0)]
+    max_memory: f64,
 }
 
 pub fn run(a: SynthArgs) -> Result<i32, CliError> {
@@ -82,11 +85,31 @@ pub fn run(a: SynthArgs) -> Result<i32, CliError> {
             SynthPath::Auto
         },
     };
+    if !(a.max_memory.is_finite() && a.max_memory > 0.0) {
+        return Err(CliError::Input(format!(
+            "--max-memory: {}; expected a positive size in GiB",
+            a.max_memory
+        )));
+    }
+    if !(1..=1000).contains(&a.ensemble) {
+        return Err(CliError::Input(format!(
+            "--ensemble: {}; expected 1 to 1000 records",
+            a.ensemble
+        )));
+    }
+    let max_bytes = (a.max_memory * 1024.0 * 1024.0 * 1024.0).min(u64::MAX as f64) as u64;
     let mut bar = Progress::new();
-    let f = synthesize(&c.model, &c.site, a.speed, &opt, |i, n| {
+    let f = synthesize_within(&c.model, &c.site, a.speed, &opt, max_bytes, |i, n| {
         bar.set("synthesis", i, n)
     })
-    .map_err(|e| CliError::Input(format!("{}: {e}", a.case.display())))?;
+    .map_err(|e| {
+        let flag = if matches!(e, spanwind::time::synth::SynthError::TooLarge { .. }) {
+            "--duration/--dt: "
+        } else {
+            ""
+        };
+        CliError::Input(format!("{}: {flag}{e}", a.case.display()))
+    })?;
     bar.finish();
     if f.report.repaired_bins > 0 {
         eprintln!(

@@ -44,6 +44,9 @@ pub struct VerifyArgs {
     /// Vortex record length after the warm-up (6 (τ + 1/(ζω)), at least 600 s), s.
     #[arg(long, default_value_t = 3600.0)]
     vortex_record: f64,
+    /// Refuse records that need more memory than this, GiB (estimated before allocating).
+    #[arg(long, default_value_t = 8.0)]
+    max_memory: f64,
     /// Records per speed (seeds 1..N).
     #[arg(long, default_value_t = 8)]
     seeds: u64,
@@ -118,10 +121,47 @@ pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
             a.case.display()
         )));
     }
-    if !(a.seeds >= 2 && a.record > 0.0 && a.dt > 0.0) {
-        return Err(CliError::Input(
-            "--seeds ≥ 2, --record > 0 and --dt > 0 are expected".into(),
-        ));
+    if !(2..=1000).contains(&a.seeds) {
+        return Err(CliError::Input(format!(
+            "--seeds: {} is out of range; expected 2 to 1000 records per speed (the sampling interval needs at least two)",
+            a.seeds
+        )));
+    }
+    if !(a.dt.is_finite() && a.dt >= 1e-3 && a.dt <= 10.0) {
+        return Err(CliError::Input(format!(
+            "--dt: {} is out of range; expected a time step of 0.001 to 10 s",
+            a.dt
+        )));
+    }
+    if !(a.record.is_finite() && a.record >= 20.0 * a.dt && a.record <= 1e6) {
+        return Err(CliError::Input(format!(
+            "--record: {} is out of range; expected a record of 20 time steps ({} s) to 1e6 s",
+            a.record,
+            20.0 * a.dt
+        )));
+    }
+    if !(a.vortex_record <= 1e6) {
+        return Err(CliError::Input(format!(
+            "--vortex-record: {} is out of range; expected at most 1e6 s",
+            a.vortex_record
+        )));
+    }
+    let n_points = spanwind::time::synth::points(&c.model, &c.site, 1.0).len();
+    let need = spanwind::time::synth::memory_estimate_bytes(n_points, (a.record * 1.2 / a.dt) as usize);
+    let limit = (a.max_memory * (1u64 << 30) as f64) as u64;
+    if !(a.max_memory.is_finite() && a.max_memory > 0.0) {
+        return Err(CliError::Input(format!(
+            "--max-memory: {}; expected a positive size in GiB",
+            a.max_memory
+        )));
+    }
+    if need > limit {
+        return Err(CliError::Input(format!(
+            "--record/--dt: one record of {n_points} points × {:.0} steps needs about {:.2} GiB, above --max-memory {} GiB; expected a shorter record, a larger --dt or a larger --max-memory",
+            a.record * 1.2 / a.dt,
+            need as f64 / (1u64 << 30) as f64,
+            a.max_memory
+        )));
     }
     std::fs::create_dir_all(&a.out).map_err(|e| {
         CliError::Input(format!(
@@ -129,6 +169,8 @@ pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
             a.out.display()
         ))
     })?;
+    spanwind::report::begin_output(&a.out, "spanwind verify")
+        .map_err(|e| CliError::Input(e.to_string()))?;
     let seeds: Vec<u64> = (1..=a.seeds).collect();
     let mut bar = Progress::new();
     let plan = VerifyPlan {
@@ -369,6 +411,7 @@ pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
             .map_err(io)?;
         }
     }
+    spanwind::report::finish_output(&a.out).map_err(|e| CliError::Input(e.to_string()))?;
     say!(
         "{}",
         if v.pass() {

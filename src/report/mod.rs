@@ -34,6 +34,33 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
     std::fs::rename(&tmp, path).map_err(err)
 }
 
+/// The marker a folder holds while a command writes into it (and after a run that failed
+/// part-way): its outputs are then not one consistent set.
+pub const INCOMPLETE_MARKER: &str = "INCOMPLETE";
+
+/// Marks `dir` as being written (the file [`INCOMPLETE_MARKER`] with an explanation); call
+/// [`finish_output`] when every output is written. A run that fails in between leaves the
+/// marker, so a folder never silently mixes new tables with old charts.
+pub fn begin_output(dir: &Path, command: &str) -> Result<(), ReportError> {
+    write_atomic(
+        &dir.join(INCOMPLETE_MARKER),
+        format!("`{command}` is writing this folder, or stopped before it finished: the files here are not one consistent set of results.\n").as_bytes(),
+    )
+}
+
+/// Removes the marker of [`begin_output`]: every output of the command is written.
+pub fn finish_output(dir: &Path) -> Result<(), ReportError> {
+    let p = dir.join(INCOMPLETE_MARKER);
+    match std::fs::remove_file(&p) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(ReportError::Io {
+            path: p.display().to_string(),
+            source: e,
+        }),
+    }
+}
+
 /// A CSV cell: finite numbers in full precision, anything else empty (never "NaN").
 pub fn cell(v: f64) -> String {
     if v.is_finite() {

@@ -68,7 +68,9 @@ fn tick(v: f64) -> String {
 }
 
 /// Draws the chart to a PNG at `path` (written to a temporary name, then renamed). Points that
-/// are not finite, or not positive on a log axis, are left out.
+/// are not finite, or not positive on a log axis, are left out. A chart with nothing to draw
+/// (one speed, every speed past flutter) is skipped with a note on stderr, and a chart of an
+/// earlier run at `path` is removed, so that a folder never mixes new tables with old charts.
 pub fn line_chart(path: &Path, chart: &Chart) -> Result<(), ReportError> {
     register_font();
     let tmp = path.with_extension("tmp.png");
@@ -83,8 +85,20 @@ pub fn line_chart(path: &Path, chart: &Chart) -> Result<(), ReportError> {
         .flat_map(|s| s.points.iter().copied())
         .filter(|(x, y)| keep(*x, chart.x_scale) && keep(*y, chart.y_scale))
         .collect();
-    if pts.is_empty() {
-        return Err(perr("no finite points to draw".into()));
+    let drawable = pts.len() >= 2 || chart.series.iter().any(|s| s.points.len() == 1);
+    if pts.is_empty() || !drawable {
+        if path.exists() {
+            std::fs::remove_file(path).map_err(|e| ReportError::Io {
+                path: path.display().to_string(),
+                source: e,
+            })?;
+        }
+        eprintln!(
+            "note: {}: nothing to draw ({}: no finite points); chart skipped",
+            path.display(),
+            chart.title
+        );
+        return Ok(());
     }
     let range = |v: Vec<f64>, s: Scale| {
         let (lo, hi) = v

@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 /// The instruments. Channel 1 is at x = −offset (windward), channel 2 at +offset (leeward);
 /// each reads the vertical acceleration (down positive) η̈ + x θ̈.
 #[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Instruments {
     pub offset_m: f64,
     /// Readings averaged per sample (100 in the thesis).

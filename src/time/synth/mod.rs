@@ -91,6 +91,32 @@ pub enum SynthError {
     NoPoints,
     #[error("mean speed {0} m/s at a point: expected a positive speed")]
     Speed(f64),
+    #[error("{points} points × {steps} steps need about {:.2} GiB, above the limit of {:.2} GiB; expected a shorter record or a larger time step (or raise --max-memory)", *bytes as f64 / GIB, *limit as f64 / GIB)]
+    TooLarge {
+        points: usize,
+        steps: usize,
+        bytes: u64,
+        limit: u64,
+    },
+}
+
+const GIB: f64 = 1024.0 * 1024.0 * 1024.0;
+
+/// The default memory limit of a synthesis, bytes (8 GiB: a third of the 24 GiB machines this
+/// tool is built for).
+pub const DEFAULT_MAX_MEMORY_BYTES: u64 = 8 << 30;
+
+/// Memory a synthesis of `points` points and `steps` time steps needs, bytes: the u and w
+/// records (2 × 8 bytes a sample), the random phasors (2 points × steps/2 bins, 16 bytes each),
+/// the FFT work of the 16 Chebyshev terms over one pair of processes, and the dense factor of
+/// one bin, with a margin of 25 %.
+pub fn memory_estimate_bytes(points: usize, steps: usize) -> u64 {
+    let (n, s) = (points as f64, steps as f64);
+    let records = 2.0 * n * s * 8.0;
+    let phasors = 2.0 * n * (s / 2.0) * 16.0;
+    let fft = 16.0 * 2.0 * s * 16.0;
+    let factor = (2.0 * n) * (2.0 * n) * 8.0 * 4.0;
+    (1.25 * (records + phasors + fft + factor)).min(u64::MAX as f64) as u64
 }
 
 /// The synthesis points of a case: every node of a member, once, in member order.
@@ -144,19 +170,45 @@ pub fn synthesize(
     site: &Site,
     speed: f64,
     opt: &SynthOptions,
+    progress: impl FnMut(usize, usize),
+) -> Result<Field, SynthError> {
+    synthesize_within(model, site, speed, opt, DEFAULT_MAX_MEMORY_BYTES, progress)
+}
+
+/// [`synthesize`] that refuses, before allocating, a field whose [`memory_estimate_bytes`]
+/// exceeds `max_bytes`.
+pub fn synthesize_within(
+    model: &Model,
+    site: &Site,
+    speed: f64,
+    opt: &SynthOptions,
+    max_bytes: u64,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<Field, SynthError> {
     if !(opt.duration_s.is_finite() && opt.duration_s > 0.0) {
         return Err(SynthError::Duration(opt.duration_s));
     }
-    let steps = (opt.duration_s / opt.dt_s).round() as usize;
-    if !(opt.dt_s.is_finite() && opt.dt_s > 0.0) || steps < 4 {
+    if !(opt.dt_s.is_finite() && opt.dt_s > 0.0) {
+        return Err(SynthError::Step(opt.dt_s));
+    }
+    let steps_f = (opt.duration_s / opt.dt_s).round();
+    if steps_f < 4.0 {
         return Err(SynthError::Step(opt.dt_s));
     }
     let mut pts = points(model, site, speed);
     if pts.is_empty() {
         return Err(SynthError::NoPoints);
     }
+    let bytes = memory_estimate_bytes(pts.len(), steps_f.min(1e18) as usize);
+    if steps_f > 1e12 || bytes > max_bytes {
+        return Err(SynthError::TooLarge {
+            points: pts.len(),
+            steps: steps_f.min(1e18) as usize,
+            bytes,
+            limit: max_bytes,
+        });
+    }
+    let steps = steps_f as usize;
     if let Some(p) = pts
         .iter()
         .find(|p| p.turbulence.mean_speed.is_nan() || p.turbulence.mean_speed <= 0.0)
