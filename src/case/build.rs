@@ -383,7 +383,15 @@ impl Ctx<'_> {
                         if !clean {
                             return out;
                         }
-                        for r in &t.rows {
+                        for (row, r) in t.rows.iter().enumerate() {
+                            for (c, name) in [(x, "x"), (y, "y"), (z, "z")] {
+                                if r[c].abs() > MAX_COORDINATE_M {
+                                    pr.push(&p, format!("row {}, column {name}", row + 2), format!("{} is out of range; expected a coordinate within ±{MAX_COORDINATE_M:e} m", r[c]));
+                                }
+                            }
+                            if r[i].abs() > 1e15 || r[i].fract() != 0.0 {
+                                pr.push(&p, format!("row {}, column {}", row + 2, n.id_column), format!("{} is not a node id; expected a whole number", r[i]));
+                            }
                             out.push(Node {
                                 id: r[i].round() as i64,
                                 position: [r[x], r[y], r[z]],
@@ -394,11 +402,14 @@ impl Ctx<'_> {
             }
             (None, Some(points)) => {
                 for (k, p) in points.iter().enumerate() {
-                    if p.len() != 4 || p.iter().any(|v| !v.is_finite()) {
+                    if p.len() != 4
+                        || p.iter().any(|v| !v.is_finite())
+                        || p[1..].iter().any(|v| v.abs() > MAX_COORDINATE_M)
+                    {
                         pr.push(
                             f,
                             format!("nodes.points[{k}]"),
-                            format!("{p:?}; expected [id, x, y, z] with coordinates in m"),
+                            format!("{p:?}; expected [id, x, y, z] with coordinates in m within ±{MAX_COORDINATE_M:e}"),
                         );
                     } else {
                         out.push(Node {
@@ -1185,7 +1196,10 @@ impl Ctx<'_> {
                 vec![]
             }
         };
-        for (k, u) in speeds.iter().enumerate() {
+        if speeds.len() > 1000 {
+            pr.push(f, "analysis.wind_speeds", format!("{} speeds; expected at most 1000 (each is a full buffeting analysis)", speeds.len()));
+        }
+        for (k, u) in speeds.iter().enumerate().take(1000) {
             if !(u.is_finite() && *u > 0.0 && *u < 300.0) {
                 pr.push(
                     f,
@@ -1235,6 +1249,9 @@ impl Ctx<'_> {
         }
     }
 }
+
+/// The largest coordinate a node may have, m (a bridge model spans a few km).
+const MAX_COORDINATE_M: f64 = 1e5;
 
 /// Share of every load component's variance that may lie below the automatic lower frequency
 /// limit.

@@ -69,9 +69,9 @@ pub struct SynthArgs {
 
 pub fn run(a: SynthArgs) -> Result<i32, CliError> {
     let c = spanwind::case::load(&a.case)?;
-    if !(a.speed.is_finite() && a.speed > 0.0) {
+    if !(a.speed.is_finite() && a.speed > 0.0 && a.speed <= 300.0) {
         return Err(CliError::Input(format!(
-            "--speed: {}; expected a positive mean wind speed in m/s",
+            "--speed: {} is out of range; expected a mean wind speed above 0 and at most 300 m/s",
             a.speed
         )));
     }

@@ -78,8 +78,11 @@ pub fn parse_speeds(s: &str) -> Option<Vec<f64>> {
         if p.len() != 3 || p[2].is_nan() || p[2] <= 0.0 || p[1] < p[0] {
             return None;
         }
-        let n = ((p[1] - p[0]) / p[2] + 1e-9).floor() as usize;
-        Some((0..=n).map(|i| p[0] + p[2] * i as f64).collect())
+        let n = ((p[1] - p[0]) / p[2] + 1e-9).floor();
+        if !(n.is_finite() && n < 10_000.0) {
+            return None; // more speeds than anyone means: refused, not allocated
+        }
+        Some((0..=n as usize).map(|i| p[0] + p[2] * i as f64).collect())
     } else {
         s.split(',').map(|x| x.trim().parse().ok()).collect()
     }
@@ -89,10 +92,14 @@ pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
     let c = spanwind::case::load(&a.case)?;
     let speed_list = |flag: &str, s: &str| {
         parse_speeds(s)
-            .filter(|v| !v.is_empty() && v.iter().all(|u| u.is_finite() && *u > 0.0))
+            .filter(|v| {
+                !v.is_empty()
+                    && v.len() <= 1000
+                    && v.iter().all(|u| u.is_finite() && *u > 0.0 && *u <= 300.0)
+            })
             .ok_or_else(|| {
                 CliError::Input(format!(
-                    "{flag}: '{s}'; expected \"a:b:step\" or a comma list of positive speeds in m/s"
+                    "{flag}: '{s}'; expected \"a:b:step\" or a comma list of at most 1000 speeds above 0 and at most 300 m/s"
                 ))
             })
     };

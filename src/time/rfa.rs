@@ -105,6 +105,12 @@ fn solve(ks: &[f64], q: &[[[Complex64; 3]; 3]], lags: &[f64]) -> (Vec<[[f64; 3];
 
 /// Fits `n_lags` (1-4) lags to `src` over [k_lo, k_hi] (60 logarithmically spaced points).
 pub fn fit(src: &DerivativeSource, k_lo: f64, k_hi: f64, n_lags: usize) -> Rfa {
+    // A degenerate range (a zero or non-finite speed upstream) falls back to K = 0.01-10.
+    let (k_lo, k_hi) = if k_lo.is_finite() && k_hi.is_finite() && k_lo > 0.0 && k_hi > k_lo {
+        (k_lo, k_hi)
+    } else {
+        (0.01, 10.0)
+    };
     let n = 60;
     let ks: Vec<f64> = (0..n)
         .map(|i| k_lo * (k_hi / k_lo).powf(i as f64 / (n - 1) as f64))

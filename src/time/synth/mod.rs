@@ -89,7 +89,7 @@ pub enum SynthError {
     Step(f64),
     #[error("the case has no loaded nodes to synthesise at")]
     NoPoints,
-    #[error("mean speed {0} m/s at a point: expected a positive speed")]
+    #[error("mean speed {0} m/s at a point: expected a speed of 0.001 to 1000 m/s")]
     Speed(f64),
     #[error("{points} points × {steps} steps need about {:.2} GiB, above the limit of {:.2} GiB; expected a shorter record or a larger time step (or raise --max-memory)", *bytes as f64 / GIB, *limit as f64 / GIB)]
     TooLarge {
@@ -211,7 +211,7 @@ pub fn synthesize_within(
     let steps = steps_f as usize;
     if let Some(p) = pts
         .iter()
-        .find(|p| p.turbulence.mean_speed.is_nan() || p.turbulence.mean_speed <= 0.0)
+        .find(|p| !(p.turbulence.mean_speed >= 1e-3 && p.turbulence.mean_speed <= 1e3))
     {
         return Err(SynthError::Speed(p.turbulence.mean_speed));
     }
