@@ -48,7 +48,8 @@ fn table_derivatives_hold_the_end_values_when_asked() {
     let mut cols = vec![vec![0.0, 0.0]; 18];
     cols[6] = vec![-1.0, -3.0]; // H1
     let src = DerivativeSource::Table(
-        DerivativeTable::new(Table1d::new(x, cols).unwrap()).with_extrapolation(Extrapolation::Hold),
+        DerivativeTable::new(Table1d::new(x, cols).unwrap())
+            .with_extrapolation(Extrapolation::Hold),
     );
     let at = |vr: f64| src.at(2.0 * PI / vr).h[0];
     assert!((at(3.0) + 2.0).abs() < 1e-12);
@@ -62,7 +63,9 @@ fn tables_extrapolate_quasi_steadily_by_default() {
     // (H3*, A3*, P3*) of the end row are held, the other six derivatives are held.
     use spanwind::aero::DerivativeTable;
     let x = vec![2.0, 4.0];
-    let cols: Vec<Vec<f64>> = (0..18).map(|c| vec![1.0 + c as f64, 2.0 + c as f64]).collect();
+    let cols: Vec<Vec<f64>> = (0..18)
+        .map(|c| vec![1.0 + c as f64, 2.0 + c as f64])
+        .collect();
     let src = DerivativeSource::Table(DerivativeTable::new(Table1d::new(x, cols).unwrap()));
     let growth = [1, 1, 2, 0, 1, 0, 1, 1, 2, 0, 1, 0, 1, 1, 2, 0, 1, 0];
     for (vr, end, row) in [(10.0, 4.0, 1), (1.0, 2.0, 0), (3100.0, 4.0, 1)] {
@@ -80,8 +83,12 @@ fn tables_extrapolate_quasi_steadily_by_default() {
     assert!((src.at(2.0 * PI / 3.0).h[0] - 7.5).abs() < 1e-12);
     // The aeroelastic matrices then follow quasi-steady scaling: c ∝ U, k ∝ U² at low K.
     let (rho, b) = (1.25, 30.0);
-    let (c1, k1) = src.at(2.0 * PI / 40.0).matrices(rho, b, 40.0, 2.0 * PI / 40.0);
-    let (c2, k2) = src.at(2.0 * PI / 80.0).matrices(rho, b, 80.0, 2.0 * PI / 80.0);
+    let (c1, k1) = src
+        .at(2.0 * PI / 40.0)
+        .matrices(rho, b, 40.0, 2.0 * PI / 40.0);
+    let (c2, k2) = src
+        .at(2.0 * PI / 80.0)
+        .matrices(rho, b, 80.0, 2.0 * PI / 80.0);
     assert!((c2[1][1] / c1[1][1] - 2.0).abs() < 1e-12);
     assert!((k2[1][2] / k1[1][2] - 4.0).abs() < 1e-12);
 }

@@ -177,7 +177,7 @@ fn out_of_range_values_say_what_was_expected() {
     let e = errors_of(&t, &shapes_csv(1.0));
     assert_has(
         &e,
-        "case.toml: members[0].width_m: -2 is out of range; expected a positive number in m",
+        "case.toml: members[0].width_m: -2 is out of range; expected 0.5 to 100 m (deck width B)",
     );
     assert_has(&e, "was it given in per cent?");
 }
@@ -188,7 +188,7 @@ fn wrong_units_are_suspected() {
         &good().replace("[0.2, 0.5]", "[1.26, 314.0]"),
         &shapes_csv(1.0),
     );
-    assert_has(&e, "mode 2 frequency_hz: 314 is out of range; expected a natural frequency in Hz between 0 and 50 (was it given in rad/s?)");
+    assert_has(&e, "mode 2 frequency_hz: 314 is out of range; expected a natural frequency of 1e-3 to 50 Hz (was it given in rad/s?)");
 }
 
 #[test]
@@ -260,4 +260,138 @@ fn a_non_positive_a2_sign_reversal_is_named() {
     let e = errors_of(&text, &shapes_csv(1.0));
     assert_has(&e, "case.toml: members[0].flutter.a2_sign_reversal: -4.4");
     assert_has(&e, "expected a reduced velocity U/(nB) > 0");
+}
+
+#[test]
+fn plausibility_bounds_name_the_field_the_value_and_the_range() {
+    for (from, to, want) in [
+        (
+            "width_m = 20.0",
+            "width_m = 1e300",
+            "members[0].width_m: 1e300 is out of range; expected 0.5 to 100 m",
+        ),
+        (
+            "latitude_deg = 60.0",
+            "latitude_deg = 95.0",
+            "site.latitude_deg: 95 is out of range; expected -90 to 90 degrees",
+        ),
+        (
+            "latitude_deg = 60.0",
+            "latitude_deg = 0.2",
+            "site.latitude_deg: 0.2 is out of range for the ESDU 85020 profile",
+        ),
+        (
+            "[analysis]",
+            "[analysis]\nresonance_step_hz = 1e-300",
+            "analysis.resonance_step_hz: 1e-300 is out of range; expected 1e-6 to 1 Hz",
+        ),
+        (
+            "[analysis]",
+            "[analysis]\nfrequency_max_hz = 50.0\nfrequency_step_hz = 1e-5",
+            "gives 5.000e6 frequencies",
+        ),
+        (
+            "mass_kg_m = 10000.0",
+            "mass_kg_m = 1e12",
+            "members[0].mass_kg_m: 1e12 is out of range; expected 1 to 1e6 kg/m",
+        ),
+    ] {
+        let e = errors_of(&good().replace(from, to), &shapes_csv(1.0));
+        assert_has(&e, want);
+    }
+}
+
+#[test]
+fn southern_latitudes_give_the_northern_boundary_layer() {
+    let dir = tempfile::tempdir().unwrap();
+    let n = case::load(&write_case(dir.path(), &good(), &shapes_csv(1.0))).unwrap();
+    let s = case::load(&write_case(
+        dir.path(),
+        &good().replace("latitude_deg = 60.0", "latitude_deg = -60.0"),
+        &shapes_csv(1.0),
+    ))
+    .unwrap();
+    let (a, b) = (n.site.point(20.0, 30.0), s.site.point(20.0, 30.0));
+    assert_eq!(a.boundary_layer_height, b.boundary_layer_height);
+    assert_eq!(a.sigma_u, b.sigma_u);
+}
+
+#[test]
+fn type_errors_name_the_field_path() {
+    let e = errors_of(
+        &good().replace("width_m = 20.0", "width_m = \"wide\""),
+        &shapes_csv(1.0),
+    );
+    assert_has(&e, "case.toml: members[0].width_m (line");
+    assert_has(&e, "invalid type: string \"wide\"");
+}
+
+#[test]
+fn one_component_turbulence_is_accepted_and_a_bad_intensity_reported_once() {
+    let base = good()
+        .replace("z0_m = 0.05\n", "")
+        .replace("[nodes]", "[site.turbulence]\nmodel = \"von_karman\"\niu = 0.1\niw = 0.0\nxlu_m = 100.0\nxlw_m = 10.0\n[site.coherence]\nmodel = \"exponential\"\ncu = [0.0, 10.0, 10.0]\ncw = [0.0, 6.5, 3.0]\n[nodes]");
+    let dir = tempfile::tempdir().unwrap();
+    let c = case::load(&write_case(dir.path(), &base, &shapes_csv(1.0))).unwrap();
+    let p = c.site.point(20.0, 20.0);
+    assert_eq!(p.sigma_w, 0.0);
+    assert!((p.sigma_u - 2.0).abs() < 1e-12);
+    // The w-only benchmark too.
+    let w_only = base
+        .replace("iu = 0.1", "iu = 0.0")
+        .replace("iw = 0.0", "iw = 0.05");
+    assert!(case::load(&write_case(dir.path(), &w_only, &shapes_csv(1.0))).is_ok());
+    // A negative intensity: one message, naming the value the file holds.
+    let e = errors_of(&base.replace("iu = 0.1", "iu = -0.1"), &shapes_csv(1.0));
+    let about_iu: Vec<&String> = e
+        .iter()
+        .filter(|m| m.contains("site.turbulence.iu"))
+        .collect();
+    assert_eq!(about_iu.len(), 1, "{e:?}");
+    assert!(about_iu[0].contains("-0.1 is out of range"), "{e:?}");
+}
+
+#[test]
+fn semantic_problems_are_errors() {
+    // Duplicate mode numbers in the properties table.
+    let dir = tempfile::tempdir().unwrap();
+    fs::write(
+        dir.path().join("modes.csv"),
+        "mode,frequency_hz\n1,0.2\n1,0.5\n",
+    )
+    .unwrap();
+    let t = good().replace("frequencies_hz = [0.2, 0.5]", "properties = \"modes.csv\"");
+    fs::write(dir.path().join("shapes.csv"), shapes_csv(1.0)).unwrap();
+    fs::write(dir.path().join("case.toml"), &t).unwrap();
+    let e: Vec<String> = case::load(&dir.path().join("case.toml"))
+        .unwrap_err()
+        .problems
+        .iter()
+        .map(|p| format!("{}: {}", p.field, p.message))
+        .collect();
+    assert_has(&e, "mode number 1 appears more than once");
+    // A member that lists a node twice.
+    let e = errors_of(
+        &good().replace("nodes = [1, 2, 3]", "nodes = [1, 2, 2, 3]"),
+        &shapes_csv(1.0),
+    );
+    assert_has(&e, "members[0].nodes: node 2 is listed twice");
+    // Modal masses from the members without the inertia the torsion mode needs.
+    let e = errors_of(
+        &CASE
+            .replace("modal_mass = [MASSES]", "modal_mass = \"from-members\"")
+            .replace("inertia_kg_m2_m = 500000.0\n", "")
+            .replace("xi = \"0\"", "xi = \"0\"")
+            .replace("eta = \"-uz\"", "eta = \"0\""),
+        &shapes_csv(1.0),
+    );
+    assert_has(&e, "has no positive modal mass");
+    // Kaimal's co-spectrum needs u*: on a uniform profile it must be given.
+    let e = errors_of(
+        &good()
+            .replace("z0_m = 0.05\n", "uw_cospectrum = \"kaimal\"\n")
+            .replace("[nodes]", "[site.turbulence]\nmodel = \"von_karman\"\niu = 0.1\niw = 0.05\nxlu_m = 100.0\nxlw_m = 10.0\n[site.coherence]\nmodel = \"exponential\"\ncu = [0.0, 10.0, 10.0]\ncw = [0.0, 6.5, 3.0]\n[nodes]"),
+        &shapes_csv(1.0),
+    );
+    assert_has(&e, "site.uw_cospectrum: \"kaimal\" on a uniform profile");
 }

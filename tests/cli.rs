@@ -644,3 +644,103 @@ fn validate_lists_runs_and_rejects_unknown_campaigns() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("unknown campaign"));
 }
+
+#[test]
+fn a_closed_pipe_ends_quietly() {
+    // `spanwind check CASE | head -0`: the reader is gone before the first line is written.
+    for args in [
+        vec!["check", "data/suspension-12-modes/case.toml"],
+        vec!["flutter", "data/flat-plate/case.toml", "--pk-only"],
+    ] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_spanwind"))
+            .args(&args)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let o = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn negative_flag_values_are_values_and_southern_sites_work() {
+    let o = spanwind(&[
+        "wind",
+        "--z0",
+        "0.05",
+        "--height",
+        "20",
+        "--speed",
+        "15",
+        "--latitude",
+        "-33.9",
+        "--json",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let n: serde_json::Value = serde_json::from_slice(
+        &spanwind(&[
+            "wind",
+            "--z0",
+            "0.05",
+            "--height",
+            "20",
+            "--speed",
+            "15",
+            "--latitude",
+            "33.9",
+            "--json",
+        ])
+        .stdout,
+    )
+    .unwrap();
+    assert_eq!(s["boundary_layer_height"], n["boundary_layer_height"]);
+    // A negative step is a value out of range, named with its flag.
+    let o = spanwind(&["flutter", "data/flat-plate/case.toml", "--pk-step", "-1"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--pk-step: -1 is out of range"));
+}
+
+#[test]
+fn size_guards_refuse_before_allocating() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("f.csv");
+    let o = spanwind(&[
+        "synth",
+        "data/flat-plate/case.toml",
+        "--speed",
+        "20",
+        "--duration",
+        "3e7",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("--duration/--dt") && e.contains("GiB") && e.contains("--max-memory"),
+        "{e}"
+    );
+    assert!(!out.exists());
+    let o = spanwind(&[
+        "verify",
+        "data/flat-plate/case.toml",
+        "--speeds",
+        "20",
+        "--seeds",
+        "1",
+        "--out",
+        dir.path().join("v").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--seeds: 1 is out of range"));
+}

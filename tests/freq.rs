@@ -569,14 +569,26 @@ fn a_table_cut_at_17_extrapolates_to_the_full_table_and_the_same_response() {
             let k = c.analysis.output_nodes[0];
             (0..3)
                 .map(|d| {
-                    let phi: Vec<f64> = c.model.modes.shapes.row(3 * k + d).iter().copied().collect();
+                    let phi: Vec<f64> = c
+                        .model
+                        .modes
+                        .shapes
+                        .row(3 * k + d)
+                        .iter()
+                        .copied()
+                        .collect();
                     dof_stats(&phi, &b.cov, 600.0).rms[0]
                 })
                 .collect::<Vec<_>>()
         };
         let (a, b) = (r(&cut), r(&full));
         for d in 0..3 {
-            assert!((a[d] / b[d] - 1.0).abs() < 1e-3, "{u} m/s, DOF {d}: {} vs {}", a[d], b[d]);
+            assert!(
+                (a[d] / b[d] - 1.0).abs() < 1e-3,
+                "{u} m/s, DOF {d}: {} vs {}",
+                a[d],
+                b[d]
+            );
         }
     }
 }
@@ -588,7 +600,8 @@ fn holding_a_cut_table_freezes_the_lateral_damping() {
     // theory says it must.
     let dir = tempfile::tempdir().unwrap();
     let mut held = twelve_modes_with_cut_table(dir.path(), 17.0);
-    if let spanwind::aero::DerivativeSource::Table(t) = &mut held.model.members[0].aero.derivatives {
+    if let spanwind::aero::DerivativeSource::Table(t) = &mut held.model.members[0].aero.derivatives
+    {
         t.extrapolate = spanwind::aero::Extrapolation::Hold;
     } else {
         panic!("expected a table");
@@ -608,7 +621,10 @@ fn holding_a_cut_table_freezes_the_lateral_damping() {
 fn bundled_tables_agree_with_their_static_coefficients() {
     use spanwind::aero::consistency::check_table;
     use spanwind::aero::{DerivativeTable, StaticCoefficients, Table1d};
-    for p in ["data/suspension-12-modes/case.toml", "data/suspension-12-modes/uniform.toml"] {
+    for p in [
+        "data/suspension-12-modes/case.toml",
+        "data/suspension-12-modes/uniform.toml",
+    ] {
         let c = case::load(Path::new(p)).unwrap();
         assert!(c.model.members[0].aero.derivatives.table().is_some());
         let w = case::warnings(&c);
@@ -650,7 +666,10 @@ fn bundled_tables_agree_with_their_static_coefficients() {
     }
     x.shrink_to_fit();
     flipped.table = Table1d::new(x, cols).unwrap();
-    let found: Vec<&str> = check_table(&flipped, &s).iter().map(|w| names[w.column]).collect();
+    let found: Vec<&str> = check_table(&flipped, &s)
+        .iter()
+        .map(|w| names[w.column])
+        .collect();
     assert_eq!(found, ["H3", "A1"]);
 }
 
@@ -661,7 +680,10 @@ fn twelve_mode_uniform_benchmark_flutter_matches_the_independent_reference() {
     // search beyond it (to 1.3 × 60 = 78 m/s).
     let c = case::load(Path::new("data/suspension-12-modes/uniform.toml")).unwrap();
     let (_, fl) = flutter(&c, &SweepOptions::default(), |_, _, _| ());
-    for o in [fl.method.spectral_peak.unwrap(), fl.method.pk_eigen.unwrap()] {
+    for o in [
+        fl.method.spectral_peak.unwrap(),
+        fl.method.pk_eigen.unwrap(),
+    ] {
         assert!((o.speed_m_s - 69.85).abs() < 0.05, "{o:?}");
         assert!((o.frequency_hz - 0.2175).abs() < 0.0005, "{o:?}");
         assert_eq!(o.mode, 9);
@@ -676,7 +698,10 @@ fn pk_branches_never_share_a_root_and_the_torsional_branch_flutters() {
     // spectral-peak method says).
     let text = std::fs::read_to_string("data/flat-plate/case.toml")
         .unwrap()
-        .replace("frequencies_hz = [0.15, 0.30]", "frequencies_hz = [0.100, 0.278]")
+        .replace(
+            "frequencies_hz = [0.15, 0.30]",
+            "frequencies_hz = [0.100, 0.278]",
+        )
         .replace("width_m = 30.0", "width_m = 31.0")
         .replace("mass_kg_m = 20000.0", "mass_kg_m = 22740.0")
         .replace("inertia_kg_m2_m = 2.5e6", "inertia_kg_m2_m = 2.47e6")
@@ -749,7 +774,14 @@ fn the_automatic_lower_frequency_limit_keeps_the_low_band() {
         let k = c.analysis.output_nodes[0];
         (0..3)
             .map(|d| {
-                let phi: Vec<f64> = c.model.modes.shapes.row(3 * k + d).iter().copied().collect();
+                let phi: Vec<f64> = c
+                    .model
+                    .modes
+                    .shapes
+                    .row(3 * k + d)
+                    .iter()
+                    .copied()
+                    .collect();
                 dof_stats(&phi, &b.cov, 600.0).rms[0]
             })
             .collect::<Vec<_>>()
@@ -762,13 +794,28 @@ fn the_automatic_lower_frequency_limit_keeps_the_low_band() {
     cut.analysis.frequency_min_hz = 1e-3;
     let cut = rms(&cut);
     for d in 0..3 {
-        assert!((auto[d] / wide[d] - 1.0).abs() < 1e-3, "DOF {d}: {} vs {}", auto[d], wide[d]);
+        assert!(
+            (auto[d] / wide[d] - 1.0).abs() < 1e-3,
+            "DOF {d}: {} vs {}",
+            auto[d],
+            wide[d]
+        );
     }
-    assert!(cut[0] < 0.998 * auto[0] && cut[2] < 0.998 * auto[2], "{cut:?} vs {auto:?}");
+    assert!(
+        cut[0] < 0.998 * auto[0] && cut[2] < 0.998 * auto[2],
+        "{cut:?} vs {auto:?}"
+    );
     // And the explicit 0.001 Hz is warned about, with its share.
     let mut text = std::fs::read_to_string("data/suspension-12-modes/case.toml").unwrap();
-    text = text.replace("frequency_max_hz = 1.0", "frequency_min_hz = 0.001\nfrequency_max_hz = 1.0");
+    text = text.replace(
+        "frequency_max_hz = 1.0",
+        "frequency_min_hz = 0.001\nfrequency_max_hz = 1.0",
+    );
     let warned = case::load_str(&text, Path::new("data/suspension-12-modes/case.toml")).unwrap();
     let w = case::warnings(&warned);
-    assert!(w.iter().any(|w| w.contains("analysis.frequency_min_hz") && w.contains('%')), "{w:?}");
+    assert!(
+        w.iter()
+            .any(|w| w.contains("analysis.frequency_min_hz") && w.contains('%')),
+        "{w:?}"
+    );
 }

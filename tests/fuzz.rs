@@ -16,8 +16,28 @@ use std::time::{Duration, Instant};
 
 /// Values a mutation puts in place of a number.
 const ODD_VALUES: [&str; 22] = [
-    "0", "-1", "1e300", "-1e300", "1e-300", "nan", "inf", "-inf", "\"x\"", "[]", "true",
-    "99999999999", "-0.0", "2.5e6", "1e-9", "0.5", "1000", "-90", "360", "[1, 2]", "{}", "\"\"",
+    "0",
+    "-1",
+    "1e300",
+    "-1e300",
+    "1e-300",
+    "nan",
+    "inf",
+    "-inf",
+    "\"x\"",
+    "[]",
+    "true",
+    "99999999999",
+    "-0.0",
+    "2.5e6",
+    "1e-9",
+    "0.5",
+    "1000",
+    "-90",
+    "360",
+    "[1, 2]",
+    "{}",
+    "\"\"",
 ];
 
 /// Cells a mutation puts into a CSV.
@@ -242,27 +262,92 @@ fn mutated_cases_tables_and_flags_never_panic_hang_or_print_nan() {
             let (case, rig, out) = (case.as_str(), rig.as_str(), out.as_str());
             let (args, flag): (Vec<&str>, &str) = match rng.random_range(0..6) {
                 0 => (
-                    vec!["synth", case, "--speed", "20", "--duration", odd, "--out", out],
+                    vec![
+                        "synth",
+                        case,
+                        "--speed",
+                        "20",
+                        "--duration",
+                        odd,
+                        "--out",
+                        out,
+                    ],
                     "--duration",
                 ),
                 1 => (
-                    vec!["synth", case, "--speed", "20", "--dt", odd, "--duration", "60", "--out", out],
+                    vec![
+                        "synth",
+                        case,
+                        "--speed",
+                        "20",
+                        "--dt",
+                        odd,
+                        "--duration",
+                        "60",
+                        "--out",
+                        out,
+                    ],
                     "--dt",
                 ),
-                2 => (vec!["synth", case, "--speed", odd, "--duration", "60", "--out", out], "--speed"),
-                3 => (vec!["flutter", case, "--pk-only", "--pk-step", odd], "--pk-step"),
+                2 => (
+                    vec![
+                        "synth",
+                        case,
+                        "--speed",
+                        odd,
+                        "--duration",
+                        "60",
+                        "--out",
+                        out,
+                    ],
+                    "--speed",
+                ),
+                3 => (
+                    vec!["flutter", case, "--pk-only", "--pk-step", odd],
+                    "--pk-step",
+                ),
                 4 => (
-                    vec!["rig", rig, "--speeds", "10", "--repeats", "1", "--record", odd, "--out", out],
+                    vec![
+                        "rig",
+                        rig,
+                        "--speeds",
+                        "10",
+                        "--repeats",
+                        "1",
+                        "--record",
+                        odd,
+                        "--out",
+                        out,
+                    ],
                     "--record",
                 ),
                 _ => (
-                    vec!["verify", case, "--speeds", "20", "--seeds", odd, "--record", "60", "--checks", "buffeting", "--out", out],
+                    vec![
+                        "verify",
+                        case,
+                        "--speeds",
+                        "20",
+                        "--seeds",
+                        odd,
+                        "--record",
+                        "60",
+                        "--checks",
+                        "buffeting",
+                        "--out",
+                        out,
+                    ],
                     "--seeds",
                 ),
             };
             let args: Vec<String> = args.iter().map(|s| s.to_string()).collect();
             let o = run(&args, limit);
-            judge(&mut t, &format!("{flag} {odd}"), &args, &o, &[flag.to_string(), case.to_string(), rig.to_string()]);
+            judge(
+                &mut t,
+                &format!("{flag} {odd}"),
+                &args,
+                &o,
+                &[flag.to_string(), case.to_string(), rig.to_string()],
+            );
             continue;
         }
         let (folder, file, cmds) = cases[rng.random_range(0..cases.len())];
@@ -279,7 +364,10 @@ fn mutated_cases_tables_and_flags_never_panic_hang_or_print_nan() {
             let text = std::fs::read_to_string(&p).unwrap();
             let (m, what) = mutate_csv(&text, &mut rng);
             std::fs::write(&p, m).unwrap();
-            (format!("{}: {what}", p.file_name().unwrap().to_string_lossy()), p)
+            (
+                format!("{}: {what}", p.file_name().unwrap().to_string_lossy()),
+                p,
+            )
         };
         let cmd = cmds[rng.random_range(0..cmds.len())];
         let mut args = vec![cmd.to_string(), case.display().to_string()];
@@ -321,5 +409,10 @@ fn mutated_cases_tables_and_flags_never_panic_hang_or_print_nan() {
         t.bad.len(),
         t.slowest
     );
-    assert!(t.bad.is_empty(), "{} problems:\n\n{}", t.bad.len(), t.bad.join("\n\n"));
+    assert!(
+        t.bad.is_empty(),
+        "{} problems:\n\n{}",
+        t.bad.len(),
+        t.bad.join("\n\n")
+    );
 }

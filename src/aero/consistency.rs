@@ -14,8 +14,8 @@ use super::static_coeffs::StaticCoefficients;
 
 /// Column names in table order.
 pub const NAMES: [&str; 18] = [
-    "P1", "P2", "P3", "P4", "P5", "P6", "H1", "H2", "H3", "H4", "H5", "H6", "A1", "A2", "A3",
-    "A4", "A5", "A6",
+    "P1", "P2", "P3", "P4", "P5", "P6", "H1", "H2", "H3", "H4", "H5", "H6", "A1", "A2", "A3", "A4",
+    "A5", "A6",
 ];
 
 /// One disagreement of a table with quasi-steady theory.

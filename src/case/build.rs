@@ -166,11 +166,25 @@ impl Ctx<'_> {
         let f = self.path;
         // Both hemispheres: the Coriolis parameter is taken from |φ| (Eq. 22). The ESDU profile
         // needs it away from the equator; a uniform profile does not use it.
-        pr.range(f, "site.latitude_deg", s.latitude_deg, -90.0, 90.0, "degrees (north positive)");
+        pr.range(
+            f,
+            "site.latitude_deg",
+            s.latitude_deg,
+            -90.0,
+            90.0,
+            "degrees (north positive)",
+        );
         if s.z0_m.is_some() && s.latitude_deg.is_finite() && s.latitude_deg.abs() < 1.0 {
             pr.push(f, "site.latitude_deg", format!("{} is out of range for the ESDU 85020 profile; expected |latitude| of 1 to 90 degrees (at the equator the Coriolis parameter and with it the boundary-layer height are undefined)", s.latitude_deg));
         }
-        pr.range(f, "site.reference_height_m", s.reference_height_m, 1.0, 1000.0, "m above the ground");
+        pr.range(
+            f,
+            "site.reference_height_m",
+            s.reference_height_m,
+            1.0,
+            1000.0,
+            "m above the ground",
+        );
         pr.check(
             s.air_density_kg_m3 > 0.5 && s.air_density_kg_m3 < 2.0,
             f,
@@ -206,7 +220,12 @@ impl Ctx<'_> {
                 0
             }
         };
-        let uw = match s.uw_cospectrum.as_str() {
+        let has_ustar = s.z0_m.is_some() || s.ustar_m_s.is_some();
+        let uw_name = s
+            .uw_cospectrum
+            .clone()
+            .unwrap_or_else(|| if has_ustar { "kaimal" } else { "none" }.into());
+        let uw = match uw_name.as_str() {
             "kaimal" => UwModel::Kaimal,
             "none" => UwModel::None,
             other => {
@@ -241,7 +260,10 @@ impl Ctx<'_> {
                             pr.push(
                                 f,
                                 format!("site.turbulence.{key}"),
-                                format!("{x} is out of range; expected {what}"),
+                                format!(
+                                    "{} is out of range; expected {what}",
+                                    super::problems::fmt_value(x)
+                                ),
                             );
                             if zero_ok {
                                 0.0
@@ -270,7 +292,7 @@ impl Ctx<'_> {
                 let xlw_m = need(t.xlw_m, "xlw_m", "a length scale in m, above 0", false);
                 for (v, k) in [(iu, "iu"), (iw, "iw")] {
                     if v >= 1.0 {
-                        pr.push(f, format!("site.turbulence.{k}"), format!("{v} is out of range; expected a fraction below 1 (was it given in per cent?)"));
+                        pr.push(f, format!("site.turbulence.{k}"), format!("{} is out of range; expected a fraction below 1 (was it given in per cent?)", super::problems::fmt_value(v)));
                     }
                 }
                 if m == "kaimal" {
@@ -338,7 +360,14 @@ impl Ctx<'_> {
             pr.push(f, "site.uw_cospectrum", "\"kaimal\" on a uniform profile (no z0_m) has no friction velocity; expected site.ustar_m_s (u* in m/s) or uw_cospectrum = \"none\"");
         }
         if let Some(us) = s.ustar_m_s {
-            pr.range(f, "site.ustar_m_s", us, 0.01, 10.0, "m/s (friction velocity)");
+            pr.range(
+                f,
+                "site.ustar_m_s",
+                us,
+                0.01,
+                10.0,
+                "m/s (friction velocity)",
+            );
         }
         let site = Site {
             latitude_deg: s.latitude_deg,
@@ -390,7 +419,11 @@ impl Ctx<'_> {
                                 }
                             }
                             if r[i].abs() > 1e15 || r[i].fract() != 0.0 {
-                                pr.push(&p, format!("row {}, column {}", row + 2, n.id_column), format!("{} is not a node id; expected a whole number", r[i]));
+                                pr.push(
+                                    &p,
+                                    format!("row {}, column {}", row + 2, n.id_column),
+                                    format!("{} is not a node id; expected a whole number", r[i]),
+                                );
                             }
                             out.push(Node {
                                 id: r[i].round() as i64,
@@ -496,7 +529,13 @@ impl Ctx<'_> {
             };
             for (k, id) in ids.iter().enumerate() {
                 if ids[..k].contains(id) {
-                    pr.push(f, key("nodes"), format!("node {id} is listed twice; expected each node once along the member"));
+                    pr.push(
+                        f,
+                        key("nodes"),
+                        format!(
+                            "node {id} is listed twice; expected each node once along the member"
+                        ),
+                    );
                 }
             }
             let mut idx = Vec::new();
@@ -524,9 +563,23 @@ impl Ctx<'_> {
                 pr.push(f, key("nodes"), "no nodes; expected at least one");
             }
             if kind == MemberKind::Deck {
-                pr.range(f, &key("width_m"), m.width_m, 0.5, 100.0, "m (deck width B)");
+                pr.range(
+                    f,
+                    &key("width_m"),
+                    m.width_m,
+                    0.5,
+                    100.0,
+                    "m (deck width B)",
+                );
             } else {
-                pr.range(f, &key("width_m"), m.width_m, 0.01, 100.0, "m (pylon or cable diameter)");
+                pr.range(
+                    f,
+                    &key("width_m"),
+                    m.width_m,
+                    0.01,
+                    100.0,
+                    "m (pylon or cable diameter)",
+                );
             }
             if let Some(d) = m.depth_m {
                 pr.range(f, &key("depth_m"), d, 0.01, 100.0, "m (section depth)");
@@ -539,7 +592,14 @@ impl Ctx<'_> {
                     if k == "mass_kg_m" {
                         pr.range(f, &key(k), v, 1.0, 1e6, "kg/m (mass per length)");
                     } else {
-                        pr.range(f, &key(k), v, 1e-3, 1e10, "kg m²/m (polar inertia per length)");
+                        pr.range(
+                            f,
+                            &key(k),
+                            v,
+                            1e-3,
+                            1e10,
+                            "kg m²/m (polar inertia per length)",
+                        );
                     }
                 }
             }
@@ -1043,7 +1103,14 @@ impl Ctx<'_> {
         // mode's shape columns.
         for (k, n) in numbers.iter().enumerate() {
             if numbers[..k].contains(n) {
-                pr.push(&prop_path, format!("mode {n}"), format!("mode number {n} appears more than once (row {}); expected each mode once", k + 2));
+                pr.push(
+                    &prop_path,
+                    format!("mode {n}"),
+                    format!(
+                        "mode number {n} appears more than once (row {}); expected each mode once",
+                        k + 2
+                    ),
+                );
             }
         }
         // Which modes to keep.
@@ -1197,14 +1264,24 @@ impl Ctx<'_> {
             }
         };
         if speeds.len() > 1000 {
-            pr.push(f, "analysis.wind_speeds", format!("{} speeds; expected at most 1000 (each is a full buffeting analysis)", speeds.len()));
+            pr.push(
+                f,
+                "analysis.wind_speeds",
+                format!(
+                    "{} speeds; expected at most 1000 (each is a full buffeting analysis)",
+                    speeds.len()
+                ),
+            );
         }
         for (k, u) in speeds.iter().enumerate().take(1000) {
             if !(u.is_finite() && *u > 0.0 && *u < 300.0) {
                 pr.push(
                     f,
                     format!("analysis.wind_speeds_m_s[{k}]"),
-                    format!("{u} is out of range; expected a mean speed in m/s between 0 and 300"),
+                    format!(
+                        "{} is out of range; expected a mean speed in m/s between 0 and 300",
+                        super::problems::fmt_value(*u)
+                    ),
                 );
             }
             if k > 0 && *u <= speeds[k - 1] {
@@ -1265,7 +1342,9 @@ pub const LOW_BAND_SHARE: f64 = 1e-3;
 pub fn automatic_frequency_min(site: &Site, a: &Analysis) -> f64 {
     let u = a.wind_speeds_m_s.first().copied().unwrap_or(10.0);
     let p = site.point(site.reference_height_m, u);
-    p.low_band_limit(LOW_BAND_SHARE).clamp(1e-5, 0.01).min(0.5 * a.frequency_max_hz)
+    p.low_band_limit(LOW_BAND_SHARE)
+        .clamp(1e-5, 0.01)
+        .min(0.5 * a.frequency_max_hz)
 }
 
 /// Checks every listed column (reporting all bad cells, not just the first column's).

@@ -83,7 +83,7 @@ impl Problems {
             self.push(
                 file,
                 field,
-                format!("{value} is out of range; expected {expected}"),
+                format!("{} is out of range; expected {expected}", fmt_value(value)),
             );
         }
     }
@@ -132,6 +132,16 @@ impl Problems {
 fn fmt_bound(v: f64) -> String {
     let a = v.abs();
     if v == 0.0 || (1e-2..1e5).contains(&a) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// A value as read, in exponent form when it is huge or tiny (never 300 digits).
+pub fn fmt_value(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 || !v.is_finite() || (1e-4..1e6).contains(&a) {
         format!("{v}")
     } else {
         format!("{v:e}")

@@ -27,8 +27,9 @@ pub struct SiteFile {
     #[serde(default = "default_wind_along")]
     pub wind_along: String,
     pub ustar_m_s: Option<f64>,
-    #[serde(default = "default_uw")]
-    pub uw_cospectrum: String,
+    /// "kaimal" or "none"; absent: "kaimal" where u* is known (log profile, or ustar_m_s
+    /// given), "none" on a uniform profile without u*.
+    pub uw_cospectrum: Option<String>,
     #[serde(default)]
     pub turbulence: TurbulenceFile,
     #[serde(default)]
@@ -40,9 +41,6 @@ fn default_density() -> f64 {
 }
 fn default_wind_along() -> String {
     "x".into()
-}
-fn default_uw() -> String {
-    "kaimal".into()
 }
 
 #[derive(Debug, Deserialize)]

@@ -294,8 +294,8 @@ pub fn load_section(path: &Path) -> Result<SectionCase, CaseError> {
             format!("{}; expected TOML", e.message().trim()),
         )
     })?;
-    let f: SectionModelFile = super::build::deserialize_located(de, &mut unknown)
-        .map_err(|(field, e)| {
+    let f: SectionModelFile =
+        super::build::deserialize_located(de, &mut unknown).map_err(|(field, e)| {
             CaseError::single(
                 path,
                 field.unwrap_or_else(|| "syntax".into()),

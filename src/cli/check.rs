@@ -23,11 +23,16 @@ pub fn run(a: CheckArgs) -> Result<(), CliError> {
     let s = &c.site;
     say!(
         "  site: latitude {}°, {:?}, reference height {} m, ρ = {} kg/m³",
-        s.latitude_deg, s.profile, s.reference_height_m, s.air_density
+        s.latitude_deg,
+        s.profile,
+        s.reference_height_m,
+        s.air_density
     );
     say!(
         "        turbulence {:?}; coherence {:?}; u-w {:?}",
-        s.turbulence, s.coherence, s.uw
+        s.turbulence,
+        s.coherence,
+        s.uw
     );
     say!("  nodes: {} (loaded or reported)", m.nodes.len());
     say!("  members:");

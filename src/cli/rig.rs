@@ -1,7 +1,7 @@
 //! `spanwind rig`: synthetic trigger-release records of the section-model rig.
 
-use super::say;
 use super::progress::Progress;
+use super::say;
 use super::verify::parse_speeds;
 use super::CliError;
 use clap::Args;
@@ -252,8 +252,20 @@ pub fn load_rig(
     };
     range("offset_m", inst.offset_m, 1e-3, 10.0, "m")?;
     range("sample_rate_hz", inst.sample_rate_hz, 1.0, 1e5, "Hz")?;
-    range("averaging", inst.averaging as f64, 1.0, 1e4, "readings per sample")?;
-    range("bits", inst.bits as f64, 0.0, 32.0, "bits (0: no quantisation)")?;
+    range(
+        "averaging",
+        inst.averaging as f64,
+        1.0,
+        1e4,
+        "readings per sample",
+    )?;
+    range(
+        "bits",
+        inst.bits as f64,
+        0.0,
+        32.0,
+        "bits (0: no quantisation)",
+    )?;
     if let Some(v) = inst.snr_db {
         range("snr_db", v, -20.0, 200.0, "dB")?;
     }
@@ -261,7 +273,13 @@ pub fn load_rig(
         range("range_m_s2", v, 1e-6, 1e6, "m/s²")?;
     }
     for (k, g) in inst.gain_error.iter().enumerate() {
-        range(&format!("gain_error[{k}]"), *g, -0.5, 0.5, "(relative gain error)")?;
+        range(
+            &format!("gain_error[{k}]"),
+            *g,
+            -0.5,
+            0.5,
+            "(relative gain error)",
+        )?;
     }
     if let Some(e) = &f.excitation {
         let ok = [

@@ -1,7 +1,7 @@
 //! `spanwind run`: the whole wind-speed sweep of a case, written as JSON, CSV and PNG.
 
-use super::say;
 use super::progress::Progress;
+use super::say;
 use super::CliError;
 use clap::Args;
 use spanwind::case::Case;

@@ -1,7 +1,7 @@
 //! `spanwind synth`: the turbulence field of a case at its loaded nodes.
 
-use super::say;
 use super::progress::Progress;
+use super::say;
 use super::{print_stdout, CliError};
 use clap::{Args, ValueEnum};
 use spanwind::report::write_atomic;

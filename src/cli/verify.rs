@@ -1,7 +1,7 @@
 //! `spanwind verify`: the time-domain cross-check of the frequency domain, as a Markdown report.
 
-use super::say;
 use super::progress::Progress;
+use super::say;
 use super::CliError;
 use clap::Args;
 use spanwind::report::plot::{line_chart, Chart, Scale, Series};
@@ -154,7 +154,8 @@ pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
         )));
     }
     let n_points = spanwind::time::synth::points(&c.model, &c.site, 1.0).len();
-    let need = spanwind::time::synth::memory_estimate_bytes(n_points, (a.record * 1.2 / a.dt) as usize);
+    let need =
+        spanwind::time::synth::memory_estimate_bytes(n_points, (a.record * 1.2 / a.dt) as usize);
     let limit = (a.max_memory * (1u64 << 30) as f64) as u64;
     if !(a.max_memory.is_finite() && a.max_memory > 0.0) {
         return Err(CliError::Input(format!(

@@ -53,8 +53,12 @@ pub fn run(a: WindArgs) -> Result<(), CliError> {
             "a mean speed in m/s between 0 and 200",
         ));
     }
-    if !(a.latitude > 0.0 && a.latitude <= 90.0) {
-        return Err(bad("latitude", a.latitude, "degrees in (0, 90]"));
+    if !(a.latitude.abs() >= 1.0 && a.latitude.abs() <= 90.0) {
+        return Err(bad(
+            "latitude",
+            a.latitude,
+            "degrees with 1 ≤ |latitude| ≤ 90, south negative (the Coriolis parameter vanishes at the equator)",
+        ));
     }
     if let Some(n) = a.frequency {
         if !(n > 0.0 && n.is_finite()) {
@@ -98,7 +102,10 @@ pub fn run(a: WindArgs) -> Result<(), CliError> {
     }
     say!(
         "ESDU 85020 at z = {} m, U = {} m/s, z0 = {} m, latitude {}°",
-        a.height, a.speed, a.z0, a.latitude
+        a.height,
+        a.speed,
+        a.z0,
+        a.latitude
     );
     say!("  friction velocity u*       {:10.4} m/s", ustar);
     say!(
@@ -112,15 +119,18 @@ pub fn run(a: WindArgs) -> Result<(), CliError> {
     );
     say!(
         "  xL_u, xL_w                 {:10.2} {:10.2} m",
-        p.xlu, p.xlw
+        p.xlu,
+        p.xlw
     );
     say!(
         "  yL_u, zL_u                 {:10.2} {:10.2} m",
-        p.ylu, p.zlu
+        p.ylu,
+        p.zlu
     );
     say!(
         "  yL_w, zL_w                 {:10.2} {:10.2} m",
-        p.ylw, p.zlw
+        p.ylw,
+        p.zlw
     );
     if let Some(n) = a.frequency {
         say!("  at n = {n} Hz (one-sided):");

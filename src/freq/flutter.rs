@@ -114,7 +114,9 @@ const SAME_ROOT: f64 = 1e-6;
 
 /// Whether `l` lies within `tol` · |l| of one of `taken`.
 fn near(l: Complex64, taken: &[Complex64], tol: f64) -> bool {
-    taken.iter().any(|t| (l - t).norm() <= tol * l.norm().max(1e-300))
+    taken
+        .iter()
+        .any(|t| (l - t).norm() <= tol * l.norm().max(1e-300))
 }
 
 /// Whether the root (`l`, `v`) is one of the branches `taken`: the same eigenvalue, or the
@@ -148,11 +150,7 @@ fn pk_solve_excluding(
     for _ in 0..60 {
         let a = state_matrix(model, aero, omega);
         let eig = crate::numeric::eigenvalues(&a)?;
-        let mut cands: Vec<Complex64> = eig
-            .iter()
-            .copied()
-            .filter(|l| l.im > 1e-9)
-            .collect();
+        let mut cands: Vec<Complex64> = eig.iter().copied().filter(|l| l.im > 1e-9).collect();
         // The three eigenvalues nearest to the previous one, then the best eigenvector match.
         cands.sort_by(|x, y| {
             (x - prev.lambda)

@@ -71,8 +71,18 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Option<Vec<Complex64>> {
     // starts from, not the eigenvalues, and breaks the cycle.
     // Deflation tolerance relative to the (internally normalised) matrix: a little above
     // machine precision, as LAPACK's, so that round-off cannot hold a converged block back.
-    for (attempt, eps) in [(0u64, 1e-14), (0, 1e-12), (1, 1e-12), (2, 1e-11), (3, 1e-10)] {
-        let m = if attempt == 0 { b.clone() } else { reflect(&b, attempt) };
+    for (attempt, eps) in [
+        (0u64, 1e-14),
+        (0, 1e-12),
+        (1, 1e-12),
+        (2, 1e-11),
+        (3, 1e-10),
+    ] {
+        let m = if attempt == 0 {
+            b.clone()
+        } else {
+            reflect(&b, attempt)
+        };
         if let Some(schur) = Schur::try_new(m, eps, ITERATIONS_PER_DIM * n) {
             let out: Vec<Complex64> = schur.complex_eigenvalues().iter().copied().collect();
             if out.iter().all(|l| l.is_finite()) {
