@@ -1,7 +1,9 @@
 //! # spanwind
 //!
 //! Wind-induced vibration and aeroelastic stability of long-span bridges, after the
-//! frequency-domain method of the thesis (`../shared/thesis`): buffeting with all 18 flutter
+//! frequency-domain method of the doctoral thesis "Frequency-domain approach for calculating
+//! wind-induced vibration and aeroelastic stability characteristics of long-span bridges"
+//! (Laboratory of Bridge Engineering, Helsinki University of Technology): buffeting with all 18 flutter
 //! derivatives, flutter onset, static response and divergence, vortex shedding and signature
 //! turbulence; with a time-domain cross-check and a section-model rig and identifier.
 //!

@@ -513,6 +513,26 @@ fn dense_pair_shortcuts_change_no_modal_load_spectrum() {
     }
 }
 
+/// RMS of ξ, η, θ at the first output node at `u` (no static twist, p-k in-wind modes).
+fn rms_xi_eta_theta(c: &Case, u: f64) -> Vec<f64> {
+    let twist = vec![0.0; c.model.nodes.len()];
+    let (_, b) = buffeting_at(c, u, &twist, &inwind(c, u), &SweepOptions::default());
+    let k = c.analysis.output_nodes[0];
+    (0..3)
+        .map(|d| {
+            let phi: Vec<f64> = c
+                .model
+                .modes
+                .shapes
+                .row(3 * k + d)
+                .iter()
+                .copied()
+                .collect();
+            dof_stats(&phi, &b.cov, 600.0).rms[0]
+        })
+        .collect()
+}
+
 /// The 12-mode case with its derivative table cut at U/(nB) = `cut` (a copy in `dir`).
 fn twelve_modes_with_cut_table(dir: &Path, cut: f64) -> Case {
     let src = Path::new("data/suspension-12-modes");
@@ -563,24 +583,7 @@ fn a_table_cut_at_17_extrapolates_to_the_full_table_and_the_same_response() {
     assert!(checked > 1000);
     // And the buffeting response at 45 m/s (modes 1-3 far outside the cut table) within 0.1 %.
     for u in [45.0, 60.0] {
-        let r = |c: &Case| {
-            let twist = vec![0.0; c.model.nodes.len()];
-            let (_, b) = buffeting_at(c, u, &twist, &inwind(c, u), &SweepOptions::default());
-            let k = c.analysis.output_nodes[0];
-            (0..3)
-                .map(|d| {
-                    let phi: Vec<f64> = c
-                        .model
-                        .modes
-                        .shapes
-                        .row(3 * k + d)
-                        .iter()
-                        .copied()
-                        .collect();
-                    dof_stats(&phi, &b.cov, 600.0).rms[0]
-                })
-                .collect::<Vec<_>>()
-        };
+        let r = |c: &Case| rms_xi_eta_theta(c, u);
         let (a, b) = (r(&cut), r(&full));
         for d in 0..3 {
             assert!(
@@ -768,24 +771,7 @@ fn the_automatic_lower_frequency_limit_keeps_the_low_band() {
     let (su, sw) = (su / p.sigma_u.powi(2), sw / p.sigma_w.powi(2));
     assert!(su <= 1.05e-3 && sw <= 1.05e-3, "{su} {sw}");
     assert!(su.max(sw) > 0.5e-3, "not needlessly low: {su} {sw}");
-    let rms = |c: &Case| {
-        let twist = vec![0.0; c.model.nodes.len()];
-        let (_, b) = buffeting_at(c, 15.0, &twist, &inwind(c, 15.0), &SweepOptions::default());
-        let k = c.analysis.output_nodes[0];
-        (0..3)
-            .map(|d| {
-                let phi: Vec<f64> = c
-                    .model
-                    .modes
-                    .shapes
-                    .row(3 * k + d)
-                    .iter()
-                    .copied()
-                    .collect();
-                dof_stats(&phi, &b.cov, 600.0).rms[0]
-            })
-            .collect::<Vec<_>>()
-    };
+    let rms = |c: &Case| rms_xi_eta_theta(c, 15.0);
     let auto = rms(&c);
     let mut wide = c.clone();
     wide.analysis.frequency_min_hz = 1e-6;

@@ -218,10 +218,10 @@ fn verification_checks(v: &crate::time::verify::Verification) -> Vec<Check> {
                 r.dof, r.node, r.speed_m_s
             ),
             computed: r.time_domain_mean,
-            reference: r.frequency_domain,
-            source: "the frequency domain (Eq. 57-62)".into(),
+            reference: r.expected_record_rms,
+            source: "the frequency domain (Eq. 57-62), as a record of length T measures it".into(),
             tolerance: format!(
-                "± {:.3e} (95 % sampling interval of the mean of {} records)",
+                "± {:.3e} (sampling interval of the mean of {} records, Šidák level over all lines)",
                 r.interval,
                 r.records.len()
             ),

@@ -194,18 +194,26 @@ pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
     let v = verify(&c, &plan, |i, n| bar.set("records", i, n));
     bar.finish();
     let io = |e: spanwind::report::ReportError| CliError::Input(e.to_string());
-    let mut md = format!("# Time-domain cross-check: {}\n\nSeeds {:?}, records of {} s (100 s start-up dropped), Δt = {} s. Roger fits (3 lags), relative errors {:?}.\n\n", c.title, v.seeds, v.record_s, v.dt_s, v.rfa_errors.iter().map(|e| format!("{e:.4}")).collect::<Vec<_>>());
+    let mut md = format!("# Time-domain cross-check: {}\n\nSeeds {:?}, records of {} s after a start-up of three decay times of the lightest-damped mode (at least 100 s; per speed in the table), Δt = {} s. Roger fits (3 lags, over each table's measured range), relative errors {:?}.\n\n", c.title, v.seeds, v.record_s, v.dt_s, v.rfa_errors.iter().map(|e| format!("{e:.4}")).collect::<Vec<_>>());
     if plan.buffeting_speeds.is_empty() {
         md += "## (a) Buffeting RMS\n\nNot asked for (--checks).\n\n";
     } else {
-        md += "## (a) Buffeting RMS\n\nThe time-domain mean of the record RMS values must lie within the 95 % sampling interval of the frequency-domain value (Var σ̂² = (1/T)∫S_x² dn per record). Peak factors (informative): Eq. 63 over one record and the records' mean max|x − x̄|/σ.\n\n| U (m/s) | node | DOF | frequency domain | ± 95 % | time domain (mean) | g freq. | g time | verdict |\n|---|---|---|---|---|---|---|---|---|\n";
+        let judged = v
+            .buffeting
+            .iter()
+            .filter(|r| r.outside_table.is_empty())
+            .count();
+        md += &format!("## (a) Buffeting RMS\n\nσ is the frequency domain's RMS. A record of length T measures its RMS about its own mean, which for a mode whose decay time 1/(ζω) is not small against T is below σ: the expected record RMS E σ̂ and its spread follow from the spectrum (finite-record statistics of a Gaussian process: the variance of the record mean and of the sample variance from R(τ) = ∫S cos 2πnτ dn). The time-domain mean of the {} records' RMS must lie within ± z·sd/√records of E σ̂, with z = {:.3} the Šidák quantile for {judged} judged lines, so that the whole report fails by chance in at most one run in twenty. Peak factors (informative): Eq. 63 over one record and the records' mean max|x − x̄|/σ.\n\n| U (m/s) | node | DOF | start-up (s) | decay time (s) | σ frequency domain | E σ̂ (record of T) | ± | time domain (mean) | g freq. | g time | verdict |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n", v.seeds.len(), spanwind::time::verify::sidak_z(spanwind::time::verify::FAMILY_ALPHA, judged));
         for r in &v.buffeting {
             md += &format!(
-                "| {:.2} | {} | {} | {:.5e} | {:.2e} | {:.5e} | {:.2} | {:.2} | {} |\n",
+                "| {:.2} | {} | {} | {:.0} | {:.0} | {:.5e} | {:.5e} | {:.2e} | {:.5e} | {:.2} | {:.2} | {} |\n",
                 r.speed_m_s,
                 r.node,
                 r.dof,
+                r.start_up_s,
+                r.decay_time_s,
                 r.frequency_domain,
+                r.expected_record_rms,
                 r.interval,
                 r.time_domain_mean,
                 r.peak_factor_frequency_domain,
@@ -223,7 +231,7 @@ pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
             );
         }
         if v.buffeting.iter().any(|r| !r.outside_table.is_empty()) {
-            md += "\nn/a: at that speed some modes' reduced velocity U/(nB) lies outside a member's derivative table. The frequency domain holds the table's end values there (as the data prescribe); the rational fit of the time domain cannot represent held values and extrapolates its own way, so the two domains solve different aerodynamics and the line is informative only.\n";
+            md += "\nn/a: at that speed a mode carrying more than 10 % of the DOF's variance has a reduced velocity U/(nB) outside the measured range of a member's derivative table. The frequency domain extrapolates the table (quasi-steadily by default); the rational fit of the time domain covers the measured range and extrapolates its own way, so the two domains solve different aerodynamics and the line is informative only.\n";
         }
         md += "\n![RMS](rms_check.png)\n\nResponse spectra of the first output node at the highest speed: the records' Welch estimate over the frequency-domain S_x(n).\n\n![spectra](spectra_overlay.png)\n\n";
     }
@@ -290,6 +298,13 @@ pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
             points: sel
                 .iter()
                 .map(|r| (r.speed_m_s, r.frequency_domain))
+                .collect(),
+        });
+        series.push(Series {
+            label: format!("{dof} frequency domain, as a record of T measures it"),
+            points: sel
+                .iter()
+                .map(|r| (r.speed_m_s, r.expected_record_rms))
                 .collect(),
         });
         series.push(Series {

@@ -29,9 +29,18 @@ pub struct RmsCheck {
     pub node: i64,
     pub dof: &'static str,
     pub frequency_domain: f64,
-    /// Half-width of the 95 % interval of the mean of `records` record RMS values predicted by
-    /// the frequency domain (Var σ̂² = (1/T)∫S_x² dn per record).
+    /// The mean RMS a record of length T (about its own mean) has by the frequency domain:
+    /// below σ when the record is not much longer than the correlation time
+    /// ([`finite_record_rms`]).
+    pub expected_record_rms: f64,
+    /// Half-width of the interval of the mean of `records` record RMS values predicted by the
+    /// frequency domain, at the Šidák level that keeps the family-wise error of the whole
+    /// verification at 5 %; 0 for lines left out of the verdict.
     pub interval: f64,
+    /// The start-up dropped from every record, s (3 decay times, at least 100 s).
+    pub start_up_s: f64,
+    /// The decay time 1/(ζω) of the lightest-damped mode at this speed, s.
+    pub decay_time_s: f64,
     pub time_domain_mean: f64,
     /// Every record's RMS.
     pub records: Vec<f64>,
@@ -292,6 +301,108 @@ pub fn vortex_check(
     Some(out)
 }
 
+/// The family-wise error rate of a verification's RMS lines.
+pub const FAMILY_ALPHA: f64 = 0.05;
+
+/// The two-sided normal quantile z with P(|Z| > z) = 1 − (1 − `alpha`)^(1/`lines`) (Šidák): the
+/// per-line level that keeps the probability of any false failure among `lines` independent
+/// lines at `alpha`. By bisection on erfc (libm).
+pub fn sidak_z(alpha: f64, lines: usize) -> f64 {
+    let per_line = 1.0 - (1.0 - alpha).powf(1.0 / lines.max(1) as f64);
+    let (mut lo, mut hi) = (0.0f64, 40.0f64);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if libm::erfc(mid / std::f64::consts::SQRT_2) > per_line {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// The RMS of one record of length `t_s` about its own mean, for a stationary Gaussian process
+/// with one-sided spectrum `s` on the grid `n_hz` (trapezoidal weights `w_hz`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FiniteRecord {
+    /// E[σ̂], with E[σ̂²] = σ² − Var x̄ and Var(σ̂²) below ([`rms_of_gamma`]).
+    pub mean: f64,
+    /// Standard deviation of σ̂.
+    pub sd: f64,
+}
+
+/// Finite-record statistics of the RMS about the record's own mean, s² = (1/T)∫x² − x̄², for
+/// a stationary Gaussian process. With R(τ) = ∫S(n) cos 2πnτ dn and
+/// g(t) = (1/T)∫₀ᵀ R(t − u) du = (C(t) + C(T − t))/T, C(t) = ∫₀ᵗ R:
+/// Var x̄ = (1/T)∫₀ᵀ g, E s² = σ² − Var x̄,
+/// Var s² = (4/T)∫₀ᵀ (1 − τ/T) R² dτ + 2 (Var x̄)² − (4/T)∫₀ᵀ g² dt
+/// (the Isserlis expansion of the three terms). For T ≫ the correlation time these tend to
+/// σ² and (1/T)∫S² dn, the long-record form. τ is sampled at 8 points per period of the
+/// highest frequency that holds spectral energy.
+pub fn finite_record_rms(n_hz: &[f64], w_hz: &[f64], s: &[f64], t_s: f64) -> FiniteRecord {
+    let var: f64 = s.iter().zip(w_hz).map(|(a, w)| a * w).sum();
+    if !(var > 0.0 && t_s > 0.0) {
+        return FiniteRecord { mean: 0.0, sd: 0.0 };
+    }
+    // The grid points that carry the energy (the rest changes nothing at 1e-9).
+    let pts: Vec<(f64, f64)> = n_hz
+        .iter()
+        .zip(s.iter().zip(w_hz))
+        .map(|(n, (a, w))| (*n, a * w))
+        .filter(|(_, e)| *e > 1e-10 * var)
+        .collect();
+    let f_top = pts.iter().map(|p| p.0).fold(0.0, f64::max);
+    let nt = ((8.0 * t_s * f_top).ceil() as usize).clamp(1024, 400_000);
+    let h = t_s / nt as f64;
+    let r: Vec<f64> = (0..=nt)
+        .map(|k| {
+            let tau = k as f64 * h;
+            pts.iter()
+                .map(|(n, e)| e * (2.0 * PI * n * tau).cos())
+                .sum()
+        })
+        .collect();
+    // C(t) by the trapezoidal rule.
+    let mut c = vec![0.0; nt + 1];
+    for k in 1..=nt {
+        c[k] = c[k - 1] + 0.5 * h * (r[k - 1] + r[k]);
+    }
+    let trap = |f: &dyn Fn(usize) -> f64| {
+        (0..=nt)
+            .map(|k| f(k) * if k == 0 || k == nt { 0.5 } else { 1.0 })
+            .sum::<f64>()
+            * h
+    };
+    let g = |k: usize| (c[k] + c[nt - k]) / t_s;
+    let var_mean = (trap(&|k| g(k)) / t_s).clamp(0.0, var);
+    let a = 4.0 / t_s * trap(&|k| (1.0 - k as f64 * h / t_s) * r[k] * r[k]);
+    let cov = 4.0 / t_s * trap(&|k| g(k) * g(k));
+    let var_s2 = (a + 2.0 * var_mean * var_mean - cov).max(0.0);
+    rms_of_gamma(var - var_mean, var_s2)
+}
+
+/// Mean and standard deviation of √X for X ≥ 0 with mean `m` and variance `v`, X taken as a
+/// Gamma variable (a scaled χ², exact for a sum of squared Gaussians): shape k = m²/v,
+/// E√X = √(v/m) Γ(k + ½)/Γ(k), Var √X = m − (E√X)².
+pub fn rms_of_gamma(m: f64, v: f64) -> FiniteRecord {
+    if !(m > 0.0) {
+        return FiniteRecord { mean: 0.0, sd: 0.0 };
+    }
+    if !(v > 0.0) || m * m / v > 1e8 {
+        // Effectively no scatter.
+        return FiniteRecord {
+            mean: m.sqrt(),
+            sd: (v.max(0.0)).sqrt() / (2.0 * m.sqrt()),
+        };
+    }
+    let k = m * m / v;
+    let mean = (v / m).sqrt() * (libm::lgamma(k + 0.5) - libm::lgamma(k)).exp();
+    FiniteRecord {
+        mean,
+        sd: (m - mean * mean).max(0.0).sqrt(),
+    }
+}
+
 /// The two-sided 95 % quantile of Student's t with k − 1 degrees of freedom (k records).
 fn student_t95(k: usize) -> f64 {
     const T: [f64; 10] = [
@@ -396,13 +507,16 @@ pub fn verify(
     let fits = Fits::new(&case.model, top, 3);
     let model = &case.model;
     let m = model.modes.len();
-    let drop_s = 100.0;
     let total = (speeds.len() + vortex_speeds.len()) * seeds.len() + 1;
     let mut done = 0;
-    // Frequency domain over the band the records hold.
+    // Frequency domain over the whole band: the finite-record statistics below account for
+    // what a record of length T resolves (its mean removal takes out the lowest band).
     let mut fc = case.clone();
-    fc.analysis.frequency_min_hz = 0.5 / (record_s + drop_s);
+    fc.analysis.frequency_min_hz = fc.analysis.frequency_min_hz.min(0.05 / record_s);
     fc.analysis.frequency_max_hz = fc.analysis.frequency_max_hz.max(0.3 / dt_s);
+    // Per line: (index into `buffeting`, the standard error of the mean record RMS); the
+    // intervals are set once the number of judged lines is known (family-wise control).
+    let mut pending: Vec<(usize, f64)> = Vec::new();
     let mut buffeting = Vec::new();
     let mut spectra = Vec::new();
     for &u in speeds {
@@ -414,6 +528,15 @@ pub fn verify(
         if inwind.iter().any(|x| x.1 <= 0.0) {
             continue; // at or past flutter: no stationary buffeting
         }
+        // The start-up transient decays like e^(−t/τ) with τ = 1/(ζω) of the lightest-damped
+        // mode (total in-wind damping): 3τ are dropped (at least 100 s), which leaves the
+        // variance within e^(−6) ≈ 0.25 % of its stationary value.
+        let tau = inwind
+            .iter()
+            .map(|(f, z)| 1.0 / (z * 2.0 * PI * f))
+            .filter(|t| t.is_finite())
+            .fold(0.0, f64::max);
+        let drop_s = (3.0 * tau).max(100.0);
         let twist = vec![0.0; model.nodes.len()];
         let (g, b) = buffeting_at(&fc, u, &twist, &inwind, &SweepOptions::default());
         let no = case.analysis.output_nodes.len();
@@ -484,26 +607,33 @@ pub fn verify(
                     .copied()
                     .filter(|&i| share(i - 1) > 0.1 * total)
                     .collect();
-                // Sampling variance of one record's σ̂: Var(σ̂²)/(4σ²) with Var(σ̂²) = (1/T)∫S²dn.
+                // What one record of length T gives: the mean and the spread of its RMS about
+                // its own mean, from the spectrum (finite-record statistics, exact for a
+                // Gaussian process at any T against the correlation time).
                 let spec = &b.spectra[3 * k + d];
-                let s2: f64 = spec.iter().zip(&g.weight_hz).map(|(s, w)| s * s * w).sum();
-                let se = ((s2 / record_s).sqrt() / (2.0 * sf)) / (seeds.len() as f64).sqrt();
+                let fr = finite_record_rms(&g.n_hz, &g.weight_hz, spec, record_s);
+                let se = fr.sd / (seeds.len() as f64).sqrt();
                 let rec = td[3 * k + d].clone();
                 let mean = rec.iter().sum::<f64>() / rec.len().max(1) as f64;
-                let half = 1.96 * se;
+                if dominant_outside.is_empty() {
+                    pending.push((buffeting.len(), se));
+                }
                 buffeting.push(RmsCheck {
                     speed_m_s: u,
                     node: model.nodes[node].id,
                     dof: ["xi", "eta", "theta"][d],
                     frequency_domain: sf,
-                    interval: half,
+                    expected_record_rms: fr.mean,
+                    interval: f64::NAN,
+                    start_up_s: drop_s,
+                    decay_time_s: tau,
                     time_domain_mean: mean,
                     records: rec,
                     peak_factor_frequency_domain: st.peak_factor[0],
                     peak_factor_time_domain: pf[3 * k + d].iter().sum::<f64>()
                         / pf[3 * k + d].len().max(1) as f64,
                     outside_table: dominant_outside.clone(),
-                    pass: (mean - sf).abs() <= half || !dominant_outside.is_empty(),
+                    pass: !dominant_outside.is_empty(),
                 });
                 if k == 0 {
                     spectra.push(SpectrumOverlay {
@@ -521,6 +651,19 @@ pub fn verify(
                 }
             }
         }
+    }
+    // Family-wise control: with L judged lines, each interval is the two-sided Šidák quantile
+    // at 1 − (1 − 0.05)^(1/L), so that a verification whose records agree with the frequency
+    // domain fails by chance in at most one run in twenty, however many lines it has.
+    let z = sidak_z(FAMILY_ALPHA, pending.len());
+    for (i, se) in &pending {
+        let r = &mut buffeting[*i];
+        r.interval = z * se;
+        r.pass = (r.time_domain_mean - r.expected_record_rms).abs() <= r.interval;
+    }
+    for r in buffeting.iter_mut().filter(|r| !r.interval.is_finite()) {
+        // lines left out of the verdict (a dominant mode outside the measured table)
+        r.interval = z * 0.0;
     }
     // Flutter: the frequency-domain onset, then free decays from 0.9 to 1.1 of it.
     let grid: Vec<f64> = (1..=40).map(|i| 1.3 * top * i as f64 / 40.0).collect();
@@ -575,5 +718,120 @@ pub fn verify(
         spectra,
         flutter,
         vortex,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sidak_quantiles() {
+        // One line: the familiar 1.95996; 18 lines: per-line level 1 − 0.95^(1/18) = 0.00285.
+        assert!((sidak_z(0.05, 1) - 1.959964).abs() < 1e-5);
+        let z = sidak_z(0.05, 18);
+        let p = libm::erfc(z / std::f64::consts::SQRT_2);
+        assert!((p - (1.0 - 0.95f64.powf(1.0 / 18.0))).abs() < 1e-12);
+        assert!(z > 2.9 && z < 3.1, "{z}");
+    }
+
+    /// An Ornstein-Uhlenbeck process, R(τ) = σ² e^(−|τ|/θ), S(n) = 4σ²θ/(1 + (2πnθ)²), on a
+    /// fine grid.
+    fn ou(sigma: f64, theta: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        // Log-spaced grid to 20/θ with trapezoidal weights.
+        let n = 3000;
+        let (lo, hi) = (1e-6f64 / theta, 20.0 / theta);
+        let f: Vec<f64> = (0..n)
+            .map(|i| lo * (hi / lo).powf(i as f64 / (n - 1) as f64))
+            .collect();
+        let mut w = vec![0.0; n];
+        for i in 0..n {
+            let a = if i > 0 { f[i] - f[i - 1] } else { f[0] };
+            let b = if i + 1 < n { f[i + 1] - f[i] } else { 0.0 };
+            w[i] = 0.5 * (a + b);
+        }
+        let s = f
+            .iter()
+            .map(|n| 4.0 * sigma * sigma * theta / (1.0 + (2.0 * PI * n * theta).powi(2)))
+            .collect();
+        (f, w, s)
+    }
+
+    #[test]
+    fn finite_record_statistics_match_the_closed_forms_of_an_ou_process() {
+        let (sigma, theta) = (0.2f64, 500.0f64);
+        let (f, w, s) = ou(sigma, theta);
+        for t in [600.0f64, 6000.0] {
+            let r = finite_record_rms(&f, &w, &s, t);
+            // E s² = σ² − Var x̄, Var x̄ = (2σ²θ/T)(1 − (θ/T)(1 − e^(−T/θ))).
+            let a = t / theta;
+            let var_mean = 2.0 * sigma * sigma / a * (1.0 - (1.0 - (-a).exp()) / a);
+            let m = r.mean * r.mean + r.sd * r.sd;
+            // (σ² of the grid: the truncated 1/n² tail holds 0.5 % of it, all above 1/T.)
+            let var: f64 = s.iter().zip(&w).map(|(a, w)| a * w).sum();
+            assert!((m / (var - var_mean) - 1.0).abs() < 2e-3, "T = {t}: {m}");
+        }
+        // The long-record limit: sd → √((1/T)∫S²dn)/(2σ) = σ√(θ/T)/... for T ≫ θ.
+        let t = 200.0 * theta;
+        let r = finite_record_rms(&f, &w, &s, t);
+        let s2: f64 = s.iter().zip(&w).map(|(a, w)| a * a * w).sum();
+        let long = (s2 / t).sqrt() / (2.0 * sigma);
+        assert!((r.sd / long - 1.0).abs() < 0.03, "{} vs {long}", r.sd);
+        assert!((r.mean / sigma - 1.0).abs() < 0.01, "{}", r.mean);
+        // A record as long as the correlation time reads well below σ.
+        let short = finite_record_rms(&f, &w, &s, 500.0);
+        assert!(short.mean < 0.8 * sigma, "{}", short.mean);
+    }
+
+    #[test]
+    fn rms_of_gamma_is_exact_for_chi_square() {
+        // X = χ²_k / k (mean 1, variance 2/k): E√X = √(2/k) Γ((k+1)/2)/Γ(k/2).
+        for k in [1.0f64, 2.0, 5.0, 40.0] {
+            let r = rms_of_gamma(1.0, 2.0 / k);
+            let want =
+                (2.0 / k).sqrt() * (libm::lgamma((k + 1.0) / 2.0) - libm::lgamma(k / 2.0)).exp();
+            assert!((r.mean - want).abs() < 1e-12, "{k}");
+            assert!((r.sd * r.sd + r.mean * r.mean - 1.0).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn finite_record_rms_agrees_with_simulated_ou_records() {
+        // Monte Carlo: 400 AR(1) records of an OU process, T = 600 s, θ = 500 s.
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, StandardNormal};
+        let (sigma, theta, dt, t) = (1.0f64, 500.0f64, 1.0f64, 600.0f64);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let a = (-dt / theta).exp();
+        let b = sigma * (1.0 - a * a).sqrt();
+        let n = (t / dt) as usize;
+        let rms: Vec<f64> = (0..400)
+            .map(|_| {
+                let z0: f64 = StandardNormal.sample(&mut rng);
+                let mut x = sigma * z0;
+                let mut v = Vec::with_capacity(n);
+                for _ in 0..n {
+                    let e: f64 = StandardNormal.sample(&mut rng);
+                    x = a * x + b * e;
+                    v.push(x);
+                }
+                let m = v.iter().sum::<f64>() / n as f64;
+                (v.iter().map(|y| (y - m).powi(2)).sum::<f64>() / n as f64).sqrt()
+            })
+            .collect();
+        let mean = rms.iter().sum::<f64>() / rms.len() as f64;
+        let sd =
+            (rms.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / (rms.len() - 1) as f64).sqrt();
+        let (f, w, s) = ou(sigma, theta);
+        let r = finite_record_rms(&f, &w, &s, t);
+        // The long-record view would say mean σ = 1 and sd √(θ/T)·… ; the records say otherwise.
+        let se = sd / (rms.len() as f64).sqrt();
+        assert!(
+            (mean - r.mean).abs() < 4.0 * se + 0.01,
+            "{mean} vs {}",
+            r.mean
+        );
+        assert!((sd / r.sd - 1.0).abs() < 0.2, "{sd} vs {}", r.sd);
+        assert!(mean < 0.85, "{mean}");
     }
 }
