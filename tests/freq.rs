@@ -805,3 +805,42 @@ fn the_automatic_lower_frequency_limit_keeps_the_low_band() {
         "{w:?}"
     );
 }
+
+#[test]
+fn app_a_lumping_is_mesh_converged_and_nodal_lumping_is_not() {
+    // A 600 m deck, a torsion and a vertical mode (one half-wave), w-coherence length about
+    // U/(c n) ≈ 20/(8 × 0.4) ≈ 6 m against elements of 60 m (11 nodes) and 7.5 m (81 nodes).
+    let modes = [(0.4, 2, 1), (0.25, 1, 1)];
+    let d1 = tempfile::tempdir().unwrap();
+    let d2 = tempfile::tempdir().unwrap();
+    let coarse = deck_case(d1.path(), 11, 600.0, &modes, "", 1.0);
+    let fine = deck_case(d2.path(), 81, 600.0, &modes, "", 1.0);
+    let mut nodal = coarse.clone();
+    nodal.analysis.load_lumping = spanwind::structure::lumping::LoadLumping::Nodal;
+    let mut nodal_fine = fine.clone();
+    nodal_fine.analysis.load_lumping = spanwind::structure::lumping::LoadLumping::Nodal;
+    let u = 20.0;
+    let (a, f, n, nf) = (
+        rms_xi_eta_theta(&coarse, u),
+        rms_xi_eta_theta(&fine, u),
+        rms_xi_eta_theta(&nodal, u),
+        rms_xi_eta_theta(&nodal_fine, u),
+    );
+    for d in [1, 2] {
+        // App. A on the coarse mesh reproduces the fine mesh.
+        assert!((a[d] / f[d] - 1.0).abs() < 0.01, "DOF {d}: {} vs {}", a[d], f[d]);
+        // Nodal lumping over-correlates the long elements: high on the coarse mesh, and it
+        // converges to the same answer as the mesh is refined.
+        assert!(n[d] > 1.05 * f[d], "DOF {d}: nodal {} vs {}", n[d], f[d]);
+        assert!((nf[d] / f[d] - 1.0).abs() < (n[d] / f[d] - 1.0).abs() / 3.0, "DOF {d}");
+    }
+    // The switch in a case file.
+    let text = std::fs::read_to_string(d1.path().join("case.toml"))
+        .unwrap()
+        .replace("[analysis]", "[analysis]\nload_lumping = \"nodal\"");
+    let c = load_str(&text, &d1.path().join("case.toml")).unwrap();
+    assert_eq!(c.analysis.load_lumping, spanwind::structure::lumping::LoadLumping::Nodal);
+    let bad = text.replace("\"nodal\"", "\"lumped\"");
+    let e = load_str(&bad, &d1.path().join("case.toml")).unwrap_err();
+    assert!(e.to_string().contains("analysis.load_lumping"), "{e}");
+}

@@ -1323,6 +1323,14 @@ impl Ctx<'_> {
             output_nodes,
             averaging_time_s: t,
             static_twist: a.static_twist.unwrap_or(true),
+            load_lumping: match a.load_lumping.as_deref() {
+                None | Some("app_a") => crate::structure::lumping::LoadLumping::AppA,
+                Some("nodal") => crate::structure::lumping::LoadLumping::Nodal,
+                Some(other) => {
+                    pr.push(f, "analysis.load_lumping", format!("'{other}'; expected \"app_a\" (appendix A, the default) or \"nodal\""));
+                    crate::structure::lumping::LoadLumping::AppA
+                }
+            },
         }
     }
 }

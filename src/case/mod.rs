@@ -39,6 +39,9 @@ pub struct Analysis {
     /// attack, as most codes and published benchmarks do; the static response is still
     /// reported.
     pub static_twist: bool,
+    /// How the buffeting loads are lumped to the nodes: app. A (the thesis's default) or plain
+    /// nodal lumping.
+    pub load_lumping: crate::structure::lumping::LoadLumping,
 }
 
 /// A loaded and validated case.

@@ -289,4 +289,6 @@ pub struct AnalysisFile {
     pub output_nodes: Option<Vec<i64>>,
     pub averaging_time_s: Option<f64>,
     pub static_twist: Option<bool>,
+    /// "app_a" (default) or "nodal".
+    pub load_lumping: Option<String>,
 }

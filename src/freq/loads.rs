@@ -13,7 +13,7 @@ use super::pairs::{coherence_classes, dead_omega, live_prefix, EsduPair, Pair};
 use super::semisep::{lumped_uw_apply_line, uw_scratch_len, LineGeometry};
 use super::strided::{gemm, View, ViewMut};
 use crate::aero::StaticCoefficients;
-use crate::structure::lumping::{corrected_pair_correlation, j_self};
+use crate::structure::lumping::{corrected_pair_correlation, j_self, LoadLumping};
 use crate::structure::{MemberKind, Model};
 use crate::wind::{CoherenceModel, PointTurbulence, Site};
 use nalgebra::DMatrix;
@@ -56,6 +56,8 @@ struct Block {
 /// The load model of a case for one wind speed: nodes, their turbulence, coefficients and the
 /// precomputed pair geometry.
 pub struct LoadState<'a> {
+    /// How the distributed loads are lumped to the nodes.
+    pub lumping: LoadLumping,
     model: &'a Model,
     site: &'a Site,
     pub nodes: Vec<LoadNode>,
@@ -193,6 +195,19 @@ impl<'a> LoadState<'a> {
         twist_rad: &[f64],
         path: CoherencePath,
     ) -> Self {
+        Self::with_lumping(model, site, speed, twist_rad, path, LoadLumping::AppA)
+    }
+
+    /// [`LoadState::new`] with the load lumping `lumping` (app. A, or plain nodal lumping,
+    /// which takes the dense pair path everywhere).
+    pub fn with_lumping(
+        model: &'a Model,
+        site: &'a Site,
+        speed: f64,
+        twist_rad: &[f64],
+        path: CoherencePath,
+        lumping: LoadLumping,
+    ) -> Self {
         let frame = &model.frame;
         let mut nodes = Vec::new();
         let mut blocks = Vec::new();
@@ -206,6 +221,7 @@ impl<'a> LoadState<'a> {
                     && (p[frame.along_axis] - pts[0][frame.along_axis]).abs() < 1e-6
             });
             let qualifies = path == CoherencePath::Fast
+                && lumping == LoadLumping::AppA
                 && level
                 && m.kind != MemberKind::Cable
                 && matches!(site.coherence, CoherenceModel::Exponential { .. })
@@ -366,6 +382,7 @@ impl<'a> LoadState<'a> {
             })
             .collect();
         LoadState {
+            lumping,
             turb_index,
             unique_turb,
             model,
@@ -431,6 +448,13 @@ impl<'a> LoadState<'a> {
     /// The u, w and u-w coherences of a dense pair at ω with the load-lumping correction
     /// (Eq. 43-47, app. A: J_ii on the diagonal, Eq. A5 along one member).
     fn pair_coherence(&self, p: &Pair, omega: f64) -> [f64; 3] {
+        if self.lumping == LoadLumping::Nodal {
+            if p.a == p.b {
+                return [1.0; 3];
+            }
+            let (lu, lw) = p.ln_coherence(&self.site.coherence, omega);
+            return [lu.exp(), lw.exp(), (0.5 * (lu + lw)).exp()];
+        }
         if p.a == p.b {
             let (du, dw) = self.unit_decay(p.a, omega);
             let l = self.nodes[p.a].l;

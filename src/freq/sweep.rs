@@ -231,7 +231,14 @@ pub fn buffeting_at(
 ) -> (Grid, super::response::Buffeting) {
     let model = &case.model;
     let a = &case.analysis;
-    let loads = LoadState::new(model, &case.site, speed, twist, opt.path);
+    let loads = LoadState::with_lumping(
+        model,
+        &case.site,
+        speed,
+        twist,
+        opt.path,
+        case.analysis.load_lumping,
+    );
     let aero = Aeroelastic::new(model, &case.site, speed);
     let g = grid::build(
         a.frequency_min_hz,

@@ -1,5 +1,18 @@
 //! Correction for the load-lumping error due to imperfect spanwise correlation (appendix A).
 
+/// How the distributed buffeting loads are lumped to the nodes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum LoadLumping {
+    /// Appendix A: the node's load integrates the wind over its loaded length with the
+    /// coherence, J_ii (Eq. A4) on the diagonal and J_AB (Eq. A5) between nodes (the thesis).
+    #[default]
+    AppA,
+    /// Plain nodal lumping: the wind at the node, fully coherent over the node's loaded length
+    /// (J = 1). Mesh-dependent where elements are long against the coherence length; for
+    /// comparison with codes that lump this way.
+    Nodal,
+}
+
 /// J_ii = 2/(c l)² (c l − 1 + e^(−c l)) (Eq. A4): the reduction of a node's own load spectrum
 /// for the exponential correlation e^(−c|Δs|) over its interference length `l_m`; `c` in 1/m.
 pub fn j_self(c_per_m: f64, l_m: f64) -> f64 {
