@@ -395,3 +395,35 @@ fn semantic_problems_are_errors() {
     );
     assert_has(&e, "site.uw_cospectrum: \"kaimal\" on a uniform profile");
 }
+
+#[test]
+fn an_unnormalised_mass_normalised_claim_is_warned_about() {
+    let dir = tempfile::tempdir().unwrap();
+    // Unit-peak shapes on a 100 m deck of 10 t/m: modal masses of about 1e6 kg, not 1.
+    let t = CASE.replace("modal_mass = [MASSES]", "modal_mass = \"mass-normalised\"");
+    let c = case::load(&write_case(dir.path(), &t, &shapes_csv(1.0))).unwrap();
+    let w = case::warnings(&c);
+    assert!(
+        w.iter().any(|w| w.contains("taken as mass-normalised")),
+        "{w:?}"
+    );
+    // Shapes that are mass-normalised (scaled by 1/√M) raise nothing.
+    let from = CASE.replace("modal_mass = [MASSES]", "modal_mass = \"from-members\"");
+    let m = case::load(&write_case(dir.path(), &from, &shapes_csv(1.0))).unwrap();
+    let mut csv = String::from("node,x,y,z,mode1_uz,mode1_rx,mode2_uz,mode2_rx\n");
+    for (k, id) in [1, 2, 3].iter().enumerate() {
+        let x = [0.0, 50.0, 100.0][k];
+        let row = |j: usize| {
+            (
+                -m.model.modes.shapes[(3 * k + 1, j)],
+                m.model.modes.shapes[(3 * k + 2, j)],
+            )
+        };
+        let (a, b) = row(0);
+        let (c2, d) = row(1);
+        csv += &format!("{id},{x},0,20,{a},{b},{c2},{d}\n");
+    }
+    let ok = case::load(&write_case(dir.path(), &t, &csv)).unwrap();
+    let w = case::warnings(&ok);
+    assert!(!w.iter().any(|w| w.contains("mass-normalised")), "{w:?}");
+}

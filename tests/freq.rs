@@ -828,18 +828,29 @@ fn app_a_lumping_is_mesh_converged_and_nodal_lumping_is_not() {
     );
     for d in [1, 2] {
         // App. A on the coarse mesh reproduces the fine mesh.
-        assert!((a[d] / f[d] - 1.0).abs() < 0.01, "DOF {d}: {} vs {}", a[d], f[d]);
+        assert!(
+            (a[d] / f[d] - 1.0).abs() < 0.01,
+            "DOF {d}: {} vs {}",
+            a[d],
+            f[d]
+        );
         // Nodal lumping over-correlates the long elements: high on the coarse mesh, and it
         // converges to the same answer as the mesh is refined.
         assert!(n[d] > 1.05 * f[d], "DOF {d}: nodal {} vs {}", n[d], f[d]);
-        assert!((nf[d] / f[d] - 1.0).abs() < (n[d] / f[d] - 1.0).abs() / 3.0, "DOF {d}");
+        assert!(
+            (nf[d] / f[d] - 1.0).abs() < (n[d] / f[d] - 1.0).abs() / 3.0,
+            "DOF {d}"
+        );
     }
     // The switch in a case file.
     let text = std::fs::read_to_string(d1.path().join("case.toml"))
         .unwrap()
         .replace("[analysis]", "[analysis]\nload_lumping = \"nodal\"");
     let c = load_str(&text, &d1.path().join("case.toml")).unwrap();
-    assert_eq!(c.analysis.load_lumping, spanwind::structure::lumping::LoadLumping::Nodal);
+    assert_eq!(
+        c.analysis.load_lumping,
+        spanwind::structure::lumping::LoadLumping::Nodal
+    );
     let bad = text.replace("\"nodal\"", "\"lumped\"");
     let e = load_str(&bad, &d1.path().join("case.toml")).unwrap_err();
     assert!(e.to_string().contains("analysis.load_lumping"), "{e}");

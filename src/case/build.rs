@@ -1327,7 +1327,13 @@ impl Ctx<'_> {
                 None | Some("app_a") => crate::structure::lumping::LoadLumping::AppA,
                 Some("nodal") => crate::structure::lumping::LoadLumping::Nodal,
                 Some(other) => {
-                    pr.push(f, "analysis.load_lumping", format!("'{other}'; expected \"app_a\" (appendix A, the default) or \"nodal\""));
+                    pr.push(
+                        f,
+                        "analysis.load_lumping",
+                        format!(
+                            "'{other}'; expected \"app_a\" (appendix A, the default) or \"nodal\""
+                        ),
+                    );
                     crate::structure::lumping::LoadLumping::AppA
                 }
             },

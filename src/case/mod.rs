@@ -86,6 +86,26 @@ pub fn warnings(case: &Case) -> Vec<String> {
             ));
         }
     }
+    // Shapes said to be mass-normalised (unit modal masses) whose modal mass with the
+    // members' own masses is orders of magnitude off.
+    let modes = &case.model.modes;
+    let have_masses = case.model.members.iter().all(|m| m.mass_kg_m.is_some());
+    if have_masses && !modes.is_empty() && modes.modal_masses_as_read.iter().all(|m| *m == 1.0) {
+        let w = crate::structure::modes::member_mass_weights(
+            &case.model.members,
+            case.model.nodes.len(),
+        );
+        for j in 0..modes.len() {
+            let col: Vec<f64> = modes.shapes.column(j).iter().copied().collect();
+            let mm = crate::structure::modes::modal_mass(&col, &w);
+            if mm > 0.0 && !(1e-2..=1e2).contains(&mm) {
+                out.push(format!(
+                    "{file}: modes.modal_mass: mode {} is taken as mass-normalised (unit modal mass), but with the members' mass_kg_m and inertia_kg_m2_m its modal mass is {mm:.3e}; are the shapes normalised another way (give modal_mass = \"from-members\" or the masses)?",
+                    j + 1
+                ));
+            }
+        }
+    }
     let frame = &case.model.frame;
     for m in &case.model.members {
         // Deck members at more than 30° from the normal to the wind: the strip loads of Eq. 25

@@ -32,6 +32,10 @@ pub struct RunArgs {
     /// Divide every frequency spacing by this factor (2 halves them: a convergence check).
     #[arg(long, default_value_t = 1.0)]
     grid_refine: f64,
+    /// Refuse a sweep that needs more memory than this, GiB (estimated before allocating:
+    /// the N × N coherence matrices of N loaded nodes, the kept spectra).
+    #[arg(long, default_value_t = 8.0)]
+    max_memory: f64,
 }
 
 pub fn run(a: RunArgs) -> Result<(), CliError> {
@@ -46,6 +50,25 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
         return Err(CliError::Input(format!(
             "--grid-refine: {} is out of range; expected a factor from 1 to 16",
             a.grid_refine
+        )));
+    }
+    if !(a.max_memory.is_finite() && a.max_memory > 0.0) {
+        return Err(CliError::Input(format!(
+            "--max-memory: {}; expected a positive size in GiB",
+            a.max_memory
+        )));
+    }
+    let need = spanwind::freq::sweep::memory_estimate_bytes(&c, a.grid_refine);
+    let gib = (1u64 << 30) as f64;
+    if need as f64 > a.max_memory * gib {
+        return Err(CliError::Input(format!(
+            "{}: the sweep needs about {:.2} GiB ({} loaded nodes, {} speeds, the frequency grid × --grid-refine {}), above --max-memory {} GiB; expected fewer nodes or speeds, coarser frequency steps, or a larger --max-memory",
+            a.case.display(),
+            need as f64 / gib,
+            c.model.members.iter().map(|m| m.nodes.len()).sum::<usize>(),
+            c.analysis.wind_speeds_m_s.len(),
+            a.grid_refine,
+            a.max_memory
         )));
     }
     std::fs::create_dir_all(&a.out).map_err(|e| {

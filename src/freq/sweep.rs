@@ -275,6 +275,31 @@ pub fn static_twist(case: &Case, speed: f64) -> Vec<f64> {
     twist_of(case, x.as_ref())
 }
 
+/// Memory a sweep of `case` needs at most, bytes: the three N × N coherence matrices of the
+/// dense pairs (N loaded nodes), the node-major load layout (4 rows of padded modes per node,
+/// twice), the kept response spectra (speeds × grid points × output DOFs) and the p-k state
+/// matrices, with a margin of 25 %.
+pub fn memory_estimate_bytes(case: &Case, grid_refine: f64) -> u64 {
+    let n: f64 = case
+        .model
+        .members
+        .iter()
+        .map(|m| m.nodes.len() as f64)
+        .sum();
+    let m = case.model.modes.len() as f64;
+    let mp = (m / 4.0).ceil() * 4.0;
+    let a = &case.analysis;
+    let background = (a.frequency_max_hz - a.frequency_min_hz) / a.frequency_step_hz;
+    let resonant = m * 0.6 / (a.resonance_step_hz.min(1.0)).max(1e-9) * a.frequency_max_hz.min(1.0);
+    let grid = (background + resonant.min(1e7)) * grid_refine;
+    let outputs = 3.0 * a.output_nodes.len() as f64;
+    let bytes = 3.0 * 8.0 * n * n
+        + 2.0 * 4.0 * mp * n * 8.0
+        + a.wind_speeds_m_s.len() as f64 * grid * outputs * 8.0
+        + 4.0 * (2.0 * m) * (2.0 * m) * 16.0;
+    (1.25 * bytes).min(u64::MAX as f64) as u64
+}
+
 /// Runs the whole sweep of a case.
 pub fn run(case: &Case, opt: &SweepOptions, mut progress: impl FnMut(&str, usize, usize)) -> Sweep {
     let model = &case.model;
