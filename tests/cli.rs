@@ -744,3 +744,58 @@ fn size_guards_refuse_before_allocating() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--seeds: 1 is out of range"));
 }
+
+#[test]
+fn runs_with_nothing_to_plot_succeed_and_skip_the_charts() {
+    let dir = tempfile::tempdir().unwrap();
+    // Every speed above the flat plate's flutter speed (75.5 m/s): no buffeting to chart.
+    std::fs::copy(
+        "data/flat-plate/section.csv",
+        dir.path().join("section.csv"),
+    )
+    .unwrap();
+    let text = std::fs::read_to_string("data/flat-plate/case.toml")
+        .unwrap()
+        .replace("wind_speeds = \"10:90:5\"", "wind_speeds = \"80:90:5\"");
+    let case = dir.path().join("case.toml");
+    std::fs::write(&case, text).unwrap();
+    let out = dir.path().join("out");
+    let o = spanwind(&[
+        "run",
+        case.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(err.contains("chart skipped"), "{err}");
+    assert!(out.join("summary.json").exists() && !out.join("INCOMPLETE").exists());
+    assert!(!out.join("rms_vs_speed.png").exists());
+    // A section model at one speed.
+    let one = dir.path().join("one.toml");
+    let sec = std::fs::read_to_string("data/karkinen-section/section.toml").unwrap();
+    let sec: String = sec
+        .lines()
+        .map(|l| {
+            if l.starts_with("speeds_m_s") {
+                "speeds_m_s = [10.0]"
+            } else {
+                l
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    std::fs::write(&one, sec).unwrap();
+    let o = spanwind(&[
+        "viv",
+        one.to_str().unwrap(),
+        "--out",
+        dir.path().join("v").to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}

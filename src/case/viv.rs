@@ -344,24 +344,38 @@ pub fn load_section(path: &Path) -> Result<SectionCase, CaseError> {
             );
         }
     }
-    for (name, v, slot) in [
-        ("width_m", sf.width_m, &mut m.width_m),
-        ("mass_kg_m", sf.mass_kg_m, &mut m.mass_kg_m),
+    // Plausible ranges: a section model in a tunnel or a bridge deck's full-scale section.
+    for (name, v, slot, lo, hi, unit) in [
+        ("width_m", sf.width_m, &mut m.width_m, 0.01, 100.0, "m"),
+        (
+            "mass_kg_m",
+            sf.mass_kg_m,
+            &mut m.mass_kg_m,
+            0.01,
+            1e6,
+            "kg/m",
+        ),
         (
             "inertia_kg_m2_m",
             sf.inertia_kg_m2_m,
             &mut m.inertia_kg_m2_m,
+            1e-6,
+            1e10,
+            "kg m²/m",
         ),
-        ("length_m", sf.length_m, &mut m.length_m),
+        ("length_m", sf.length_m, &mut m.length_m, 0.01, 1e4, "m"),
         (
             "air_density_kg_m3",
             sf.air_density_kg_m3,
             &mut m.air_density,
+            0.5,
+            2.0,
+            "kg/m³",
         ),
-        ("record_s", sf.record_s, &mut m.record_s),
+        ("record_s", sf.record_s, &mut m.record_s, 1.0, 1e6, "s"),
     ] {
         if let Some(v) = v {
-            pr.positive(path, &format!("section.{name}"), v, "");
+            pr.range(path, &format!("section.{name}"), v, lo, hi, unit);
             *slot = v;
         }
     }
@@ -380,10 +394,10 @@ pub fn load_section(path: &Path) -> Result<SectionCase, CaseError> {
             "frequency_hz",
             &sf.frequency_hz,
             &mut m.frequency_hz,
-            1e-9,
-            1e4,
+            1e-3,
+            200.0,
         ),
-        ("damping", &sf.damping, &mut m.damping, 1e-9, 0.999),
+        ("damping", &sf.damping, &mut m.damping, 1e-6, 0.5),
     ] {
         if let Some(v) = v {
             if v.len() != 2 || v.iter().any(|x| !(x.is_finite() && *x >= lo && *x <= hi)) {
@@ -417,11 +431,19 @@ pub fn load_section(path: &Path) -> Result<SectionCase, CaseError> {
             vec![]
         }),
     };
-    if speeds.is_empty() || speeds.iter().any(|u| !(u.is_finite() && *u > 0.0)) {
+    if speeds.is_empty()
+        || speeds.len() > 100_000
+        || speeds
+            .iter()
+            .any(|u| !(u.is_finite() && *u > 0.0 && *u <= 300.0))
+    {
         pr.push(
             path,
             "speeds_m_s",
-            "expected one or more positive flow speeds in m/s",
+            format!(
+                "{} speeds; expected 1 to 100 000 flow speeds above 0 and at most 300 m/s",
+                speeds.len()
+            ),
         );
     }
     pr.finish(SectionCase {

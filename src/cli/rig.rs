@@ -157,11 +157,22 @@ pub fn load_rig(
     }
     let mut rig = Rig::karkinen();
     let o = &f.rig;
+    // Plausible ranges of a wind-tunnel section model.
     let pos = |name: &str, v: f64| {
-        if v.is_finite() && v > 0.0 {
+        let (lo, hi, unit) = match name {
+            "length_m" | "width_m" => (0.01, 20.0, "m"),
+            "mass_kg_m" => (0.01, 1e5, "kg/m"),
+            "inertia_kg_m2_m" => (1e-6, 1e6, "kg m²/m"),
+            "frequency_hz" => (0.01, 200.0, "Hz"),
+            "trigger_lift_m" => (1e-6, 1.0, "m"),
+            _ => (f64::MIN_POSITIVE, f64::MAX, ""),
+        };
+        if v.is_finite() && v >= lo && v <= hi {
             Ok(v)
         } else {
-            Err(at(format!("rig.{name}: {v}; expected a positive number")))
+            Err(at(format!(
+                "rig.{name}: {v:e} is out of range; expected {lo} to {hi} {unit}"
+            )))
         }
     };
     if let Some(v) = o.length_m {
