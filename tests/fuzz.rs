@@ -238,7 +238,9 @@ fn mutated_cases_tables_and_flags_never_panic_hang_or_print_nan() {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let root = tempfile::tempdir().unwrap();
     // (folder, case file, commands): the commands that stay fast on the folder's case.
-    let cases: [(&str, &str, &[&str]); 6] = [
+    let cases: [(&str, &str, &[&str]); 8] = [
+        ("karkinen-rig", "rig.toml", &["rig"]),
+        ("box-girder-section", "rig.toml", &["rig"]),
         ("flat-plate", "case.toml", &["check", "flutter", "run"]),
         ("typical-section", "case.toml", &["check", "flutter", "run"]),
         ("suspension-12-modes", "case.toml", &["check"]),
@@ -375,6 +377,12 @@ fn mutated_cases_tables_and_flags_never_panic_hang_or_print_nan() {
             "flutter" => args.extend(["--pk-only".to_string(), "--json".to_string()]),
             "viv" => args.push("--json".to_string()),
             "run" => args.extend(["--out".to_string(), dir.join("out").display().to_string()]),
+            "rig" => args.extend(
+                ["--speeds", "10", "--repeats", "1", "--record", "1", "--out"]
+                    .iter()
+                    .map(|s| s.to_string())
+                    .chain([dir.join("out").display().to_string()]),
+            ),
             _ => {}
         }
         let mut o = run(&args, limit);
