@@ -126,6 +126,7 @@ pub fn run(a: IdentifyArgs) -> Result<(), CliError> {
         return Err(CliError::Input("no record could be identified".into()));
     }
     let io = |e: spanwind::report::ReportError| CliError::Input(e.to_string());
+    spanwind::report::begin_output(&a.dir, "spanwind identify").map_err(io)?;
     // Every record.
     let mut csv = String::from("speed_m_s,seed,simulator,method,vr_heave,vr_torsion");
     for n in NAMES {
@@ -382,6 +383,7 @@ pub fn run(a: IdentifyArgs) -> Result<(), CliError> {
         )
         .map_err(io)?;
     }
+    spanwind::report::finish_output(&a.dir).map_err(io)?;
     super::print_stdout(&table);
     Ok(())
 }

@@ -358,6 +358,8 @@ pub fn run(a: RigArgs) -> Result<(), CliError> {
             a.out.display()
         ))
     })?;
+    spanwind::report::begin_output(&a.out, "spanwind rig")
+        .map_err(|e| CliError::Input(e.to_string()))?;
     let sim = match a.simulator {
         Sim::Rapier => Simulator::Rapier,
         Sim::StateSpace => Simulator::StateSpace,
@@ -388,6 +390,7 @@ pub fn run(a: RigArgs) -> Result<(), CliError> {
     for u in skipped {
         eprintln!("warning: {u} m/s is at or beyond flutter of the rig: no free decay, no record");
     }
+    spanwind::report::finish_output(&a.out).map_err(|e| CliError::Input(e.to_string()))?;
     say!("records in {}", a.out.display());
     Ok(())
 }

@@ -130,6 +130,7 @@ pub fn run(a: VivArgs) -> Result<(), CliError> {
             ))
         })?;
         let io = |e: spanwind::report::ReportError| CliError::Input(e.to_string());
+        spanwind::report::begin_output(out, "spanwind viv").map_err(io)?;
         write_atomic(&out.join("viv.json"), json_text.as_bytes()).map_err(io)?;
         write_atomic(&out.join("viv.csv"), csv.as_bytes()).map_err(io)?;
         let u: Vec<f64> = pts.iter().map(|p| p.speed_m_s).collect();
@@ -228,6 +229,7 @@ pub fn run(a: VivArgs) -> Result<(), CliError> {
             },
         )
         .map_err(io)?;
+        spanwind::report::finish_output(out).map_err(io)?;
     }
     Ok(())
 }
