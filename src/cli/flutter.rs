@@ -38,12 +38,7 @@ pub struct FlutterArgs {
 
 pub fn run(a: FlutterArgs) -> Result<(), CliError> {
     let c = super::load_with_speeds(&a.case)?;
-    if !(a.pk_step.is_finite() && (1e-3..=10.0).contains(&a.pk_step)) {
-        return Err(CliError::Input(format!(
-            "--pk-step: {} is out of range; expected a step of 0.001 to 10 m/s",
-            a.pk_step
-        )));
-    }
+    super::flag_range("pk-step", a.pk_step, 1e-3, 10.0, "m/s")?;
     let opt = SweepOptions {
         pk_step_m_s: a.pk_step,
         spectral_peak: !a.pk_only,

@@ -49,24 +49,16 @@ pub enum M {
 }
 
 pub fn run(a: IdentifyArgs) -> Result<(), CliError> {
-    if !(a.shift.is_finite() && (0.0..=600.0).contains(&a.shift)) {
-        return Err(CliError::Input(format!(
-            "--shift: {} is out of range; expected 0 to 600 s past the trigger",
-            a.shift
-        )));
-    }
-    if !(1..=1000).contains(&a.decimate) {
-        return Err(CliError::Input(format!(
-            "--decimate: {} is out of range; expected 1 to 1000 samples per block",
-            a.decimate
-        )));
-    }
+    super::flag_range("shift", a.shift, 0.0, 600.0, "s past the trigger")?;
+    super::flag_range(
+        "decimate",
+        a.decimate as f64,
+        1.0,
+        1000.0,
+        "samples per block",
+    )?;
     if let Some(n) = a.samples {
-        if !(16..=100_000_000).contains(&n) {
-            return Err(CliError::Input(format!(
-                "--samples: {n} is out of range; expected 16 to 1e8 samples"
-            )));
-        }
+        super::flag_range("samples", n as f64, 16.0, 1e8, "samples")?;
     }
     let band = match &a.band {
         None => None,

@@ -143,6 +143,19 @@ pub fn print_stdout(text: &str) {
     }
 }
 
+/// A flag's value against its plausible range [lo, hi]:
+/// `--flag: value is out of range; expected LO to HI what`.
+pub fn flag_range(flag: &str, value: f64, lo: f64, hi: f64, what: &str) -> Result<(), CliError> {
+    if value.is_finite() && value >= lo && value <= hi {
+        Ok(())
+    } else {
+        Err(CliError::Input(format!(
+            "--{flag}: {} is out of range; expected {lo} to {hi} {what}",
+            spanwind::case::problems::fmt_value(value)
+        )))
+    }
+}
+
 /// Loads a case that must have wind speeds to sweep (`run`, `flutter`).
 pub fn load_with_speeds(path: &std::path::Path) -> Result<spanwind::case::Case, CliError> {
     let c = spanwind::case::load(path)?;

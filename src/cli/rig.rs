@@ -321,18 +321,14 @@ pub fn run(a: RigArgs) -> Result<(), CliError> {
                 a.speeds
             ))
         })?;
-    if !(a.record.is_finite() && a.record >= 0.1 && a.record <= 600.0) {
-        return Err(CliError::Input(format!(
-            "--record: {} is out of range; expected a record of 0.1 to 600 s",
-            a.record
-        )));
-    }
-    if !(1..=1000).contains(&a.repeats) {
-        return Err(CliError::Input(format!(
-            "--repeats: {} is out of range; expected 1 to 1000 releases per speed",
-            a.repeats
-        )));
-    }
+    super::flag_range("record", a.record, 0.1, 600.0, "s")?;
+    super::flag_range(
+        "repeats",
+        a.repeats as f64,
+        1.0,
+        1000.0,
+        "releases per speed",
+    )?;
     if speeds.len() > 1000 || speeds.iter().any(|u| *u > 300.0) {
         return Err(CliError::Input(format!(
             "--speeds: '{}' gives {} speeds up to {} m/s; expected at most 1000 speeds of 0 to 300 m/s",

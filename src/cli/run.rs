@@ -52,12 +52,7 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
             a.grid_refine
         )));
     }
-    if !(a.max_memory.is_finite() && a.max_memory > 0.0) {
-        return Err(CliError::Input(format!(
-            "--max-memory: {}; expected a positive size in GiB",
-            a.max_memory
-        )));
-    }
+    super::flag_range("max-memory", a.max_memory, 1e-3, 1e4, "GiB")?;
     let need = spanwind::freq::sweep::memory_estimate_bytes(&c, a.grid_refine);
     let gib = (1u64 << 30) as f64;
     if need as f64 > a.max_memory * gib {

@@ -85,18 +85,8 @@ pub fn run(a: SynthArgs) -> Result<i32, CliError> {
             SynthPath::Auto
         },
     };
-    if !(a.max_memory.is_finite() && a.max_memory > 0.0) {
-        return Err(CliError::Input(format!(
-            "--max-memory: {}; expected a positive size in GiB",
-            a.max_memory
-        )));
-    }
-    if !(1..=1000).contains(&a.ensemble) {
-        return Err(CliError::Input(format!(
-            "--ensemble: {}; expected 1 to 1000 records",
-            a.ensemble
-        )));
-    }
+    super::flag_range("max-memory", a.max_memory, 1e-3, 1e4, "GiB")?;
+    super::flag_range("ensemble", a.ensemble as f64, 1.0, 1000.0, "records")?;
     let max_bytes = (a.max_memory * 1024.0 * 1024.0 * 1024.0).min(u64::MAX as f64) as u64;
     let mut bar = Progress::new();
     let f = synthesize_within(&c.model, &c.site, a.speed, &opt, max_bytes, |i, n| {

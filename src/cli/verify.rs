@@ -128,18 +128,14 @@ pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
             a.case.display()
         )));
     }
-    if !(2..=1000).contains(&a.seeds) {
-        return Err(CliError::Input(format!(
-            "--seeds: {} is out of range; expected 2 to 1000 records per speed (the sampling interval needs at least two)",
-            a.seeds
-        )));
-    }
-    if !(a.dt.is_finite() && a.dt >= 1e-3 && a.dt <= 10.0) {
-        return Err(CliError::Input(format!(
-            "--dt: {} is out of range; expected a time step of 0.001 to 10 s",
-            a.dt
-        )));
-    }
+    super::flag_range(
+        "seeds",
+        a.seeds as f64,
+        2.0,
+        1000.0,
+        "records per speed (the sampling interval needs at least two)",
+    )?;
+    super::flag_range("dt", a.dt, 1e-3, 10.0, "s")?;
     if !(a.record.is_finite() && a.record >= 20.0 * a.dt && a.record <= 1e6) {
         return Err(CliError::Input(format!(
             "--record: {} is out of range; expected a record of 20 time steps ({} s) to 1e6 s",
@@ -157,12 +153,7 @@ pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
     let need =
         spanwind::time::synth::memory_estimate_bytes(n_points, (a.record * 1.2 / a.dt) as usize);
     let limit = (a.max_memory * (1u64 << 30) as f64) as u64;
-    if !(a.max_memory.is_finite() && a.max_memory > 0.0) {
-        return Err(CliError::Input(format!(
-            "--max-memory: {}; expected a positive size in GiB",
-            a.max_memory
-        )));
-    }
+    super::flag_range("max-memory", a.max_memory, 1e-3, 1e4, "GiB")?;
     if need > limit {
         return Err(CliError::Input(format!(
             "--record/--dt: one record of {n_points} points × {:.0} steps needs about {:.2} GiB, above --max-memory {} GiB; expected a shorter record, a larger --dt or a larger --max-memory",
