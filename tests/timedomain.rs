@@ -148,3 +148,120 @@ fn time_domain_buffeting_rms_lies_in_the_sampling_interval_of_the_frequency_doma
         );
     }
 }
+
+/// A level 600 m deck of `n` nodes (uniform mesh) with a vertical and a torsion mode (one
+/// half-wave each) at 0.25 and 0.4 Hz, exponential coherence, quasi-steady derivatives.
+fn level_deck(dir: &std::path::Path, n: usize, lumping: &str) -> spanwind::case::Case {
+    use std::f64::consts::PI;
+    let mut csv = String::from("node,x,y,z,mode1_eta,mode1_theta,mode2_eta,mode2_theta\n");
+    for k in 0..n {
+        let x = 600.0 * k as f64 / (n - 1) as f64;
+        let s = (PI * x / 600.0).sin();
+        csv += &format!("{},{x},0,40,{s},0,0,{}\n", k + 1, 0.05 * s);
+    }
+    std::fs::write(dir.join("deck.csv"), csv).unwrap();
+    let text = format!(
+        r#"title = "level deck"
+[site]
+latitude_deg = 60.0
+reference_height_m = 40.0
+wind_along = "y"
+uw_cospectrum = "none"
+[site.turbulence]
+model = "von_karman"
+iu = 0.12
+iw = 0.08
+xlu_m = 150.0
+xlw_m = 15.0
+[site.coherence]
+model = "exponential"
+cu = [0.0, 10.0, 10.0]
+cw = [0.0, 8.0, 8.0]
+[nodes]
+file = "deck.csv"
+[[members]]
+kind = "deck"
+node_range = [1, {n}]
+width_m = 20.0
+mass_kg_m = 12000.0
+inertia_kg_m2_m = 6.0e5
+[members.coefficients]
+cd = 0.08
+dcl = 4.5
+dcm = 1.1
+[modes]
+shapes = "deck.csv"
+node_column = "node"
+column = "mode{{mode}}_{{dof}}"
+xi = "0"
+eta = "eta"
+theta = "theta"
+frequencies_hz = [0.25, 0.4]
+damping_ratio = 0.005
+modal_mass = "from-members"
+[analysis]
+wind_speeds_m_s = [20.0]
+frequency_max_hz = 2.0
+output_nodes = [{}]
+load_lumping = "{lumping}"
+static_twist = false
+"#,
+        n / 2 + 1
+    );
+    let p = dir.join("case.toml");
+    std::fs::write(&p, text).unwrap();
+    load(&p).unwrap()
+}
+
+#[test]
+fn time_domain_loads_follow_the_case_lumping_on_long_elements() {
+    use spanwind::time::verify::{verify, VerifyPlan};
+    // 11 nodes: 60 m elements against a w-coherence length of about 20/(8 × 0.4) ≈ 6 m.
+    let plan = VerifyPlan {
+        buffeting_speeds: vec![20.0],
+        flutter: false,
+        vortex: false,
+        vortex_speeds: None,
+        seeds: (1..=8).collect(),
+        record_s: 600.0,
+        dt_s: 0.1,
+        vortex_record_s: 600.0,
+    };
+    let d = tempfile::tempdir().unwrap();
+    let app_a = level_deck(d.path(), 11, "app_a");
+    let va = verify(&app_a, &plan, |_, _| ());
+    let d2 = tempfile::tempdir().unwrap();
+    let nodal = level_deck(d2.path(), 11, "nodal");
+    let vn = verify(&nodal, &plan, |_, _| ());
+    for (a, n) in va.buffeting.iter().zip(&vn.buffeting) {
+        if a.frequency_domain <= 0.0 || a.dof == "xi" {
+            continue;
+        }
+        eprintln!(
+            "{}: app. A freq {:.4e} time {:.4e} ± {:.2e}; nodal freq {:.4e} time {:.4e} ± {:.2e}",
+            a.dof,
+            a.expected_record_rms,
+            a.time_domain_mean,
+            a.interval,
+            n.expected_record_rms,
+            n.time_domain_mean,
+            n.interval
+        );
+        // Each lumping agrees with itself across the two domains.
+        assert!(a.pass, "app. A {}: {a:?}", a.dof);
+        assert!(n.pass, "nodal {}: {n:?}", n.dof);
+    }
+    // And the two lumpings differ measurably in torsion here: nodal time-domain loads against
+    // the app. A frequency domain (the old mismatch) would not pass.
+    let theta = |v: &spanwind::time::verify::Verification| {
+        v.buffeting.iter().find(|r| r.dof == "theta").cloned().unwrap()
+    };
+    let (a, n) = (theta(&va), theta(&vn));
+    assert!(
+        (n.time_domain_mean - a.expected_record_rms).abs() > a.interval,
+        "nodal {} vs app. A {} ± {}",
+        n.time_domain_mean,
+        a.expected_record_rms,
+        a.interval
+    );
+}

@@ -40,7 +40,7 @@ fn filter(x: &[f64], dt: f64, b: f64, u: f64, theta: &dyn Fn(f64) -> Complex64) 
 }
 
 /// Modal buffeting loads Q_i(t) (N or N m per unit modal mass, mass-normalised modes) from the
-/// field: f_a = (q̄Bl/Ū)_a [Θ_Hu 2C_H u + Θ_Hw C_H' w, Θ_Vu 2C_V u + Θ_Vw C_V' w,
+/// field (at the nodes, or at sub-points that share a node's loaded length l): f_a = (q̄Bl/Ū)_a [Θ_Hu 2C_H u + Θ_Hw C_H' w, Θ_Vu 2C_V u + Θ_Vw C_V' w,
 /// B(Θ_Mu 2C_M u + Θ_Mw C_M' w)] (Eq. 24-25) plus the mean load q̄Bl [C_H, C_V, B C_M];
 /// pylons and cables carry drag only (thesis §5.1).
 pub fn modal_loads(model: &Model, site: &Site, field: &Field) -> Vec<Vec<f64>> {
@@ -48,12 +48,16 @@ pub fn modal_loads(model: &Model, site: &Site, field: &Field) -> Vec<Vec<f64>> {
     let steps = field.u.first().map_or(0, |r| r.len());
     let mut q = vec![vec![0.0; steps]; m];
     for (k, p) in field.points.iter().enumerate() {
-        // Every member the node belongs to loads it with its own section (usually one).
-        for mem in &model.members {
+        // Every member the node belongs to loads it with its own section (usually one); a
+        // sub-point of one member's loaded length (app. A in time) loads that member's share.
+        for (mi, mem) in model.members.iter().enumerate() {
+            if p.member.is_some_and(|m| m != mi) {
+                continue;
+            }
             let Some(pos) = mem.nodes.iter().position(|n| *n == p.node) else {
                 continue;
             };
-            let l = mem.interference_m[pos];
+            let l = mem.interference_m[pos] * p.share;
             let b = mem.aero.width_m;
             let ubar = p.turbulence.mean_speed;
             let g = mem.aero.coefficients.global();

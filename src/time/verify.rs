@@ -10,7 +10,10 @@ use super::buffeting::simulate;
 use super::integrator::Discrete;
 use super::statespace::{state_matrix, Fits};
 use super::stats::{moments, welch_cross};
-use super::synth::{synthesize, SynthOptions, SynthPath};
+use super::synth::{
+    lumped_points, synthesize, synthesize_points, SynthOptions, SynthPath, DEFAULT_MAX_MEMORY_BYTES,
+};
+use crate::structure::lumping::LoadLumping;
 use super::vortex::{simulate as simulate_vortex, VortexOptions, VortexStart};
 use crate::case::Case;
 use crate::freq::flutter::pk_sweep;
@@ -551,7 +554,26 @@ pub fn verify(
                 seed: s,
                 path: SynthPath::Auto,
             };
-            if let Ok(field) = synthesize(model, &case.site, u, &opt, |_, _| ()) {
+            // App. A in time: where the case lumps by app. A and the deck is one level line,
+            // the field is synthesised at sub-points of every node's loaded length, so the
+            // loads integrate the wind's partial coherence as the frequency domain does.
+            let n_max = model.modes.frequencies_hz.iter().cloned().fold(0.0, f64::max);
+            let sub = (case.analysis.load_lumping == LoadLumping::AppA)
+                .then(|| lumped_points(model, &case.site, u, n_max))
+                .flatten();
+            let field = match sub {
+                Some(pts) => synthesize_points(
+                    model,
+                    &case.site,
+                    u,
+                    &opt,
+                    pts,
+                    DEFAULT_MAX_MEMORY_BYTES,
+                    |_, _| (),
+                ),
+                None => synthesize(model, &case.site, u, &opt, |_, _| ()),
+            };
+            if let Ok(field) = field {
                 let q = simulate(model, &case.site, u, &fits, &field);
                 let skip = (drop_s / dt_s) as usize;
                 for (k, &node) in case.analysis.output_nodes.iter().enumerate() {

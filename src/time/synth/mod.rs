@@ -50,6 +50,10 @@ pub struct SynthPoint {
     pub lateral_m: f64,
     pub height_m: f64,
     pub turbulence: PointTurbulence,
+    /// The share of the node's loaded length this point stands for (1: the whole of it), and
+    /// the member whose loaded length it is (`None`: every member at the node).
+    pub share: f64,
+    pub member: Option<usize>,
 }
 
 /// A synthesised field: `u[k][i]` and `w[k][i]` are the fluctuations (m/s) at point k and time
@@ -138,10 +142,76 @@ pub fn points(model: &Model, site: &Site, speed: f64) -> Vec<SynthPoint> {
                 lateral_m: p[lat],
                 height_m: z,
                 turbulence: site.point(z, speed),
+                share: 1.0,
+                member: None,
             });
         }
     }
     out
+}
+
+/// Synthesis points that integrate each node's load over its loaded length (app. A in the time
+/// domain): a deck member along one lateral line gets, per node, `k` points evenly over the
+/// node's interval between the midpoints to its neighbours (k chosen so that a sub-interval is
+/// at most half the w-coherence length Ū/(c_w n_max) at the highest mode frequency `n_max_hz`,
+/// 1 to 8), each carrying 1/k of the node's load. Members that are not such lines (pylons,
+/// stays, sagging or cambered lines, where the synthesis would take the dense path) keep one
+/// point per node. `None` when nothing would be subdivided.
+pub fn lumped_points(
+    model: &Model,
+    site: &Site,
+    speed: f64,
+    n_max_hz: f64,
+) -> Option<Vec<SynthPoint>> {
+    let CoherenceModel::Exponential { cu, cw } = site.coherence else {
+        return None;
+    };
+    let c = cu[1].max(cw[1]);
+    if !(c > 0.0 && n_max_hz > 0.0) || model.members.len() != 1 {
+        return None;
+    }
+    let m = &model.members[0];
+    if m.kind != MemberKind::Deck || m.nodes.len() < 2 {
+        return None;
+    }
+    let frame = &model.frame;
+    let lat = 1 - frame.along_axis;
+    let pos: Vec<[f64; 3]> = m.nodes.iter().map(|k| model.nodes[*k].position).collect();
+    let level = pos.iter().all(|p| {
+        (p[2] - pos[0][2]).abs() < 1e-6 && (p[frame.along_axis] - pos[0][frame.along_axis]).abs() < 1e-6
+    });
+    if !level {
+        return None;
+    }
+    let mut order: Vec<usize> = (0..m.nodes.len()).collect();
+    order.sort_by(|a, b| pos[*a][lat].total_cmp(&pos[*b][lat]));
+    let s: Vec<f64> = order.iter().map(|&i| pos[i][lat]).collect();
+    if s.windows(2).any(|w| w[1] <= w[0]) {
+        return None;
+    }
+    let mut out = Vec::new();
+    let mut any = false;
+    for (r, &i) in order.iter().enumerate() {
+        let k = m.nodes[i];
+        let z = frame.height(&pos[i]);
+        let turb = site.point(z, speed);
+        let lo = if r == 0 { s[0] } else { 0.5 * (s[r - 1] + s[r]) };
+        let hi = if r + 1 == s.len() { s[r] } else { 0.5 * (s[r] + s[r + 1]) };
+        let ell = 0.5 * turb.mean_speed / (c * n_max_hz);
+        let parts = ((hi - lo) / ell).ceil().clamp(1.0, 8.0) as usize;
+        any |= parts > 1;
+        for j in 0..parts {
+            out.push(SynthPoint {
+                node: k,
+                lateral_m: lo + (hi - lo) * (j as f64 + 0.5) / parts as f64,
+                height_m: z,
+                turbulence: turb,
+                share: 1.0 / parts as f64,
+                member: Some(0),
+            });
+        }
+    }
+    any.then_some(out)
 }
 
 /// Whether the O(N) Markov factor applies: exponential coherence, every point at one height and
@@ -183,6 +253,19 @@ pub fn synthesize_within(
     speed: f64,
     opt: &SynthOptions,
     max_bytes: u64,
+    progress: impl FnMut(usize, usize),
+) -> Result<Field, SynthError> {
+    synthesize_points(model, site, speed, opt, points(model, site, speed), max_bytes, progress)
+}
+
+/// [`synthesize_within`] at the given points (e.g. [`lumped_points`]).
+pub fn synthesize_points(
+    model: &Model,
+    site: &Site,
+    speed: f64,
+    opt: &SynthOptions,
+    mut pts: Vec<SynthPoint>,
+    max_bytes: u64,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<Field, SynthError> {
     if !(opt.duration_s.is_finite() && opt.duration_s > 0.0) {
@@ -195,7 +278,6 @@ pub fn synthesize_within(
     if steps_f < 4.0 {
         return Err(SynthError::Step(opt.dt_s));
     }
-    let mut pts = points(model, site, speed);
     if pts.is_empty() {
         return Err(SynthError::NoPoints);
     }
