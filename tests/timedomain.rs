@@ -254,7 +254,11 @@ fn time_domain_loads_follow_the_case_lumping_on_long_elements() {
     // And the two lumpings differ measurably in torsion here: nodal time-domain loads against
     // the app. A frequency domain (the old mismatch) would not pass.
     let theta = |v: &spanwind::time::verify::Verification| {
-        v.buffeting.iter().find(|r| r.dof == "theta").cloned().unwrap()
+        v.buffeting
+            .iter()
+            .find(|r| r.dof == "theta")
+            .cloned()
+            .unwrap()
     };
     let (a, n) = (theta(&va), theta(&vn));
     assert!(

@@ -13,12 +13,12 @@ use super::stats::{moments, welch_cross};
 use super::synth::{
     lumped_points, synthesize, synthesize_points, SynthOptions, SynthPath, DEFAULT_MAX_MEMORY_BYTES,
 };
-use crate::structure::lumping::LoadLumping;
 use super::vortex::{simulate as simulate_vortex, VortexOptions, VortexStart};
 use crate::case::Case;
 use crate::freq::flutter::pk_sweep;
 use crate::freq::response::dof_stats;
 use crate::freq::sweep::{buffeting_at, SweepOptions};
+use crate::structure::lumping::LoadLumping;
 use crate::viv::bridge::vortex_modes;
 use crate::viv::Branch;
 use nalgebra::{DMatrix, DVector};
@@ -557,7 +557,12 @@ pub fn verify(
             // App. A in time: where the case lumps by app. A and the deck is one level line,
             // the field is synthesised at sub-points of every node's loaded length, so the
             // loads integrate the wind's partial coherence as the frequency domain does.
-            let n_max = model.modes.frequencies_hz.iter().cloned().fold(0.0, f64::max);
+            let n_max = model
+                .modes
+                .frequencies_hz
+                .iter()
+                .cloned()
+                .fold(0.0, f64::max);
             let sub = (case.analysis.load_lumping == LoadLumping::AppA)
                 .then(|| lumped_points(model, &case.site, u, n_max))
                 .flatten();

@@ -178,7 +178,8 @@ pub fn lumped_points(
     let lat = 1 - frame.along_axis;
     let pos: Vec<[f64; 3]> = m.nodes.iter().map(|k| model.nodes[*k].position).collect();
     let level = pos.iter().all(|p| {
-        (p[2] - pos[0][2]).abs() < 1e-6 && (p[frame.along_axis] - pos[0][frame.along_axis]).abs() < 1e-6
+        (p[2] - pos[0][2]).abs() < 1e-6
+            && (p[frame.along_axis] - pos[0][frame.along_axis]).abs() < 1e-6
     });
     if !level {
         return None;
@@ -195,8 +196,16 @@ pub fn lumped_points(
         let k = m.nodes[i];
         let z = frame.height(&pos[i]);
         let turb = site.point(z, speed);
-        let lo = if r == 0 { s[0] } else { 0.5 * (s[r - 1] + s[r]) };
-        let hi = if r + 1 == s.len() { s[r] } else { 0.5 * (s[r] + s[r + 1]) };
+        let lo = if r == 0 {
+            s[0]
+        } else {
+            0.5 * (s[r - 1] + s[r])
+        };
+        let hi = if r + 1 == s.len() {
+            s[r]
+        } else {
+            0.5 * (s[r] + s[r + 1])
+        };
         let ell = 0.5 * turb.mean_speed / (c * n_max_hz);
         let parts = ((hi - lo) / ell).ceil().clamp(1.0, 8.0) as usize;
         any |= parts > 1;
@@ -255,7 +264,15 @@ pub fn synthesize_within(
     max_bytes: u64,
     progress: impl FnMut(usize, usize),
 ) -> Result<Field, SynthError> {
-    synthesize_points(model, site, speed, opt, points(model, site, speed), max_bytes, progress)
+    synthesize_points(
+        model,
+        site,
+        speed,
+        opt,
+        points(model, site, speed),
+        max_bytes,
+        progress,
+    )
 }
 
 /// [`synthesize_within`] at the given points (e.g. [`lumped_points`]).
