@@ -855,3 +855,16 @@ fn app_a_lumping_is_mesh_converged_and_nodal_lumping_is_not() {
     let e = load_str(&bad, &d1.path().join("case.toml")).unwrap_err();
     assert!(e.to_string().contains("analysis.load_lumping"), "{e}");
 }
+
+#[test]
+fn box_girder_section_flutter_matches_the_independent_reference() {
+    // The corrected box-girder derivatives on the 3-DOF section of their source (B = 31 m,
+    // 0.052 / 0.100 / 0.278 Hz, ζ = 0.3 %): 72.21 m/s by an independent implementation.
+    let c = case::load(Path::new("data/box-girder-section/section_case.toml")).unwrap();
+    assert!(case::warnings(&c).is_empty(), "{:?}", case::warnings(&c));
+    let (_, fl) = flutter(&c, &SweepOptions::default(), |_, _, _| ());
+    for o in [fl.method.spectral_peak.unwrap(), fl.method.pk_eigen.unwrap()] {
+        assert!((o.speed_m_s - 72.21).abs() < 0.05, "{o:?}");
+        assert_eq!(o.mode, 3, "the torsional branch");
+    }
+}
