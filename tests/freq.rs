@@ -863,7 +863,10 @@ fn box_girder_section_flutter_matches_the_independent_reference() {
     let c = case::load(Path::new("data/box-girder-section/section_case.toml")).unwrap();
     assert!(case::warnings(&c).is_empty(), "{:?}", case::warnings(&c));
     let (_, fl) = flutter(&c, &SweepOptions::default(), |_, _, _| ());
-    for o in [fl.method.spectral_peak.unwrap(), fl.method.pk_eigen.unwrap()] {
+    for o in [
+        fl.method.spectral_peak.unwrap(),
+        fl.method.pk_eigen.unwrap(),
+    ] {
         assert!((o.speed_m_s - 72.21).abs() < 0.05, "{o:?}");
         assert_eq!(o.mode, 3, "the torsional branch");
     }

@@ -14,25 +14,32 @@ use num_complex::Complex64;
 
 /// The chain's geometry and spectra.
 pub struct Chain {
-    /// Lateral spacing to the previous point (m), first entry unused.
-    dy: Vec<f64>,
+    /// Decay to the previous point, (√((c_uy Δy)² + (c_uz Δz)²), the same for w): Eq. 44's
+    /// exponent per unit n/Ū; first entry unused.
+    gap: Vec<(f64, f64)>,
     speed: f64,
-    cu: f64,
-    cw: f64,
     turb: crate::wind::PointTurbulence,
 }
 
 impl Chain {
-    /// For points sorted along the line, all at one height.
-    pub fn new(pts: &[SynthPoint], cu: f64, cw: f64) -> Self {
-        let dy = std::iter::once(0.0)
-            .chain(pts.windows(2).map(|w| w[1].lateral_m - w[0].lateral_m))
+    /// For points sorted along a line across the wind with one set of one-point spectra (one
+    /// height, or a uniform profile); `cu`, `cw` are Eq. 44's [c_x, c_y, c_z]. On a gently
+    /// curved line (camber, sag) the chain's coherence between two points is the product over
+    /// the segments between them, e^(−Σ decay), against Eq. 44's e^(−direct decay): equal on a
+    /// straight line, and on a slope that changes by s between the two points larger by a
+    /// relative s²/8 of the exponent (2e-4 on a 1600 m span with 18 m of camber).
+    pub fn new(pts: &[SynthPoint], cu: [f64; 3], cw: [f64; 3]) -> Self {
+        let gap = std::iter::once((0.0, 0.0))
+            .chain(pts.windows(2).map(|w| {
+                let dy = w[1].lateral_m - w[0].lateral_m;
+                let dz = w[1].height_m - w[0].height_m;
+                let d = |c: [f64; 3]| ((c[1] * dy).powi(2) + (c[2] * dz).powi(2)).sqrt();
+                (d(cu), d(cw))
+            }))
             .collect();
         Chain {
-            dy,
+            gap,
             speed: pts[0].turbulence.mean_speed,
-            cu,
-            cw,
             turb: pts[0].turbulence,
         }
     }
@@ -50,7 +57,7 @@ impl Chain {
         progress: &mut impl FnMut(usize, usize),
     ) -> (Vec<Vec<f64>>, super::Repair) {
         use super::taylor::{abscissae, chebyshev, factors, pair_idft, TERMS};
-        let n = self.dy.len();
+        let n = self.gap.len();
         let p = 2 * n;
         let fac: Vec<Vec<Complex64>> = (0..TERMS).map(|r| factors(p, r)).collect();
         let dn = 1.0 / t;
@@ -88,10 +95,14 @@ impl Chain {
         let mut zu = vec![vec![zero; bins]; TERMS];
         let mut zw = vec![vec![zero; bins]; TERMS];
         // Coefficients [ru, rw, l0, l1, l2] per node spacing (cached by spacing value).
-        let mut coef_of: Vec<(f64, Vec<[f64; 5]>)> = Vec::new();
+        let mut coef_of: Vec<((f64, f64), Vec<[f64; 5]>)> = Vec::new();
         let mut node_coef = Vec::with_capacity(n);
         for k in 0..n {
-            let d = if k == 0 { f64::INFINITY } else { self.dy[k] };
+            let d = if k == 0 {
+                (f64::INFINITY, f64::INFINITY)
+            } else {
+                self.gap[k]
+            };
             let idx = match coef_of.iter().position(|(dd, _)| *dd == d) {
                 Some(i) => i,
                 None => {
@@ -102,7 +113,7 @@ impl Chain {
                                 (0.0, 0.0)
                             } else {
                                 let fr = nh[l] / self.speed;
-                                ((-self.cu * fr * d).exp(), (-self.cw * fr * d).exp())
+                                ((-fr * d.0).exp(), (-fr * d.1).exp())
                             };
                             let (lk, ch) = chol(
                                 a * (1.0 - ru * ru),

@@ -177,25 +177,32 @@ pub fn lumped_points(
     let frame = &model.frame;
     let lat = 1 - frame.along_axis;
     let pos: Vec<[f64; 3]> = m.nodes.iter().map(|k| model.nodes[*k].position).collect();
-    let level = pos.iter().all(|p| {
-        (p[2] - pos[0][2]).abs() < 1e-6
-            && (p[frame.along_axis] - pos[0][frame.along_axis]).abs() < 1e-6
-    });
-    if !level {
+    let across = pos
+        .iter()
+        .all(|p| (p[frame.along_axis] - pos[0][frame.along_axis]).abs() < 1e-6);
+    if !across {
         return None;
     }
     let mut order: Vec<usize> = (0..m.nodes.len()).collect();
     order.sort_by(|a, b| pos[*a][lat].total_cmp(&pos[*b][lat]));
     let s: Vec<f64> = order.iter().map(|&i| pos[i][lat]).collect();
-    if s.windows(2).any(|w| w[1] <= w[0]) {
+    let zs: Vec<f64> = order.iter().map(|&i| frame.height(&pos[i])).collect();
+    // A level or gently curved line (camber, sag), as the O(N) synthesis needs.
+    if s.windows(2).any(|w| w[1] <= w[0])
+        || (1..s.len()).any(|r| (zs[r] - zs[r - 1]).abs() > 0.1 * (s[r] - s[r - 1]))
+    {
         return None;
     }
+    // Heights along the line between the nodes (linear).
+    let height_at = |y: f64| {
+        let r = s.partition_point(|v| *v <= y).clamp(1, s.len() - 1);
+        let t = ((y - s[r - 1]) / (s[r] - s[r - 1])).clamp(0.0, 1.0);
+        zs[r - 1] + t * (zs[r] - zs[r - 1])
+    };
     let mut out = Vec::new();
     let mut any = false;
     for (r, &i) in order.iter().enumerate() {
         let k = m.nodes[i];
-        let z = frame.height(&pos[i]);
-        let turb = site.point(z, speed);
         let lo = if r == 0 {
             s[0]
         } else {
@@ -206,15 +213,17 @@ pub fn lumped_points(
         } else {
             0.5 * (s[r] + s[r + 1])
         };
-        let ell = 0.5 * turb.mean_speed / (c * n_max_hz);
+        let ell = 0.5 * site.point(zs[r], speed).mean_speed / (c * n_max_hz);
         let parts = ((hi - lo) / ell).ceil().clamp(1.0, 8.0) as usize;
         any |= parts > 1;
         for j in 0..parts {
+            let y = lo + (hi - lo) * (j as f64 + 0.5) / parts as f64;
+            let z = height_at(y);
             out.push(SynthPoint {
                 node: k,
-                lateral_m: lo + (hi - lo) * (j as f64 + 0.5) / parts as f64,
+                lateral_m: y,
                 height_m: z,
-                turbulence: turb,
+                turbulence: site.point(z, speed),
                 share: 1.0 / parts as f64,
                 member: Some(0),
             });
@@ -223,23 +232,44 @@ pub fn lumped_points(
     any.then_some(out)
 }
 
-/// Whether the O(N) Markov factor applies: exponential coherence, every point at one height and
-/// on one line across the wind (a level deck), distinct lateral positions.
+/// Whether the O(N) Markov factor applies: exponential coherence without an along-wind term,
+/// every point on one line across the wind with distinct lateral positions and one set of
+/// one-point spectra (one height, or a uniform profile), and the line level or gently curved
+/// (|Δz| ≤ 0.1 |Δy| between lateral neighbours: a cambered or sagging deck; see
+/// [`markov::Chain::new`]).
 pub fn markov_applies(model: &Model, site: &Site, pts: &[SynthPoint]) -> bool {
-    if !matches!(site.coherence, CoherenceModel::Exponential { .. }) || pts.len() < 2 {
+    let CoherenceModel::Exponential { cu, cw } = site.coherence else {
+        return false;
+    };
+    if pts.len() < 2 || cu[0] != 0.0 || cw[0] != 0.0 {
         return false;
     }
     let frame = &model.frame;
     let along = frame.along_axis;
     let p0 = model.nodes[pts[0].node].position;
+    let same_spectra = |p: &SynthPoint| {
+        let (a, b) = (&p.turbulence, &pts[0].turbulence);
+        a.mean_speed == b.mean_speed
+            && a.sigma_u == b.sigma_u
+            && a.sigma_w == b.sigma_w
+            && a.xlu == b.xlu
+            && a.xlw == b.xlw
+            && a.shape == b.shape
+            && a.ustar == b.ustar
+            && a.uw_cospectrum == b.uw_cospectrum
+    };
     let one_line = pts.iter().all(|p| {
         let q = model.nodes[p.node].position;
-        (p.height_m - pts[0].height_m).abs() < 1e-6 && (q[along] - p0[along]).abs() < 1e-6
+        (q[along] - p0[along]).abs() < 1e-6 && same_spectra(p)
     });
     let deck_only = model.members.iter().all(|m| m.kind == MemberKind::Deck);
-    let mut lat: Vec<f64> = pts.iter().map(|p| p.lateral_m).collect();
-    lat.sort_by(f64::total_cmp);
-    one_line && deck_only && lat.windows(2).all(|w| w[1] > w[0])
+    let mut line: Vec<(f64, f64)> = pts.iter().map(|p| (p.lateral_m, p.height_m)).collect();
+    line.sort_by(|a, b| a.0.total_cmp(&b.0));
+    one_line
+        && deck_only
+        && line
+            .windows(2)
+            .all(|w| w[1].0 > w[0].0 && (w[1].1 - w[0].1).abs() <= 0.1 * (w[1].0 - w[0].0))
 }
 
 /// Synthesises u and w at the case's loaded nodes for reference speed `speed` (m/s).
@@ -326,7 +356,7 @@ pub fn synthesize_points(
         let CoherenceModel::Exponential { cu, cw } = site.coherence else {
             unreachable!()
         };
-        let chain = markov::Chain::new(&pts, cu[1], cw[1]);
+        let chain = markov::Chain::new(&pts, cu, cw);
         chain.synthesize(bins, steps, t, &phases, &mut progress)
     } else {
         let d = dense::DenseTarget::new(model, site, &pts, speed);
