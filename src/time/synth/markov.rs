@@ -245,3 +245,60 @@ impl Chain {
         (rows, repair)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::wind::spectra::{PointTurbulence, SpectrumShape};
+
+    #[test]
+    fn on_a_cambered_line_the_chain_decay_is_the_direct_decay() {
+        // A 1624 m main span with 18 m of parabolic camber, 71 points: the chain's coherence
+        // between any two points, e^(−Σ segment decays), against Eq. 44's direct decay.
+        let turb = PointTurbulence {
+            height_m: 60.0,
+            mean_speed: 30.0,
+            ustar: None,
+            boundary_layer_height: None,
+            sigma_u: 3.0,
+            sigma_w: 1.5,
+            xlu: 200.0,
+            xlw: 20.0,
+            ylu: 0.0,
+            zlu: 0.0,
+            ylw: 0.0,
+            zlw: 0.0,
+            shape: SpectrumShape::VonKarman,
+            uw_cospectrum: false,
+        };
+        let pts: Vec<SynthPoint> = (0..71)
+            .map(|k| {
+                let y = -812.0 + 1624.0 * k as f64 / 70.0;
+                SynthPoint {
+                    node: k,
+                    lateral_m: y,
+                    height_m: 60.0 + 18.0 * (1.0 - (y / 812.0).powi(2)),
+                    turbulence: turb,
+                    share: 1.0,
+                    member: None,
+                }
+            })
+            .collect();
+        let (cu, cw) = ([0.0, 10.0, 10.0], [0.0, 6.5, 3.0]);
+        let chain = Chain::new(&pts, cu, cw);
+        for a in 0..71 {
+            for b in a + 1..71 {
+                let (mut su, mut sw) = (0.0, 0.0);
+                for k in a + 1..=b {
+                    su += chain.gap[k].0;
+                    sw += chain.gap[k].1;
+                }
+                let dy = pts[b].lateral_m - pts[a].lateral_m;
+                let dz = pts[b].height_m - pts[a].height_m;
+                let d = |c: [f64; 3]| ((c[1] * dy).powi(2) + (c[2] * dz).powi(2)).sqrt();
+                assert!(su >= d(cu) * (1.0 - 1e-12) && su / d(cu) - 1.0 < 1e-3, "{a}-{b}");
+                assert!(sw >= d(cw) * (1.0 - 1e-12) && sw / d(cw) - 1.0 < 1e-3, "{a}-{b}");
+            }
+        }
+    }
+}
