@@ -601,6 +601,7 @@ fn validate_lists_runs_and_rejects_unknown_campaigns() {
         "identifier",
         "thesis-bridges",
         "timedomain-12-modes",
+        "timedomain-12-modes-uniform",
     ] {
         assert!(list.contains(n), "{n}");
         assert!(

@@ -22,7 +22,8 @@ pub const TD_VIV: &str =
     "time domain against frequency domain: vortex lock-in on the idealised Kärkinen span";
 pub const IDENTIFIER: &str = "the IV identifier on rig records with known derivatives";
 pub const TD_12: &str =
-    "time domain against frequency domain on the 12-mode suspension bridge (slow: about 2.5 min)";
+    "time domain against frequency domain on the 12-mode suspension bridge (slow: about 3.5 min)";
+pub const TD_12_UNIFORM: &str = "time domain against frequency domain on the 12-mode benchmark (uniform wind, exponential coherence, App. A sub-points; slow: about 7 min)";
 
 fn case(root: &Path, rel: &str) -> Result<Case, CampaignError> {
     Ok(load(&root.join(rel))?)
@@ -296,6 +297,29 @@ pub fn timedomain_12_modes(root: &Path) -> Result<Campaign, CampaignError> {
         title: TD_12,
         checks: verification_checks(&v),
         notes: vec![format!("{na} lines left out: a mode carrying > 10 % of the DOF's variance is outside the derivative table there (validation/timedomain-12-modes/README.md)")],
+    })
+}
+
+/// The benchmark form of the 12-mode model (`uniform.toml`): von Kármán turbulence,
+/// exponential coherence, Davenport admittance, no static twist; the time domain lumps by
+/// App. A through sub-points of every loaded length on the cambered deck.
+pub fn timedomain_12_modes_uniform(root: &Path) -> Result<Campaign, CampaignError> {
+    let c = case(root, "data/suspension-12-modes/uniform.toml")?;
+    let v = verify(
+        &c,
+        &verify_plan(vec![30.0, 45.0, 60.0], false, false, 8, 600.0, 0.1),
+        |_, _| (),
+    );
+    let na = v
+        .buffeting
+        .iter()
+        .filter(|r| !r.outside_table.is_empty())
+        .count();
+    Ok(Campaign {
+        name: "timedomain-12-modes-uniform",
+        title: TD_12_UNIFORM,
+        checks: verification_checks(&v),
+        notes: vec![format!("{na} lines left out: a mode carrying > 10 % of the DOF's variance is outside the measured range of the derivative table there (validation/timedomain-12-modes-uniform/README.md)")],
     })
 }
 

@@ -123,6 +123,12 @@ pub fn all() -> Vec<Entry> {
             slow: true,
             run: timedomain_12_modes,
         },
+        Entry {
+            name: "timedomain-12-modes-uniform",
+            title: TD_12_UNIFORM,
+            slow: true,
+            run: timedomain_12_modes_uniform,
+        },
     ]
 }
 

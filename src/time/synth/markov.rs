@@ -296,8 +296,14 @@ mod tests {
                 let dy = pts[b].lateral_m - pts[a].lateral_m;
                 let dz = pts[b].height_m - pts[a].height_m;
                 let d = |c: [f64; 3]| ((c[1] * dy).powi(2) + (c[2] * dz).powi(2)).sqrt();
-                assert!(su >= d(cu) * (1.0 - 1e-12) && su / d(cu) - 1.0 < 1e-3, "{a}-{b}");
-                assert!(sw >= d(cw) * (1.0 - 1e-12) && sw / d(cw) - 1.0 < 1e-3, "{a}-{b}");
+                assert!(
+                    su >= d(cu) * (1.0 - 1e-12) && su / d(cu) - 1.0 < 1e-3,
+                    "{a}-{b}"
+                );
+                assert!(
+                    sw >= d(cw) * (1.0 - 1e-12) && sw / d(cw) - 1.0 < 1e-3,
+                    "{a}-{b}"
+                );
             }
         }
     }
