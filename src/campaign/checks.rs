@@ -281,33 +281,43 @@ pub fn timedomain_karkinen_viv(root: &Path) -> Result<Campaign, CampaignError> {
 }
 
 pub fn timedomain_12_modes(root: &Path) -> Result<Campaign, CampaignError> {
-    let c = case(root, "data/suspension-12-modes/case.toml")?;
-    let v = verify(
-        &c,
-        &verify_plan(vec![30.0, 45.0, 60.0], true, false, 8, 600.0, 0.2),
-        |_, _| (),
-    );
-    let na = v
-        .buffeting
-        .iter()
-        .filter(|r| !r.outside_table.is_empty())
-        .count();
-    Ok(Campaign {
-        name: "timedomain-12-modes",
-        title: TD_12,
-        checks: verification_checks(&v),
-        notes: vec![format!("{na} lines left out: a mode carrying > 10 % of the DOF's variance is outside the derivative table there (validation/timedomain-12-modes/README.md)")],
-    })
+    twelve_modes_campaign(
+        root,
+        "data/suspension-12-modes/case.toml",
+        "timedomain-12-modes",
+        TD_12,
+        true,
+        0.2,
+    )
 }
 
 /// The benchmark form of the 12-mode model (`uniform.toml`): von Kármán turbulence,
 /// exponential coherence, Davenport admittance, no static twist; the time domain lumps by
 /// App. A through sub-points of every loaded length on the cambered deck.
 pub fn timedomain_12_modes_uniform(root: &Path) -> Result<Campaign, CampaignError> {
-    let c = case(root, "data/suspension-12-modes/uniform.toml")?;
+    twelve_modes_campaign(
+        root,
+        "data/suspension-12-modes/uniform.toml",
+        "timedomain-12-modes-uniform",
+        TD_12_UNIFORM,
+        false,
+        0.1,
+    )
+}
+
+/// The time-domain cross-check of a 12-mode case at 30, 45, 60 m/s (8 records of 600 s).
+fn twelve_modes_campaign(
+    root: &Path,
+    rel: &str,
+    name: &'static str,
+    title: &'static str,
+    flutter: bool,
+    dt_s: f64,
+) -> Result<Campaign, CampaignError> {
+    let c = case(root, rel)?;
     let v = verify(
         &c,
-        &verify_plan(vec![30.0, 45.0, 60.0], false, false, 8, 600.0, 0.1),
+        &verify_plan(vec![30.0, 45.0, 60.0], flutter, false, 8, 600.0, dt_s),
         |_, _| (),
     );
     let na = v
@@ -316,10 +326,10 @@ pub fn timedomain_12_modes_uniform(root: &Path) -> Result<Campaign, CampaignErro
         .filter(|r| !r.outside_table.is_empty())
         .count();
     Ok(Campaign {
-        name: "timedomain-12-modes-uniform",
-        title: TD_12_UNIFORM,
+        name,
+        title,
         checks: verification_checks(&v),
-        notes: vec![format!("{na} lines left out: a mode carrying > 10 % of the DOF's variance is outside the measured range of the derivative table there (validation/timedomain-12-modes-uniform/README.md)")],
+        notes: vec![format!("{na} lines left out: a mode carrying > 10 % of the DOF's variance is outside the measured range of the derivative table there (validation/{name}/README.md)")],
     })
 }
 
