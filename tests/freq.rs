@@ -871,3 +871,18 @@ fn box_girder_section_flutter_matches_the_independent_reference() {
         assert_eq!(o.mode, 3, "the torsional branch");
     }
 }
+
+#[test]
+fn an_unknown_extrapolation_rule_is_named() {
+    let p = Path::new("data/suspension-12-modes/uniform.toml");
+    let text = std::fs::read_to_string(p)
+        .unwrap()
+        .replace("extrapolate = \"quasi_steady\"", "extrapolate = \"linear\"");
+    let e = load_str(&text, p).unwrap_err().to_string();
+    assert!(
+        e.contains(
+            "members[0].flutter.extrapolate: 'linear'; expected \"quasi_steady\" or \"hold\""
+        ),
+        "{e}"
+    );
+}

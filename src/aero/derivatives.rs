@@ -150,6 +150,18 @@ pub enum Extrapolation {
     Hold,
 }
 
+impl Extrapolation {
+    /// The rule named in a file: `None` (absent) is the default; an unknown name is `Err`
+    /// with what is expected.
+    pub fn from_name(name: Option<&str>) -> Result<Self, String> {
+        match name {
+            None | Some("quasi_steady") => Ok(Extrapolation::QuasiSteady),
+            Some("hold") => Ok(Extrapolation::Hold),
+            Some(other) => Err(format!("'{other}'; expected \"quasi_steady\" or \"hold\"")),
+        }
+    }
+}
+
 /// Growth exponent of each derivative (column order P1..P6, H1..H6, A1..A6) with U/(nB) under
 /// quasi-steady extrapolation: 1 for the damping group, 2 for H3*, A3*, P3*, 0 for the rest.
 pub const QUASI_STEADY_EXPONENT: [i32; 18] = [

@@ -848,18 +848,11 @@ impl Ctx<'_> {
                         "non-positive value; expected U/(nB) > 0",
                     );
                 }
-                let extrapolate = match fl.extrapolate.as_deref() {
-                    None | Some("quasi_steady") => Extrapolation::QuasiSteady,
-                    Some("hold") => Extrapolation::Hold,
-                    Some(other) => {
-                        pr.push(
-                            f,
-                            format!("{key}.extrapolate"),
-                            format!("'{other}'; expected \"quasi_steady\" or \"hold\""),
-                        );
+                let extrapolate = Extrapolation::from_name(fl.extrapolate.as_deref())
+                    .unwrap_or_else(|e| {
+                        pr.push(f, format!("{key}.extrapolate"), e);
                         Extrapolation::QuasiSteady
-                    }
-                };
+                    });
                 match Table1d::new(x, cols)
                     .map(|t| DerivativeTable::new(t).with_extrapolation(extrapolate))
                 {

@@ -171,7 +171,8 @@ pub fn load_rig(
             Ok(v)
         } else {
             Err(at(format!(
-                "rig.{name}: {v:e} is out of range; expected {lo} to {hi} {unit}"
+                "rig.{name}: {} is out of range; expected {lo} to {hi} {unit}",
+                spanwind::case::problems::fmt_value(v)
             )))
         }
     };
@@ -209,15 +210,8 @@ pub fn load_rig(
     }
     if let Some(fl) = &f.flutter {
         let base = path.parent().unwrap_or(Path::new("."));
-        let extrapolate = match fl.extrapolate.as_deref() {
-            None | Some("quasi_steady") => spanwind::aero::Extrapolation::QuasiSteady,
-            Some("hold") => spanwind::aero::Extrapolation::Hold,
-            Some(other) => {
-                return Err(at(format!(
-                    "flutter.extrapolate: '{other}'; expected \"quasi_steady\" or \"hold\""
-                )))
-            }
-        };
+        let extrapolate = spanwind::aero::Extrapolation::from_name(fl.extrapolate.as_deref())
+            .map_err(|e| at(format!("flutter.extrapolate: {e}")))?;
         let table = |fl: &FlutterTable| match &fl.file {
             Some(file) => read_table(&base.join(file), &base.join(file), extrapolate),
             None => Err(at(

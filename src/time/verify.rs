@@ -651,7 +651,7 @@ pub fn verify(
                     dof: ["xi", "eta", "theta"][d],
                     frequency_domain: sf,
                     expected_record_rms: fr.mean,
-                    interval: f64::NAN,
+                    interval: 0.0,
                     start_up_s: drop_s,
                     decay_time_s: tau,
                     time_domain_mean: mean,
@@ -687,10 +687,6 @@ pub fn verify(
         let r = &mut buffeting[*i];
         r.interval = z * se;
         r.pass = (r.time_domain_mean - r.expected_record_rms).abs() <= r.interval;
-    }
-    for r in buffeting.iter_mut().filter(|r| !r.interval.is_finite()) {
-        // lines left out of the verdict (a dominant mode outside the measured table)
-        r.interval = z * 0.0;
     }
     // Flutter: the frequency-domain onset, then free decays from 0.9 to 1.1 of it.
     let grid: Vec<f64> = (1..=40).map(|i| 1.3 * top * i as f64 / 40.0).collect();
