@@ -3,7 +3,7 @@
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 use spanwind::case::{self, load_str, Case};
-use spanwind::freq::flutter::pk_sweep;
+use spanwind::freq::flutter::{pk_sweep, pk_sweep_full};
 use spanwind::freq::impedance::Aeroelastic;
 use spanwind::freq::loads::{CoherencePath, LoadState};
 use spanwind::freq::response::{dof_stats, nodal_variance_eq61, response_spectrum};
@@ -171,10 +171,21 @@ fn mode_shape_scaling_changes_no_physical_response() {
     let modes = [(0.2, 1, 1), (0.45, 2, 1), (0.5, 1, 2)];
     let a = deck_case(d1.path(), 21, 300.0, &modes, "", 1.0);
     let b = deck_case(d2.path(), 21, 300.0, &modes, "", -37.0);
-    let (ra, rb) = (
-        rms_eta(&a, 30.0, 1.0, CoherencePath::Fast),
-        rms_eta(&b, 30.0, 1.0, CoherencePath::Fast),
-    );
+    // The in-wind modes agree to round-off; the buffeting on one frequency grid (the grid
+    // follows the in-wind damping, and a last-digit change may add a grid point) to 1e-10.
+    let (wa, wb) = (inwind(&a, 30.0), inwind(&b, 30.0));
+    for (x, y) in wa.iter().zip(&wb) {
+        assert!((x.0 - y.0).abs() < 1e-12 * x.0 && (x.1 - y.1).abs() < 1e-12, "{x:?} {y:?}");
+    }
+    let twist = vec![0.0; a.model.nodes.len()];
+    let opt = SweepOptions::default();
+    let rms = |c: &Case| {
+        let (_, r) = buffeting_at(c, 30.0, &twist, &wa, &opt);
+        let k = c.analysis.output_nodes[0];
+        let phi: Vec<f64> = c.model.modes.shapes.row(3 * k + 1).iter().copied().collect();
+        dof_stats(&phi, &r.cov, 600.0).rms[0]
+    };
+    let (ra, rb) = (rms(&a), rms(&b));
     assert!((ra / rb - 1.0).abs() < 1e-10, "{ra} vs {rb}");
 }
 
@@ -886,3 +897,86 @@ fn an_unknown_extrapolation_rule_is_named() {
         "{e}"
     );
 }
+
+/// The flat plate of B = 31 m whose heave branch ends near 75 m/s.
+fn plate_31(dir_speeds: &[f64]) -> Case {
+    let text = std::fs::read_to_string("data/flat-plate/case.toml")
+        .unwrap()
+        .replace(
+            "frequencies_hz = [0.15, 0.30]",
+            "frequencies_hz = [0.100, 0.278]",
+        )
+        .replace("width_m = 30.0", "width_m = 31.0")
+        .replace("mass_kg_m = 20000.0", "mass_kg_m = 22740.0")
+        .replace("inertia_kg_m2_m = 2.5e6", "inertia_kg_m2_m = 2.47e6")
+        .replace("damping_ratio = 0.0", "damping_ratio = 0.003");
+    let mut c = load_str(&text, Path::new("data/flat-plate/case.toml")).unwrap();
+    c.analysis.wind_speeds_m_s = dir_speeds.to_vec();
+    c
+}
+
+#[test]
+fn newton_continuation_finds_the_roots_of_full_eigenvalue_solves() {
+    // The fast p-k path (Newton on each branch's eigenpair, adaptive steps up to 2 m/s) against
+    // full 2M × 2M eigenvalue solves at every 0.25 m/s: the same fixed points at every
+    // requested speed (1e-7), the same onset (1e-6), on the 12-mode model with its ESDU
+    // profile, its uniform benchmark, the 3-DOF box girder and a plate whose heave branch ends.
+    let speeds: Vec<f64> = (1..=19).map(|i| 5.0 * i as f64).collect();
+    let cases = [
+        case::load(Path::new("data/suspension-12-modes/case.toml")).unwrap(),
+        case::load(Path::new("data/suspension-12-modes/uniform.toml")).unwrap(),
+        case::load(Path::new("data/box-girder-section/section_case.toml")).unwrap(),
+        case::load(Path::new("data/karkinen-bridge/case.toml")).unwrap(),
+        plate_31(&speeds),
+    ];
+    for c in &cases {
+        let sp = if c.analysis.wind_speeds_m_s.len() > 2 {
+            let top = 1.3 * c.analysis.wind_speeds_m_s.last().unwrap();
+            (1..=16).map(|i| top * i as f64 / 16.0).collect()
+        } else {
+            speeds.clone()
+        };
+        let (fast, fo) = pk_sweep(&c.model, &c.site, &sp, 2.0, |_| ());
+        let (full, so) = pk_sweep_full(&c.model, &c.site, &sp, 0.25, |_| ());
+        let (fo, so) = (fo.expect("fast onset"), so.expect("full onset"));
+        assert_eq!(fo.mode, so.mode, "{}", c.title);
+        assert!(
+            (fo.speed_m_s / so.speed_m_s - 1.0).abs() < 1e-6,
+            "{}: {fo:?} vs {so:?}",
+            c.title
+        );
+        assert!((fo.frequency_hz / so.frequency_hz - 1.0).abs() < 1e-6);
+        for s in 0..sp.len() {
+            for i in 0..c.model.modes.len() {
+                let (a, b) = (fast.frequency_hz[s][i], full.frequency_hz[s][i]);
+                let (za, zb) = (fast.damping[s][i], full.damping[s][i]);
+                if !a.is_finite() && !b.is_finite() {
+                    continue;
+                }
+                // The plate's heave root turns non-oscillatory near 75 m/s and its branch
+                // lands on another root before it ends, where the steps put it.
+                if c.model.modes.len() == 2 && i == 0 && sp[s] > 74.0 {
+                    continue;
+                }
+                if !(a.is_finite() && b.is_finite()) {
+                    // Where a branch ends depends on the steps: only near the end may the
+                    // two differ.
+                    let end = full.branch_ended_m_s[i].or(fast.branch_ended_m_s[i]).unwrap();
+                    assert!((sp[s] - end).abs() < 5.0, "{}: mode {i} at {}: {a}/{za} vs {b}/{zb}, ended {:?} {:?}", c.title, sp[s], fast.branch_ended_m_s[i], full.branch_ended_m_s[i]);
+                    continue;
+                }
+                // 1e-7 of |λ|/2π = n/√(1 − ζ²) (a nearly critically damped root's frequency is
+                // ill-conditioned).
+                let scale = b / (1.0 - zb * zb).max(1e-12).sqrt();
+                assert!(
+                    (a - b).abs() < 1e-7 * scale && (za - zb).abs() < 1e-7,
+                    "{}: mode {} at {} m/s: {a}/{za} vs {b}/{zb}",
+                    c.title,
+                    i + 1,
+                    sp[s]
+                );
+            }
+        }
+    }
+}
+

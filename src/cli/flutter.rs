@@ -28,8 +28,11 @@ pub struct FlutterArgs {
     /// agreement_percent and modes (per mode the in-wind frequency and damping at each speed).
     #[arg(long)]
     json: bool,
-    /// Largest speed step of the p-k mode tracking, m/s.
-    #[arg(long, default_value_t = 0.25)]
+    /// Largest speed step of the p-k mode tracking, m/s (0.001-10). Each branch is continued by
+    /// Newton's method on its eigenpair; the step halves (down to 1/64 of this) wherever a
+    /// branch's eigenvector or eigenvalue changes too much in one step, and full eigenvalue
+    /// solves take over below that.
+    #[arg(long, default_value_t = spanwind::freq::sweep::PK_STEP_M_S)]
     pk_step: f64,
     /// Skip the spectral-peak method (a) and report the p-k result only (faster).
     #[arg(long)]

@@ -6,24 +6,48 @@ use crate::structure::Model;
 use crate::wind::Site;
 use nalgebra::DMatrix;
 use num_complex::Complex64;
+use std::sync::Arc;
 
 /// Width of the speed buckets that group a member's nodes (relative).
 pub const SPEED_BUCKET: f64 = 0.01;
 
 /// One group of load nodes of a member that share a mean speed (within 1 %; the group's speed
 /// is the loaded-length-weighted mean of its nodes', so the error is second order): its modal
-/// shape products G^(rs)_ij = Σ_a l_a φ_ia,r φ_ja,s (r, s ∈ ξ, η, θ).
+/// shape products G^(rs)_ij = Σ_a l_a φ_ia,r φ_ja,s (r, s ∈ ξ, η, θ), shared between speeds
+/// whose grouping is the same.
+#[derive(Clone)]
 struct AeroGroup {
     member: usize,
     speed: f64,
-    g: Vec<DMatrix<f64>>,
+    g: Arc<Vec<DMatrix<f64>>>,
 }
 
 /// Self-excited forces of a case at one wind speed, projected on the modes.
+#[derive(Clone)]
 pub struct Aeroelastic<'a> {
     model: &'a Model,
     rho: f64,
     groups: Vec<AeroGroup>,
+    /// The group key (member, speed bucket) of every loaded node, in member-node order.
+    keys: Vec<(usize, i64)>,
+}
+
+/// The loaded nodes of `model` with their member, member-local index, group key and mean
+/// speed (m/s) at reference speed `speed`.
+fn loaded_nodes(model: &Model, site: &Site, speed: f64) -> Vec<(usize, usize, (usize, i64), f64)> {
+    let mut out = Vec::new();
+    for (mi, mem) in model.members.iter().enumerate() {
+        if mem.aero.derivatives == DerivativeSource::None {
+            continue;
+        }
+        for (k, &node) in mem.nodes.iter().enumerate() {
+            let z = model.frame.height(&model.nodes[node].position);
+            let u = site.mean_speed(z, speed);
+            let key = (mi, ((u / speed).ln() / SPEED_BUCKET).round() as i64);
+            out.push((mi, k, key, u));
+        }
+    }
+    out
 }
 
 impl<'a> Aeroelastic<'a> {
@@ -31,55 +55,87 @@ impl<'a> Aeroelastic<'a> {
     /// derivative source is `None` are left out.
     pub fn new(model: &'a Model, site: &Site, speed: f64) -> Self {
         let m = model.modes.len();
-        let mut groups: Vec<AeroGroup> = Vec::new();
-        let mut keys: Vec<(usize, i64)> = Vec::new();
-        let mut weights: Vec<f64> = Vec::new();
-        for (mi, mem) in model.members.iter().enumerate() {
-            if mem.aero.derivatives == DerivativeSource::None {
-                continue;
-            }
-            for (k, &node) in mem.nodes.iter().enumerate() {
-                let z = model.frame.height(&model.nodes[node].position);
-                let u = site.mean_speed(z, speed);
-                let key = (mi, ((u / speed).ln() / SPEED_BUCKET).round() as i64);
-                let gi = match keys.iter().position(|x| *x == key) {
-                    Some(g) => g,
-                    None => {
-                        keys.push(key);
-                        groups.push(AeroGroup {
-                            member: mi,
-                            speed: 0.0,
-                            g: vec![DMatrix::zeros(m, m); 9],
-                        });
-                        weights.push(0.0);
-                        groups.len() - 1
-                    }
-                };
-                let l = mem.interference_m[k];
-                groups[gi].speed += l * u;
-                weights[gi] += l;
-                let row = |d: usize| model.modes.shapes.row(3 * node + d);
-                for r in 0..3 {
-                    for s in 0..3 {
-                        let (pr, ps) = (row(r), row(s));
-                        let g = &mut groups[gi].g[3 * r + s];
-                        for i in 0..m {
-                            for j in 0..m {
-                                g[(i, j)] += l * pr[i] * ps[j];
-                            }
+        let nodes = loaded_nodes(model, site, speed);
+        let mut group_keys: Vec<(usize, i64)> = Vec::new();
+        let mut products: Vec<Vec<DMatrix<f64>>> = Vec::new();
+        for &(mi, k, key, _) in &nodes {
+            let gi = match group_keys.iter().position(|x| *x == key) {
+                Some(g) => g,
+                None => {
+                    group_keys.push(key);
+                    products.push(vec![DMatrix::zeros(m, m); 9]);
+                    products.len() - 1
+                }
+            };
+            let mem = &model.members[mi];
+            let (l, node) = (mem.interference_m[k], mem.nodes[k]);
+            let row = |d: usize| model.modes.shapes.row(3 * node + d);
+            for r in 0..3 {
+                for s in 0..3 {
+                    let (pr, ps) = (row(r), row(s));
+                    let g = &mut products[gi][3 * r + s];
+                    for i in 0..m {
+                        for j in 0..m {
+                            g[(i, j)] += l * pr[i] * ps[j];
                         }
                     }
                 }
             }
         }
-        for (g, w) in groups.iter_mut().zip(&weights) {
-            g.speed = if *w > 0.0 { g.speed / w } else { speed };
-        }
-        groups.retain(|g| g.speed > 0.0);
-        Aeroelastic {
+        let groups = group_keys
+            .iter()
+            .zip(products)
+            .map(|(key, g)| AeroGroup {
+                member: key.0,
+                speed: 0.0,
+                g: Arc::new(g),
+            })
+            .collect();
+        let mut out = Aeroelastic {
             model,
             rho: site.air_density,
             groups,
+            keys: nodes.iter().map(|x| x.2).collect(),
+        };
+        out.set_group_speeds(&nodes, speed);
+        out
+    }
+
+    /// The same forces at another reference speed `speed` (m/s): the modal shape products are
+    /// shared when every loaded node stays in its speed group (always on a uniform profile),
+    /// else built anew ([`Aeroelastic::new`]). The result equals `new` at `speed` either way.
+    pub fn at_speed(&self, site: &Site, speed: f64) -> Aeroelastic<'a> {
+        let nodes = loaded_nodes(self.model, site, speed);
+        if nodes.len() != self.keys.len() || nodes.iter().zip(&self.keys).any(|(n, k)| n.2 != *k)
+        {
+            return Aeroelastic::new(self.model, site, speed);
+        }
+        let mut out = self.clone();
+        out.rho = site.air_density;
+        out.set_group_speeds(&nodes, speed);
+        out
+    }
+
+    /// Each group's speed: the loaded-length-weighted mean of its nodes' mean speeds (a group
+    /// without speed adds no forces).
+    fn set_group_speeds(&mut self, nodes: &[(usize, usize, (usize, i64), f64)], speed: f64) {
+        let mut keys: Vec<(usize, i64)> = Vec::new();
+        let mut sums: Vec<(f64, f64)> = Vec::new();
+        for &(mi, k, key, u) in nodes {
+            let gi = match keys.iter().position(|x| *x == key) {
+                Some(g) => g,
+                None => {
+                    keys.push(key);
+                    sums.push((0.0, 0.0));
+                    keys.len() - 1
+                }
+            };
+            let l = self.model.members[mi].interference_m[k];
+            sums[gi].0 += l * u;
+            sums[gi].1 += l;
+        }
+        for (g, (lu, l)) in self.groups.iter_mut().zip(&sums) {
+            g.speed = if *l > 0.0 { lu / l } else { speed };
         }
     }
 
@@ -88,7 +144,7 @@ impl<'a> Aeroelastic<'a> {
     pub fn matrices(&self, omega: f64, c: &mut DMatrix<f64>, k: &mut DMatrix<f64>) {
         c.fill(0.0);
         k.fill(0.0);
-        for g in &self.groups {
+        for g in self.groups.iter().filter(|g| g.speed > 0.0) {
             let sec = &self.model.members[g.member].aero;
             let kred = sec.width_m * omega.abs().max(1e-12) / g.speed;
             let d = sec.derivatives.at(kred);

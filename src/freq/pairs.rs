@@ -104,8 +104,8 @@ impl EsduPair {
 }
 
 /// Groups the dense off-diagonal pairs by the inputs of their coherence (member, separation
-/// components, loaded lengths, mean speeds, ESDU 86010 constants; equal to 12 significant
-/// digits), sets each pair's `coh` and returns one representative per class with the class's
+/// components, loaded lengths, mean speeds, ESDU 86010 constants; equal to about 12
+/// significant digits), sets each pair's `coh` and returns one representative per class with the class's
 /// largest `omega_dead`; classes and pairs come back sorted by descending `omega_dead`.
 /// With `merge` false every off-diagonal pair is a class of its own (the plain dense path).
 pub(super) fn coherence_classes(
@@ -113,13 +113,13 @@ pub(super) fn coherence_classes(
     nodes: &[LoadNode],
     merge: bool,
 ) -> Vec<(Pair, f64)> {
+    // |x| rounded to 40 bits of mantissa (about 12 significant digits), from its bit pattern:
+    // no logarithm per value.
     let q = |x: f64| -> i64 {
         if x == 0.0 || !x.is_finite() {
             return 0;
         }
-        let e = x.abs().log10().floor();
-        let mant = (x / 10f64.powf(e - 11.0)).round() as i64;
-        mant.wrapping_mul(1000).wrapping_add(e as i64)
+        ((x.abs().to_bits() + (1 << 11)) >> 12) as i64
     };
     let key = |p: &Pair| {
         let (la, lb) = (nodes[p.a].l, nodes[p.b].l);
@@ -141,24 +141,42 @@ pub(super) fn coherence_classes(
             q(p.esdu_w.c0),
         ]
     };
-    let mut index: std::collections::HashMap<[i64; 15], u32> = std::collections::HashMap::new();
+    // Classes by sorting the keys (a stable sort: each class's representative is its first
+    // pair), numbered in order of first appearance.
+    let off: Vec<usize> = (0..pairs.len()).filter(|&i| pairs[i].a != pairs[i].b).collect();
     let mut classes: Vec<(Pair, f64)> = Vec::new();
-    for p in pairs.iter_mut() {
-        if p.a == p.b {
-            continue; // the diagonal terms depend on the node's own turbulence: per node
+    if merge {
+        let keys: Vec<[i64; 15]> = off.iter().map(|&i| key(&pairs[i])).collect();
+        let mut order: Vec<usize> = (0..off.len()).collect();
+        order.sort_by(|a, b| keys[*a].cmp(&keys[*b]));
+        let mut class_of = vec![0usize; off.len()];
+        let mut run_start = 0;
+        for r in 0..order.len() {
+            if r > 0 && keys[order[r]] != keys[order[r - 1]] {
+                run_start = r;
+            }
+            class_of[order[r]] = order[run_start];
         }
-        let c = if merge {
-            *index.entry(key(p)).or_insert_with(|| {
-                classes.push((*p, 0.0));
-                (classes.len() - 1) as u32
-            })
-        } else {
-            classes.push((*p, 0.0));
-            (classes.len() - 1) as u32
-        };
-        p.coh = c;
-        let dead = &mut classes[c as usize].1;
-        *dead = dead.max(p.omega_dead);
+        // Number the classes by their first pair's position.
+        let mut number = vec![u32::MAX; off.len()];
+        for k in 0..off.len() {
+            let f = class_of[k];
+            if number[f] == u32::MAX {
+                number[f] = classes.len() as u32;
+                classes.push((pairs[off[f]], 0.0));
+            }
+            let c = number[f];
+            let p = &mut pairs[off[k]];
+            p.coh = c;
+            let dead = &mut classes[c as usize].1;
+            *dead = dead.max(p.omega_dead);
+        }
+    } else {
+        for &i in &off {
+            let p = &mut pairs[i];
+            p.coh = classes.len() as u32;
+            classes.push((*p, p.omega_dead));
+        }
     }
     // Classes and pairs in descending `omega_dead`, so that at each frequency the live ones are
     // a prefix (`live_prefix`) and the dead ones are not even visited.

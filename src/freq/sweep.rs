@@ -15,6 +15,10 @@ use crate::viv::combine::combine;
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
+/// The default largest speed step of the p-k tracking, m/s (the continuation shortens it
+/// where the branches change fast).
+pub const PK_STEP_M_S: f64 = 2.0;
+
 /// Options of a sweep.
 #[derive(Clone, Copy, Debug)]
 pub struct SweepOptions {
@@ -32,7 +36,7 @@ impl Default for SweepOptions {
         SweepOptions {
             path: CoherencePath::Fast,
             grid_refine: 1.0,
-            pk_step_m_s: 0.25,
+            pk_step_m_s: PK_STEP_M_S,
             spectral_peak: true,
         }
     }

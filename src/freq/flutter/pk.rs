@@ -1,0 +1,579 @@
+//! The p-k flutter method (thesis §2.3, method b): complex eigenvalues of the modal equations
+//! of motion with the self-excited forces of Eq. 17-20 projected on the modes (Eq. 52), the
+//! derivatives evaluated at the frequency of the eigenvalue they produce.
+//!
+//! Each branch is continued in speed on its own: Newton's method on the modal quadratic
+//! eigenproblem T(λ) x = 0 (an M × M complex solve per iteration, started from the branch's
+//! eigenpair at the previous speed), with the speed step adapted so that every branch keeps its
+//! identity (eigenvector continuity by the modal assurance criterion, an eigenvalue change
+//! small against the distance to the neighbouring branches). Where a step fails those checks
+//! at the smallest step, the full eigenvalue problem of the 2M × 2M state matrix is solved
+//! instead and the branch picked among its roots by eigenvector continuity (the robust path,
+//! also the fast path's test oracle).
+
+use super::Onset;
+use crate::freq::impedance::Aeroelastic;
+use crate::numeric::lu::ComplexLu;
+use crate::structure::Model;
+use crate::wind::Site;
+use nalgebra::{DMatrix, DVector};
+use num_complex::Complex64;
+use std::f64::consts::PI;
+
+/// One mode's state on its branch.
+#[derive(Clone, Debug)]
+pub struct Branch {
+    pub lambda: Complex64,
+    /// Eigenvector (displacement part, M).
+    pub vector: DVector<Complex64>,
+}
+
+impl Branch {
+    /// In-wind frequency Im λ/(2π) in Hz.
+    pub fn frequency_hz(&self) -> f64 {
+        self.lambda.im / (2.0 * PI)
+    }
+    /// Damping ratio −Re λ/|λ|.
+    pub fn damping(&self) -> f64 {
+        -self.lambda.re / self.lambda.norm()
+    }
+}
+
+/// Every mode's in-wind frequency (Hz) and damping ratio at each speed of a p-k sweep.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct PkSweep {
+    pub speeds_m_s: Vec<f64>,
+    /// `frequency_hz[s][i]`: mode i at speed s (NaN, written as null, after its branch ended).
+    pub frequency_hz: Vec<Vec<f64>>,
+    pub damping: Vec<Vec<f64>>,
+    /// Per mode: the speed (m/s) at which its branch ended (no root of its own: the mode
+    /// became non-oscillatory or met another branch's root), or `None`.
+    pub branch_ended_m_s: Vec<Option<f64>>,
+}
+
+/// The real modal state matrix [[0, I], [−(Ω² − K̃_Ae(ω)), −(2ζΩ − C̃_Ae(ω))]] (Eq. 52 as a
+/// first-order system) with the derivatives at ω.
+fn state_matrix(model: &Model, aero: &Aeroelastic, omega: f64) -> DMatrix<f64> {
+    let m = model.modes.len();
+    let (mut c, mut k) = (DMatrix::zeros(m, m), DMatrix::zeros(m, m));
+    aero.matrices(omega, &mut c, &mut k);
+    let mut a = DMatrix::zeros(2 * m, 2 * m);
+    for i in 0..m {
+        a[(i, m + i)] = 1.0;
+        let wi = model.modes.omega(i);
+        for j in 0..m {
+            a[(m + i, j)] = k[(i, j)];
+            a[(m + i, m + j)] = c[(i, j)];
+        }
+        a[(m + i, i)] -= wi * wi;
+        a[(m + i, m + i)] -= 2.0 * model.modes.damping[i] * wi;
+    }
+    a
+}
+
+/// Eigenvector of `a` for the eigenvalue `lam` by two steps of inverse iteration; returns the
+/// normalised displacement part.
+fn eigenvector(a: &DMatrix<f64>, lam: Complex64) -> Option<DVector<Complex64>> {
+    let n = a.nrows();
+    let shift = lam + Complex64::new(1e-10, 1e-10) * (1.0 + lam.norm());
+    let mut ac: DMatrix<Complex64> = a.map(|x| Complex64::new(x, 0.0));
+    for i in 0..n {
+        ac[(i, i)] -= shift;
+    }
+    let lu = ac.lu();
+    let mut x = DVector::from_fn(n, |i, _| Complex64::new(1.0 + 0.1 * i as f64, 0.3));
+    for _ in 0..2 {
+        x = lu.solve(&x)?;
+        let nr = x.norm();
+        if !nr.is_finite() || nr == 0.0 {
+            return None;
+        }
+        x /= Complex64::new(nr, 0.0);
+    }
+    let d = x.rows(0, n / 2).into_owned();
+    let nd = d.norm();
+    (nd > 0.0).then(|| d / Complex64::new(nd, 0.0))
+}
+
+/// Modal assurance criterion |uᴴv|²/(|u|²|v|²).
+fn mac(u: &DVector<Complex64>, v: &DVector<Complex64>) -> f64 {
+    let d = u.dotc(v).norm_sqr();
+    d / (u.norm_squared() * v.norm_squared()).max(1e-300)
+}
+
+/// Two roots closer than this (relative to |λ|) are one root.
+const SAME_ROOT: f64 = 1e-6;
+
+/// Whether `l` lies within `tol` · |l| of one of `taken`.
+fn near(l: Complex64, taken: &[Complex64], tol: f64) -> bool {
+    taken
+        .iter()
+        .any(|t| (l - t).norm() <= tol * l.norm().max(1e-300))
+}
+
+/// Whether the root (`l`, `v`) is one of the branches `taken`: the same eigenvalue, or the
+/// same eigenvector family (MAC above 0.99: that eigenvalue evaluated at another frequency,
+/// a second p-k fixed point of a root another branch holds).
+fn is_taken(l: Complex64, v: &DVector<Complex64>, taken: &[Branch], tol: f64) -> bool {
+    taken
+        .iter()
+        .any(|t| (l - t.lambda).norm() <= tol * l.norm().max(1e-300) || mac(v, &t.vector) > 0.99)
+}
+
+/// One p-k solution for the branch that continues `prev` at the aeroelastic state `aero`, by
+/// full eigenvalue solves of the state matrix (the robust path).
+fn full_solve(model: &Model, aero: &Aeroelastic, prev: &Branch) -> Option<Branch> {
+    pk_solve_excluding(model, aero, prev, &[])
+}
+
+/// [`full_solve`] that may not land on any of the roots `taken` (held by other branches):
+/// candidates near them are skipped during the iteration, and a converged root that is one of
+/// them is no solution (`None`: the branch has no root of its own).
+fn pk_solve_excluding(
+    model: &Model,
+    aero: &Aeroelastic,
+    prev: &Branch,
+    taken: &[Branch],
+) -> Option<Branch> {
+    if !prev.lambda.is_finite() {
+        return None;
+    }
+    let mut omega = prev.lambda.im.max(1e-6);
+    let mut best: Option<Branch> = None;
+    for _ in 0..60 {
+        let a = state_matrix(model, aero, omega);
+        let eig = crate::numeric::eigenvalues(&a)?;
+        let mut cands: Vec<Complex64> = eig.iter().copied().filter(|l| l.im > 1e-9).collect();
+        // The three eigenvalues nearest to the previous one, then the best eigenvector match.
+        cands.sort_by(|x, y| {
+            (x - prev.lambda)
+                .norm()
+                .total_cmp(&(y - prev.lambda).norm())
+        });
+        cands.truncate(3);
+        let mut pick: Option<(f64, Branch)> = None;
+        for l in cands {
+            if let Some(v) = eigenvector(&a, l).filter(|v| !is_taken(l, v, taken, 1e-3)) {
+                let score = mac(&v, &prev.vector);
+                if pick.as_ref().is_none_or(|(s, _)| score > *s) {
+                    pick = Some((
+                        score,
+                        Branch {
+                            lambda: l,
+                            vector: v,
+                        },
+                    ));
+                }
+            }
+        }
+        let (_, b) = pick?;
+        let done = (b.lambda.im - omega).abs() <= 1e-11 * omega.max(1e-9);
+        omega = b.lambda.im;
+        best = Some(b);
+        if done {
+            break;
+        }
+    }
+    best.filter(|b| !is_taken(b.lambda, &b.vector, taken, SAME_ROOT))
+}
+
+/// A branch that has no root of its own any more (its mode became non-oscillatory, or its
+/// only nearby root is another branch's): frequency and damping are NaN from then on, written
+/// as null in JSON and empty in CSV.
+fn ended(m: usize) -> Branch {
+    Branch {
+        lambda: Complex64::new(f64::NAN, f64::NAN),
+        vector: DVector::zeros(m),
+    }
+}
+
+/// Still-air branches: λ_i = ω_i(−ζ_i + i√(1 − ζ_i²)), vectors e_i.
+fn still_air(model: &Model) -> Vec<Branch> {
+    let m = model.modes.len();
+    (0..m)
+        .map(|i| {
+            let (w, z) = (model.modes.omega(i), model.modes.damping[i]);
+            let mut v = DVector::zeros(m);
+            v[i] = Complex64::new(1.0, 0.0);
+            Branch {
+                lambda: Complex64::new(-z * w, w * (1.0 - z * z).sqrt()),
+                vector: v,
+            }
+        })
+        .collect()
+}
+
+/// Newton iterations allowed for one root.
+const NEWTON_ITERATIONS: usize = 60;
+
+/// Scratch of the Newton solves of one branch (no allocation per iteration).
+struct Scratch {
+    c: DMatrix<f64>,
+    k: DMatrix<f64>,
+    lu: ComplexLu,
+    u: Vec<Complex64>,
+}
+
+impl Scratch {
+    fn new(m: usize) -> Self {
+        Scratch {
+            c: DMatrix::zeros(m, m),
+            k: DMatrix::zeros(m, m),
+            lu: ComplexLu::new(m),
+            u: vec![Complex64::new(0.0, 0.0); m],
+        }
+    }
+}
+
+/// The p-k root that continues `prev` at the aeroelastic state `aero`, by Newton's method on
+/// the modal quadratic eigenproblem of Eq. 52 with q = x e^(λt):
+///
+///   T(λ) x = [λ² I + λ (2ζΩ − C̃_Ae(ω)) + Ω² − K̃_Ae(ω)] x = 0,  wᴴ x = 1 (w = prev.vector),
+///
+/// whose Newton step is u = T(λ)⁻¹ T′(λ) x, λ ← λ − 1/(wᴴu), x ← u/(wᴴu) (Ruhe's nonlinear
+/// inverse iteration), with the derivatives re-evaluated at ω = Im λ of every iterate, so that
+/// the converged root is the p-k fixed point Im λ = ω. Returns the root and the iterations, or
+/// `None` when the iteration fails (a singular step, a non-oscillatory iterate, no convergence).
+fn newton_root(
+    model: &Model,
+    aero: &Aeroelastic,
+    prev: &Branch,
+    s: &mut Scratch,
+) -> Option<(Branch, usize)> {
+    let modes = &model.modes;
+    let m = modes.len();
+    let w = &prev.vector;
+    let wn = w.norm_squared();
+    if !(wn > 0.0) || !prev.lambda.is_finite() {
+        return None;
+    }
+    let mut lam = prev.lambda;
+    let mut x: Vec<Complex64> = w.iter().map(|v| v / wn).collect();
+    for it in 1..=NEWTON_ITERATIONS {
+        let omega = lam.im;
+        if !(omega > 1e-9) {
+            return None;
+        }
+        aero.matrices(omega, &mut s.c, &mut s.k);
+        let t = s.lu.matrix_mut();
+        for i in 0..m {
+            let wi = modes.omega(i);
+            let di = 2.0 * modes.damping[i] * wi;
+            for j in 0..m {
+                t[i * m + j] = -(lam * s.c[(i, j)]) - s.k[(i, j)];
+            }
+            t[i * m + i] += lam * lam + lam * di + wi * wi;
+            // T′(λ) x = (2λ I + 2ζΩ − C̃_Ae) x
+            let mut r = (2.0 * lam + di) * x[i];
+            for j in 0..m {
+                r -= s.c[(i, j)] * x[j];
+            }
+            s.u[i] = r;
+        }
+        if !s.lu.factor() {
+            return None;
+        }
+        s.lu.solve(&mut s.u);
+        let sc: Complex64 = w.iter().zip(&s.u).map(|(a, b)| a.conj() * b).sum();
+        if !sc.is_finite() || sc.norm() == 0.0 {
+            return None;
+        }
+        let step = sc.inv();
+        let next = lam - step;
+        for (xi, ui) in x.iter_mut().zip(&s.u) {
+            *xi = ui * step;
+        }
+        if !next.is_finite() {
+            return None;
+        }
+        lam = next;
+        if step.norm() <= 1e-12 * lam.norm() {
+            let v = DVector::from_vec(x);
+            let nv = v.norm();
+            if !(nv > 0.0 && nv.is_finite()) || !(lam.im > 1e-9) {
+                return None;
+            }
+            return Some((
+                Branch {
+                    lambda: lam,
+                    vector: v / Complex64::new(nv, 0.0),
+                },
+                it,
+            ));
+        }
+    }
+    None
+}
+
+/// Eigenvector continuity a step must keep on every branch (MAC to the previous vector).
+const STEP_MAC: f64 = 0.95;
+/// The largest eigenvalue change of a step, as a share of the distance to the nearest other
+/// branch at the previous speed.
+const STEP_GAP_SHARE: f64 = 0.3;
+/// The largest eigenvalue change of a step relative to |λ|.
+const STEP_RELATIVE: f64 = 0.05;
+/// The smallest step, as a share of the largest: below it, the robust path.
+const MIN_STEP_SHARE: f64 = 1.0 / 64.0;
+
+/// Every branch continued by [`newton_root`] to the aeroelastic state `aero`, or `None` when a
+/// branch fails or a step check fails (see the constants above; two branches on one root fail
+/// too). Ended branches stay ended.
+fn continue_all(model: &Model, aero: &Aeroelastic, from: &[Branch]) -> Option<Vec<Branch>> {
+    let m = model.modes.len();
+    let one = |s: &mut Scratch, b: &Branch| -> Option<Branch> {
+        if !b.lambda.is_finite() {
+            return Some(b.clone());
+        }
+        newton_root(model, aero, b, s).map(|x| x.0)
+    };
+    #[cfg(feature = "parallel")]
+    let next: Vec<Option<Branch>> = {
+        use rayon::prelude::*;
+        from.par_iter()
+            .map_init(|| Scratch::new(m), |s, b| one(s, b))
+            .collect()
+    };
+    #[cfg(not(feature = "parallel"))]
+    let next: Vec<Option<Branch>> = {
+        let mut s = Scratch::new(m);
+        from.iter().map(|b| one(&mut s, b)).collect()
+    };
+    let next: Vec<Branch> = next.into_iter().collect::<Option<_>>()?;
+    for (i, (a, b)) in from.iter().zip(&next).enumerate() {
+        if !a.lambda.is_finite() {
+            continue;
+        }
+        let change = (b.lambda - a.lambda).norm();
+        let gap = from
+            .iter()
+            .enumerate()
+            .filter(|(j, o)| *j != i && o.lambda.is_finite())
+            .map(|(_, o)| (o.lambda - a.lambda).norm())
+            .fold(f64::INFINITY, f64::min);
+        let shared = next
+            .iter()
+            .enumerate()
+            .any(|(j, o)| j != i && o.lambda.is_finite() && near(b.lambda, &[o.lambda], 1e-3));
+        if mac(&b.vector, &a.vector) < STEP_MAC
+            || change > STEP_GAP_SHARE * gap
+            || change > STEP_RELATIVE * a.lambda.norm()
+            || shared
+        {
+            return None;
+        }
+    }
+    Some(next)
+}
+
+/// Tracks all branches from `from` to the aeroelastic state `aero` by the robust path (one
+/// step). No two branches share a root: where two land on one, the branch whose previous
+/// eigenvalue lies nearer keeps it and the other is solved again with that root excluded; a
+/// branch left without a root of its own ends (see [`ended`]). A branch whose solve fails
+/// keeps its previous state.
+fn track_full(model: &Model, aero: &Aeroelastic, from: &[Branch]) -> Vec<Branch> {
+    let m = model.modes.len();
+    let one = |b: &Branch| {
+        if !b.lambda.is_finite() {
+            return b.clone();
+        }
+        full_solve(model, aero, b).unwrap_or_else(|| b.clone())
+    };
+    #[cfg(feature = "parallel")]
+    let mut next: Vec<Branch> = {
+        use rayon::prelude::*;
+        from.par_iter().map(one).collect()
+    };
+    #[cfg(not(feature = "parallel"))]
+    let mut next: Vec<Branch> = from.iter().map(one).collect();
+    // Each pass settles one shared root; at most one pass per branch.
+    for _ in 0..next.len() {
+        let pair = (0..next.len()).find_map(|i| {
+            (i + 1..next.len())
+                .find(|&j| {
+                    next[i].lambda.is_finite()
+                        && next[j].lambda.is_finite()
+                        && near(next[i].lambda, &[next[j].lambda], SAME_ROOT)
+                })
+                .map(|j| (i, j))
+        });
+        let Some((i, j)) = pair else { break };
+        let root = next[i].lambda;
+        let loser = if (from[i].lambda - root).norm() <= (from[j].lambda - root).norm() {
+            j
+        } else {
+            i
+        };
+        let taken: Vec<Branch> = (0..next.len())
+            .filter(|&k| k != loser && next[k].lambda.is_finite())
+            .map(|k| next[k].clone())
+            .collect();
+        next[loser] =
+            pk_solve_excluding(model, aero, &from[loser], &taken).unwrap_or_else(|| ended(m));
+    }
+    next
+}
+
+/// One branch's root at `aero`: Newton from `prev` if it keeps the branch's eigenvector
+/// (MAC ≥ [`STEP_MAC`]), else the robust path.
+fn solve_one(model: &Model, aero: &Aeroelastic, prev: &Branch) -> Option<Branch> {
+    let mut s = Scratch::new(model.modes.len());
+    match newton_root(model, aero, prev, &mut s) {
+        Some((b, _)) if mac(&b.vector, &prev.vector) >= STEP_MAC => Some(b),
+        _ => full_solve(model, aero, prev),
+    }
+}
+
+/// Which tracking a sweep uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Tracking {
+    /// Newton continuation with adaptive steps, the robust path where it fails.
+    Newton,
+    /// The robust path at every step of at most the largest step (the oracle).
+    Full,
+}
+
+/// p-k sweep over the ascending `speeds` (m/s), tracked in steps of at most `max_step` m/s
+/// (shorter where the branches change fast, see the module notes); returns the branches at the
+/// requested speeds and the first onset, located by bisection to 1e-7 relative. `progress` is
+/// called after each requested speed.
+pub fn pk_sweep(
+    model: &Model,
+    site: &Site,
+    speeds: &[f64],
+    max_step: f64,
+    progress: impl FnMut(usize),
+) -> (PkSweep, Option<Onset>) {
+    sweep_with(model, site, speeds, max_step, Tracking::Newton, progress)
+}
+
+/// [`pk_sweep`] by full eigenvalue solves at every step of `max_step` (slow; the oracle of the
+/// Newton continuation in tests).
+pub fn pk_sweep_full(
+    model: &Model,
+    site: &Site,
+    speeds: &[f64],
+    max_step: f64,
+    progress: impl FnMut(usize),
+) -> (PkSweep, Option<Onset>) {
+    sweep_with(model, site, speeds, max_step, Tracking::Full, progress)
+}
+
+fn sweep_with(
+    model: &Model,
+    site: &Site,
+    speeds: &[f64],
+    max_step: f64,
+    tracking: Tracking,
+    mut progress: impl FnMut(usize),
+) -> (PkSweep, Option<Onset>) {
+    let mut out = PkSweep::default();
+    let mut onset = None;
+    let mut state = still_air(model);
+    let record = |out: &mut PkSweep, u: f64, st: &[Branch]| {
+        out.speeds_m_s.push(u);
+        out.frequency_hz
+            .push(st.iter().map(Branch::frequency_hz).collect());
+        out.damping.push(st.iter().map(Branch::damping).collect());
+    };
+    out.branch_ended_m_s = vec![None; state.len()];
+    let Some(&first) = speeds.first() else {
+        return (out, None);
+    };
+    // The first step from still air, to 2 % of the first speed (at most one step).
+    let start = (0.02 * first).min(max_step).max(1e-3).min(first);
+    let mut aero = Aeroelastic::new(model, site, start);
+    state = match tracking {
+        Tracking::Newton => continue_all(model, &aero, &state)
+            .unwrap_or_else(|| track_full(model, &aero, &state)),
+        Tracking::Full => track_full(model, &aero, &state),
+    };
+    let mut u_prev = start;
+    let min_step = max_step * MIN_STEP_SHARE;
+    let mut h = max_step;
+    for (si, &u) in speeds.iter().enumerate() {
+        // At most 100 000 steps per interval, however small `max_step` is.
+        let floor = ((u - u_prev) / 1e5).max(0.0);
+        while u_prev < u {
+            let (uk, next) = match tracking {
+                Tracking::Full => {
+                    let n = (((u - u_prev) / max_step).ceil()).clamp(1.0, 1e5);
+                    let uk = if n <= 1.0 { u } else { u_prev + (u - u_prev) / n };
+                    aero = aero.at_speed(site, uk);
+                    (uk, track_full(model, &aero, &state))
+                }
+                Tracking::Newton => {
+                    let hk = h.max(floor);
+                    // Land on the requested speed without a sliver of a step before it.
+                    let uk = if u - u_prev <= 1.25 * hk { u } else { u_prev + hk };
+                    let trial = aero.at_speed(site, uk);
+                    match continue_all(model, &trial, &state) {
+                        Some(next) => {
+                            aero = trial;
+                            h = (1.5 * hk).min(max_step);
+                            (uk, next)
+                        }
+                        None if hk > min_step && hk > floor => {
+                            h = 0.5 * hk;
+                            continue;
+                        }
+                        None => {
+                            aero = trial;
+                            (uk, track_full(model, &aero, &state))
+                        }
+                    }
+                }
+            };
+            for (i, b) in next.iter().enumerate() {
+                if !b.lambda.is_finite() && out.branch_ended_m_s[i].is_none() {
+                    out.branch_ended_m_s[i] = Some(uk);
+                }
+            }
+            if onset.is_none() {
+                if let Some(i) =
+                    (0..next.len()).find(|i| next[*i].damping() < 0.0 && state[*i].damping() >= 0.0)
+                {
+                    onset = Some(bisect(model, site, u_prev, uk, &state, &next, i));
+                }
+            }
+            state = next;
+            u_prev = uk;
+        }
+        record(&mut out, u, &state);
+        progress(si);
+    }
+    (out, onset)
+}
+
+/// The onset of branch `mode` between `lo` (stable, state `from`) and `hi` (unstable, state
+/// `at_hi`), by bisection to 1e-7 relative.
+fn bisect(
+    model: &Model,
+    site: &Site,
+    lo: f64,
+    hi: f64,
+    from: &[Branch],
+    at_hi: &[Branch],
+    mode: usize,
+) -> Onset {
+    let (mut lo, mut hi) = (lo, hi);
+    let mut at_hi = at_hi[mode].clone();
+    let mut at_lo = from[mode].clone();
+    let base = Aeroelastic::new(model, site, lo);
+    while hi - lo > 1e-7 * hi {
+        let mid = 0.5 * (lo + hi);
+        let aero = base.at_speed(site, mid);
+        let b = solve_one(model, &aero, &at_lo).unwrap_or_else(|| at_lo.clone());
+        if b.damping() < 0.0 {
+            hi = mid;
+            at_hi = b;
+        } else {
+            lo = mid;
+            at_lo = b;
+        }
+    }
+    Onset {
+        speed_m_s: 0.5 * (lo + hi),
+        frequency_hz: at_hi.frequency_hz(),
+        mode,
+    }
+}
