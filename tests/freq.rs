@@ -980,3 +980,68 @@ fn newton_continuation_finds_the_roots_of_full_eigenvalue_solves() {
     }
 }
 
+
+/// RMS of displacement, velocity, acceleration of every output DOF at `u` (m/s) on the case's
+/// frequency grid.
+fn output_rms(c: &Case, u: f64, iw: &[(f64, f64)], refine: f64) -> (Vec<f64>, usize) {
+    let twist = vec![0.0; c.model.nodes.len()];
+    let opt = SweepOptions {
+        grid_refine: refine,
+        ..Default::default()
+    };
+    let (g, b) = buffeting_at(c, u, &twist, iw, &opt);
+    let mut out = Vec::new();
+    for &k in &c.analysis.output_nodes {
+        for d in 0..3 {
+            let phi: Vec<f64> = c.model.modes.shapes.row(3 * k + d).iter().copied().collect();
+            out.extend(dof_stats(&phi, &b.cov, 600.0).rms);
+        }
+    }
+    (out, g.n_hz.len())
+}
+
+#[test]
+fn adaptive_integration_matches_a_4x_refined_fixed_grid_to_a_tenth_of_a_percent() {
+    use spanwind::case::FrequencyGrid;
+    // Uniform wind on the cambered 12-mode deck, its ESDU case (log profile, ESDU coherence,
+    // static twist), the Kärkinen bridge (pylons and cables), and the plain level deck.
+    let dir = tempfile::tempdir().unwrap();
+    let deck = deck_case(
+        dir.path(),
+        21,
+        300.0,
+        &[(0.2, 1, 1), (0.45, 2, 1), (0.5, 1, 2)],
+        "",
+        1.0,
+    );
+    let cases = [
+        (case::load(Path::new("data/suspension-12-modes/uniform.toml")).unwrap(), 30.0),
+        (case::load(Path::new("data/suspension-12-modes/case.toml")).unwrap(), 40.0),
+        (case::load(Path::new("data/karkinen-bridge/case.toml")).unwrap(), 30.0),
+        (deck, 25.0),
+    ];
+    for (c, u) in &cases {
+        assert!(matches!(c.analysis.frequency_grid, FrequencyGrid::Adaptive { .. }));
+        let iw = inwind(c, *u);
+        let (adaptive, n_adaptive) = output_rms(c, *u, &iw, 1.0);
+        let mut fixed = c.clone();
+        fixed.analysis.frequency_grid = FrequencyGrid::Fixed;
+        let (reference, n_fixed) = output_rms(&fixed, *u, &iw, 4.0);
+        assert!(n_adaptive * 5 < n_fixed, "{}: {n_adaptive} vs {n_fixed} frequencies", c.title);
+        for (k, (a, r)) in adaptive.iter().zip(&reference).enumerate() {
+            assert!(
+                (a - r).abs() <= 1e-3 * r,
+                "{} at {u} m/s, value {k}: adaptive {a} ({n_adaptive} frequencies) vs fixed ×4 {r}",
+                c.title
+            );
+        }
+        // Its own stated bound: variances to 1e-3, so RMS values to 0.05 %, against a tight
+        // tolerance.
+        let mut tight = c.clone();
+        tight.analysis.frequency_grid = FrequencyGrid::Adaptive { tolerance: 1e-7 };
+        let (t, _) = output_rms(&tight, *u, &iw, 1.0);
+        for (a, r) in adaptive.iter().zip(&t) {
+            assert!((a - r).abs() <= 5e-4 * r, "{}: {a} vs {r}", c.title);
+        }
+    }
+}

@@ -1303,6 +1303,22 @@ impl Ctx<'_> {
         }
         let t = a.averaging_time_s.unwrap_or(600.0);
         pr.range(f, "analysis.averaging_time_s", t, 1.0, 1e6, "s");
+        let tol = a
+            .variance_tolerance
+            .unwrap_or(crate::freq::adaptive::DEFAULT_TOLERANCE);
+        pr.range(f, "analysis.variance_tolerance", tol, 1e-8, 0.1, "relative");
+        let frequency_grid = match a.frequency_grid.as_deref() {
+            None | Some("adaptive") => super::FrequencyGrid::Adaptive { tolerance: tol },
+            Some("fixed") => super::FrequencyGrid::Fixed,
+            Some(other) => {
+                pr.push(
+                    f,
+                    "analysis.frequency_grid",
+                    format!("'{other}'; expected \"adaptive\" (the default) or \"fixed\""),
+                );
+                super::FrequencyGrid::Fixed
+            }
+        };
         let output_nodes = output_ids
             .iter()
             .filter_map(|id| nodes.iter().position(|n| n.id == *id))
@@ -1330,6 +1346,7 @@ impl Ctx<'_> {
                     crate::structure::lumping::LoadLumping::AppA
                 }
             },
+            frequency_grid,
         }
     }
 }

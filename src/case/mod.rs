@@ -42,6 +42,19 @@ pub struct Analysis {
     /// How the buffeting loads are lumped to the nodes: app. A (the thesis's default) or plain
     /// nodal lumping.
     pub load_lumping: crate::structure::lumping::LoadLumping,
+    /// How the response spectra are integrated: adaptively (the default) or on the fixed grid
+    /// of `frequency_step_hz` and `resonance_step_hz` (thesis Table 3).
+    pub frequency_grid: FrequencyGrid,
+}
+
+/// The frequency grid of the buffeting integrals (Eq. 57, 59).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FrequencyGrid {
+    /// Adaptive Gauss–Kronrod panels until the relative error estimate of every modal variance
+    /// sums to at most `tolerance` (`freq::adaptive`).
+    Adaptive { tolerance: f64 },
+    /// The fixed background grid with refined resonance bands (`freq::grid`).
+    Fixed,
 }
 
 /// A loaded and validated case.

@@ -291,4 +291,8 @@ pub struct AnalysisFile {
     pub static_twist: Option<bool>,
     /// "app_a" (default) or "nodal".
     pub load_lumping: Option<String>,
+    /// "adaptive" (default) or "fixed".
+    pub frequency_grid: Option<String>,
+    /// Relative error bound of the adaptive integration on the modal variances.
+    pub variance_tolerance: Option<f64>,
 }

@@ -29,7 +29,8 @@ pub struct RunArgs {
     /// coherence computed (the test oracle of the fast paths; slower).
     #[arg(long)]
     dense: bool,
-    /// Divide every frequency spacing by this factor (2 halves them: a convergence check).
+    /// A convergence check, 1-16: the fixed grid's spacings are divided by this factor (2
+    /// halves them); the adaptive grid's variance tolerance by its square.
     #[arg(long, default_value_t = 1.0)]
     grid_refine: f64,
     /// Refuse a sweep that needs more memory than this, GiB (estimated before allocating:

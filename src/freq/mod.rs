@@ -2,6 +2,7 @@
 //! all 18 flutter derivatives, response spectra and covariances, peak factors, static response
 //! and divergence, flutter onset, and the sweep over wind speeds.
 
+pub mod adaptive;
 pub mod clu;
 pub mod flutter;
 pub mod grid;

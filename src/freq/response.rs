@@ -92,7 +92,7 @@ pub fn response_spectrum(b: &DMatrix<Complex64>, sq: &DMatrix<Complex64>) -> DMa
 }
 
 /// Allocation-free evaluation of Eq. 58 for one frequency after another.
-struct Transfer {
+pub(super) struct Transfer {
     lu: super::clu::ComplexLu,
     x: DMatrix<Complex64>,
     z: DMatrix<Complex64>,
@@ -100,7 +100,7 @@ struct Transfer {
 }
 
 impl Transfer {
-    fn new(m: usize) -> Self {
+    pub(super) fn new(m: usize) -> Self {
         Transfer {
             lu: super::clu::ComplexLu::new(m),
             x: DMatrix::zeros(m, m),
@@ -110,7 +110,7 @@ impl Transfer {
     }
 
     /// S_q = B⁻¹ S_Q B⁻ᴴ as B⁻¹ (B⁻¹ S_Q)ᴴ (S_q is Hermitian); infinite where B is singular.
-    fn apply(&mut self, b: &DMatrix<Complex64>, sq: &DMatrix<Complex64>) -> &DMatrix<Complex64> {
+    pub(super) fn apply(&mut self, b: &DMatrix<Complex64>, sq: &DMatrix<Complex64>) -> &DMatrix<Complex64> {
         self.lu.factor(b);
         self.lu
             .solve_into(|i, j| sq[(i, j)], &mut self.x, &mut self.work);
@@ -122,7 +122,7 @@ impl Transfer {
 }
 
 /// φ_rᵀ Re(S) φ_r for mode-shape row `r`.
-fn quad(shapes: &DMatrix<f64>, r: usize, s: &DMatrix<Complex64>) -> f64 {
+pub(super) fn quad(shapes: &DMatrix<f64>, r: usize, s: &DMatrix<Complex64>) -> f64 {
     let m = shapes.ncols();
     let mut acc = 0.0;
     for i in 0..m {

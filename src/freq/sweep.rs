@@ -9,7 +9,8 @@ use super::impedance::Aeroelastic;
 use super::loads::{CoherencePath, LoadState};
 use super::response::{buffeting, correlation, dof_stats, DofStats};
 use super::static_resp::{divergence_speed, static_modal};
-use crate::case::Case;
+use super::adaptive::{buffeting_adaptive, AdaptiveOptions};
+use crate::case::{Case, FrequencyGrid};
 use crate::viv::bridge::{nodal, signature_modes, vortex_modes, ModeSignature, ModeVortex};
 use crate::viv::combine::combine;
 use nalgebra::{DMatrix, DVector};
@@ -23,7 +24,8 @@ pub const PK_STEP_M_S: f64 = 2.0;
 #[derive(Clone, Copy, Debug)]
 pub struct SweepOptions {
     pub path: CoherencePath,
-    /// Divides every grid spacing (1 = as the case says; 2 for a convergence check).
+    /// Divides every spacing of the fixed grid, and the adaptive tolerance by its square (1 = as
+    /// the case says; 2 for a convergence check).
     pub grid_refine: f64,
     /// Largest speed step of the p-k tracking, m/s.
     pub pk_step_m_s: f64,
@@ -244,21 +246,42 @@ pub fn buffeting_at(
         case.analysis.load_lumping,
     );
     let aero = Aeroelastic::new(model, &case.site, speed);
-    let g = grid::build(
-        a.frequency_min_hz,
-        a.frequency_max_hz,
-        a.frequency_step_hz,
-        a.resonance_step_hz,
-        inwind,
-        opt.grid_refine,
-    );
     let rows: Vec<usize> = a
         .output_nodes
         .iter()
         .flat_map(|k| [3 * k, 3 * k + 1, 3 * k + 2])
         .collect();
-    let b = buffeting(&loads, &aero, &model.modes.shapes, &g, &rows);
-    (g, b)
+    match a.frequency_grid {
+        FrequencyGrid::Adaptive { tolerance } => {
+            let o = AdaptiveOptions {
+                tolerance: tolerance / (opt.grid_refine * opt.grid_refine),
+                ..Default::default()
+            };
+            let (g, b, _) = buffeting_adaptive(
+                &loads,
+                &aero,
+                &model.modes.shapes,
+                a.frequency_min_hz,
+                a.frequency_max_hz,
+                inwind,
+                &rows,
+                &o,
+            );
+            (g, b)
+        }
+        FrequencyGrid::Fixed => {
+            let g = grid::build(
+                a.frequency_min_hz,
+                a.frequency_max_hz,
+                a.frequency_step_hz,
+                a.resonance_step_hz,
+                inwind,
+                opt.grid_refine,
+            );
+            let b = buffeting(&loads, &aero, &model.modes.shapes, &g, &rows);
+            (g, b)
+        }
+    }
 }
 
 /// The static twist θ (rad) per model node fed into the loads (Eq. 65) from the static nodal

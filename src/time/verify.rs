@@ -517,6 +517,10 @@ pub fn verify(
     let mut fc = case.clone();
     fc.analysis.frequency_min_hz = fc.analysis.frequency_min_hz.min(0.05 / record_s);
     fc.analysis.frequency_max_hz = fc.analysis.frequency_max_hz.max(0.3 / dt_s);
+    // The fixed grid: the finite-record statistics sum R(τ) = Σ w S cos 2πnτ over the grid up
+    // to τ = T, which needs spacings below 1/T everywhere; the adaptive panels are wide in the
+    // background.
+    fc.analysis.frequency_grid = crate::case::FrequencyGrid::Fixed;
     // Per line: (index into `buffeting`, the standard error of the mean record RMS); the
     // intervals are set once the number of judged lines is known (family-wise control).
     let mut pending: Vec<(usize, f64)> = Vec::new();
