@@ -1045,3 +1045,40 @@ fn adaptive_integration_matches_a_4x_refined_fixed_grid_to_a_tenth_of_a_percent(
         }
     }
 }
+
+#[path = "../benches/common/mod.rs"]
+mod common;
+
+#[test]
+fn hierarchical_coherence_matches_dense_on_refined_cambered_decks() {
+    // The 12-mode deck (cambered: 2-D separations) refined 2× and 4× (141, 281 nodes), with
+    // exponential coherence (uniform.toml) and with ESDU 86010 on a log profile (case.toml):
+    // S_Q by the hierarchical operator equals the plain dense product to 1e-8 (relative to
+    // its largest entry, and every diagonal entry relative to itself).
+    for name in ["uniform.toml", "case.toml"] {
+        for r in [2, 4] {
+            let dir = tempfile::tempdir().unwrap();
+            let c = common::refined_12_mode(dir.path(), name, r);
+            let zero = vec![0.0; c.model.nodes.len()];
+            let fast = LoadState::new(&c.model, &c.site, 40.0, &zero, CoherencePath::Fast);
+            let dense = LoadState::new(&c.model, &c.site, 40.0, &zero, CoherencePath::Dense);
+            assert!(fast.hierarchical() && !dense.hierarchical(), "{name} ×{r}");
+            let m = c.model.modes.len();
+            let (mut wf, mut wd) = (fast.workspace(), dense.workspace());
+            for n_hz in [0.0005, 0.003, 0.02, 0.08, 0.25, 0.6, 1.0] {
+                let (mut a, mut b) = (DMatrix::zeros(m, m), DMatrix::zeros(m, m));
+                fast.modal_spectrum(n_hz, &mut wf, &mut a);
+                dense.modal_spectrum(n_hz, &mut wd, &mut b);
+                let top = b.iter().map(|x: &Complex64| x.norm()).fold(0.0, f64::max);
+                for i in 0..m {
+                    for j in 0..m {
+                        let d = (a[(i, j)] - b[(i, j)]).norm();
+                        assert!(d <= 1e-8 * top, "{name} ×{r} at {n_hz} Hz ({i}, {j}): {d:e} of {top:e}");
+                    }
+                    let (x, y) = (a[(i, i)].re, b[(i, i)].re);
+                    assert!((x - y).abs() <= 1e-8 * y.abs(), "{name} ×{r} at {n_hz} Hz: S_Q,{i}{i} {x} vs {y}");
+                }
+            }
+        }
+    }
+}

@@ -9,6 +9,7 @@
 //! which for exponential coherence along a straight member are applied in O(N) (semiseparable;
 //! [`super::semisep`]) and otherwise densely.
 
+use super::hmatrix::{aca_by_lines, Line, LowRank, Partition};
 use super::pairs::{coherence_classes, dead_omega, live_prefix, EsduPair, Pair};
 use super::semisep::{lumped_uw_apply_line, uw_scratch_len, LineGeometry};
 use super::strided::{gemm, View, ViewMut};
@@ -84,10 +85,32 @@ pub struct LoadState<'a> {
     /// ESDU 86010 constants (u, w) of each load node's unit separation along its member.
     unit_esdu: Vec<[EsduPair; 2]>,
     any_dense: bool,
+    /// The dense pairs' coherence operator as a hierarchical matrix (fast path, many dense
+    /// nodes and no O(N) lines): see [`super::hmatrix`].
+    hmatrix: Option<HOperator>,
     /// Index of each load node's turbulence among the distinct heights (`unique_turb`).
     turb_index: Vec<usize>,
     unique_turb: Vec<PointTurbulence>,
 }
+
+/// The geometry of the hierarchical coherence operator of a load state.
+struct HOperator {
+    partition: Partition,
+    /// `pair_index[a·N + b]`: the dense pair of load nodes a and b.
+    pair_index: Vec<u32>,
+    /// Per block, the largest `omega_dead` of its pairs (rad/s): above it the block is zero.
+    block_dead: Vec<f64>,
+}
+
+/// At least this many load nodes, all on the dense path with few repeated pair geometries,
+/// take the hierarchical operator.
+pub const HMATRIX_MIN_NODES: usize = 64;
+
+/// Far blocks smaller than this on a side are computed densely (cheaper than the ACA).
+const ACA_MIN_SIZE: usize = 12;
+
+/// Relative Frobenius accuracy of every low-rank block.
+const ACA_TOLERANCE: f64 = 1e-11;
 
 /// Per-thread scratch for one frequency.
 ///
@@ -370,6 +393,43 @@ impl<'a> LoadState<'a> {
             })
             .collect();
         let any_dense = !dense_pairs.is_empty();
+        // (A mesh whose pairs repeat a few geometries, such as a uniform one, is cheaper dense:
+        // one coherence per geometry; the hierarchical operator evaluates pairs one by one.)
+        let hmatrix = (path == CoherencePath::Fast
+            && nl >= HMATRIX_MIN_NODES
+            && 4 * coh_classes.len() > dense_pairs.len()
+            && blocks.iter().all(|b| b.line.is_none()))
+        .then(|| {
+            let pts: Vec<[f64; 3]> = nodes
+                .iter()
+                .map(|n| model.nodes[n.node].position)
+                .collect();
+            let partition = Partition::new(&pts);
+            let mut pair_index = vec![0u32; nl * nl];
+            for (k, p) in dense_pairs.iter().enumerate() {
+                pair_index[p.a * nl + p.b] = k as u32;
+                pair_index[p.b * nl + p.a] = k as u32;
+            }
+            let block_dead = partition
+                .blocks
+                .iter()
+                .map(|b| {
+                    let mut d = 0.0f64;
+                    for i in b.rows.0..b.rows.1 {
+                        for j in b.cols.0..b.cols.1 {
+                            let (x, y) = (partition.perm[i], partition.perm[j]);
+                            d = d.max(dense_pairs[pair_index[x * nl + y] as usize].omega_dead);
+                        }
+                    }
+                    d
+                })
+                .collect();
+            HOperator {
+                partition,
+                pair_index,
+                block_dead,
+            }
+        });
         let mut unique_turb: Vec<PointTurbulence> = Vec::new();
         let turb_index = turb
             .iter()
@@ -400,7 +460,14 @@ impl<'a> LoadState<'a> {
             coh_classes,
             unit_esdu,
             any_dense,
+            hmatrix,
         }
+    }
+
+    /// Whether the dense pairs go through the hierarchical low-rank operator
+    /// ([`super::hmatrix`]) rather than dense matrices.
+    pub fn hierarchical(&self) -> bool {
+        self.hmatrix.is_some()
     }
 
     /// Number of load nodes.
@@ -426,7 +493,11 @@ impl<'a> LoadState<'a> {
     pub fn workspace(&self) -> Workspace {
         let nl = self.nodes.len();
         let m = self.mp;
-        let dense = if self.any_dense { nl } else { 0 };
+        let dense = if self.any_dense && self.hmatrix.is_none() {
+            nl
+        } else {
+            0
+        };
         Workspace {
             x: vec![0.0; 4 * m * nl],
             y: vec![0.0; 4 * m * nl],
@@ -574,7 +645,9 @@ impl<'a> LoadState<'a> {
         // (u, w) loads, K_ab = r_u,a C_uw,ab r_w,b (the u-w term of Eq. 42 with its phase π:
         // CU_a = r_u,a U_a, CW_b = r_w,b W_b).
         let w4 = 4 * m;
-        if self.any_dense {
+        if let Some(h) = &self.hmatrix {
+            self.apply_hmatrix(h, omega, ws);
+        } else if self.any_dense {
             for c in [&mut ws.cuu, &mut ws.cww, &mut ws.kuw] {
                 c.as_mut_slice().fill(0.0);
             }
@@ -650,6 +723,133 @@ impl<'a> LoadState<'a> {
         }
     }
 
+    /// Y = C X for the dense pairs by the hierarchical operator (see [`super::hmatrix`]): the
+    /// same product as the dense matrices of `modal_spectrum`, Y_u = C_uu X_u − K X_w and
+    /// Y_w = C_ww X_w − Kᵀ X_u with K_ab = r_u,a C_uw,ab r_w,b, block by block.
+    fn apply_hmatrix(&self, h: &HOperator, omega: f64, ws: &mut Workspace) {
+        let nl = self.nodes.len();
+        let m2 = 2 * self.mp;
+        let w4 = 2 * m2;
+        ws.y[..nl * w4].fill(0.0);
+        let perm = &h.partition.perm;
+        let coh = |a: usize, b: usize| -> [f64; 3] {
+            let p = &self.dense_pairs[h.pair_index[a * nl + b] as usize];
+            if p.omega_dead < omega {
+                [0.0; 3]
+            } else {
+                self.pair_coherence(p, omega)
+            }
+        };
+        let (x, y, ru, rw) = (&ws.x, &mut ws.y, &ws.ru, &ws.rw);
+        let mut t = Vec::new();
+        let mut tri: Vec<[f64; 3]> = Vec::new();
+        for (bi, b) in h.partition.blocks.iter().enumerate() {
+            if h.block_dead[bi] < omega {
+                continue;
+            }
+            let rows = &perm[b.rows.0..b.rows.1];
+            let cols = &perm[b.cols.0..b.cols.1];
+            let (mr, nc) = (rows.len(), cols.len());
+            // Far blocks: one ACA of the three kernels side by side, [C_u | C_w | C_uw] (a row
+            // of all three from one pass over the pairs); too small or too high a rank: dense.
+            let low = if b.far && mr.min(nc) >= ACA_MIN_SIZE {
+                aca_by_lines(
+                    mr,
+                    3 * nc,
+                    |line, k, out| match line {
+                        Line::Row => {
+                            for (j, &c) in cols.iter().enumerate() {
+                                let t = coh(rows[k], c);
+                                out[j] = t[0];
+                                out[nc + j] = t[1];
+                                out[2 * nc + j] = t[2];
+                            }
+                        }
+                        Line::Column => {
+                            let (comp, j) = (k / nc, k % nc);
+                            for (i, &a) in rows.iter().enumerate() {
+                                out[i] = coh(a, cols[j])[comp];
+                            }
+                        }
+                    },
+                    ACA_TOLERANCE,
+                    mr.min(nc) / 2,
+                )
+                .map(|lr| {
+                    // Split V into the three kernels' factors (k columns of n each).
+                    let k = lr.rank();
+                    let parts: Vec<LowRank> = (0..3)
+                        .map(|c| LowRank {
+                            m: mr,
+                            n: nc,
+                            u: lr.u.clone(),
+                            v: (0..k)
+                                .flat_map(|l| {
+                                    lr.v[l * 3 * nc + c * nc..l * 3 * nc + (c + 1) * nc]
+                                        .iter()
+                                        .copied()
+                                })
+                                .collect(),
+                        })
+                        .collect();
+                    parts
+                })
+            } else {
+                None
+            };
+            match low {
+                Some(lr) => {
+                    // C_uu, C_ww on their own loads; the u-w kernel scaled by r_u, r_w.
+                    for (dir, (p, q, pn, qn)) in [
+                        (rows, cols, 0usize, 1usize),
+                        (cols, rows, 1, 0),
+                    ]
+                    .into_iter()
+                    .enumerate()
+                    {
+                        if dir == 1 && b.diagonal {
+                            break;
+                        }
+                        fn f(l: &LowRank, s: usize) -> &[f64] {
+                            if s == 0 {
+                                &l.u
+                            } else {
+                                &l.v
+                            }
+                        }
+                        let (a, bb) = (pn, qn);
+                        low_rank_apply(f(&lr[0], a), f(&lr[0], bb), p, q, x, y, (0, 0), None, None, 1.0, m2, w4, &mut t);
+                        low_rank_apply(f(&lr[1], a), f(&lr[1], bb), p, q, x, y, (m2, m2), None, None, 1.0, m2, w4, &mut t);
+                        low_rank_apply(f(&lr[2], a), f(&lr[2], bb), p, q, x, y, (m2, 0), Some(rw), Some(ru), -1.0, m2, w4, &mut t);
+                        low_rank_apply(f(&lr[2], a), f(&lr[2], bb), p, q, x, y, (0, m2), Some(ru), Some(rw), -1.0, m2, w4, &mut t);
+                    }
+                }
+                None => {
+                    // Dense: each pair's coherences once (on a diagonal block the upper
+                    // triangle), applied both ways.
+                    tri.clear();
+                    for (i, &a) in rows.iter().enumerate() {
+                        let from = if b.diagonal { i } else { 0 };
+                        for &c in &cols[from..] {
+                            tri.push(coh(a, c));
+                        }
+                    }
+                    let mut t = tri.iter();
+                    for (i, &a) in rows.iter().enumerate() {
+                        let from = if b.diagonal { i } else { 0 };
+                        for (j, &c) in cols.iter().enumerate().skip(from) {
+                            let [vu, vw, vuw] = *t.next().expect("one value per pair");
+                            dense_pair_apply(a, c, vu, vw, vuw, x, y, ru, rw, m2, w4);
+                            if !(b.diagonal && i == j) {
+                                dense_pair_apply(c, a, vu, vw, vuw, x, y, ru, rw, m2, w4);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
     /// The O(N) product for one straight, level member with exponential coherence: the kernel
     /// e^(−a|Δs|) J_AB off the diagonal and J_ii on it ([`lumped_exp_apply`]). `first` means
     /// Y has not been written yet (overwrite instead of accumulate).
@@ -684,6 +884,83 @@ impl<'a> LoadState<'a> {
             beta,
             &mut ws.scratch[..uw_scratch_len(n, 2 * m)],
         );
+    }
+}
+
+/// One pair's terms of Y = C X (see `apply_hmatrix`): row a receives from node b
+/// y_u,a += c_u x_u,b − r_u,a c_uw r_w,b x_w,b and y_w,a += c_w x_w,b − r_w,a c_uw r_u,b x_u,b.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn dense_pair_apply(
+    a: usize,
+    b: usize,
+    vu: f64,
+    vw: f64,
+    vuw: f64,
+    x: &[f64],
+    y: &mut [f64],
+    ru: &[f64],
+    rw: &[f64],
+    m2: usize,
+    w4: usize,
+) {
+    let (ku, kw) = (ru[a] * vuw * rw[b], rw[a] * vuw * ru[b]);
+    let xb = &x[b * w4..(b + 1) * w4];
+    let (xu, xw) = xb.split_at(m2);
+    let ya = &mut y[a * w4..(a + 1) * w4];
+    let (yu, yw) = ya.split_at_mut(m2);
+    for k in 0..m2 {
+        yu[k] += vu * xu[k] - ku * xw[k];
+        yw[k] += vw * xw[k] - kw * xu[k];
+    }
+}
+
+/// y[p_i][dst..dst+2M] += sign · d_(p_i) Σ_l a_l[i] Σ_j b_l[j] s_(q_j) x[q_j][src..src+2M]
+/// for the rank-k factors `a` (k columns over p) and `b` (k columns over q), with the optional
+/// diagonal scalings d (`dscale`, on the receiving node) and s (`sscale`, on the source);
+/// `(src, dst)` are the offsets of the u or w half of a node's row.
+#[allow(clippy::too_many_arguments)]
+fn low_rank_apply(
+    a: &[f64],
+    b: &[f64],
+    p: &[usize],
+    q: &[usize],
+    x: &[f64],
+    y: &mut [f64],
+    (src, dst): (usize, usize),
+    sscale: Option<&[f64]>,
+    dscale: Option<&[f64]>,
+    sign: f64,
+    m2: usize,
+    w4: usize,
+    t: &mut Vec<f64>,
+) {
+    let (np, nq) = (p.len(), q.len());
+    if np == 0 || nq == 0 {
+        return;
+    }
+    let k = b.len() / nq;
+    t.clear();
+    t.resize(k * m2, 0.0);
+    for l in 0..k {
+        let tl = &mut t[l * m2..(l + 1) * m2];
+        for (j, &node) in q.iter().enumerate() {
+            let w = b[l * nq + j] * sscale.map_or(1.0, |s| s[node]);
+            let xr = &x[node * w4 + src..node * w4 + src + m2];
+            for (tv, xv) in tl.iter_mut().zip(xr) {
+                *tv += w * xv;
+            }
+        }
+    }
+    for (i, &node) in p.iter().enumerate() {
+        let d = sign * dscale.map_or(1.0, |s| s[node]);
+        let yr = &mut y[node * w4 + dst..node * w4 + dst + m2];
+        for l in 0..k {
+            let w = d * a[l * np + i];
+            for (yv, tv) in yr.iter_mut().zip(&t[l * m2..(l + 1) * m2]) {
+                *yv += w * tv;
+            }
+        }
     }
 }
 

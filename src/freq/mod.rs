@@ -6,6 +6,7 @@ pub mod adaptive;
 pub mod clu;
 pub mod flutter;
 pub mod grid;
+pub mod hmatrix;
 pub mod impedance;
 pub mod loads;
 mod pairs;
