@@ -2,7 +2,8 @@
 //! cambered deck, uniform wind, exponential coherence in y and z) — flutter by both methods
 //! and by p-k alone, buffeting at one speed, the whole `run` sweep — the README's main job
 //! (Kärkinen, 14 speeds), and the scaling of one buffeting evaluation with the mesh: the
-//! 12-mode deck refined to 141, 281 and 561 nodes.
+//! 12-mode deck refined to 141, 281 and 561 nodes, and a cambered deck with 48 sine modes on the
+//! same meshes.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use spanwind::case::{self, Case};
@@ -36,9 +37,16 @@ fn bench(cr: &mut Criterion) {
     let karkinen = load("data/karkinen-bridge/case.toml");
     let mut g = cr.benchmark_group("real");
     g.sample_size(10);
-    g.bench_function("12-mode bridge: flutter, both methods (spanwind flutter)", |b| {
-        b.iter(|| flutter(&twelve, &SweepOptions::default(), |_, _, _| ()).1.speed_m_s)
-    });
+    g.bench_function(
+        "12-mode bridge: flutter, both methods (spanwind flutter)",
+        |b| {
+            b.iter(|| {
+                flutter(&twelve, &SweepOptions::default(), |_, _, _| ())
+                    .1
+                    .speed_m_s
+            })
+        },
+    );
     g.bench_function("12-mode bridge: flutter, p-k only", |b| {
         let o = SweepOptions {
             spectral_peak: false,
@@ -54,11 +62,24 @@ fn bench(cr: &mut Criterion) {
     sweep20.analysis.wind_speeds_m_s = (1..=20).map(|i| 3.0 * i as f64).collect();
     g.bench_function(
         "12-mode bridge: whole sweep, 20 speeds (flutter both methods, static, buffeting)",
-        |b| b.iter(|| run(&sweep20, &SweepOptions::default(), |_, _, _| ()).speeds.len()),
+        |b| {
+            b.iter(|| {
+                run(&sweep20, &SweepOptions::default(), |_, _, _| ())
+                    .speeds
+                    .len()
+            })
+        },
     );
-    g.bench_function("Kärkinen bridge: whole sweep, 14 speeds (README main job)", |b| {
-        b.iter(|| run(&karkinen, &SweepOptions::default(), |_, _, _| ()).speeds.len())
-    });
+    g.bench_function(
+        "Kärkinen bridge: whole sweep, 14 speeds (README main job)",
+        |b| {
+            b.iter(|| {
+                run(&karkinen, &SweepOptions::default(), |_, _, _| ())
+                    .speeds
+                    .len()
+            })
+        },
+    );
     for r in [1usize, 2, 4, 8] {
         let dir = tempfile::tempdir().unwrap();
         let c = common::refined_12_mode(dir.path(), "uniform.toml", r);
@@ -66,6 +87,18 @@ fn bench(cr: &mut Criterion) {
         g.bench_function(
             format!(
                 "scaling: 12-mode deck refined to {} nodes, buffeting at 30 m/s",
+                c.model.nodes.len()
+            ),
+            |b| b.iter(|| buffeting_once(&c, 30.0, &iw)),
+        );
+    }
+    for r in [1usize, 2, 4, 8] {
+        let dir = tempfile::tempdir().unwrap();
+        let c = common::synthetic_modes(dir.path(), 48, r);
+        let iw = inwind(&c, 30.0);
+        g.bench_function(
+            format!(
+                "scaling: cambered deck, 48 modes, {} nodes, buffeting at 30 m/s",
                 c.model.nodes.len()
             ),
             |b| b.iter(|| buffeting_once(&c, 30.0, &iw)),

@@ -175,14 +175,24 @@ fn mode_shape_scaling_changes_no_physical_response() {
     // follows the in-wind damping, and a last-digit change may add a grid point) to 1e-10.
     let (wa, wb) = (inwind(&a, 30.0), inwind(&b, 30.0));
     for (x, y) in wa.iter().zip(&wb) {
-        assert!((x.0 - y.0).abs() < 1e-12 * x.0 && (x.1 - y.1).abs() < 1e-12, "{x:?} {y:?}");
+        assert!(
+            (x.0 - y.0).abs() < 1e-12 * x.0 && (x.1 - y.1).abs() < 1e-12,
+            "{x:?} {y:?}"
+        );
     }
     let twist = vec![0.0; a.model.nodes.len()];
     let opt = SweepOptions::default();
     let rms = |c: &Case| {
         let (_, r) = buffeting_at(c, 30.0, &twist, &wa, &opt);
         let k = c.analysis.output_nodes[0];
-        let phi: Vec<f64> = c.model.modes.shapes.row(3 * k + 1).iter().copied().collect();
+        let phi: Vec<f64> = c
+            .model
+            .modes
+            .shapes
+            .row(3 * k + 1)
+            .iter()
+            .copied()
+            .collect();
         dof_stats(&phi, &r.cov, 600.0).rms[0]
     };
     let (ra, rb) = (rms(&a), rms(&b));
@@ -192,14 +202,7 @@ fn mode_shape_scaling_changes_no_physical_response() {
 #[test]
 fn halving_every_frequency_spacing_changes_rms_by_less_than_half_a_percent() {
     let dir = tempfile::tempdir().unwrap();
-    let c = deck_case(
-        dir.path(),
-        21,
-        300.0,
-        &[(0.2, 1, 1), (0.45, 2, 1), (0.5, 1, 2)],
-        "",
-        1.0,
-    );
+    let c = three_mode_deck(dir.path());
     for u in [15.0, 40.0] {
         let (r1, r2) = (
             rms_eta(&c, u, 1.0, CoherencePath::Fast),
@@ -313,14 +316,7 @@ fn load_and_response_spectra_are_hermitian_and_positive_semidefinite() {
 #[test]
 fn response_spectra_integrate_to_the_variances_and_eq61_holds() {
     let dir = tempfile::tempdir().unwrap();
-    let c = deck_case(
-        dir.path(),
-        21,
-        300.0,
-        &[(0.2, 1, 1), (0.45, 2, 1), (0.5, 1, 2)],
-        "",
-        1.0,
-    );
+    let c = three_mode_deck(dir.path());
     let u = 30.0;
     let twist = vec![0.0; c.model.nodes.len()];
     let (g, b) = buffeting_at(&c, u, &twist, &inwind(&c, u), &SweepOptions::default());
@@ -937,7 +933,7 @@ fn newton_continuation_finds_the_roots_of_full_eigenvalue_solves() {
             speeds.clone()
         };
         let (fast, fo) = pk_sweep(&c.model, &c.site, &sp, 2.0, |_| ());
-        let (full, so) = pk_sweep_full(&c.model, &c.site, &sp, 0.25, |_| ());
+        let (full, so) = pk_sweep_full(&c.model, &c.site, &sp, 0.25);
         let (fo, so) = (fo.expect("fast onset"), so.expect("full onset"));
         assert_eq!(fo.mode, so.mode, "{}", c.title);
         assert!(
@@ -961,8 +957,17 @@ fn newton_continuation_finds_the_roots_of_full_eigenvalue_solves() {
                 if !(a.is_finite() && b.is_finite()) {
                     // Where a branch ends depends on the steps: only near the end may the
                     // two differ.
-                    let end = full.branch_ended_m_s[i].or(fast.branch_ended_m_s[i]).unwrap();
-                    assert!((sp[s] - end).abs() < 5.0, "{}: mode {i} at {}: {a}/{za} vs {b}/{zb}, ended {:?} {:?}", c.title, sp[s], fast.branch_ended_m_s[i], full.branch_ended_m_s[i]);
+                    let end = full.branch_ended_m_s[i]
+                        .or(fast.branch_ended_m_s[i])
+                        .unwrap();
+                    assert!(
+                        (sp[s] - end).abs() < 5.0,
+                        "{}: mode {i} at {}: {a}/{za} vs {b}/{zb}, ended {:?} {:?}",
+                        c.title,
+                        sp[s],
+                        fast.branch_ended_m_s[i],
+                        full.branch_ended_m_s[i]
+                    );
                     continue;
                 }
                 // 1e-7 of |λ|/2π = n/√(1 − ζ²) (a nearly critically damped root's frequency is
@@ -980,7 +985,6 @@ fn newton_continuation_finds_the_roots_of_full_eigenvalue_solves() {
     }
 }
 
-
 /// RMS of displacement, velocity, acceleration of every output DOF at `u` (m/s) on the case's
 /// frequency grid.
 fn output_rms(c: &Case, u: f64, iw: &[(f64, f64)], refine: f64) -> (Vec<f64>, usize) {
@@ -990,14 +994,30 @@ fn output_rms(c: &Case, u: f64, iw: &[(f64, f64)], refine: f64) -> (Vec<f64>, us
         ..Default::default()
     };
     let (g, b) = buffeting_at(c, u, &twist, iw, &opt);
-    let mut out = Vec::new();
-    for &k in &c.analysis.output_nodes {
-        for d in 0..3 {
-            let phi: Vec<f64> = c.model.modes.shapes.row(3 * k + d).iter().copied().collect();
-            out.extend(dof_stats(&phi, &b.cov, 600.0).rms);
-        }
-    }
+    let rows = c
+        .analysis
+        .output_nodes
+        .iter()
+        .flat_map(|k| [3 * k, 3 * k + 1, 3 * k + 2]);
+    let out = rows
+        .flat_map(|r| {
+            let phi: Vec<f64> = c.model.modes.shapes.row(r).iter().copied().collect();
+            dof_stats(&phi, &b.cov, 600.0).rms
+        })
+        .collect();
     (out, g.n_hz.len())
+}
+
+/// The 21-node level deck of 300 m with a vertical, a lateral and a second vertical mode.
+fn three_mode_deck(dir: &Path) -> Case {
+    deck_case(
+        dir,
+        21,
+        300.0,
+        &[(0.2, 1, 1), (0.45, 2, 1), (0.5, 1, 2)],
+        "",
+        1.0,
+    )
 }
 
 #[test]
@@ -1006,28 +1026,37 @@ fn adaptive_integration_matches_a_4x_refined_fixed_grid_to_a_tenth_of_a_percent(
     // Uniform wind on the cambered 12-mode deck, its ESDU case (log profile, ESDU coherence,
     // static twist), the Kärkinen bridge (pylons and cables), and the plain level deck.
     let dir = tempfile::tempdir().unwrap();
-    let deck = deck_case(
-        dir.path(),
-        21,
-        300.0,
-        &[(0.2, 1, 1), (0.45, 2, 1), (0.5, 1, 2)],
-        "",
-        1.0,
-    );
+    let deck = three_mode_deck(dir.path());
     let cases = [
-        (case::load(Path::new("data/suspension-12-modes/uniform.toml")).unwrap(), 30.0),
-        (case::load(Path::new("data/suspension-12-modes/case.toml")).unwrap(), 40.0),
-        (case::load(Path::new("data/karkinen-bridge/case.toml")).unwrap(), 30.0),
+        (
+            case::load(Path::new("data/suspension-12-modes/uniform.toml")).unwrap(),
+            30.0,
+        ),
+        (
+            case::load(Path::new("data/suspension-12-modes/case.toml")).unwrap(),
+            40.0,
+        ),
+        (
+            case::load(Path::new("data/karkinen-bridge/case.toml")).unwrap(),
+            30.0,
+        ),
         (deck, 25.0),
     ];
     for (c, u) in &cases {
-        assert!(matches!(c.analysis.frequency_grid, FrequencyGrid::Adaptive { .. }));
+        assert!(matches!(
+            c.analysis.frequency_grid,
+            FrequencyGrid::Adaptive { .. }
+        ));
         let iw = inwind(c, *u);
         let (adaptive, n_adaptive) = output_rms(c, *u, &iw, 1.0);
         let mut fixed = c.clone();
         fixed.analysis.frequency_grid = FrequencyGrid::Fixed;
         let (reference, n_fixed) = output_rms(&fixed, *u, &iw, 4.0);
-        assert!(n_adaptive * 5 < n_fixed, "{}: {n_adaptive} vs {n_fixed} frequencies", c.title);
+        assert!(
+            n_adaptive * 5 < n_fixed,
+            "{}: {n_adaptive} vs {n_fixed} frequencies",
+            c.title
+        );
         for (k, (a, r)) in adaptive.iter().zip(&reference).enumerate() {
             assert!(
                 (a - r).abs() <= 1e-3 * r,
@@ -1073,10 +1102,16 @@ fn hierarchical_coherence_matches_dense_on_refined_cambered_decks() {
                 for i in 0..m {
                     for j in 0..m {
                         let d = (a[(i, j)] - b[(i, j)]).norm();
-                        assert!(d <= 1e-8 * top, "{name} ×{r} at {n_hz} Hz ({i}, {j}): {d:e} of {top:e}");
+                        assert!(
+                            d <= 1e-8 * top,
+                            "{name} ×{r} at {n_hz} Hz ({i}, {j}): {d:e} of {top:e}"
+                        );
                     }
                     let (x, y) = (a[(i, i)].re, b[(i, i)].re);
-                    assert!((x - y).abs() <= 1e-8 * y.abs(), "{name} ×{r} at {n_hz} Hz: S_Q,{i}{i} {x} vs {y}");
+                    assert!(
+                        (x - y).abs() <= 1e-8 * y.abs(),
+                        "{name} ×{r} at {n_hz} Hz: S_Q,{i}{i} {x} vs {y}"
+                    );
                 }
             }
         }

@@ -17,7 +17,11 @@ pub fn refined_12_mode(dir: &Path, name: &str, r: usize) -> Case {
     let header = lines.next().unwrap().to_string();
     let rows: Vec<Vec<f64>> = lines
         .filter(|l| !l.trim().is_empty())
-        .map(|l| l.split(',').map(|v| v.trim().parse().unwrap_or(0.0)).collect())
+        .map(|l| {
+            l.split(',')
+                .map(|v| v.trim().parse().unwrap_or(0.0))
+                .collect()
+        })
         .collect();
     let mut out = vec![header];
     let mut id = 1;
@@ -48,4 +52,55 @@ pub fn refined_12_mode(dir: &Path, name: &str, r: usize) -> Case {
         .replace("output_nodes = [36]", &format!("output_nodes = [{mid}]"));
     std::fs::write(dir.join(name), case_text).unwrap();
     case::load(&dir.join(name)).unwrap()
+}
+
+/// A synthetic cambered deck with `n_modes` sine modes (lateral, vertical, torsion in turn,
+/// one more half-wave every three modes; 0.05 Hz + 0.02 Hz per mode) on the 12-mode bridge's
+/// deck line and camber refined `r` times, with that case's wind, sections and derivatives
+/// (`uniform.toml`): the mode count is the only difference from [`refined_12_mode`].
+pub fn synthetic_modes(dir: &Path, n_modes: usize, r: usize) -> Case {
+    let base = refined_12_mode(dir, "uniform.toml", r);
+    let pts: Vec<[f64; 3]> = base.model.nodes.iter().map(|n| n.position).collect();
+    let (x0, x1) = (pts[0][0], pts[pts.len() - 1][0]);
+    let len = x1 - x0;
+    let mut header = vec!["node".to_string(), "x".into(), "y".into(), "z".into()];
+    for i in 1..=n_modes {
+        for d in ["uy", "uz", "rx"] {
+            header.push(format!("mode{i}_{d}"));
+        }
+    }
+    let mut out = vec![header.join(",")];
+    for (k, p) in pts.iter().enumerate() {
+        let mut row = vec![
+            format!("{}", k + 1),
+            format!("{}", p[0]),
+            format!("{}", p[1]),
+            format!("{}", p[2]),
+        ];
+        for i in 0..n_modes {
+            let (dof, hw) = (i % 3, i / 3 + 1);
+            let s = (std::f64::consts::PI * hw as f64 * (p[0] - x0) / len).sin();
+            for d in 0..3 {
+                row.push(format!("{}", if d == dof { s } else { 0.0 }));
+            }
+        }
+        out.push(row.join(","));
+    }
+    std::fs::write(dir.join("mode_shapes.csv"), out.join("\n") + "\n").unwrap();
+    let mut modes = vec!["mode,frequency_hz,modal_mass,dominant".to_string()];
+    for i in 0..n_modes {
+        let (dof, name) = match i % 3 {
+            0 => (2.0e4, "lateral"),
+            1 => (2.0e4, "vertical"),
+            _ => (4.0e6, "torsion"),
+        };
+        modes.push(format!(
+            "{},{},{},{name}",
+            i + 1,
+            0.05 + 0.02 * i as f64,
+            dof * len / 2.0
+        ));
+    }
+    std::fs::write(dir.join("modes.csv"), modes.join("\n") + "\n").unwrap();
+    case::load(&dir.join("uniform.toml")).unwrap()
 }

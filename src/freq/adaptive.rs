@@ -79,10 +79,13 @@ impl Default for AdaptiveOptions {
     fn default() -> Self {
         AdaptiveOptions {
             tolerance: DEFAULT_TOLERANCE,
-            max_points: 200_000,
+            max_points: MAX_POINTS,
         }
     }
 }
+
+/// The most frequencies one adaptive integration evaluates (each keeps Re S_q, M × M).
+pub const MAX_POINTS: usize = 50_000;
 
 /// The default tolerance on the modal variances: 1e-3 (RMS values to 0.05 %).
 pub const DEFAULT_TOLERANCE: f64 = 1e-3;
@@ -358,10 +361,16 @@ mod tests {
         for k in 0..=22 {
             let exact = (b.powi(k + 1) - a.powi(k + 1)) / (k + 1) as f64;
             let kr: f64 = nodes.iter().map(|(x, w, _)| w * x.powi(k)).sum();
-            assert!((kr - exact).abs() < 1e-12 * exact.abs().max(1.0), "K15 degree {k}");
+            assert!(
+                (kr - exact).abs() < 1e-12 * exact.abs().max(1.0),
+                "K15 degree {k}"
+            );
             if k <= 13 {
                 let g: f64 = nodes.iter().map(|(x, _, w)| w * x.powi(k)).sum();
-                assert!((g - exact).abs() < 1e-12 * exact.abs().max(1.0), "G7 degree {k}");
+                assert!(
+                    (g - exact).abs() < 1e-12 * exact.abs().max(1.0),
+                    "G7 degree {k}"
+                );
             }
         }
     }

@@ -187,8 +187,14 @@ pub fn aca(
         m,
         n,
         |line, k, out| match line {
-            Line::Row => out.iter_mut().enumerate().for_each(|(j, o)| *o = entry(k, j)),
-            Line::Column => out.iter_mut().enumerate().for_each(|(i, o)| *o = entry(i, k)),
+            Line::Row => out
+                .iter_mut()
+                .enumerate()
+                .for_each(|(j, o)| *o = entry(k, j)),
+            Line::Column => out
+                .iter_mut()
+                .enumerate()
+                .for_each(|(i, o)| *o = entry(i, k)),
         },
         tol,
         max_rank,
@@ -281,8 +287,16 @@ pub fn aca_by_lines(
         );
         let mut cross = 0.0;
         for l in 0..k {
-            let uu: f64 = col.iter().zip(&out.u[l * m..(l + 1) * m]).map(|(a, b)| a * b).sum();
-            let vv: f64 = row.iter().zip(&out.v[l * n..(l + 1) * n]).map(|(a, b)| a * b).sum();
+            let uu: f64 = col
+                .iter()
+                .zip(&out.u[l * m..(l + 1) * m])
+                .map(|(a, b)| a * b)
+                .sum();
+            let vv: f64 = row
+                .iter()
+                .zip(&out.v[l * n..(l + 1) * n])
+                .map(|(a, b)| a * b)
+                .sum();
             cross += uu * vv;
         }
         norm2 += 2.0 * cross + nu2 * nv2;
@@ -361,7 +375,11 @@ mod tests {
                     norm += k(i, j).powi(2);
                 }
             }
-            assert!(err.sqrt() <= 1e-10 * norm.sqrt(), "a = {a}: rank {}", lr.rank());
+            assert!(
+                err.sqrt() <= 1e-10 * norm.sqrt(),
+                "a = {a}: rank {}",
+                lr.rank()
+            );
         }
     }
 

@@ -106,8 +106,7 @@ impl<'a> Aeroelastic<'a> {
     /// else built anew ([`Aeroelastic::new`]). The result equals `new` at `speed` either way.
     pub fn at_speed(&self, site: &Site, speed: f64) -> Aeroelastic<'a> {
         let nodes = loaded_nodes(self.model, site, speed);
-        if nodes.len() != self.keys.len() || nodes.iter().zip(&self.keys).any(|(n, k)| n.2 != *k)
-        {
+        if nodes.len() != self.keys.len() || nodes.iter().zip(&self.keys).any(|(n, k)| n.2 != *k) {
             return Aeroelastic::new(self.model, site, speed);
         }
         let mut out = self.clone();

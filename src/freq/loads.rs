@@ -104,7 +104,7 @@ struct HOperator {
 
 /// At least this many load nodes, all on the dense path with few repeated pair geometries,
 /// take the hierarchical operator.
-pub const HMATRIX_MIN_NODES: usize = 64;
+pub const HMATRIX_MIN_NODES: usize = 100;
 
 /// Far blocks smaller than this on a side are computed densely (cheaper than the ACA).
 const ACA_MIN_SIZE: usize = 12;
@@ -400,10 +400,7 @@ impl<'a> LoadState<'a> {
             && 4 * coh_classes.len() > dense_pairs.len()
             && blocks.iter().all(|b| b.line.is_none()))
         .then(|| {
-            let pts: Vec<[f64; 3]> = nodes
-                .iter()
-                .map(|n| model.nodes[n.node].position)
-                .collect();
+            let pts: Vec<[f64; 3]> = nodes.iter().map(|n| model.nodes[n.node].position).collect();
             let partition = Partition::new(&pts);
             let mut pair_index = vec![0u32; nl * nl];
             for (k, p) in dense_pairs.iter().enumerate() {
@@ -800,12 +797,9 @@ impl<'a> LoadState<'a> {
             match low {
                 Some(lr) => {
                     // C_uu, C_ww on their own loads; the u-w kernel scaled by r_u, r_w.
-                    for (dir, (p, q, pn, qn)) in [
-                        (rows, cols, 0usize, 1usize),
-                        (cols, rows, 1, 0),
-                    ]
-                    .into_iter()
-                    .enumerate()
+                    for (dir, (p, q, pn, qn)) in [(rows, cols, 0usize, 1usize), (cols, rows, 1, 0)]
+                        .into_iter()
+                        .enumerate()
                     {
                         if dir == 1 && b.diagonal {
                             break;
@@ -818,10 +812,20 @@ impl<'a> LoadState<'a> {
                             }
                         }
                         let (a, bb) = (pn, qn);
-                        low_rank_apply(f(&lr[0], a), f(&lr[0], bb), p, q, x, y, (0, 0), None, None, 1.0, m2, w4, &mut t);
-                        low_rank_apply(f(&lr[1], a), f(&lr[1], bb), p, q, x, y, (m2, m2), None, None, 1.0, m2, w4, &mut t);
-                        low_rank_apply(f(&lr[2], a), f(&lr[2], bb), p, q, x, y, (m2, 0), Some(rw), Some(ru), -1.0, m2, w4, &mut t);
-                        low_rank_apply(f(&lr[2], a), f(&lr[2], bb), p, q, x, y, (0, m2), Some(ru), Some(rw), -1.0, m2, w4, &mut t);
+                        // (kernel, source and receiving half, source and receiving scaling, sign)
+                        let terms: [(usize, (usize, usize), Option<&[f64]>, Option<&[f64]>, f64);
+                            4] = [
+                            (0, (0, 0), None, None, 1.0),
+                            (1, (m2, m2), None, None, 1.0),
+                            (2, (m2, 0), Some(rw), Some(ru), -1.0),
+                            (2, (0, m2), Some(ru), Some(rw), -1.0),
+                        ];
+                        for (kern, halves, ss, ds, sign) in terms {
+                            let (fa, fb) = (f(&lr[kern], a), f(&lr[kern], bb));
+                            low_rank_apply(
+                                fa, fb, p, q, x, y, halves, ss, ds, sign, m2, w4, &mut t,
+                            );
+                        }
                     }
                 }
                 None => {

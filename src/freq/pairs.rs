@@ -143,7 +143,9 @@ pub(super) fn coherence_classes(
     };
     // Classes by sorting the keys (a stable sort: each class's representative is its first
     // pair), numbered in order of first appearance.
-    let off: Vec<usize> = (0..pairs.len()).filter(|&i| pairs[i].a != pairs[i].b).collect();
+    let off: Vec<usize> = (0..pairs.len())
+        .filter(|&i| pairs[i].a != pairs[i].b)
+        .collect();
     let mut classes: Vec<(Pair, f64)> = Vec::new();
     if merge {
         let keys: Vec<[i64; 15]> = off.iter().map(|&i| key(&pairs[i])).collect();

@@ -110,7 +110,11 @@ impl Transfer {
     }
 
     /// S_q = B⁻¹ S_Q B⁻ᴴ as B⁻¹ (B⁻¹ S_Q)ᴴ (S_q is Hermitian); infinite where B is singular.
-    pub(super) fn apply(&mut self, b: &DMatrix<Complex64>, sq: &DMatrix<Complex64>) -> &DMatrix<Complex64> {
+    pub(super) fn apply(
+        &mut self,
+        b: &DMatrix<Complex64>,
+        sq: &DMatrix<Complex64>,
+    ) -> &DMatrix<Complex64> {
         self.lu.factor(b);
         self.lu
             .solve_into(|i, j| sq[(i, j)], &mut self.x, &mut self.work);

@@ -3,13 +3,13 @@
 //! frequency grid, and the buffeting response with its statistics; and the flutter onset by
 //! both methods.
 
+use super::adaptive::{buffeting_adaptive, AdaptiveOptions};
 use super::flutter::{pk_sweep, spectral_peak_onset, Onset, PkSweep};
 use super::grid::{self, Grid};
 use super::impedance::Aeroelastic;
 use super::loads::{CoherencePath, LoadState};
 use super::response::{buffeting, correlation, dof_stats, DofStats};
 use super::static_resp::{divergence_speed, static_modal};
-use super::adaptive::{buffeting_adaptive, AdaptiveOptions};
 use crate::case::{Case, FrequencyGrid};
 use crate::viv::bridge::{nodal, signature_modes, vortex_modes, ModeSignature, ModeVortex};
 use crate::viv::combine::combine;
@@ -304,7 +304,8 @@ pub fn static_twist(case: &Case, speed: f64) -> Vec<f64> {
 
 /// Memory a sweep of `case` needs at most, bytes: the three N × N coherence matrices of the
 /// dense pairs (N loaded nodes), the node-major load layout (4 rows of padded modes per node,
-/// twice), the kept response spectra (speeds × grid points × output DOFs) and the p-k state
+/// twice), the kept response spectra (speeds × grid points × output DOFs; the adaptive grid at
+/// its bound), the adaptive integration's per-frequency modal spectra and the p-k state
 /// matrices, with a margin of 25 %.
 pub fn memory_estimate_bytes(case: &Case, grid_refine: f64) -> u64 {
     let n: f64 = case
@@ -318,12 +319,21 @@ pub fn memory_estimate_bytes(case: &Case, grid_refine: f64) -> u64 {
     let a = &case.analysis;
     let background = (a.frequency_max_hz - a.frequency_min_hz) / a.frequency_step_hz;
     let resonant = m * 0.6 / (a.resonance_step_hz.min(1.0)).max(1e-9) * a.frequency_max_hz.min(1.0);
-    let grid = (background + resonant.min(1e7)) * grid_refine;
+    // The adaptive integration evaluates at most MAX_POINTS frequencies per speed and keeps
+    // Re S_q (M × M) at each while it runs (one speed at a time).
+    let (grid, store) = match a.frequency_grid {
+        FrequencyGrid::Fixed => ((background + resonant.min(1e7)) * grid_refine, 0.0),
+        FrequencyGrid::Adaptive { .. } => {
+            let p = super::adaptive::MAX_POINTS as f64;
+            (p, p * m * m * 8.0)
+        }
+    };
     let outputs = 3.0 * a.output_nodes.len() as f64;
     let bytes = 3.0 * 8.0 * n * n
         + 2.0 * 4.0 * mp * n * 8.0
         + a.wind_speeds_m_s.len() as f64 * grid * outputs * 8.0
-        + 4.0 * (2.0 * m) * (2.0 * m) * 16.0;
+        + 4.0 * (2.0 * m) * (2.0 * m) * 16.0
+        + store;
     (1.25 * bytes).min(u64::MAX as f64) as u64
 }
 

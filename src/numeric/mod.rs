@@ -3,6 +3,5 @@
 //! matrices, such as aeroelastic state matrices with slow lag states).
 
 pub mod eigen;
-pub mod lu;
 
 pub use eigen::eigenvalues;

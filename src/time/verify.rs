@@ -528,7 +528,13 @@ pub fn verify(
     let mut spectra = Vec::new();
     for &u in speeds {
         let outside = modes_outside_tables(case, u);
-        let (pk, _) = pk_sweep(model, &case.site, &[u], crate::freq::sweep::PK_STEP_M_S, |_| ());
+        let (pk, _) = pk_sweep(
+            model,
+            &case.site,
+            &[u],
+            crate::freq::sweep::PK_STEP_M_S,
+            |_| (),
+        );
         let inwind: Vec<(f64, f64)> = (0..m)
             .map(|i| (pk.frequency_hz[0][i], pk.damping[0][i]))
             .collect();
@@ -695,7 +701,14 @@ pub fn verify(
     // Flutter: the frequency-domain onset, then free decays from 0.9 to 1.1 of it.
     let grid: Vec<f64> = (1..=40).map(|i| 1.3 * top * i as f64 / 40.0).collect();
     let onset = if plan.flutter {
-        pk_sweep(model, &case.site, &grid, crate::freq::sweep::PK_STEP_M_S, |_| ()).1
+        pk_sweep(
+            model,
+            &case.site,
+            &grid,
+            crate::freq::sweep::PK_STEP_M_S,
+            |_| (),
+        )
+        .1
     } else {
         None
     };

@@ -12,8 +12,8 @@
 //! also the fast path's test oracle).
 
 use super::Onset;
+use crate::freq::clu::{ComplexLu, SolveWork};
 use crate::freq::impedance::Aeroelastic;
-use crate::numeric::lu::ComplexLu;
 use crate::structure::Model;
 use crate::wind::Site;
 use nalgebra::{DMatrix, DVector};
@@ -210,8 +210,10 @@ const NEWTON_ITERATIONS: usize = 60;
 struct Scratch {
     c: DMatrix<f64>,
     k: DMatrix<f64>,
+    t: DMatrix<Complex64>,
     lu: ComplexLu,
-    u: Vec<Complex64>,
+    u: DMatrix<Complex64>,
+    work: SolveWork,
 }
 
 impl Scratch {
@@ -219,8 +221,10 @@ impl Scratch {
         Scratch {
             c: DMatrix::zeros(m, m),
             k: DMatrix::zeros(m, m),
+            t: DMatrix::zeros(m, m),
             lu: ComplexLu::new(m),
-            u: vec![Complex64::new(0.0, 0.0); m],
+            u: DMatrix::zeros(m, 1),
+            work: SolveWork::default(),
         }
     }
 }
@@ -255,25 +259,24 @@ fn newton_root(
             return None;
         }
         aero.matrices(omega, &mut s.c, &mut s.k);
-        let t = s.lu.matrix_mut();
         for i in 0..m {
             let wi = modes.omega(i);
             let di = 2.0 * modes.damping[i] * wi;
             for j in 0..m {
-                t[i * m + j] = -(lam * s.c[(i, j)]) - s.k[(i, j)];
+                s.t[(i, j)] = -(lam * s.c[(i, j)]) - s.k[(i, j)];
             }
-            t[i * m + i] += lam * lam + lam * di + wi * wi;
+            s.t[(i, i)] += lam * lam + lam * di + wi * wi;
             // T′(λ) x = (2λ I + 2ζΩ − C̃_Ae) x
             let mut r = (2.0 * lam + di) * x[i];
             for j in 0..m {
                 r -= s.c[(i, j)] * x[j];
             }
-            s.u[i] = r;
+            s.u[(i, 0)] = r;
         }
-        if !s.lu.factor() {
+        if !s.lu.factor(&s.t) {
             return None;
         }
-        s.lu.solve(&mut s.u);
+        s.lu.solve_in_place(&mut s.u, &mut s.work);
         let sc: Complex64 = w.iter().zip(&s.u).map(|(a, b)| a.conj() * b).sum();
         if !sc.is_finite() || sc.norm() == 0.0 {
             return None;
@@ -453,9 +456,8 @@ pub fn pk_sweep_full(
     site: &Site,
     speeds: &[f64],
     max_step: f64,
-    progress: impl FnMut(usize),
 ) -> (PkSweep, Option<Onset>) {
-    sweep_with(model, site, speeds, max_step, Tracking::Full, progress)
+    sweep_with(model, site, speeds, max_step, Tracking::Full, |_| ())
 }
 
 fn sweep_with(
@@ -483,8 +485,9 @@ fn sweep_with(
     let start = (0.02 * first).min(max_step).max(1e-3).min(first);
     let mut aero = Aeroelastic::new(model, site, start);
     state = match tracking {
-        Tracking::Newton => continue_all(model, &aero, &state)
-            .unwrap_or_else(|| track_full(model, &aero, &state)),
+        Tracking::Newton => {
+            continue_all(model, &aero, &state).unwrap_or_else(|| track_full(model, &aero, &state))
+        }
         Tracking::Full => track_full(model, &aero, &state),
     };
     let mut u_prev = start;
@@ -497,14 +500,22 @@ fn sweep_with(
             let (uk, next) = match tracking {
                 Tracking::Full => {
                     let n = (((u - u_prev) / max_step).ceil()).clamp(1.0, 1e5);
-                    let uk = if n <= 1.0 { u } else { u_prev + (u - u_prev) / n };
+                    let uk = if n <= 1.0 {
+                        u
+                    } else {
+                        u_prev + (u - u_prev) / n
+                    };
                     aero = aero.at_speed(site, uk);
                     (uk, track_full(model, &aero, &state))
                 }
                 Tracking::Newton => {
                     let hk = h.max(floor);
                     // Land on the requested speed without a sliver of a step before it.
-                    let uk = if u - u_prev <= 1.25 * hk { u } else { u_prev + hk };
+                    let uk = if u - u_prev <= 1.25 * hk {
+                        u
+                    } else {
+                        u_prev + hk
+                    };
                     let trial = aero.at_speed(site, uk);
                     match continue_all(model, &trial, &state) {
                         Some(next) => {

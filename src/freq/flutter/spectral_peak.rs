@@ -3,9 +3,9 @@
 //! the speed where it reaches zero.
 
 use super::Onset;
+use crate::freq::clu::{ComplexLu, SolveWork};
 use crate::freq::impedance::Aeroelastic;
 use crate::freq::loads::{CoherencePath, LoadState};
-use crate::numeric::lu::ComplexLu;
 use crate::structure::Model;
 use crate::wind::Site;
 use nalgebra::DMatrix;
@@ -151,7 +151,11 @@ fn illinois(mut g: impl FnMut(f64) -> f64, a: f64, b: f64, tol: f64) -> f64 {
         if (b - a).abs() <= tol {
             break;
         }
-        let x = if gb != ga { (a * gb - b * ga) / (gb - ga) } else { 0.5 * (a + b) };
+        let x = if gb != ga {
+            (a * gb - b * ga) / (gb - ga)
+        } else {
+            0.5 * (a + b)
+        };
         let x = if x.is_finite() { x } else { 0.5 * (a + b) };
         let gx = g(x);
         if gx == 0.0 {
@@ -184,20 +188,24 @@ fn illinois(mut g: impl FnMut(f64) -> f64, a: f64, b: f64, tol: f64) -> f64 {
 /// Scratch of the peak evaluations (no allocation per frequency).
 struct PeakScratch {
     b: DMatrix<Complex64>,
+    bt: DMatrix<Complex64>,
     c: DMatrix<f64>,
     k: DMatrix<f64>,
     lu: ComplexLu,
-    h: Vec<Complex64>,
+    h: DMatrix<Complex64>,
+    work: SolveWork,
 }
 
 impl PeakScratch {
     fn new(m: usize) -> Self {
         PeakScratch {
             b: DMatrix::zeros(m, m),
+            bt: DMatrix::zeros(m, m),
             c: DMatrix::zeros(m, m),
             k: DMatrix::zeros(m, m),
             lu: ComplexLu::new(m),
-            h: vec![Complex64::new(0.0, 0.0); m],
+            h: DMatrix::zeros(m, 1),
+            work: SolveWork::default(),
         }
     }
 }
@@ -213,25 +221,20 @@ fn modal_response(
 ) -> f64 {
     let m = sq.nrows();
     aero.impedance(2.0 * PI * n, &mut w.b, &mut w.c, &mut w.k);
-    let t = w.lu.matrix_mut();
-    for r in 0..m {
-        for q in 0..m {
-            t[r * m + q] = w.b[(r, q)];
-        }
-    }
-    if !w.lu.factor() {
+    w.b.transpose_to(&mut w.bt);
+    if !w.lu.factor(&w.bt) {
         return f64::MAX;
     }
-    w.h.iter_mut().for_each(|x| *x = Complex64::new(0.0, 0.0));
-    w.h[j] = Complex64::new(1.0, 0.0);
-    w.lu.solve_transpose(&mut w.h);
+    w.h.fill(Complex64::new(0.0, 0.0));
+    w.h[(j, 0)] = Complex64::new(1.0, 0.0);
+    w.lu.solve_in_place(&mut w.h, &mut w.work);
     let mut r = 0.0;
     for q in 0..m {
         let mut row = Complex64::new(0.0, 0.0);
         for p in 0..m {
-            row += sq[(p, q)] * w.h[p];
+            row += sq[(p, q)] * w.h[(p, 0)];
         }
-        r += (row * w.h[q].conj()).re;
+        r += (row * w.h[(q, 0)].conj()).re;
     }
     if r.is_finite() {
         r
@@ -322,7 +325,10 @@ pub fn spectral_peak_onset(
             use rayon::prelude::*;
             modes
                 .par_iter()
-                .map_init(|| (loads.workspace(), PeakScratch::new(m)), |w, &j| one(w, j))
+                .map_init(
+                    || (loads.workspace(), PeakScratch::new(m)),
+                    |w, &j| one(w, j),
+                )
                 .collect()
         }
         #[cfg(not(feature = "parallel"))]
