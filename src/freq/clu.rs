@@ -98,6 +98,56 @@ impl ComplexLu {
         true
     }
 
+    /// Solves A x = b for one right-hand side into `x` (no allocation).
+    pub fn solve_vector(&self, b: &[Complex64], x: &mut [Complex64]) {
+        let n = self.perm.len();
+        let lu = self.lu.as_slice();
+        for k in 0..n {
+            x[k] = b[self.perm[k]];
+        }
+        for j in 0..n {
+            let xj = x[j];
+            if xj != Complex64::new(0.0, 0.0) {
+                for i in j + 1..n {
+                    x[i] -= lu[i + j * n] * xj;
+                }
+            }
+        }
+        for j in (0..n).rev() {
+            x[j] /= lu[j + j * n];
+            let xj = x[j];
+            for i in 0..j {
+                x[i] -= lu[i + j * n] * xj;
+            }
+        }
+    }
+
+    /// Solves Aᵀ x = b (transpose, not conjugate) for one right-hand side into `x`:
+    /// Aᵀ = Uᵀ Lᵀ P, so Uᵀ z = b, Lᵀ w = z, x = Pᵀ w.
+    pub fn solve_transpose_vector(&self, b: &[Complex64], x: &mut [Complex64]) {
+        let n = self.perm.len();
+        let lu = self.lu.as_slice();
+        let mut w: Vec<Complex64> = b.to_vec();
+        for j in 0..n {
+            // Row j of Uᵀ is column j of U.
+            let mut s = w[j];
+            for i in 0..j {
+                s -= lu[i + j * n] * w[i];
+            }
+            w[j] = s / lu[j + j * n];
+        }
+        for j in (0..n).rev() {
+            let mut s = w[j];
+            for i in j + 1..n {
+                s -= lu[i + j * n] * w[i];
+            }
+            w[j] = s;
+        }
+        for k in 0..n {
+            x[self.perm[k]] = w[k];
+        }
+    }
+
     /// Solves A X = B in place (B is n × r, column-major, overwritten by X).
     pub fn solve_in_place(&self, b: &mut DMatrix<Complex64>, work: &mut SolveWork) {
         let src = b.clone_owned();
@@ -246,6 +296,27 @@ fn axpy_neg<const F: bool>(c: Complex64, sr: &[f64], si: &[f64], dr: &mut [f64],
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn vector_solves_agree_with_nalgebra() {
+        let n = 9;
+        let a = DMatrix::from_fn(n, n, |i, j| {
+            Complex64::new(((i * 7 + j * 3) % 11) as f64 - 5.0, ((i + 2 * j) % 5) as f64 - 2.0)
+        });
+        let b: Vec<Complex64> = (0..n).map(|i| Complex64::new(i as f64, 1.0)).collect();
+        let mut lu = ComplexLu::new(n);
+        assert!(lu.factor(&a));
+        let bv = nalgebra::DVector::from_vec(b.clone());
+        let want = a.clone().lu().solve(&bv).unwrap();
+        let want_t = a.transpose().lu().solve(&bv).unwrap();
+        let (mut x, mut xt) = (vec![Complex64::new(0.0, 0.0); n], vec![Complex64::new(0.0, 0.0); n]);
+        lu.solve_vector(&b, &mut x);
+        lu.solve_transpose_vector(&b, &mut xt);
+        for i in 0..n {
+            assert!((x[i] - want[i]).norm() < 1e-10 * (1.0 + want[i].norm()));
+            assert!((xt[i] - want_t[i]).norm() < 1e-10 * (1.0 + want_t[i].norm()));
+        }
+    }
 
     #[test]
     fn solves_like_a_textbook_lu_and_reports_singularity() {

@@ -88,9 +88,112 @@ pub struct LoadState<'a> {
     /// The dense pairs' coherence operator as a hierarchical matrix (fast path, many dense
     /// nodes and no O(N) lines): see [`super::hmatrix`].
     hmatrix: Option<HOperator>,
+    /// The pair classes' exponential coherences in batch form (fast path, exponential model).
+    exp_classes: Option<ExpClasses>,
     /// Index of each load node's turbulence among the distinct heights (`unique_turb`).
     turb_index: Vec<usize>,
     unique_turb: Vec<PointTurbulence>,
+}
+
+/// The exponential coherences (Eq. 43-44, 47) of the dense pair classes with the app. A
+/// correction, in a form evaluated for all classes at once: kernel c (u, w, u-w) of class k is
+/// e^(−ω a) g(ω b) g(ω c) with g(x) = (1 − e^(−x))/x and `abc[3k + c]` = (a, b, c) per rad/s,
+/// the same values as `pair_coherence` (which the dense oracle uses).
+struct ExpClasses {
+    a: Vec<f64>,
+    b: Vec<f64>,
+    c: Vec<f64>,
+}
+
+impl ExpClasses {
+    fn new(
+        classes: &[(Pair, f64)],
+        nodes: &[LoadNode],
+        cu: [f64; 3],
+        cw: [f64; 3],
+        lumping: LoadLumping,
+    ) -> Self {
+        let n = 3 * classes.len();
+        let (mut a, mut b, mut c) = (
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+        );
+        for (p, _) in classes {
+            let d = |k: [f64; 3]| {
+                ((k[0] * p.sep.dx).powi(2) + (k[1] * p.sep.dy).powi(2) + (k[2] * p.sep.dz).powi(2))
+                    .sqrt()
+            };
+            let (ku, kw) = (d(cu) / (PI * p.sum_speed), d(cw) / (PI * p.sum_speed));
+            for kappa in [ku, kw, 0.5 * (ku + kw)] {
+                if lumping == LoadLumping::AppA && p.same_member && p.ds > 0.0 {
+                    let (la, lb) = (nodes[p.a].l, nodes[p.b].l);
+                    let gap = (p.ds - 0.5 * (la + lb)).max(0.0);
+                    a.push(kappa * gap / p.ds);
+                    b.push(kappa * la / p.ds);
+                    c.push(kappa * lb / p.ds);
+                } else {
+                    a.push(kappa);
+                    b.push(0.0);
+                    c.push(0.0);
+                }
+            }
+        }
+        ExpClasses { a, b, c }
+    }
+
+    /// The coherences of the first `live` classes at ω (rad/s), into `out`.
+    fn eval(&self, omega: f64, live: usize, out: &mut Vec<[f64; 3]>) {
+        let n = 3 * live;
+        let mut flat = vec![0.0; n];
+        let (a, b, c) = (&self.a[..n], &self.b[..n], &self.c[..n]);
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx512f") {
+                // SAFETY: the feature this function is compiled for was detected just above.
+                unsafe { exp_kernels_avx512(omega, a, b, c, &mut flat) };
+            } else if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
+            {
+                // SAFETY: as above.
+                unsafe { exp_kernels_avx2(omega, a, b, c, &mut flat) };
+            } else {
+                exp_kernels(omega, a, b, c, &mut flat);
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        exp_kernels(omega, a, b, c, &mut flat);
+        out.extend(flat.chunks_exact(3).map(|v| [v[0], v[1], v[2]]));
+    }
+
+    /// The coherences of class `k` at ω (rad/s).
+    fn one(&self, k: usize, omega: f64) -> [f64; 3] {
+        use crate::numeric::fastexp::{exp_neg, one_minus_exp_neg_over as g};
+        std::array::from_fn(|c| {
+            let i = 3 * k + c;
+            exp_neg(omega * self.a[i]) * g(omega * self.b[i]) * g(omega * self.c[i])
+        })
+    }
+}
+
+/// out_i = e^(−ω a_i) g(ω b_i) g(ω c_i), g(x) = (1 − e^(−x))/x (see [`ExpClasses`]).
+#[inline(always)]
+fn exp_kernels(omega: f64, a: &[f64], b: &[f64], c: &[f64], out: &mut [f64]) {
+    use crate::numeric::fastexp::{exp_neg, one_minus_exp_neg_over as g};
+    for (((o, a), b), c) in out.iter_mut().zip(a).zip(b).zip(c) {
+        *o = exp_neg(omega * a) * g(omega * b) * g(omega * c);
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2,fma")]
+fn exp_kernels_avx512(omega: f64, a: &[f64], b: &[f64], c: &[f64], out: &mut [f64]) {
+    exp_kernels(omega, a, b, c, out);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn exp_kernels_avx2(omega: f64, a: &[f64], b: &[f64], c: &[f64], out: &mut [f64]) {
+    exp_kernels(omega, a, b, c, out);
 }
 
 /// The geometry of the hierarchical coherence operator of a load state.
@@ -427,6 +530,12 @@ impl<'a> LoadState<'a> {
                 block_dead,
             }
         });
+        let exp_classes = match (path, site.coherence) {
+            (CoherencePath::Fast, CoherenceModel::Exponential { cu, cw }) => {
+                Some(ExpClasses::new(&coh_classes, &nodes, cu, cw, lumping))
+            }
+            _ => None,
+        };
         let mut unique_turb: Vec<PointTurbulence> = Vec::new();
         let turb_index = turb
             .iter()
@@ -458,6 +567,7 @@ impl<'a> LoadState<'a> {
             unit_esdu,
             any_dense,
             hmatrix,
+            exp_classes,
         }
     }
 
@@ -655,11 +765,14 @@ impl<'a> LoadState<'a> {
             let live_pairs = live_prefix(&self.dense_pairs, omega, |p| p.omega_dead);
             let mut vals = std::mem::take(&mut ws.coh_vals);
             vals.clear();
-            vals.extend(
-                self.coh_classes[..live_classes]
-                    .iter()
-                    .map(|(rep, _)| self.pair_coherence(rep, omega)),
-            );
+            match &self.exp_classes {
+                Some(e) => e.eval(omega, live_classes, &mut vals),
+                None => vals.extend(
+                    self.coh_classes[..live_classes]
+                        .iter()
+                        .map(|(rep, _)| self.pair_coherence(rep, omega)),
+                ),
+            }
             for p in &self.dense_pairs[..live_pairs] {
                 let [vu, vw, vuw] = if p.a == p.b {
                     self.pair_coherence(p, omega)
@@ -733,6 +846,8 @@ impl<'a> LoadState<'a> {
             let p = &self.dense_pairs[h.pair_index[a * nl + b] as usize];
             if p.omega_dead < omega {
                 [0.0; 3]
+            } else if let (Some(e), true) = (&self.exp_classes, p.a != p.b) {
+                e.one(p.coh as usize, omega)
             } else {
                 self.pair_coherence(p, omega)
             }

@@ -3,5 +3,6 @@
 //! matrices, such as aeroelastic state matrices with slow lag states).
 
 pub mod eigen;
+pub mod fastexp;
 
 pub use eigen::eigenvalues;

@@ -12,7 +12,7 @@
 //! also the fast path's test oracle).
 
 use super::Onset;
-use crate::freq::clu::{ComplexLu, SolveWork};
+use crate::freq::clu::ComplexLu;
 use crate::freq::impedance::Aeroelastic;
 use crate::structure::Model;
 use crate::wind::Site;
@@ -212,8 +212,8 @@ struct Scratch {
     k: DMatrix<f64>,
     t: DMatrix<Complex64>,
     lu: ComplexLu,
-    u: DMatrix<Complex64>,
-    work: SolveWork,
+    rhs: Vec<Complex64>,
+    u: Vec<Complex64>,
 }
 
 impl Scratch {
@@ -223,8 +223,8 @@ impl Scratch {
             k: DMatrix::zeros(m, m),
             t: DMatrix::zeros(m, m),
             lu: ComplexLu::new(m),
-            u: DMatrix::zeros(m, 1),
-            work: SolveWork::default(),
+            rhs: vec![Complex64::new(0.0, 0.0); m],
+            u: vec![Complex64::new(0.0, 0.0); m],
         }
     }
 }
@@ -271,12 +271,12 @@ fn newton_root(
             for j in 0..m {
                 r -= s.c[(i, j)] * x[j];
             }
-            s.u[(i, 0)] = r;
+            s.rhs[i] = r;
         }
         if !s.lu.factor(&s.t) {
             return None;
         }
-        s.lu.solve_in_place(&mut s.u, &mut s.work);
+        s.lu.solve_vector(&s.rhs, &mut s.u);
         let sc: Complex64 = w.iter().zip(&s.u).map(|(a, b)| a.conj() * b).sum();
         if !sc.is_finite() || sc.norm() == 0.0 {
             return None;

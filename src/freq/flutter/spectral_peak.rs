@@ -3,7 +3,7 @@
 //! the speed where it reaches zero.
 
 use super::Onset;
-use crate::freq::clu::{ComplexLu, SolveWork};
+use crate::freq::clu::ComplexLu;
 use crate::freq::impedance::Aeroelastic;
 use crate::freq::loads::{CoherencePath, LoadState};
 use crate::structure::Model;
@@ -188,24 +188,22 @@ fn illinois(mut g: impl FnMut(f64) -> f64, a: f64, b: f64, tol: f64) -> f64 {
 /// Scratch of the peak evaluations (no allocation per frequency).
 struct PeakScratch {
     b: DMatrix<Complex64>,
-    bt: DMatrix<Complex64>,
     c: DMatrix<f64>,
     k: DMatrix<f64>,
     lu: ComplexLu,
-    h: DMatrix<Complex64>,
-    work: SolveWork,
+    e: Vec<Complex64>,
+    h: Vec<Complex64>,
 }
 
 impl PeakScratch {
     fn new(m: usize) -> Self {
         PeakScratch {
             b: DMatrix::zeros(m, m),
-            bt: DMatrix::zeros(m, m),
             c: DMatrix::zeros(m, m),
             k: DMatrix::zeros(m, m),
             lu: ComplexLu::new(m),
-            h: DMatrix::zeros(m, 1),
-            work: SolveWork::default(),
+            e: vec![Complex64::new(0.0, 0.0); m],
+            h: vec![Complex64::new(0.0, 0.0); m],
         }
     }
 }
@@ -221,20 +219,19 @@ fn modal_response(
 ) -> f64 {
     let m = sq.nrows();
     aero.impedance(2.0 * PI * n, &mut w.b, &mut w.c, &mut w.k);
-    w.b.transpose_to(&mut w.bt);
-    if !w.lu.factor(&w.bt) {
+    if !w.lu.factor(&w.b) {
         return f64::MAX;
     }
-    w.h.fill(Complex64::new(0.0, 0.0));
-    w.h[(j, 0)] = Complex64::new(1.0, 0.0);
-    w.lu.solve_in_place(&mut w.h, &mut w.work);
+    w.e.fill(Complex64::new(0.0, 0.0));
+    w.e[j] = Complex64::new(1.0, 0.0);
+    w.lu.solve_transpose_vector(&w.e, &mut w.h);
     let mut r = 0.0;
     for q in 0..m {
         let mut row = Complex64::new(0.0, 0.0);
         for p in 0..m {
-            row += sq[(p, q)] * w.h[(p, 0)];
+            row += sq[(p, q)] * w.h[p];
         }
-        r += (row * w.h[(q, 0)].conj()).re;
+        r += (row * w.h[q].conj()).re;
     }
     if r.is_finite() {
         r
@@ -361,7 +358,7 @@ pub fn spectral_peak_onset(
             if !(z[k].is_finite() && z[k] < z[k - 1] && z[k] <= z[k + 1]) {
                 continue;
             }
-            if let Some(o) = refine_width_minimum(&peaks_at, &guess, &table, speeds, j, k, model) {
+            if let Some(o) = refine_width_minimum(model, site, &table, speeds, j, k) {
                 if onset.is_none_or(|b| o.speed_m_s < b.speed_m_s) {
                     onset = Some(o);
                 }
@@ -372,44 +369,46 @@ pub fn spectral_peak_onset(
     (table, onset)
 }
 
-/// Peaks of the listed modes at a speed, given frequency guesses.
-type PeaksAt<'a> = dyn Fn(f64, &[f64], &[usize]) -> Vec<Option<Peak>> + 'a;
-
 /// Golden-section search of the width minimum of mode `j` on [U_{k−1}, U_{k+1}]; an onset if
-/// the minimum width is below ζ = 1e-3.
+/// the minimum width is below ζ = 1e-3. The modal load spectrum is held at its value at U_k
+/// and the peak's frequency there: near the onset the half-power width is that of the
+/// impedance's nearly undamped root (Eq. 58 with H = B̃⁻¹), so the speed where it vanishes
+/// does not depend on S_Q; only the impedance is evaluated at each trial speed.
 fn refine_width_minimum(
-    peaks_at: &PeaksAt,
-    guess: &[f64],
+    model: &Model,
+    site: &Site,
     table: &[Vec<Option<Peak>>],
     speeds: &[f64],
     j: usize,
     k: usize,
-    model: &Model,
 ) -> Option<Onset> {
-    {
-        // Golden-section search of the width minimum on [U_{k-1}, U_{k+1}].
-        let mut g_at = table[k][j].map_or(model.modes.frequencies_hz[j], |p| p.frequency_hz);
-        let mut eval = |u: f64| -> (f64, f64) {
-            let mut gs = guess.to_vec();
-            gs[j] = g_at;
-            match peaks_at(u, &gs, &[j])[0] {
-                Some(p) => {
-                    g_at = p.frequency_hz;
-                    (p.damping(), p.frequency_hz)
-                }
-                None => (f64::INFINITY, g_at),
+    let m = model.modes.len();
+    let mut g_at = table[k][j].map_or(model.modes.frequencies_hz[j], |p| p.frequency_hz);
+    let zero = vec![0.0; model.nodes.len()];
+    let loads = LoadState::new(model, site, speeds[k], &zero, CoherencePath::Fast);
+    let mut sq = DMatrix::zeros(m, m);
+    loads.modal_spectrum(g_at, &mut loads.workspace(), &mut sq);
+    let base = Aeroelastic::new(model, site, speeds[k]);
+    let mut w = PeakScratch::new(m);
+    let mut eval = |u: f64| -> (f64, f64) {
+        let aero = base.at_speed(site, u);
+        match modal_peak(&aero, &sq, j, g_at, &mut w) {
+            Some(p) => {
+                g_at = p.frequency_hz;
+                (p.damping(), p.frequency_hz)
             }
-        };
-        let (u, (zmin, f)) = golden_min(
-            &mut eval,
-            speeds[k - 1],
-            speeds[k + 1],
-            1e-6 * speeds[k + 1],
-        );
-        (zmin < 1e-3).then_some(Onset {
-            speed_m_s: u,
-            frequency_hz: f,
-            mode: j,
-        })
-    }
+            None => (f64::INFINITY, g_at),
+        }
+    };
+    let (u, (zmin, f)) = golden_min(
+        &mut eval,
+        speeds[k - 1],
+        speeds[k + 1],
+        1e-6 * speeds[k + 1],
+    );
+    (zmin < 1e-3).then_some(Onset {
+        speed_m_s: u,
+        frequency_hz: f,
+        mode: j,
+    })
 }
