@@ -706,18 +706,8 @@ fn pk_branches_never_share_a_root_and_the_torsional_branch_flutters() {
     // Flat plate, B = 31 m, 0.100 / 0.278 Hz: the heave branch becomes non-oscillatory near
     // 75 m/s; it must not take over the torsional root (the onset is mode 2, as the
     // spectral-peak method says).
-    let text = std::fs::read_to_string("data/flat-plate/case.toml")
-        .unwrap()
-        .replace(
-            "frequencies_hz = [0.15, 0.30]",
-            "frequencies_hz = [0.100, 0.278]",
-        )
-        .replace("width_m = 30.0", "width_m = 31.0")
-        .replace("mass_kg_m = 20000.0", "mass_kg_m = 22740.0")
-        .replace("inertia_kg_m2_m = 2.5e6", "inertia_kg_m2_m = 2.47e6")
-        .replace("damping_ratio = 0.0", "damping_ratio = 0.003");
-    let mut c = load_str(&text, Path::new("data/flat-plate/case.toml")).unwrap();
-    c.analysis.wind_speeds_m_s = (1..=20).map(|i| 5.0 * i as f64).collect();
+    let speeds: Vec<f64> = (1..=20).map(|i| 5.0 * i as f64).collect();
+    let c = plate_31(&speeds);
     let (pk, fl) = flutter(&c, &SweepOptions::default(), |_, _, _| ());
     assert_eq!(fl.method.pk_eigen.unwrap().mode, 2);
     assert_eq!(fl.method.spectral_peak.unwrap().mode, 2);
@@ -895,7 +885,7 @@ fn an_unknown_extrapolation_rule_is_named() {
 }
 
 /// The flat plate of B = 31 m whose heave branch ends near 75 m/s.
-fn plate_31(dir_speeds: &[f64]) -> Case {
+fn plate_31(speeds: &[f64]) -> Case {
     let text = std::fs::read_to_string("data/flat-plate/case.toml")
         .unwrap()
         .replace(
@@ -907,7 +897,7 @@ fn plate_31(dir_speeds: &[f64]) -> Case {
         .replace("inertia_kg_m2_m = 2.5e6", "inertia_kg_m2_m = 2.47e6")
         .replace("damping_ratio = 0.0", "damping_ratio = 0.003");
     let mut c = load_str(&text, Path::new("data/flat-plate/case.toml")).unwrap();
-    c.analysis.wind_speeds_m_s = dir_speeds.to_vec();
+    c.analysis.wind_speeds_m_s = speeds.to_vec();
     c
 }
 
@@ -1080,18 +1070,20 @@ mod common;
 
 #[test]
 fn hierarchical_coherence_matches_dense_on_refined_cambered_decks() {
-    // The 12-mode deck (cambered: 2-D separations) refined 2× and 4× (141, 281 nodes), with
+    // The 12-mode deck (cambered: 2-D separations) as given (71 nodes: the dense pairs with
+    // the batch exponential coherences) and refined 8× (561 nodes: hierarchical), with
     // exponential coherence (uniform.toml) and with ESDU 86010 on a log profile (case.toml):
     // S_Q by the hierarchical operator equals the plain dense product to 1e-8 (relative to
     // its largest entry, and every diagonal entry relative to itself).
     for name in ["uniform.toml", "case.toml"] {
-        for r in [2, 4] {
+        for r in [1, 8] {
             let dir = tempfile::tempdir().unwrap();
             let c = common::refined_12_mode(dir.path(), name, r);
             let zero = vec![0.0; c.model.nodes.len()];
             let fast = LoadState::new(&c.model, &c.site, 40.0, &zero, CoherencePath::Fast);
             let dense = LoadState::new(&c.model, &c.site, 40.0, &zero, CoherencePath::Dense);
-            assert!(fast.hierarchical() && !dense.hierarchical(), "{name} ×{r}");
+            assert_eq!(fast.hierarchical(), r == 8, "{name} ×{r}");
+            assert!(!dense.hierarchical());
             let m = c.model.modes.len();
             let (mut wf, mut wd) = (fast.workspace(), dense.workspace());
             for n_hz in [0.0005, 0.003, 0.02, 0.08, 0.25, 0.6, 1.0] {

@@ -301,7 +301,10 @@ mod tests {
     fn vector_solves_agree_with_nalgebra() {
         let n = 9;
         let a = DMatrix::from_fn(n, n, |i, j| {
-            Complex64::new(((i * 7 + j * 3) % 11) as f64 - 5.0, ((i + 2 * j) % 5) as f64 - 2.0)
+            Complex64::new(
+                ((i * 7 + j * 3) % 11) as f64 - 5.0,
+                ((i + 2 * j) % 5) as f64 - 2.0,
+            )
         });
         let b: Vec<Complex64> = (0..n).map(|i| Complex64::new(i as f64, 1.0)).collect();
         let mut lu = ComplexLu::new(n);
@@ -309,7 +312,10 @@ mod tests {
         let bv = nalgebra::DVector::from_vec(b.clone());
         let want = a.clone().lu().solve(&bv).unwrap();
         let want_t = a.transpose().lu().solve(&bv).unwrap();
-        let (mut x, mut xt) = (vec![Complex64::new(0.0, 0.0); n], vec![Complex64::new(0.0, 0.0); n]);
+        let (mut x, mut xt) = (
+            vec![Complex64::new(0.0, 0.0); n],
+            vec![Complex64::new(0.0, 0.0); n],
+        );
         lu.solve_vector(&b, &mut x);
         lu.solve_transpose_vector(&b, &mut xt);
         for i in 0..n {

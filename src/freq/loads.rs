@@ -164,15 +164,6 @@ impl ExpClasses {
         exp_kernels(omega, a, b, c, &mut flat);
         out.extend(flat.chunks_exact(3).map(|v| [v[0], v[1], v[2]]));
     }
-
-    /// The coherences of class `k` at ω (rad/s).
-    fn one(&self, k: usize, omega: f64) -> [f64; 3] {
-        use crate::numeric::fastexp::{exp_neg, one_minus_exp_neg_over as g};
-        std::array::from_fn(|c| {
-            let i = 3 * k + c;
-            exp_neg(omega * self.a[i]) * g(omega * self.b[i]) * g(omega * self.c[i])
-        })
-    }
 }
 
 /// out_i = e^(−ω a_i) g(ω b_i) g(ω c_i), g(x) = (1 − e^(−x))/x (see [`ExpClasses`]).
@@ -207,7 +198,7 @@ struct HOperator {
 
 /// At least this many load nodes, all on the dense path with few repeated pair geometries,
 /// take the hierarchical operator.
-pub const HMATRIX_MIN_NODES: usize = 100;
+pub const HMATRIX_MIN_NODES: usize = 400;
 
 /// Far blocks smaller than this on a side are computed densely (cheaper than the ACA).
 const ACA_MIN_SIZE: usize = 12;
@@ -846,8 +837,6 @@ impl<'a> LoadState<'a> {
             let p = &self.dense_pairs[h.pair_index[a * nl + b] as usize];
             if p.omega_dead < omega {
                 [0.0; 3]
-            } else if let (Some(e), true) = (&self.exp_classes, p.a != p.b) {
-                e.one(p.coh as usize, omega)
             } else {
                 self.pair_coherence(p, omega)
             }
