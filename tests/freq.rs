@@ -1109,3 +1109,37 @@ fn hierarchical_coherence_matches_dense_on_refined_cambered_decks() {
         }
     }
 }
+#[test]
+fn the_12_mode_deck_refined_4x_confirms_app_a_on_the_bundled_mesh() {
+    // The uniform-wind benchmark (exponential coherence, cambered deck) on its 71 nodes and
+    // refined to 281: with app. A lumping the midspan RMS (ξ, η, θ) of the 71-node mesh is
+    // within 1 % of the refined one, and both lumpings agree on the refined mesh (1.5 %);
+    // plain nodal lumping on 71 nodes overestimates the torsion by more than 5 %.
+    use spanwind::structure::lumping::LoadLumping;
+    let mut rms = Vec::new();
+    for r in [1, 4] {
+        let dir = tempfile::tempdir().unwrap();
+        let mut c = common::refined_12_mode(dir.path(), "uniform.toml", r);
+        let iw = inwind(&c, 30.0);
+        for lumping in [LoadLumping::AppA, LoadLumping::Nodal] {
+            c.analysis.load_lumping = lumping;
+            let (v, _) = output_rms(&c, 30.0, &iw, 1.0);
+            rms.push(v.into_iter().step_by(3).collect::<Vec<f64>>());
+        }
+    }
+    let (app_a_71, nodal_71, app_a_281, nodal_281) = (&rms[0], &rms[1], &rms[2], &rms[3]);
+    for d in 0..3 {
+        assert!(
+            (app_a_71[d] / app_a_281[d] - 1.0).abs() < 0.01,
+            "dof {d}: {app_a_71:?} vs {app_a_281:?}"
+        );
+        assert!(
+            (nodal_281[d] / app_a_281[d] - 1.0).abs() < 0.015,
+            "dof {d}: {nodal_281:?} vs {app_a_281:?}"
+        );
+    }
+    assert!(
+        nodal_71[2] / app_a_281[2] - 1.0 > 0.05,
+        "{nodal_71:?} vs {app_a_281:?}"
+    );
+}
