@@ -268,7 +268,12 @@ pub fn buffeting_adaptive(
         n_hz: pts.iter().map(|p| p.0).collect(),
         weight_hz: pts.iter().map(|p| p.1).collect(),
     };
-    (grid, Buffeting { cov, spectra }, report)
+    let b = Buffeting {
+        cov,
+        spectra,
+        integration: Some(report),
+    };
+    (grid, b, report)
 }
 
 /// A panel's Kronrod value and |Kronrod − Gauss| per mode and γ.
@@ -373,6 +378,51 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn a_bound_on_the_work_is_reported_as_not_converged() {
+        use crate::case;
+        use crate::freq::loads::{CoherencePath, LoadState};
+        let c = case::load(std::path::Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/data/suspension-12-modes/uniform.toml"
+        )))
+        .unwrap();
+        let zero = vec![0.0; c.model.nodes.len()];
+        let loads = LoadState::new(&c.model, &c.site, 30.0, &zero, CoherencePath::Fast);
+        let aero = Aeroelastic::new(&c.model, &c.site, 30.0);
+        let res: Vec<(f64, f64)> = c
+            .model
+            .modes
+            .frequencies_hz
+            .iter()
+            .map(|f| (*f, 0.01))
+            .collect();
+        let run = |tolerance: f64, max_points: usize| {
+            let o = AdaptiveOptions {
+                tolerance,
+                max_points,
+            };
+            buffeting_adaptive(
+                &loads,
+                &aero,
+                &c.model.modes.shapes,
+                0.001,
+                1.0,
+                &res,
+                &[],
+                &o,
+            )
+            .2
+        };
+        let tight = run(1e-12, 1000);
+        assert!(
+            !tight.converged && tight.error_estimate > 1e-12,
+            "{tight:?}"
+        );
+        let loose = run(1e-3, MAX_POINTS);
+        assert!(loose.converged && loose.error_estimate <= 1e-3, "{loose:?}");
     }
 
     #[test]

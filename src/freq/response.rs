@@ -18,6 +18,8 @@ pub struct Buffeting {
     pub cov: [DMatrix<f64>; 4],
     /// One-sided displacement spectra S_x(n) (unit²/Hz) of the requested DOF rows, on the grid.
     pub spectra: Vec<Vec<f64>>,
+    /// What the adaptive integration did (`None` on the fixed grid).
+    pub integration: Option<super::adaptive::AdaptiveReport>,
 }
 
 /// Integrates the buffeting response over the grid (Eq. 55-59), in parallel over frequencies.
@@ -83,7 +85,11 @@ pub fn buffeting(
         let t = g.transpose();
         *g = 0.5 * (&*g + t);
     }
-    Buffeting { cov, spectra }
+    Buffeting {
+        cov,
+        spectra,
+        integration: None,
+    }
 }
 
 /// S_q = B⁻¹ S_Q B⁻ᴴ (Eq. 58 with H̃ = B̃⁻¹, Eq. 53).
