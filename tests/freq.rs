@@ -180,21 +180,8 @@ fn mode_shape_scaling_changes_no_physical_response() {
             "{x:?} {y:?}"
         );
     }
-    let twist = vec![0.0; a.model.nodes.len()];
-    let opt = SweepOptions::default();
-    let rms = |c: &Case| {
-        let (_, r) = buffeting_at(c, 30.0, &twist, &wa, &opt);
-        let k = c.analysis.output_nodes[0];
-        let phi: Vec<f64> = c
-            .model
-            .modes
-            .shapes
-            .row(3 * k + 1)
-            .iter()
-            .copied()
-            .collect();
-        dof_stats(&phi, &r.cov, 600.0).rms[0]
-    };
+    // η displacement RMS at the output node (the fourth value: ξ's three, then η's).
+    let rms = |c: &Case| output_rms(c, 30.0, &wa, 1.0).0[3];
     let (ra, rb) = (rms(&a), rms(&b));
     assert!((ra / rb - 1.0).abs() < 1e-10, "{ra} vs {rb}");
 }

@@ -13,6 +13,17 @@ const LN2_HI: f64 = 6.931_471_803_691_238_2e-1;
 const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
 const ROUNDER: f64 = 6_755_399_441_055_744.0; // 1.5 · 2^52
 
+/// 1/n! for n = 0…17.
+const INV_FACTORIAL: [f64; 18] = {
+    let mut t = [1.0; 18];
+    let mut n = 1;
+    while n < 18 {
+        t[n] = t[n - 1] / n as f64;
+        n += 1;
+    }
+    t
+};
+
 /// e^(−y) for y ≥ 0 (0 for y > 700; NaN stays NaN).
 #[inline(always)]
 pub fn exp_neg(y: f64) -> f64 {
@@ -23,24 +34,10 @@ pub fn exp_neg(y: f64) -> f64 {
     let k = shifted - ROUNDER;
     let ki = shifted.to_bits().wrapping_sub(ROUNDER.to_bits());
     let r = (yc - k * LN2_HI) - k * LN2_LO;
-    // e^(−r), Horner, coefficients (−1)^n / n!.
+    // e^(−r) = Σ (−r)^n/n!, n = 0…13, by Horner.
     let x = -r;
-    let mut p: f64 = 1.0 / 6_227_020_800.0; // 1/13!
-    for c in [
-        1.0 / 479_001_600.0,
-        1.0 / 39_916_800.0,
-        1.0 / 3_628_800.0,
-        1.0 / 362_880.0,
-        1.0 / 40_320.0,
-        1.0 / 5_040.0,
-        1.0 / 720.0,
-        1.0 / 120.0,
-        1.0 / 24.0,
-        1.0 / 6.0,
-        0.5,
-        1.0,
-        1.0,
-    ] {
+    let mut p = INV_FACTORIAL[13];
+    for c in INV_FACTORIAL[..13].iter().rev() {
         p = p * x + c;
     }
     // 2^(−k) from the exponent bits (k ≤ 1010 here, so the result is normal).
@@ -59,25 +56,8 @@ pub fn exp_neg(y: f64) -> f64 {
 #[inline(always)]
 pub fn one_minus_exp_neg_over(x: f64) -> f64 {
     // Series Σ (−x)^n/(n+1)!, n = 0…16: at x = 0.5 the next term is below 2e-22.
-    let mut s: f64 = 1.0 / 355_687_428_096_000.0; // 1/17!
-    for c in [
-        1.0 / 20_922_789_888_000.0,
-        1.0 / 1_307_674_368_000.0,
-        1.0 / 87_178_291_200.0,
-        1.0 / 6_227_020_800.0,
-        1.0 / 479_001_600.0,
-        1.0 / 39_916_800.0,
-        1.0 / 3_628_800.0,
-        1.0 / 362_880.0,
-        1.0 / 40_320.0,
-        1.0 / 5_040.0,
-        1.0 / 720.0,
-        1.0 / 120.0,
-        1.0 / 24.0,
-        1.0 / 6.0,
-        0.5,
-        1.0,
-    ] {
+    let mut s = INV_FACTORIAL[17];
+    for c in INV_FACTORIAL[1..17].iter().rev() {
         s = s * -x + c;
     }
     let big = (1.0 - exp_neg(x)) / x.max(0.5);
