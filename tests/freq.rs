@@ -509,21 +509,12 @@ fn dense_pair_shortcuts_change_no_modal_load_spectrum() {
 
 /// RMS of ξ, η, θ at the first output node at `u` (no static twist, p-k in-wind modes).
 fn rms_xi_eta_theta(c: &Case, u: f64) -> Vec<f64> {
-    let twist = vec![0.0; c.model.nodes.len()];
-    let (_, b) = buffeting_at(c, u, &twist, &inwind(c, u), &SweepOptions::default());
-    let k = c.analysis.output_nodes[0];
-    (0..3)
-        .map(|d| {
-            let phi: Vec<f64> = c
-                .model
-                .modes
-                .shapes
-                .row(3 * k + d)
-                .iter()
-                .copied()
-                .collect();
-            dof_stats(&phi, &b.cov, 600.0).rms[0]
-        })
+    // output_rms gives displacement, velocity, acceleration per DOF: every third value.
+    output_rms(c, u, &inwind(c, u), 1.0)
+        .0
+        .into_iter()
+        .step_by(3)
+        .take(3)
         .collect()
 }
 
@@ -1128,5 +1119,43 @@ fn the_12_mode_deck_refined_4x_confirms_app_a_on_the_bundled_mesh() {
     assert!(
         nodal_71[2] / app_a_281[2] - 1.0 > 0.05,
         "{nodal_71:?} vs {app_a_281:?}"
+    );
+}
+
+#[test]
+fn the_frequency_grid_fields_are_checked_with_their_location() {
+    let p = Path::new("data/suspension-12-modes/uniform.toml");
+    let base = std::fs::read_to_string(p).unwrap();
+    let bad_grid = base.replace(
+        "static_twist = false",
+        "static_twist = false\nfrequency_grid = \"smart\"",
+    );
+    let e = load_str(&bad_grid, p).unwrap_err().to_string();
+    assert!(
+        e.contains(
+            "analysis.frequency_grid: 'smart'; expected \"adaptive\" (the default) or \"fixed\""
+        ),
+        "{e}"
+    );
+    for bad in ["0.5", "0.0", "-1e-3", "nan"] {
+        let text = base.replace(
+            "static_twist = false",
+            &format!("static_twist = false\nvariance_tolerance = {bad}"),
+        );
+        let e = load_str(&text, p).unwrap_err().to_string();
+        assert!(
+            e.contains("analysis.variance_tolerance")
+                && e.contains("expected 1e-8 to 0.1 relative"),
+            "{bad}: {e}"
+        );
+    }
+    let ok = base.replace(
+        "static_twist = false",
+        "static_twist = false\nvariance_tolerance = 1e-5",
+    );
+    let c = load_str(&ok, p).unwrap();
+    assert_eq!(
+        c.analysis.frequency_grid,
+        case::FrequencyGrid::Adaptive { tolerance: 1e-5 }
     );
 }

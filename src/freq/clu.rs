@@ -123,11 +123,16 @@ impl ComplexLu {
     }
 
     /// Solves Aᵀ x = b (transpose, not conjugate) for one right-hand side into `x`:
-    /// Aᵀ = Uᵀ Lᵀ P, so Uᵀ z = b, Lᵀ w = z, x = Pᵀ w.
-    pub fn solve_transpose_vector(&self, b: &[Complex64], x: &mut [Complex64]) {
+    /// Aᵀ = Uᵀ Lᵀ P, so Uᵀ z = b, Lᵀ w = z, x = Pᵀ w; `w` is scratch of n values.
+    pub fn solve_transpose_vector(
+        &self,
+        b: &[Complex64],
+        x: &mut [Complex64],
+        w: &mut [Complex64],
+    ) {
         let n = self.perm.len();
         let lu = self.lu.as_slice();
-        let mut w: Vec<Complex64> = b.to_vec();
+        w[..n].copy_from_slice(&b[..n]);
         for j in 0..n {
             // Row j of Uᵀ is column j of U.
             let mut s = w[j];
@@ -317,7 +322,8 @@ mod tests {
             vec![Complex64::new(0.0, 0.0); n],
         );
         lu.solve_vector(&b, &mut x);
-        lu.solve_transpose_vector(&b, &mut xt);
+        let mut w = vec![Complex64::new(0.0, 0.0); n];
+        lu.solve_transpose_vector(&b, &mut xt, &mut w);
         for i in 0..n {
             assert!((x[i] - want[i]).norm() < 1e-10 * (1.0 + want[i].norm()));
             assert!((xt[i] - want_t[i]).norm() < 1e-10 * (1.0 + want_t[i].norm()));

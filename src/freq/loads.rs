@@ -142,27 +142,29 @@ impl ExpClasses {
         ExpClasses { a, b, c }
     }
 
-    /// The coherences of the first `live` classes at ω (rad/s), into `out`.
+    /// The coherences of the first `live` classes at ω (rad/s), appended to `out` (written in
+    /// place: no allocation per frequency once `out` has grown).
     fn eval(&self, omega: f64, live: usize, out: &mut Vec<[f64; 3]>) {
         let n = 3 * live;
-        let mut flat = vec![0.0; n];
+        let start = out.len();
+        out.resize(start + live, [0.0; 3]);
+        let flat = out[start..].as_flattened_mut();
         let (a, b, c) = (&self.a[..n], &self.b[..n], &self.c[..n]);
         #[cfg(target_arch = "x86_64")]
         {
             if std::is_x86_feature_detected!("avx512f") {
                 // SAFETY: the feature this function is compiled for was detected just above.
-                unsafe { exp_kernels_avx512(omega, a, b, c, &mut flat) };
+                unsafe { exp_kernels_avx512(omega, a, b, c, flat) };
             } else if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
             {
                 // SAFETY: as above.
-                unsafe { exp_kernels_avx2(omega, a, b, c, &mut flat) };
+                unsafe { exp_kernels_avx2(omega, a, b, c, flat) };
             } else {
-                exp_kernels(omega, a, b, c, &mut flat);
+                exp_kernels(omega, a, b, c, flat);
             }
         }
         #[cfg(not(target_arch = "x86_64"))]
-        exp_kernels(omega, a, b, c, &mut flat);
-        out.extend(flat.chunks_exact(3).map(|v| [v[0], v[1], v[2]]));
+        exp_kernels(omega, a, b, c, flat);
     }
 }
 

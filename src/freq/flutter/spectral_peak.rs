@@ -193,6 +193,7 @@ struct PeakScratch {
     lu: ComplexLu,
     e: Vec<Complex64>,
     h: Vec<Complex64>,
+    scratch: Vec<Complex64>,
 }
 
 impl PeakScratch {
@@ -204,6 +205,7 @@ impl PeakScratch {
             lu: ComplexLu::new(m),
             e: vec![Complex64::new(0.0, 0.0); m],
             h: vec![Complex64::new(0.0, 0.0); m],
+            scratch: vec![Complex64::new(0.0, 0.0); m],
         }
     }
 }
@@ -224,7 +226,7 @@ fn modal_response(
     }
     w.e.fill(Complex64::new(0.0, 0.0));
     w.e[j] = Complex64::new(1.0, 0.0);
-    w.lu.solve_transpose_vector(&w.e, &mut w.h);
+    w.lu.solve_transpose_vector(&w.e, &mut w.h, &mut w.scratch);
     let mut r = 0.0;
     for q in 0..m {
         let mut row = Complex64::new(0.0, 0.0);
