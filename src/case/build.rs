@@ -18,6 +18,19 @@ use std::path::{Path, PathBuf};
 
 /// Loads a case from TOML text; `path` names the file in messages and anchors relative paths.
 pub fn load_str(text: &str, path: &Path) -> Result<Case, CaseError> {
+    load_with_tables(text, path, &HashMap::new())
+}
+
+/// Loads a case from TOML text whose CSV tables (nodes, mode shapes, mode properties, flutter
+/// derivatives, admittances) may be given in memory: a file name of the case found among
+/// `tables` is taken from there instead of the disk, and validated in the same way (a bad cell
+/// is reported as `NAME: row R, column C`). The front end for models built from arrays
+/// (Python's `Case.from_arrays`) without writing files.
+pub fn load_with_tables(
+    text: &str,
+    path: &Path,
+    tables: &HashMap<String, NumericCsv>,
+) -> Result<Case, CaseError> {
     let mut unknown = Vec::new();
     let de = toml::Deserializer::parse(text).map_err(|e| toml_error(path, text, e))?;
     let file: CaseFile = deserialize_located(de, &mut unknown).map_err(|(p, e)| {
@@ -33,7 +46,7 @@ pub fn load_str(text: &str, path: &Path) -> Result<Case, CaseError> {
         pr.push(path, &u, "unknown key; expected one of the keys documented in the README's \"Case files\" section");
     }
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    let ctx = Ctx { path, base };
+    let ctx = Ctx { path, base, tables };
 
     let (site, frame) = ctx.site(&file.site, &mut pr);
     let nodes_all = ctx.nodes(&file.nodes, &mut pr);
@@ -134,6 +147,8 @@ fn toml_error(path: &Path, text: &str, e: toml::de::Error) -> CaseError {
 struct Ctx<'a> {
     path: &'a Path,
     base: PathBuf,
+    /// In-memory tables by the name the case gives them (see [`load_with_tables`]).
+    tables: &'a HashMap<String, NumericCsv>,
 }
 
 impl Ctx<'_> {
@@ -148,6 +163,9 @@ impl Ctx<'_> {
 
     /// Reads a CSV named in field `field`, recording a problem if it is missing or bad.
     fn csv(&self, rel: &str, field: &str, pr: &mut Problems) -> Option<(PathBuf, NumericCsv)> {
+        if let Some(t) = self.tables.get(rel) {
+            return Some((PathBuf::from(rel), t.clone()));
+        }
         let p = self.resolve(rel);
         if !p.is_file() {
             pr.push(self.path, field, format!("file '{}' does not exist; expected a CSV file (relative paths start at the case file's folder)", p.display()));

@@ -14,6 +14,21 @@ pub struct NumericCsv {
 }
 
 impl NumericCsv {
+    /// A table from named columns of numbers (arrays of a caller, not a file): every value
+    /// that is not finite is listed in `bad` as a CSV cell would be, so that the case reports
+    /// it where it is used. Rows are numbered from 2, as in a file with a header line.
+    pub fn from_rows(headers: Vec<String>, rows: Vec<Vec<f64>>) -> Self {
+        let mut bad = Vec::new();
+        for (r, row) in rows.iter().enumerate() {
+            for (c, v) in row.iter().enumerate() {
+                if !v.is_finite() {
+                    bad.push((r + 2, c, format!("{v}")));
+                }
+            }
+        }
+        NumericCsv { headers, rows, bad }
+    }
+
     /// Index of a column by name (exact, after trimming).
     pub fn column(&self, name: &str) -> Option<usize> {
         self.headers.iter().position(|h| h == name)

@@ -11,7 +11,7 @@ pub mod schema;
 mod build;
 pub mod viv;
 
-pub use build::load_str;
+pub use build::{load_str, load_with_tables};
 pub use problems::{CaseError, Problem};
 
 use crate::structure::Model;

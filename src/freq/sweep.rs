@@ -226,6 +226,45 @@ pub fn flutter(
     (pk, summary)
 }
 
+/// The response spectra of the output DOFs at one speed near flutter (Fig. 30 style).
+#[derive(Clone, Debug, Serialize)]
+pub struct NearSpectrum {
+    pub speed_m_s: f64,
+    /// The frequency grid, Hz.
+    pub grid_hz: Vec<f64>,
+    /// One spectrum per output DOF (ξ, η, θ of each output node in turn), unit²/Hz.
+    pub spectra: Vec<Vec<f64>>,
+}
+
+/// Spectra of the output DOFs at 90, 95 and 98 % of the sweep's flutter speed (thesis Fig. 30:
+/// the response peak of the flutter mode sharpens as its damping goes to zero); empty when the
+/// case does not flutter. The in-wind modes at those speeds come from the p-k solution
+/// (Eq. 17-20), the buffeting from [`buffeting_at`] (Eq. 49-56).
+pub fn near_flutter_spectra(case: &Case, s: &Sweep, opt: &SweepOptions) -> Vec<NearSpectrum> {
+    let Some(uf) = s.flutter.speed_m_s else {
+        return vec![];
+    };
+    let speeds: Vec<f64> = [0.90, 0.95, 0.98].iter().map(|f| f * uf).collect();
+    let (pk, _) = pk_sweep(&case.model, &case.site, &speeds, opt.pk_step_m_s, |_| ());
+    let m = case.model.modes.len();
+    speeds
+        .iter()
+        .enumerate()
+        .map(|(si, &u)| {
+            let inwind: Vec<(f64, f64)> = (0..m)
+                .map(|i| (pk.frequency_hz[si][i], pk.damping[si][i]))
+                .collect();
+            let twist = static_twist(case, u);
+            let (g, b) = buffeting_at(case, u, &twist, &inwind, opt);
+            NearSpectrum {
+                speed_m_s: u,
+                grid_hz: g.n_hz,
+                spectra: b.spectra,
+            }
+        })
+        .collect()
+}
+
 /// Buffeting at one speed with the given in-wind modes (frequency Hz, damping ratio) and
 /// static twist per model node.
 pub fn buffeting_at(

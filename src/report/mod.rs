@@ -1,7 +1,11 @@
 //! Results as files: CSV tables, JSON, and PNG line charts. Every file is written to a temporary
 //! name and renamed into place, so that a failed run leaves no half-written output.
 
+pub mod flutter;
+pub mod identify;
 pub mod plot;
+pub mod run;
+pub mod verify;
 
 use std::io::Write;
 use std::path::Path;

@@ -17,6 +17,7 @@ pub mod record;
 pub mod sim;
 pub mod truth;
 
+pub mod file;
 pub use instruments::Instruments;
 pub use model::Rig;
 pub use record::{Record, RecordMeta};

@@ -1,0 +1,827 @@
+"""spanwind: wind-induced vibration and aeroelastic stability of long-span bridges.
+
+The Python face of the spanwind library (Rust), after the frequency-domain method of the
+doctoral thesis "Frequency-domain approach for calculating wind-induced vibration and
+aeroelastic stability characteristics of long-span bridges" (Laboratory of Bridge Engineering,
+Helsinki University of Technology):
+
+* :class:`Case` -- a validated case, from a TOML file (:meth:`Case.load`) or from arrays
+  (:meth:`Case.from_arrays`, the output of an FE program without writing files);
+* :meth:`Case.flutter` -- flutter onset by the spectral-peak and p-k methods (Eq. 17-20, 49-56);
+* :meth:`Case.sweep` -- the whole wind-speed sweep of ``spanwind run`` (static response,
+  divergence, in-wind modes, buffeting with all 18 derivatives, vortex shedding, signature
+  turbulence, the combined response of Eq. 119) as NumPy arrays with named axes;
+* :func:`synth` -- the turbulence field of ``spanwind synth`` (the same numbers for the same seed);
+* :func:`rig` and :func:`identify` -- section-model records and the instrumental-variable
+  identification of thesis section 4.1;
+* :meth:`Case.verify` -- the time-domain cross-check of ``spanwind verify``.
+
+Every result writes the same files as the command line (``result.write(folder)``): the report
+layer is the library's, shared by both. Units are SI and stated in the names; DOFs are
+(xi, eta, theta) = along-wind, vertical *down*, rotation nose-up. Errors are
+:class:`SpanwindError` (a ``ValueError``) with the command line's located message. The GIL is
+released while the library works; ``progress`` takes a callable ``f(stage, done, total)`` or
+``True`` for a tqdm bar when tqdm is installed.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _spanwind as _core
+from ._spanwind import SpanwindError, __version__
+
+__all__ = [
+    "Case",
+    "FlutterResult",
+    "SweepResult",
+    "Field",
+    "Record",
+    "Identification",
+    "VerifyResult",
+    "SpanwindError",
+    "synth",
+    "rig",
+    "read_records",
+    "identify",
+    "DOFS",
+    "DERIVATIVE_ORDERS",
+    "MECHANISMS",
+    "FLUTTER_DERIVATIVES",
+    "__version__",
+]
+
+#: Names of the three DOFs of a node: along-wind, vertical (down), rotation (nose-up).
+DOFS = ("xi", "eta", "theta")
+#: Names of the time derivatives of a statistic: displacement, velocity, acceleration.
+DERIVATIVE_ORDERS = ("displacement", "velocity", "acceleration")
+#: Names of the response mechanisms (thesis ch. 3, Eq. 119).
+MECHANISMS = ("buffeting", "signature", "vortex", "combined")
+#: The columns of a flutter-derivative table, after ``reduced_velocity`` = U/(nB).
+FLUTTER_DERIVATIVES = tuple(
+    f"{g}{k}" for g in ("P", "H", "A") for k in range(1, 7)
+)
+
+ProgressArg = Union[None, bool, Callable[[str, int, int], Any]]
+
+
+def _progress(progress: ProgressArg):
+    """A callback for the library: a callable as given, ``True`` a tqdm bar (if installed)."""
+    if progress is None or progress is False:
+        return None
+    if callable(progress):
+        return progress
+    try:
+        from tqdm.auto import tqdm  # type: ignore
+    except ImportError:  # no tqdm: no bar, the work is the same
+        return None
+    bars: Dict[str, Any] = {}
+
+    def cb(stage: str, done: int, total: int) -> None:
+        bar = bars.get(stage)
+        if bar is None:
+            bar = bars[stage] = tqdm(total=total, desc=stage)
+        bar.n = done
+        bar.refresh()
+        if done >= total:
+            bar.close()
+
+    return cb
+
+
+def _optional(module: str):
+    try:
+        return __import__(module)
+    except ImportError as e:  # pragma: no cover - depends on the environment
+        raise ImportError(
+            f"{module} is needed for this method: pip install {module}"
+        ) from e
+
+
+# --------------------------------------------------------------------------------------------
+# Cases
+# --------------------------------------------------------------------------------------------
+
+
+class Case:
+    """A loaded and validated case: structure (nodes, members, modes), section aerodynamics
+    (static coefficients, flutter derivatives, admittance) and the site (profile, ESDU or
+    von Karman turbulence, coherence); thesis section 2.4.
+
+    Build one with :meth:`load` (a TOML case file, as the command line reads) or
+    :meth:`from_arrays`.
+    """
+
+    def __init__(self, handle: "_core.CaseHandle"):
+        self._h = handle
+
+    # -- construction ------------------------------------------------------------------------
+    @classmethod
+    def load(cls, path: Union[str, os.PathLike]) -> "Case":
+        """Loads and validates a TOML case file (the README's "Case files"). Raises
+        :class:`SpanwindError` naming the file, the field, the value and what is expected."""
+        return cls(_core.load_case(os.fspath(path)))
+
+    @classmethod
+    def from_arrays(
+        cls,
+        *,
+        nodes_xyz_m: Any,
+        mode_shapes: Any,
+        frequencies_hz: Sequence[float],
+        members: Sequence[Dict[str, Any]],
+        site: Dict[str, Any],
+        modal_masses: Union[None, str, Sequence[float]] = None,
+        damping_ratio: Union[float, Sequence[float]] = 0.005,
+        node_ids: Optional[Sequence[int]] = None,
+        analysis: Optional[Dict[str, Any]] = None,
+        title: Optional[str] = None,
+        name: str = "<arrays>",
+    ) -> "Case":
+        """A case from arrays, validated exactly as a case file is.
+
+        Parameters
+        ----------
+        nodes_xyz_m : (N, 3) array
+            Node coordinates, m (the site's ``wind_along`` axis names the wind direction).
+        mode_shapes : (N, 3, M) array
+            Mode shapes in the DOFs (xi, eta, theta) of each node: along-wind m, vertical
+            *down* m, rotation nose-up rad (thesis Eq. 7), per unit modal coordinate.
+        frequencies_hz : (M,) sequence
+            Still-air natural frequencies, Hz.
+        members : list of dict
+            One dict per member with the keys of a case file's ``[[members]]`` table
+            (``kind``, ``nodes`` (node ids) or ``node_range``, ``width_m``, ``coefficients``,
+            ``flutter``, ``admittance``, ...). A flutter-derivative table is passed as
+            ``derivatives``: a pandas DataFrame or a dict of columns with
+            ``reduced_velocity`` = U/(nB) and any of P1..A6 (thesis Eq. 17-20), or an
+            (R, 19) array in the order of :data:`FLUTTER_DERIVATIVES`.
+        site : dict
+            The keys of ``[site]`` (latitude_deg, z0_m, reference_height_m, wind_along,
+            turbulence = {...}, coherence = {...}, ...).
+        modal_masses : None, "from-members" or (M,) sequence
+            None: the shapes are mass-normalised (unit modal masses); "from-members":
+            computed from the members' mass_kg_m and inertia_kg_m2_m; else kg (kg m^2).
+        damping_ratio : float or (M,) sequence
+            Structural damping ratios.
+        node_ids : (N,) sequence of int, optional
+            Node ids (default 1..N), the ids ``members`` and ``analysis.output_nodes`` use.
+        analysis : dict, optional
+            The keys of ``[analysis]`` (wind_speeds_m_s, output_nodes, frequency_max_hz, ...).
+        title : str, optional
+        name : str
+            How messages name this case (in place of a file name).
+        """
+        xyz = np.asarray(nodes_xyz_m, dtype=float)
+        shapes = np.asarray(mode_shapes, dtype=float)
+        if xyz.ndim != 2 or xyz.shape[1] != 3:
+            raise SpanwindError(f"{name}: nodes_xyz_m: shape {xyz.shape}; expected (N, 3) in m")
+        n = xyz.shape[0]
+        if shapes.ndim != 3 or shapes.shape[0] != n or shapes.shape[1] != 3:
+            raise SpanwindError(
+                f"{name}: mode_shapes: shape {shapes.shape}; expected (N, 3, M) = ({n}, 3, M) "
+                "in the DOFs (xi, eta, theta)"
+            )
+        m = shapes.shape[2]
+        freqs = np.atleast_1d(np.asarray(frequencies_hz, dtype=float))
+        if freqs.shape != (m,):
+            raise SpanwindError(
+                f"{name}: frequencies_hz: {freqs.shape[0]} values for {m} modes; expected one per mode"
+            )
+        ids = np.arange(1, n + 1) if node_ids is None else np.asarray(node_ids)
+        if ids.shape != (n,):
+            raise SpanwindError(
+                f"{name}: node_ids: {ids.shape[0]} ids for {n} nodes; expected one per node"
+            )
+        headers = ["node", "x", "y", "z"] + [
+            f"mode{j + 1}_{d}" for j in range(m) for d in DOFS
+        ]
+        table = np.column_stack(
+            [ids.astype(float), xyz, shapes.transpose(0, 2, 1).reshape(n, 3 * m)]
+        )
+        tables: Dict[str, Tuple[List[str], np.ndarray]] = {
+            "mode_shapes": (headers, np.ascontiguousarray(table))
+        }
+        modes: Dict[str, Any] = {
+            "shapes": "mode_shapes",
+            "node_column": "node",
+            "column": "mode{mode}_{dof}",
+            "xi": "xi",
+            "eta": "eta",
+            "theta": "theta",
+            "frequencies_hz": [float(f) for f in freqs],
+        }
+        if modal_masses is None:
+            modes["modal_mass"] = "mass-normalised"
+        elif isinstance(modal_masses, str):
+            modes["modal_mass"] = modal_masses
+        else:
+            modes["modal_mass"] = [float(v) for v in np.atleast_1d(modal_masses)]
+        if np.ndim(damping_ratio) == 0:
+            modes["damping_ratio"] = float(damping_ratio)
+        else:
+            modes["damping_ratios"] = [float(v) for v in damping_ratio]
+        mem_out = []
+        for i, mem in enumerate(members):
+            mem = dict(mem)
+            der = mem.pop("derivatives", None)
+            if der is not None:
+                key = f"members[{i}].derivatives"
+                tables[key] = _derivative_table(der, f"{name}: {key}")
+                fl = dict(mem.get("flutter", {}))
+                fl["source"] = "table"
+                fl["file"] = key
+                mem["flutter"] = fl
+            mem_out.append(mem)
+        doc: Dict[str, Any] = {
+            "site": site,
+            "nodes": {"file": "mode_shapes", "id_column": "node"},
+            "members": mem_out,
+            "modes": modes,
+            "analysis": analysis or {},
+        }
+        if title is not None:
+            doc["title"] = title
+        text = json.dumps(_drop_none(doc), default=_json_default)
+        return cls(_core.case_from_json(text, name, tables))
+
+    # -- what it holds -----------------------------------------------------------------------
+    @property
+    def title(self) -> str:
+        return self._h.title
+
+    @property
+    def path(self) -> str:
+        """The case file (or the name given to :meth:`from_arrays`)."""
+        return self._h.path
+
+    @property
+    def node_ids(self) -> np.ndarray:
+        """Ids of the loaded and reported nodes, in the model's order."""
+        return self._h.node_ids
+
+    @property
+    def nodes_xyz_m(self) -> np.ndarray:
+        """Node coordinates (N, 3), m."""
+        return self._h.node_xyz_m
+
+    @property
+    def mode_shapes(self) -> np.ndarray:
+        """Mode shapes (N, 3, M) in (xi, eta, theta), as normalised by the case."""
+        return self._h.mode_shapes
+
+    @property
+    def frequencies_hz(self) -> np.ndarray:
+        return self._h.frequencies_hz
+
+    @property
+    def damping_ratios(self) -> np.ndarray:
+        return self._h.damping_ratios
+
+    @property
+    def wind_speeds_m_s(self) -> np.ndarray:
+        """The speeds of the case's sweep (``analysis.wind_speeds``), m/s."""
+        return self._h.wind_speeds_m_s
+
+    @property
+    def output_node_ids(self) -> np.ndarray:
+        return self._h.output_node_ids
+
+    def warnings(self) -> List[str]:
+        """What ``spanwind check`` warns of: data that contradict each other (a table whose
+        quasi-steady entries disagree with the static coefficients, say)."""
+        return list(self._h.warnings())
+
+    def with_speeds(self, speeds_m_s: Sequence[float]) -> "Case":
+        """The same case with another list of wind speeds (ascending), m/s."""
+        return Case(self._h.with_speeds([float(u) for u in speeds_m_s]))
+
+    def __repr__(self) -> str:
+        return (
+            f"<spanwind.Case {self.title!r}: {len(self.node_ids)} nodes, "
+            f"{len(self.frequencies_hz)} modes, {len(self.wind_speeds_m_s)} speeds>"
+        )
+
+    # -- analyses ----------------------------------------------------------------------------
+    def flutter(
+        self,
+        *,
+        speeds_m_s: Optional[Sequence[float]] = None,
+        pk_step_m_s: float = 2.0,
+        pk_only: bool = False,
+        progress: ProgressArg = None,
+    ) -> "FlutterResult":
+        """Flutter onset by both methods, as ``spanwind flutter``: (a) the spectral-peak method
+        of thesis section 2.3.3 (the half-power width of each modal response peak, Eq. 49-56,
+        goes to zero) and (b) p-k complex eigenvalues with all 18 derivatives (Eq. 17-20),
+        searched to 1.3 x the top speed."""
+        case = self if speeds_m_s is None else self.with_speeds(speeds_m_s)
+        js, text = case._h.flutter(float(pk_step_m_s), bool(pk_only), _progress(progress))
+        return FlutterResult(js, text)
+
+    def sweep(
+        self,
+        speeds_m_s: Optional[Sequence[float]] = None,
+        *,
+        dense: bool = False,
+        grid_refine: float = 1.0,
+        max_memory_gib: float = 8.0,
+        progress: ProgressArg = None,
+    ) -> "SweepResult":
+        """The wind-speed sweep of ``spanwind run`` (thesis Fig. 7) at the case's speeds or
+        ``speeds_m_s``: static response and divergence (Eq. 64-65), in-wind modes, coupled
+        buffeting with admittance, coherence and the App. A load correction (Eq. 24-56),
+        statistics and peak factors (Eq. 57-63), flutter by both methods, vortex shedding
+        (Eq. 86-91), signature turbulence (Eq. 95-96) and the combined response (Eq. 119).
+
+        ``dense`` uses every pair's coherence (the oracle of the fast paths); ``grid_refine``
+        divides the fixed grid's spacings (the adaptive grid's tolerance by its square)."""
+        case = self if speeds_m_s is None else self.with_speeds(speeds_m_s)
+        h = case._h.sweep(
+            bool(dense), float(grid_refine), float(max_memory_gib), _progress(progress)
+        )
+        return SweepResult(h, case)
+
+    def verify(
+        self,
+        speeds_m_s: Sequence[float] = (),
+        *,
+        checks: Sequence[str] = ("buffeting", "flutter", "vortex"),
+        seeds: int = 8,
+        record_s: float = 600.0,
+        dt_s: float = 0.1,
+        vortex_speeds_m_s: Optional[Sequence[float]] = None,
+        vortex_record_s: float = 3600.0,
+        progress: ProgressArg = None,
+    ) -> "VerifyResult":
+        """The time-domain cross-check of ``spanwind verify``: (a) buffeting RMS from seeded
+        records (seeds 1..``seeds``) against the frequency domain and its 95 % sampling
+        interval; (b) the flutter onset from simulated free decays (within 2 %); (c) vortex
+        lock-in against the fixed point of Eq. 86-91 (within 10 %)."""
+        checks = tuple(checks)
+        bad = [c for c in checks if c not in ("buffeting", "flutter", "vortex")]
+        if bad:
+            raise SpanwindError(
+                f"checks: {bad}; expected any of 'buffeting', 'flutter', 'vortex'"
+            )
+        speeds = [float(u) for u in speeds_m_s] if "buffeting" in checks else []
+        if "buffeting" in checks and not speeds:
+            raise SpanwindError(
+                "speeds_m_s: empty; expected the speeds of the buffeting check (or leave "
+                "'buffeting' out of checks)"
+            )
+        h = self._h.verify(
+            speeds,
+            "flutter" in checks,
+            "vortex" in checks,
+            None if vortex_speeds_m_s is None else [float(u) for u in vortex_speeds_m_s],
+            int(seeds),
+            float(record_s),
+            float(dt_s),
+            float(vortex_record_s),
+            _progress(progress),
+        )
+        return VerifyResult(h)
+
+
+def _json_default(o: Any) -> Any:
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, (np.integer,)):
+        return int(o)
+    if isinstance(o, (np.floating,)):
+        return float(o)
+    if isinstance(o, (np.bool_,)):
+        return bool(o)
+    raise TypeError(f"{type(o).__name__} is not a case value")
+
+
+def _drop_none(v: Any) -> Any:
+    if isinstance(v, dict):
+        return {k: _drop_none(x) for k, x in v.items() if x is not None}
+    if isinstance(v, (list, tuple)):
+        return [_drop_none(x) for x in v]
+    return v
+
+
+def _derivative_table(der: Any, where: str) -> Tuple[List[str], np.ndarray]:
+    """(headers, rows) of a flutter-derivative table given as a DataFrame, a dict of columns
+    or an (R, 19) array."""
+    if hasattr(der, "columns") and hasattr(der, "to_numpy"):  # a pandas DataFrame
+        headers = [str(c) for c in der.columns]
+        return headers, np.ascontiguousarray(der.to_numpy(dtype=float))
+    if isinstance(der, dict):
+        headers = [str(k) for k in der]
+        cols = [np.asarray(der[k], dtype=float) for k in der]
+        if len({c.shape for c in cols}) != 1 or cols[0].ndim != 1:
+            raise SpanwindError(f"{where}: columns of different lengths; expected equal 1-D columns")
+        return headers, np.ascontiguousarray(np.column_stack(cols))
+    a = np.asarray(der, dtype=float)
+    if a.ndim != 2 or a.shape[1] != 1 + len(FLUTTER_DERIVATIVES):
+        raise SpanwindError(
+            f"{where}: an array of shape {a.shape}; expected (R, 19): reduced_velocity, "
+            "P1..P6, H1..H6, A1..A6"
+        )
+    return ["reduced_velocity", *FLUTTER_DERIVATIVES], np.ascontiguousarray(a)
+
+
+# --------------------------------------------------------------------------------------------
+# Results
+# --------------------------------------------------------------------------------------------
+
+
+class FlutterResult:
+    """The flutter onset by both methods and the in-wind modes (p-k) against speed.
+
+    Attributes
+    ----------
+    speed_m_s, frequency_hz, mode : onset (mode 1-based), None where none was found
+    methods : dict with ``spectral_peak`` and ``pk_eigen`` onsets
+    agreement_percent : |U_a - U_b| / U_b in per cent, when both found one
+    searched_to_m_s : the highest speed searched (1.3 x the top speed)
+    speeds_m_s : (S,) speeds of the p-k solution
+    modal_frequency_hz, modal_damping : (S, M) in-wind frequency and damping ratio (NaN where
+        a branch ended)
+    """
+
+    def __init__(self, js: str, text: str):
+        d = json.loads(js)
+        self._json = js
+        self._d = d
+        self._text = text
+        self.title: str = d["title"]
+        self.speed_m_s: Optional[float] = d["speed_m_s"]
+        self.frequency_hz: Optional[float] = d["frequency_hz"]
+        self.mode: Optional[int] = d["mode"]
+        self.methods: Dict[str, Any] = d["method"]
+        self.agreement_percent: Optional[float] = d["agreement_percent"]
+        self.searched_to_m_s: Optional[float] = d["searched_to_m_s"]
+        modes = d["modes"]
+        self.speeds_m_s = np.asarray(modes[0]["speeds_m_s"] if modes else [], dtype=float)
+        nan = float("nan")
+        self.modal_frequency_hz = np.array(
+            [[nan if v is None else v for v in m["frequency_hz"]] for m in modes], dtype=float
+        ).T
+        self.modal_damping = np.array(
+            [[nan if v is None else v for v in m["damping_ratio"]] for m in modes], dtype=float
+        ).T
+        self.branch_ended_m_s = [m["branch_ended_m_s"] for m in modes]
+
+    def to_dict(self) -> Dict[str, Any]:
+        """The JSON object of ``spanwind flutter --json``."""
+        return json.loads(json.dumps(self._d))
+
+    def to_json(self) -> str:
+        """The exact text ``spanwind flutter --json`` prints (without its newline)."""
+        return self._json
+
+    def to_dataframe(self):
+        """In-wind modes as a long table: speed_m_s, mode, frequency_hz, damping_ratio."""
+        pd = _optional("pandas")
+        s, m = self.modal_frequency_hz.shape
+        return pd.DataFrame(
+            {
+                "speed_m_s": np.repeat(self.speeds_m_s, m),
+                "mode": np.tile(np.arange(1, m + 1), s),
+                "frequency_hz": self.modal_frequency_hz.ravel(),
+                "damping_ratio": self.modal_damping.ravel(),
+            }
+        )
+
+    def __str__(self) -> str:
+        return self._text
+
+    def __repr__(self) -> str:
+        if self.speed_m_s is None:
+            return f"<FlutterResult: none below {self.searched_to_m_s} m/s>"
+        return (
+            f"<FlutterResult: {self.speed_m_s:.3f} m/s, {self.frequency_hz:.4f} Hz, "
+            f"mode {self.mode}>"
+        )
+
+
+class SweepResult:
+    """The result of :meth:`Case.sweep`; arrays with named axes (see each attribute).
+
+    Axes: speed (the sweep's speeds), node (output nodes), dof (:data:`DOFS`), order
+    (:data:`DERIVATIVE_ORDERS`), mechanism (:data:`MECHANISMS`), mode.
+    """
+
+    def __init__(self, handle: "_core.SweepHandle", case: Case):
+        self._h = handle
+        self.case = case
+        self.speeds_m_s: np.ndarray = handle.speeds_m_s
+        #: False at or above flutter or divergence: no buffeting response there (NaN).
+        self.stable = np.asarray(handle.stable, dtype=bool)
+        self.node_ids: np.ndarray = handle.output_node_ids
+        #: (speed, node, dof, order) RMS of displacement, velocity, acceleration (Eq. 57-58).
+        self.rms: np.ndarray = handle.stats("rms")
+        #: (speed, node, dof, order) peak factors g (Eq. 63).
+        self.peak_factor: np.ndarray = handle.stats("peak_factor")
+        #: (speed, node, dof, order) dynamic peaks g sigma.
+        self.peak: np.ndarray = handle.stats("peak")
+        #: (speed, node, dof) mean zero up-crossing rate of displacement (Eq. 62), Hz.
+        self.upcrossing_hz: np.ndarray = handle.upcrossing_hz
+        #: (speed, static node, 3) static response xi m, eta m, theta rad (Eq. 64-65).
+        self.static_response: np.ndarray = handle.static_response
+        self.static_node_ids = np.asarray(handle.static_node_ids, dtype=np.int64)
+        #: (speed, mode) RMS of the modal coordinates (Eq. 57).
+        self.modal_rms: np.ndarray = handle.modal_rms
+        ms, mf, md = handle.modes()
+        #: In-wind modes (p-k): speeds (extended to 1.3 x the top), (speed, mode) frequency
+        #: Hz and damping ratio.
+        self.mode_speeds_m_s: np.ndarray = ms
+        self.modal_frequency_hz: np.ndarray = mf
+        self.modal_damping: np.ndarray = md
+        self.summary: Dict[str, Any] = json.loads(handle.summary_json())
+        fl = self.summary["flutter"]
+        self.flutter_speed_m_s: Optional[float] = fl["speed_m_s"]
+        self.flutter_frequency_hz: Optional[float] = fl["frequency_hz"]
+        self.flutter_mode: Optional[int] = fl["mode"]
+        self.divergence_speed_m_s: Optional[float] = self.summary["divergence_speed_m_s"]
+        self.warnings: List[str] = list(handle.warnings())
+
+    def mechanisms(self, what: str = "rms") -> np.ndarray:
+        """(speed, node, dof, mechanism, order): ``what`` = "rms", "peak_factor" or "peak" of
+        buffeting, signature turbulence, vortex shedding and the combination of Eq. 119."""
+        return self._h.mechanisms(what)
+
+    def spectra(self, i: int) -> Tuple[np.ndarray, np.ndarray]:
+        """(frequency grid Hz, (node, dof, frequency) displacement spectra, one-sided per Hz,
+        Eq. 54-56) at speed index ``i``; the adaptive grid differs between speeds."""
+        return self._h.spectra(int(i))
+
+    def modal_correlation(self, i: int) -> np.ndarray:
+        """(order, mode, mode) modal correlation coefficients mu (Eq. 60) at speed index i."""
+        return self._h.modal_correlation(int(i))
+
+    @property
+    def vortex_modes(self) -> List[List[Dict[str, Any]]]:
+        """Per speed, per mode: the vortex-induced response (Eq. 86-91) as in summary.json."""
+        return [s["vortex_modes"] for s in self.summary["speeds"]]
+
+    @property
+    def signature_modes(self) -> List[List[Dict[str, Any]]]:
+        """Per speed, per mode: the signature-turbulence response (Eq. 95-96)."""
+        return [s["signature_modes"] for s in self.summary["speeds"]]
+
+    def summary_json(self) -> str:
+        """summary.json of ``spanwind run``, as text."""
+        return self._h.summary_json()
+
+    def write(self, out: Union[str, os.PathLike]) -> None:
+        """Writes the files of ``spanwind run`` into ``out``: summary.json, rms.csv, static.csv,
+        modes.csv, spectra.csv, mechanisms.csv and the PNG charts (the same bytes)."""
+        self._h.write(os.fspath(out))
+
+    def to_dataframe(self):
+        """The buffeting statistics as rms.csv's long table: speed_m_s, node, dof, rms_disp,
+        rms_vel, rms_acc, peak_factor_*, peak_*, upcrossing_disp_hz."""
+        pd = _optional("pandas")
+        s, n, d, _ = self.rms.shape
+        cols: Dict[str, Any] = {
+            "speed_m_s": np.repeat(self.speeds_m_s, n * d),
+            "node": np.tile(np.repeat(self.node_ids, d), s),
+            "dof": np.tile(np.array(DOFS), s * n),
+        }
+        for name, arr in (("rms", self.rms), ("peak_factor", self.peak_factor), ("peak", self.peak)):
+            for g, suffix in enumerate(("disp", "vel", "acc")):
+                cols[f"{name}_{suffix}"] = arr[..., g].ravel()
+        cols["upcrossing_disp_hz"] = self.upcrossing_hz.ravel()
+        return pd.DataFrame(cols)
+
+    def to_xarray(self):
+        """The statistics as an xarray Dataset with coordinates speed_m_s, node, dof, order,
+        mechanism, mode."""
+        xr = _optional("xarray")
+        coords = {
+            "speed_m_s": self.speeds_m_s,
+            "node": self.node_ids,
+            "dof": list(DOFS),
+            "order": list(DERIVATIVE_ORDERS),
+            "mechanism": list(MECHANISMS),
+            "mode": np.arange(1, self.modal_rms.shape[1] + 1),
+        }
+        dims4 = ("speed_m_s", "node", "dof", "order")
+        return xr.Dataset(
+            {
+                "rms": (dims4, self.rms),
+                "peak_factor": (dims4, self.peak_factor),
+                "peak": (dims4, self.peak),
+                "upcrossing_hz": (dims4[:3], self.upcrossing_hz),
+                "mechanism_rms": (
+                    ("speed_m_s", "node", "dof", "mechanism", "order"),
+                    self.mechanisms("rms"),
+                ),
+                "modal_rms": (("speed_m_s", "mode"), self.modal_rms),
+            },
+            coords=coords,
+            attrs={"title": self.case.title},
+        )
+
+    def __repr__(self) -> str:
+        return (
+            f"<SweepResult {self.case.title!r}: {len(self.speeds_m_s)} speeds, "
+            f"flutter {self.flutter_speed_m_s} m/s, divergence {self.divergence_speed_m_s} m/s>"
+        )
+
+
+class VerifyResult:
+    """The time-domain cross-check: :attr:`passed`, every number in :attr:`report` (the
+    content of verify.json) and :meth:`write` for verify.md, verify.json and the charts."""
+
+    def __init__(self, handle: "_core.VerifyHandle"):
+        self._h = handle
+        self.report: Dict[str, Any] = json.loads(handle.json())
+        self.passed: bool = handle.passed
+
+    def write(self, out: Union[str, os.PathLike]) -> None:
+        self._h.write(os.fspath(out))
+
+    def buffeting_table(self):
+        """The buffeting lines (a) as a pandas DataFrame."""
+        pd = _optional("pandas")
+        return pd.DataFrame(self.report["buffeting"])
+
+    def __repr__(self) -> str:
+        return f"<VerifyResult: {'pass' if self.passed else 'FAIL'}>"
+
+
+@dataclass
+class Field:
+    """A synthesised turbulence field: u and w fluctuations, (point, step) m/s, at the loaded
+    points (thesis Eq. 42-48). ``seed`` is the seed that made it."""
+
+    node: np.ndarray
+    lateral_m: np.ndarray
+    height_m: np.ndarray
+    mean_speed_m_s: np.ndarray
+    u: np.ndarray
+    w: np.ndarray
+    dt_s: float
+    seed: int
+    report: Dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def time_s(self) -> np.ndarray:
+        return np.arange(self.u.shape[1]) * self.dt_s
+
+
+def synth(
+    case: Case,
+    speed_m_s: float,
+    duration_s: float = 600.0,
+    dt_s: float = 0.1,
+    seed: int = 1,
+    *,
+    dense: bool = False,
+    progress: ProgressArg = None,
+) -> Field:
+    """The turbulence field of ``spanwind synth`` at mean speed ``speed_m_s`` (at the
+    reference height): the same numbers as the command line for the same seed."""
+    d = case._h.synth(
+        float(speed_m_s), float(duration_s), float(dt_s), int(seed), bool(dense), _progress(progress)
+    )
+    report = json.loads(d.pop("report"))
+    return Field(report=report, **d)
+
+
+class Record:
+    """A trigger-release record of the section-model rig (thesis section 4.1): samples (n, 2)
+    of the windward and leeward accelerometers, m/s^2, and the truth in :attr:`meta`."""
+
+    def __init__(self, handle: "_core.RecordHandle"):
+        self._h = handle
+        self.speed_m_s: float = handle.speed_m_s
+        self.seed: int = handle.seed
+        self.dt_s: float = handle.dt_s
+        self.meta: Dict[str, Any] = json.loads(handle.meta_json())
+
+    @property
+    def samples(self) -> np.ndarray:
+        return self._h.samples
+
+    @property
+    def truth(self) -> Dict[str, float]:
+        """The rig's true H1*-H4*, A1*-A4* at the in-wind frequencies."""
+        return dict(zip(_RIG_NAMES, self.meta["truth"]["derivatives"]))
+
+    def to_csv(self) -> str:
+        """The record as ``spanwind rig`` writes it."""
+        return self._h.to_csv()
+
+    def __repr__(self) -> str:
+        return f"<Record {self.speed_m_s} m/s, seed {self.seed}, {self.samples.shape[0]} samples>"
+
+
+_RIG_NAMES = ("H1", "H2", "H3", "H4", "A1", "A2", "A3", "A4")
+
+
+def rig(
+    rig_file: Union[str, os.PathLike],
+    speeds_m_s: Sequence[float],
+    *,
+    repeats: int = 5,
+    record_s: float = 6.0,
+    seed: int = 1,
+    simulator: str = "rapier",
+    progress: ProgressArg = None,
+) -> List[Record]:
+    """Trigger-release tests of the rig of ``rig_file`` (as ``spanwind rig``): rapier3d rigid
+    body on eight springs, or the exact state-space reference; repeat k uses seed
+    ``seed + k``. A speed at or beyond the rig's flutter gives no record and a warning."""
+    import warnings
+
+    recs, skipped = _core.rig(
+        os.fspath(rig_file),
+        [float(u) for u in speeds_m_s],
+        int(repeats),
+        float(record_s),
+        int(seed),
+        simulator,
+        _progress(progress),
+    )
+    for u in skipped:
+        warnings.warn(f"{u} m/s is at or beyond flutter of the rig: no free decay, no record")
+    return [Record(r) for r in recs]
+
+
+def read_records(folder: Union[str, os.PathLike]) -> List[Record]:
+    """Every record_*.csv of a folder written by ``spanwind rig``, in name order."""
+    folder = os.fspath(folder)
+    names = sorted(
+        n for n in os.listdir(folder) if n.startswith("record_") and n.endswith(".csv")
+    )
+    if not names:
+        raise SpanwindError(
+            f"{folder}: no record_*.csv files; expected the output of `spanwind rig`"
+        )
+    return [Record(_core.read_record(os.path.join(folder, n))) for n in names]
+
+
+class Identification:
+    """Identified derivatives of a set of records (thesis section 4.1.3) with the truth.
+
+    Attributes: speeds_m_s (R,), seeds, derivatives and truth (R, 8) in the order
+    H1..H4, A1..A4, reduced_velocity (R, 2) U/(nB) of heave and torsion, damping (R, 2),
+    warnings (records left out).
+    """
+
+    names = _RIG_NAMES
+
+    def __init__(self, handle: "_core.IdentifyHandle", warnings: List[str]):
+        self._h = handle
+        self.speeds_m_s: np.ndarray = handle.speeds_m_s
+        self.seeds: List[int] = list(handle.seeds)
+        self.derivatives: np.ndarray = handle.derivatives
+        self.truth: np.ndarray = handle.truth
+        self.reduced_velocity: np.ndarray = handle.reduced_velocity
+        self.damping: np.ndarray = handle.damping
+        self.warnings = warnings
+
+    def to_dataframe(self):
+        """One row per record: speed_m_s, seed, each derivative and its truth."""
+        pd = _optional("pandas")
+        d: Dict[str, Any] = {"speed_m_s": self.speeds_m_s, "seed": self.seeds}
+        for k, n in enumerate(self.names):
+            d[n] = self.derivatives[:, k]
+            d[f"{n}_true"] = self.truth[:, k]
+        return pd.DataFrame(d)
+
+    def write(self, folder: Union[str, os.PathLike]) -> str:
+        """Writes the files of ``spanwind identify`` into ``folder``; returns its table."""
+        return self._h.write(os.fspath(folder))
+
+    def __repr__(self) -> str:
+        return f"<Identification of {len(self.seeds)} records>"
+
+
+def identify(
+    records: Sequence[Record],
+    *,
+    method: str = "iv",
+    shift_s: float = 0.0,
+    samples: Optional[int] = None,
+    band_hz: Optional[Tuple[float, float]] = None,
+    decimate: int = 3,
+) -> Identification:
+    """H1*-H4*, A1*-A4* from rig records by the instrumental-variable method (Eq. 104-116,
+    110, 100) or ordinary least squares (``method="ols"``, Eq. 111), as ``spanwind identify``."""
+    import warnings
+
+    h, warns = _core.identify(
+        [r._h for r in records],
+        method,
+        float(shift_s),
+        None if samples is None else int(samples),
+        None if band_hz is None else (float(band_hz[0]), float(band_hz[1])),
+        int(decimate),
+    )
+    for w in warns:
+        warnings.warn(w)
+    return Identification(h, list(warns))

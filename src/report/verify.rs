@@ -1,0 +1,261 @@
+//! The files of `spanwind verify` (and `VerifyResult.write` in Python): verify.md, verify.json
+//! and the PNG charts of the time-domain cross-check.
+
+use super::plot::{line_chart, Chart, Scale, Series};
+use super::{write_atomic, ReportError};
+use crate::case::Case;
+use crate::time::verify::Verification;
+use std::path::Path;
+
+/// Writes the cross-check's report into `out` (created if missing): verify.md (the tables and
+/// verdicts), verify.json (every number), rms_check.png, spectra_overlay.png,
+/// flutter_decays.png and, with vortex data, vortex_check.png and vortex_running.png. The folder
+/// is marked incomplete until the last file is written. `buffeting_asked` says whether the
+/// buffeting check (a) was asked for (the report says "not asked for" otherwise).
+pub fn write(
+    c: &Case,
+    v: &Verification,
+    buffeting_asked: bool,
+    out: &Path,
+) -> Result<(), ReportError> {
+    std::fs::create_dir_all(out).map_err(|e| ReportError::Io {
+        path: out.display().to_string(),
+        source: e,
+    })?;
+    super::begin_output(out, "spanwind verify")?;
+    let mut md = format!("# Time-domain cross-check: {}\n\nSeeds {:?}, records of {} s after a start-up of three decay times of the lightest-damped mode (at least 100 s; per speed in the table), Δt = {} s. Roger fits (3 lags, over each table's measured range), relative errors {:?}.\n\n", c.title, v.seeds, v.record_s, v.dt_s, v.rfa_errors.iter().map(|e| format!("{e:.4}")).collect::<Vec<_>>());
+    if !buffeting_asked {
+        md += "## (a) Buffeting RMS\n\nNot asked for (--checks).\n\n";
+    } else {
+        let judged = v
+            .buffeting
+            .iter()
+            .filter(|r| r.outside_table.is_empty())
+            .count();
+        md += &format!("## (a) Buffeting RMS\n\nσ is the frequency domain's RMS. A record of length T measures its RMS about its own mean, which for a mode whose decay time 1/(ζω) is not small against T is below σ: the expected record RMS E σ̂ and its spread follow from the spectrum (finite-record statistics of a Gaussian process: the variance of the record mean and of the sample variance from R(τ) = ∫S cos 2πnτ dn). The time-domain mean of the {} records' RMS must lie within ± z·sd/√records of E σ̂, with z = {:.3} the Šidák quantile for {judged} judged lines, so that the whole report fails by chance in at most one run in twenty. Peak factors (informative): Eq. 63 over one record and the records' mean max|x − x̄|/σ.\n\n| U (m/s) | node | DOF | start-up (s) | decay time (s) | σ frequency domain | E σ̂ (record of T) | ± | time domain (mean) | g freq. | g time | verdict |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n", v.seeds.len(), crate::time::verify::sidak_z(crate::time::verify::FAMILY_ALPHA, judged));
+        for r in &v.buffeting {
+            md += &format!(
+                "| {:.2} | {} | {} | {:.0} | {:.0} | {:.5e} | {:.5e} | {:.2e} | {:.5e} | {:.2} | {:.2} | {} |\n",
+                r.speed_m_s,
+                r.node,
+                r.dof,
+                r.start_up_s,
+                r.decay_time_s,
+                r.frequency_domain,
+                r.expected_record_rms,
+                r.interval,
+                r.time_domain_mean,
+                r.peak_factor_frequency_domain,
+                r.peak_factor_time_domain,
+                if !r.outside_table.is_empty() {
+                    format!(
+                        "n/a: modes {:?} outside the derivative table",
+                        r.outside_table
+                    )
+                } else if r.pass {
+                    "pass".into()
+                } else {
+                    "FAIL".into()
+                }
+            );
+        }
+        if v.buffeting.iter().any(|r| !r.outside_table.is_empty()) {
+            md += "\nn/a: at that speed a mode carrying more than 10 % of the DOF's variance has a reduced velocity U/(nB) outside the measured range of a member's derivative table. The frequency domain extrapolates the table (quasi-steadily by default); the rational fit of the time domain covers the measured range and extrapolates its own way, so the two domains solve different aerodynamics and the line is informative only.\n";
+        }
+        md += "\n![RMS](rms_check.png)\n\nResponse spectra of the first output node at the highest speed: the records' Welch estimate over the frequency-domain S_x(n).\n\n![spectra](spectra_overlay.png)\n\n";
+    }
+    md += "## (b) Flutter onset\n\n";
+    if !v.flutter.run {
+        md += "Not asked for (--checks).\n\n";
+    } else {
+        match (v.flutter.frequency_domain_m_s, v.flutter.time_domain_m_s) {
+            (Some(f), Some(t)) => md += &format!("Frequency domain {f:.3} m/s; zero crossing of the free-decay damping {t:.3} m/s ({:+.2} %). Verdict: {}.\n\n", 100.0 * (t - f) / f, if v.flutter.pass { "pass" } else { "FAIL" }),
+            (Some(f), None) => md += &format!("Frequency domain {f:.3} m/s; the free-decay damping did not cross zero between 0.9 and 1.1 of it. Verdict: FAIL.\n\n"),
+            (None, _) => md += "No frequency-domain flutter below 1.3 × the top speed: nothing to compare. Verdict: pass.\n\n",
+        }
+        md += "| U (m/s) | identified damping ratio |\n|---|---|\n";
+        for (u, z) in &v.flutter.decays {
+            md += &format!("| {u:.3} | {z:.5} |\n");
+        }
+        if !v.flutter.decays.is_empty() {
+            md += "\n![decays](flutter_decays.png)\n";
+        }
+        md += "\n";
+    }
+    md += "## (c) Vortex lock-in\n\n";
+    match &v.vortex {
+        None => md += "Not run: the case has no vortex data (`[members.viv]`) or the check was not asked for.\n",
+        Some(vx) => {
+            md += &format!("Each mode's vortex-induced response simulated in time (`time/vortex.rs`): band-limited loads (Eq. 79) whose bandwidth (Eq. 78) and Ehsan & Bosch spanwise correlation (Eq. 86-87) follow the running RMS amplitude (moving average, τ = {:.0} s), integrated exactly; {:.0} s kept after a {:.0} s warm-up, started {}. The mean over the records must be within 10 % of the frequency-domain fixed point (Eq. 86-91); ± is the 95 % interval of that mean from the records' scatter (Student's t).\n\n| U (m/s) | mode | n (Hz) | U/(h n) | frequency domain σ_q | time domain σ_q (mean) | ± 95 % | difference | at node (m, rad): freq. / time | verdict |\n|---|---|---|---|---|---|---|---|---|---|\n", vx.tau_s, vx.record_s, vx.warmup_s, match vx.start { crate::time::vortex::VortexStart::Above => "above the largest possible response (the upper branch)", crate::time::vortex::VortexStart::Rest => "at rest" });
+            let h = c.model.members.iter().find_map(|m| m.viv.as_ref().map(|s| s.height_m)).unwrap_or(1.0);
+            for k in &vx.checks {
+                md += &format!(
+                    "| {:.2} | {} | {:.4} | {:.2} | {:.4e} | {:.4e} | {:.2e} | {:+.1} % | {} | {} |\n",
+                    k.speed_m_s, k.mode, k.frequency_hz, k.speed_m_s / (h * k.frequency_hz),
+                    k.frequency_domain, k.time_domain_mean, k.interval, 100.0 * k.relative_error,
+                    k.at_node.map_or("–".to_string(), |(n, d, f, t)| format!("{d} {n}: {f:.3e} / {t:.3e}")),
+                    if k.pass { "pass" } else { "FAIL" }
+                );
+            }
+            md += "\n![vortex](vortex_check.png)\n\nRunning RMS of the first record at each speed (the amplitude the loads follow), from t = 0:\n\n![running](vortex_running.png)\n";
+        }
+    }
+    md += &format!(
+        "\n**Overall: {}**\n",
+        if v.pass() { "pass" } else { "FAIL" }
+    );
+    write_atomic(&out.join("verify.md"), md.as_bytes())?;
+    write_atomic(
+        &out.join("verify.json"),
+        serde_json::to_string_pretty(&v)
+            .unwrap_or_default()
+            .as_bytes(),
+    )?;
+    let mut series = Vec::new();
+    for dof in ["eta", "theta", "xi"] {
+        let sel: Vec<_> = v
+            .buffeting
+            .iter()
+            .filter(|r| r.dof == dof && r.node == c.model.nodes[c.analysis.output_nodes[0]].id)
+            .collect();
+        if sel.is_empty() {
+            continue;
+        }
+        series.push(Series {
+            label: format!("{dof} frequency domain"),
+            points: sel
+                .iter()
+                .map(|r| (r.speed_m_s, r.frequency_domain))
+                .collect(),
+        });
+        series.push(Series {
+            label: format!("{dof} frequency domain, as a record of T measures it"),
+            points: sel
+                .iter()
+                .map(|r| (r.speed_m_s, r.expected_record_rms))
+                .collect(),
+        });
+        series.push(Series {
+            label: format!("{dof} time domain"),
+            points: sel
+                .iter()
+                .map(|r| (r.speed_m_s, r.time_domain_mean))
+                .collect(),
+        });
+    }
+    if !series.is_empty() {
+        line_chart(
+            &out.join("rms_check.png"),
+            &Chart {
+                title: "Buffeting RMS: time domain (mean of records) and frequency domain",
+                x_label: "mean wind speed U (m/s)",
+                y_label: "σ (m, rad)",
+                x_scale: Scale::Linear,
+                y_scale: Scale::Log,
+                series,
+            },
+        )?;
+    }
+    if let Some(top) = v.spectra.iter().map(|s| s.speed_m_s).reduce(f64::max) {
+        let mut series = Vec::new();
+        for s in v.spectra.iter().filter(|s| s.speed_m_s == top) {
+            series.push(Series {
+                label: format!("{} time domain", s.dof),
+                points: s.time_domain.clone(),
+            });
+            series.push(Series {
+                label: format!("{} frequency domain", s.dof),
+                points: s.frequency_domain.clone(),
+            });
+        }
+        let title = format!("Response spectra at {top} m/s: time domain (Welch, mean of records) and frequency domain");
+        line_chart(
+            &out.join("spectra_overlay.png"),
+            &Chart {
+                title: &title,
+                x_label: "frequency n (Hz)",
+                y_label: "S_x(n) (unit²/Hz)",
+                x_scale: Scale::Log,
+                y_scale: Scale::Log,
+                series,
+            },
+        )?;
+    }
+    if !v.flutter.decays.is_empty() {
+        line_chart(
+            &out.join("flutter_decays.png"),
+            &Chart {
+                title: "Damping of the flutter mode from simulated free decays",
+                x_label: "mean wind speed U (m/s)",
+                y_label: "damping ratio",
+                x_scale: Scale::Linear,
+                y_scale: Scale::Linear,
+                series: vec![Series {
+                    label: "free decays".into(),
+                    points: v.flutter.decays.clone(),
+                }],
+            },
+        )?;
+    }
+    if let Some(vx) = &v.vortex {
+        let mut modes: Vec<usize> = vx.checks.iter().map(|k| k.mode).collect();
+        modes.sort();
+        modes.dedup();
+        let mut series = Vec::new();
+        for &m in &modes {
+            let sel: Vec<_> = vx.checks.iter().filter(|k| k.mode == m).collect();
+            series.push(Series {
+                label: format!("mode {m} frequency domain"),
+                points: sel
+                    .iter()
+                    .map(|k| (k.speed_m_s, k.frequency_domain))
+                    .collect(),
+            });
+            series.push(Series {
+                label: format!("mode {m} time domain"),
+                points: sel
+                    .iter()
+                    .map(|k| (k.speed_m_s, k.time_domain_mean))
+                    .collect(),
+            });
+        }
+        if !series.is_empty() {
+            line_chart(
+                &out.join("vortex_check.png"),
+                &Chart {
+                    title:
+                        "Vortex-induced modal RMS: time domain (mean of records) and fixed point",
+                    x_label: "mean wind speed U (m/s)",
+                    y_label: "σ_q (modal units)",
+                    x_scale: Scale::Linear,
+                    y_scale: Scale::Linear,
+                    series,
+                },
+            )?;
+            let series = vx
+                .running
+                .iter()
+                .map(|(u, m, period, r)| Series {
+                    label: format!("mode {m}, {u:.2} m/s"),
+                    points: r
+                        .iter()
+                        .enumerate()
+                        .map(|(i, s)| (i as f64 * period, *s))
+                        .collect(),
+                })
+                .collect();
+            line_chart(
+                &out.join("vortex_running.png"),
+                &Chart {
+                    title: "Running RMS amplitude of the vortex-induced response (first record)",
+                    x_label: "time t (s)",
+                    y_label: "running σ_q (modal units)",
+                    x_scale: Scale::Linear,
+                    y_scale: Scale::Linear,
+                    series,
+                },
+            )?;
+        }
+    }
+    super::finish_output(out)
+}
