@@ -581,7 +581,8 @@ class SweepResult:
 
     def to_dataframe(self):
         """The buffeting statistics as rms.csv's long table: speed_m_s, node, dof, rms_disp,
-        rms_vel, rms_acc, peak_factor_*, peak_*, upcrossing_disp_hz."""
+        rms_vel, rms_acc, peak_factor_*, peak_*, upcrossing_disp_hz; the stable speeds only
+        (as in rms.csv: none is computed at or above flutter or divergence)."""
         pd = _optional("pandas")
         s, n, d, _ = self.rms.shape
         cols: Dict[str, Any] = {
@@ -593,7 +594,8 @@ class SweepResult:
             for g, suffix in enumerate(("disp", "vel", "acc")):
                 cols[f"{name}_{suffix}"] = arr[..., g].ravel()
         cols["upcrossing_disp_hz"] = self.upcrossing_hz.ravel()
-        return pd.DataFrame(cols)
+        keep = np.repeat(self.stable, n * d)
+        return pd.DataFrame(cols)[keep].reset_index(drop=True)
 
     def to_xarray(self):
         """The statistics as an xarray Dataset with coordinates speed_m_s, node, dof, order,

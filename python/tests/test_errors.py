@@ -1,0 +1,80 @@
+"""Bad input raises SpanwindError (a ValueError) with the command line's located message:
+the file or array, the field, the value and what is expected."""
+
+import numpy as np
+import pytest
+
+import spanwind as sw
+from test_arrays import build, twelve_mode_arrays
+
+
+def test_a_bad_case_file_names_the_file_and_the_field(cli, data, tmp_path):
+    text = (data / "typical-section/case.toml").read_text()
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text.replace("width_m = ", "width_m = -", 1))
+    with pytest.raises(sw.SpanwindError) as e:
+        sw.Case.load(bad)
+    msg = str(e.value)
+    assert str(bad) in msg and "width_m" in msg
+    p = cli("check", bad, check=False)
+    assert p.returncode == 2
+    # The same problems as the command line reports.
+    for line in msg.splitlines():
+        assert line.strip() in p.stderr
+    assert isinstance(e.value, ValueError)
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(sw.SpanwindError, match="cannot be read"):
+        sw.Case.load(tmp_path / "none.toml")
+
+
+def test_a_nan_in_the_mode_shapes_is_located(data):
+    ids, xyz, shapes, freqs, masses, table = twelve_mode_arrays(data)
+    shapes = shapes.copy()
+    shapes[10, 1, 2] = np.nan
+    with pytest.raises(sw.SpanwindError) as e:
+        sw.Case.from_arrays(
+            nodes_xyz_m=xyz, mode_shapes=shapes, frequencies_hz=freqs, modal_masses=masses,
+            node_ids=ids, members=[{"kind": "deck", "node_range": [1, 71], "width_m": 31.0}],
+            site={"latitude_deg": 60.0, "reference_height_m": 60.0, "wind_along": "y"},
+            name="my FE model",
+        )
+    msg = str(e.value)
+    assert "my FE model" in msg and "mode3_eta" in msg and "row 12" in msg
+
+
+def test_array_shapes_are_checked(data):
+    ids, xyz, shapes, freqs, masses, table = twelve_mode_arrays(data)
+    with pytest.raises(sw.SpanwindError, match="expected one per mode"):
+        sw.Case.from_arrays(nodes_xyz_m=xyz, mode_shapes=shapes, frequencies_hz=freqs[:5],
+                            members=[], site={})
+    with pytest.raises(sw.SpanwindError, match=r"expected \(N, 3, M\)"):
+        sw.Case.from_arrays(nodes_xyz_m=xyz, mode_shapes=shapes[:, :2], frequencies_hz=freqs,
+                            members=[], site={})
+
+
+def test_a_bad_member_field_is_named(data):
+    table = twelve_mode_arrays(data)[5]
+    table = dict(table)
+    table["H1"] = table["H1"][:-1]
+    with pytest.raises(sw.SpanwindError, match="columns of different lengths"):
+        build(data, table)
+
+
+def test_bad_arguments(data):
+    c = sw.Case.load(data / "typical-section/case.toml")
+    with pytest.raises(sw.SpanwindError, match="speeds_m_s"):
+        c.sweep([-5.0])
+    with pytest.raises(sw.SpanwindError, match="grid_refine"):
+        c.sweep(grid_refine=100.0)
+    with pytest.raises(sw.SpanwindError, match="pk_step_m_s"):
+        c.flutter(pk_step_m_s=float("nan"))
+    with pytest.raises(sw.SpanwindError, match="speed_m_s"):
+        sw.synth(c, float("inf"))
+    with pytest.raises(sw.SpanwindError, match="checks"):
+        c.verify([20.0], checks=["nonsense"])
+    with pytest.raises(sw.SpanwindError, match="simulator"):
+        sw.rig(data / "karkinen-rig/rig.toml", [2.0], simulator="abaqus")
+    with pytest.raises(sw.SpanwindError, match="method"):
+        sw.identify([], method="magic")
