@@ -269,3 +269,45 @@ fn time_domain_loads_follow_the_case_lumping_on_long_elements() {
         a.interval
     );
 }
+
+#[test]
+fn a_verification_assembled_from_records_in_any_order_is_the_serial_one() {
+    // The unit of work of a distributed campaign is one seeded record; the assembly takes the
+    // records in the plan's seed order whatever order they arrive in, so the report is the
+    // serial run's to the last bit (compared as JSON text).
+    use spanwind::time::verify::{
+        assemble, buffeting_record, flutter_check, setup, speed_setup, verify, VerifyPlan,
+    };
+    let d = tempfile::tempdir().unwrap();
+    let case = level_deck(d.path(), 11, "app_a");
+    let plan = VerifyPlan {
+        buffeting_speeds: vec![15.0, 25.0],
+        flutter: true,
+        vortex: false,
+        vortex_speeds: None,
+        seeds: vec![3, 1, 2],
+        record_s: 200.0,
+        dt_s: 0.2,
+        vortex_record_s: 600.0,
+    };
+    let serial = verify(&case, &plan, |_, _| ());
+    let vs = setup(&case, &plan);
+    let mut records = Vec::new();
+    for &u in plan.buffeting_speeds.iter().rev() {
+        let sp = speed_setup(&case, u).expect("stable");
+        for &s in &[2u64, 3, 1] {
+            // Through JSON, as the records travel between processes.
+            let r = buffeting_record(&case, &vs, &sp, s, &plan);
+            let text = serde_json::to_string(&r).unwrap();
+            records.push(serde_json::from_str(&text).unwrap());
+        }
+    }
+    let flutter = flutter_check(&case, &vs, &plan);
+    let merged = assemble(&case, &vs, &plan, &records, flutter, None);
+    assert_eq!(
+        serde_json::to_string(&serial).unwrap(),
+        serde_json::to_string(&merged).unwrap()
+    );
+    assert_eq!(merged.buffeting.len(), 2 * 2); // η and θ (the deck has no lateral mode)
+    assert!(merged.buffeting.iter().all(|r| r.records.len() == 3));
+}

@@ -668,10 +668,21 @@ class Field:
     dt_s: float
     seed: int
     report: Dict[str, Any] = field(default_factory=dict)
+    _h: Any = field(default=None, repr=False, compare=False)
 
     @property
     def time_s(self) -> np.ndarray:
         return np.arange(self.u.shape[1]) * self.dt_s
+
+    def write(self, path: Union[str, os.PathLike], format: str = "csv") -> None:
+        """Writes the field as ``spanwind synth --out PATH --format csv|bin`` does (the same
+        bytes), with its JSON side file ``PATH.json`` (seed, points)."""
+        self._h.write(os.fspath(path), format)
+
+    def write_plots(self, folder: Union[str, os.PathLike]) -> None:
+        """The check charts of ``spanwind synth --plots``: Welch spectra, u-w co-spectrum and
+        co-coherence of this record against their targets."""
+        self._h.write_plots(os.fspath(folder))
 
 
 def synth(
@@ -686,11 +697,11 @@ def synth(
 ) -> Field:
     """The turbulence field of ``spanwind synth`` at mean speed ``speed_m_s`` (at the
     reference height): the same numbers as the command line for the same seed."""
-    d = case._h.synth(
+    d, h = case._h.synth(
         float(speed_m_s), float(duration_s), float(dt_s), int(seed), bool(dense), _progress(progress)
     )
     report = json.loads(d.pop("report"))
-    return Field(report=report, **d)
+    return Field(report=report, _h=h, **d)
 
 
 class Record:

@@ -43,7 +43,7 @@ class CaseHandle:
         seed: int,
         dense: bool = False,
         progress: ProgressCallback = None,
-    ) -> Dict[str, object]: ...
+    ) -> Tuple[Dict[str, object], FieldHandle]: ...
     def verify(
         self,
         buffeting_speeds_m_s: Sequence[float],
@@ -56,6 +56,10 @@ class CaseHandle:
         vortex_record_s: float,
         progress: ProgressCallback = None,
     ) -> VerifyHandle: ...
+
+class FieldHandle:
+    def write(self, path: str, format: str) -> None: ...
+    def write_plots(self, dir: str) -> None: ...
 
 class SweepHandle:
     speeds_m_s: npt.NDArray[np.float64]

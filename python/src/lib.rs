@@ -133,10 +133,7 @@ impl CaseHandle {
     #[getter]
     fn node_xyz_m<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let n = &self.case.model.nodes;
-        let v: Vec<f64> = n
-            .iter()
-            .flat_map(|n| n.position)
-            .collect();
+        let v: Vec<f64> = n.iter().flat_map(|n| n.position).collect();
         Array2::from_shape_vec((n.len(), 3), v)
             .expect("N × 3")
             .into_pyarray(py)
@@ -311,7 +308,7 @@ impl CaseHandle {
         seed: u64,
         dense: bool,
         progress: Option<Py<PyAny>>,
-    ) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+    ) -> PyResult<(Bound<'py, pyo3::types::PyDict>, FieldHandle)> {
         use spanwind::time::synth::{synthesize, SynthOptions, SynthPath};
         if !(speed_m_s.is_finite() && speed_m_s > 0.0 && speed_m_s <= 300.0) {
             return Err(err(format!(
@@ -340,7 +337,10 @@ impl CaseHandle {
         let np = f.points.len();
         let steps = f.report.steps;
         let flat = |rows: &Vec<Vec<f64>>| {
-            let v: Vec<f64> = rows.iter().flat_map(|r| r[..steps].iter().copied()).collect();
+            let v: Vec<f64> = rows
+                .iter()
+                .flat_map(|r| r[..steps].iter().copied())
+                .collect();
             Array2::from_shape_vec((np, steps), v).expect("points × steps")
         };
         let d = pyo3::types::PyDict::new(py);
@@ -369,7 +369,14 @@ impl CaseHandle {
             "report",
             serde_json::to_string(&f.report).unwrap_or_default(),
         )?;
-        Ok(d)
+        Ok((
+            d,
+            FieldHandle {
+                case: c.clone(),
+                speed_m_s,
+                field: f,
+            },
+        ))
     }
 
     /// The time-domain cross-check of `spanwind verify` (buffeting RMS, flutter from free
@@ -451,6 +458,56 @@ impl CaseHandle {
             buffeting_asked: !plan.buffeting_speeds.is_empty(),
             v,
         })
+    }
+}
+
+/// A synthesised field kept for writing it as `spanwind synth` does.
+#[pyclass(frozen, module = "spanwind._spanwind")]
+struct FieldHandle {
+    case: Case,
+    speed_m_s: f64,
+    field: spanwind::time::synth::Field,
+}
+
+#[pymethods]
+impl FieldHandle {
+    /// Writes the field to `path` as `spanwind synth --format csv|bin` does, with the JSON
+    /// side file `path.json` (seed, points).
+    fn write(&self, py: Python<'_>, path: PathBuf, format: &str) -> PyResult<()> {
+        let bytes = match format {
+            "csv" => spanwind::report::synth::csv(&self.case, &self.field).into_bytes(),
+            "bin" => spanwind::report::synth::binary(&self.case, &self.field),
+            f => return Err(err(format!("format: '{f}'; expected \"csv\" or \"bin\""))),
+        };
+        py.detach(|| -> Result<(), spanwind::report::ReportError> {
+            spanwind::report::write_atomic(&path, &bytes)?;
+            let meta = spanwind::report::synth::meta_json(
+                &self.case,
+                &self.case.path.display().to_string(),
+                self.speed_m_s,
+                &self.field,
+            );
+            let mut side = path.clone().into_os_string();
+            side.push(".json");
+            spanwind::report::write_atomic(
+                &PathBuf::from(side),
+                serde_json::to_string_pretty(&meta)
+                    .unwrap_or_default()
+                    .as_bytes(),
+            )
+        })
+        .map_err(err)
+    }
+    /// The check charts of `spanwind synth --plots DIR` (one record).
+    fn write_plots(&self, py: Python<'_>, dir: PathBuf) -> PyResult<()> {
+        py.detach(|| {
+            spanwind::report::synth::plots(
+                std::slice::from_ref(&self.field),
+                &self.case.site.coherence,
+                &dir,
+            )
+        })
+        .map_err(err)
     }
 }
 
@@ -546,7 +603,12 @@ impl SweepHandle {
     #[getter]
     fn static_response<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
         let s = &self.sweep;
-        let no = s.speeds.iter().map(|sp| sp.static_response.len()).max().unwrap_or(0);
+        let no = s
+            .speeds
+            .iter()
+            .map(|sp| sp.static_response.len())
+            .max()
+            .unwrap_or(0);
         let mut a = Array3::<f64>::from_elem((s.speeds.len(), no, 3), f64::NAN);
         for (i, sp) in s.speeds.iter().enumerate() {
             for (k, n) in sp.static_response.iter().enumerate() {
@@ -562,7 +624,12 @@ impl SweepHandle {
         self.sweep
             .speeds
             .iter()
-            .map(|sp| sp.static_response.iter().map(|n| n.node).collect::<Vec<_>>())
+            .map(|sp| {
+                sp.static_response
+                    .iter()
+                    .map(|n| n.node)
+                    .collect::<Vec<_>>()
+            })
             .max_by_key(|v| v.len())
             .unwrap_or_default()
     }
@@ -606,16 +673,24 @@ impl SweepHandle {
         let no = sp.spectra.len() / 3;
         let v: Vec<f64> = sp.spectra.iter().flat_map(|r| r.iter().copied()).collect();
         let a = Array3::from_shape_vec((no, 3, nf), v).map_err(err)?;
-        Ok((PyArray1::from_vec(py, sp.grid_hz.clone()), a.into_pyarray(py)))
+        Ok((
+            PyArray1::from_vec(py, sp.grid_hz.clone()),
+            a.into_pyarray(py),
+        ))
     }
     /// Modal correlation coefficients μ_(γ) (Eq. 60) at speed `i`: (displacement, velocity,
     /// acceleration) × modes × modes.
-    fn modal_correlation<'py>(&self, py: Python<'py>, i: usize) -> PyResult<Bound<'py, PyArray3<f64>>> {
-        let sp = self
-            .sweep
-            .speeds
-            .get(i)
-            .ok_or_else(|| err(format!("i: {i}; expected a speed index below {}", self.sweep.speeds.len())))?;
+    fn modal_correlation<'py>(
+        &self,
+        py: Python<'py>,
+        i: usize,
+    ) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        let sp = self.sweep.speeds.get(i).ok_or_else(|| {
+            err(format!(
+                "i: {i}; expected a speed index below {}",
+                self.sweep.speeds.len()
+            ))
+        })?;
         let g = sp.modal_correlation.len();
         let m = sp.modal_correlation.first().map_or(0, |r| r.len());
         let v: Vec<f64> = sp
@@ -623,7 +698,9 @@ impl SweepHandle {
             .iter()
             .flat_map(|r| r.iter().flat_map(|c| c.iter().copied()))
             .collect();
-        Ok(Array3::from_shape_vec((g, m, m), v).map_err(err)?.into_pyarray(py))
+        Ok(Array3::from_shape_vec((g, m, m), v)
+            .map_err(err)?
+            .into_pyarray(py))
     }
     /// RMS of each modal coordinate (Eq. 57), speeds × modes; NaN at unstable speeds.
     #[getter]
@@ -747,7 +824,8 @@ impl RecordHandle {
 /// Reads a record written by `spanwind rig` (or `Record.to_csv`).
 #[pyfunction]
 fn read_record(path: PathBuf) -> PyResult<RecordHandle> {
-    let text = std::fs::read_to_string(&path).map_err(|e| err(format!("{}: {e}", path.display())))?;
+    let text =
+        std::fs::read_to_string(&path).map_err(|e| err(format!("{}: {e}", path.display())))?;
     spanwind::rig::Record::from_csv(&text)
         .map(|rec| RecordHandle { rec })
         .map_err(|e| err(format!("{}: {e}", path.display())))
@@ -782,7 +860,9 @@ fn rig(
     };
     if speeds_m_s.is_empty()
         || speeds_m_s.len() > 1000
-        || !speeds_m_s.iter().all(|u| u.is_finite() && (0.0..=300.0).contains(u))
+        || !speeds_m_s
+            .iter()
+            .all(|u| u.is_finite() && (0.0..=300.0).contains(u))
     {
         return Err(err(format!(
             "speeds_m_s: {speeds_m_s:?}; expected 1 to 1000 speeds of 0 to 300 m/s"
@@ -798,8 +878,11 @@ fn rig(
             "repeats: {repeats} is out of range; expected 1 to 1000 releases per speed"
         )));
     }
-    let steps =
-        speeds_m_s.len() as f64 * repeats as f64 * record_s * inst.sample_rate_hz * inst.averaging as f64;
+    let steps = speeds_m_s.len() as f64
+        * repeats as f64
+        * record_s
+        * inst.sample_rate_hz
+        * inst.averaging as f64;
     if steps > 2e10 {
         return Err(err(format!("speeds_m_s/repeats/record_s: {steps:.2e} simulation steps; expected at most 2e10: fewer speeds, repeats or a shorter record")));
     }
@@ -871,7 +954,11 @@ impl IdentifyHandle {
     /// Reduced velocities U/(nB) of the heave and torsion modes, records × 2.
     #[getter]
     fn reduced_velocity<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let v: Vec<f64> = self.results.iter().flat_map(|r| r.1.reduced_velocity).collect();
+        let v: Vec<f64> = self
+            .results
+            .iter()
+            .flat_map(|r| r.1.reduced_velocity)
+            .collect();
         Array2::from_shape_vec((self.results.len(), 2), v)
             .expect("records × 2")
             .into_pyarray(py)
@@ -981,6 +1068,7 @@ fn _spanwind(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<CaseHandle>()?;
     m.add_class::<SweepHandle>()?;
     m.add_class::<VerifyHandle>()?;
+    m.add_class::<FieldHandle>()?;
     m.add_class::<RecordHandle>()?;
     m.add_class::<IdentifyHandle>()?;
     m.add_function(wrap_pyfunction!(load_case, m)?)?;

@@ -122,3 +122,18 @@ def test_verify_flutter_check_is_the_clis(cli, data, tmp_path):
     assert (a / "verify.json").read_bytes() == (b / "verify.json").read_bytes()
     assert (a / "verify.md").read_bytes() == (b / "verify.md").read_bytes()
     assert v.passed == (p.returncode == 0)
+
+
+@pytest.mark.parametrize("fmt", ["csv", "bin"])
+def test_a_field_written_from_python_is_the_clis_file(cli, data, tmp_path, fmt):
+    case = data / "typical-section/case.toml"
+    a, b = tmp_path / f"cli.{fmt}", tmp_path / f"py.{fmt}"
+    cli("synth", case, "--speed", 20, "--duration", 30, "--dt", 0.1, "--seed", 11,
+        "--out", a, "--format", fmt)
+    f = sw.synth(sw.Case.load(case), 20.0, 30.0, 0.1, seed=11)
+    f.write(b, fmt)
+    assert a.read_bytes() == b.read_bytes()
+    ja = json.loads((tmp_path / f"cli.{fmt}.json").read_text())
+    jb = json.loads((tmp_path / f"py.{fmt}.json").read_text())
+    assert ja["report"] == jb["report"] and ja["points"] == jb["points"]
+    assert jb["report"]["seed"] == 11

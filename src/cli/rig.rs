@@ -6,8 +6,8 @@ use super::verify::parse_speeds;
 use super::CliError;
 use clap::Args;
 use spanwind::report::write_atomic;
-use spanwind::rig::{run as run_test, Simulator};
 use spanwind::rig::file::load_rig;
+use spanwind::rig::{run as run_test, Simulator};
 use std::path::PathBuf;
 
 /// Simulate the section-model rig of thesis §4.1 (rapier3d rigid body on eight inclined springs,

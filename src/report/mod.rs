@@ -5,6 +5,7 @@ pub mod flutter;
 pub mod identify;
 pub mod plot;
 pub mod run;
+pub mod synth;
 pub mod verify;
 
 use std::io::Write;

@@ -268,4 +268,3 @@ pub fn load_rig(
     }
     Ok((rig, inst, f.excitation))
 }
-

@@ -485,15 +485,23 @@ pub fn modes_outside_tables(case: &Case, u: f64) -> Vec<usize> {
     out
 }
 
-/// Runs the checks of `plan`; `progress(done, total)` counts records.
-pub fn verify(
-    case: &Case,
-    plan: &VerifyPlan,
-    mut progress: impl FnMut(usize, usize),
-) -> Verification {
-    let speeds = &plan.buffeting_speeds[..];
-    let seeds = &plan.seeds[..];
-    let (record_s, dt_s) = (plan.record_s, plan.dt_s);
+/// What every part of a verification shares: the rational fits of the self-excited forces
+/// (over the reduced frequencies up to 1.3 × the top speed, 3 lags), the case the frequency
+/// domain is evaluated on (whole band, fixed grid) and the speeds of check (c). Built once by
+/// [`setup`]; a distributed campaign builds it on every worker from the same case and plan,
+/// and gets the same numbers.
+pub struct VerifySetup {
+    pub fits: Fits,
+    /// The frequency-domain case: the band widened to what a record resolves, the fixed grid
+    /// (the finite-record statistics sum R(τ) over it up to τ = T, which needs spacings below
+    /// 1/T everywhere).
+    pub frequency_case: Case,
+    pub vortex_speeds: Vec<f64>,
+    pub top_speed_m_s: f64,
+}
+
+/// The shared part of a verification of `case` by `plan`.
+pub fn setup(case: &Case, plan: &VerifyPlan) -> VerifySetup {
     let has_viv = case.model.members.iter().any(|m| m.viv.is_some());
     let vortex_speeds = if plan.vortex && has_viv {
         plan.vortex_speeds
@@ -502,124 +510,224 @@ pub fn verify(
     } else {
         vec![]
     };
-    let top = speeds
+    let top = plan
+        .buffeting_speeds
         .iter()
         .cloned()
         .fold(0.0, f64::max)
         .max(case.analysis.wind_speeds_m_s.last().copied().unwrap_or(0.0));
-    let fits = Fits::new(&case.model, top, 3);
+    let mut fc = case.clone();
+    fc.analysis.frequency_min_hz = fc.analysis.frequency_min_hz.min(0.05 / plan.record_s);
+    fc.analysis.frequency_max_hz = fc.analysis.frequency_max_hz.max(0.3 / plan.dt_s);
+    fc.analysis.frequency_grid = crate::case::FrequencyGrid::Fixed;
+    VerifySetup {
+        fits: Fits::new(&case.model, top, 3),
+        frequency_case: fc,
+        vortex_speeds,
+        top_speed_m_s: top,
+    }
+}
+
+/// The time-domain settings of one buffeting speed: the in-wind modes (p-k, Eq. 17-20), the
+/// decay time τ = 1/(ζω) of the lightest-damped mode and the start-up dropped from every record
+/// (3τ, at least 100 s, which leaves the variance within e^(−6) ≈ 0.25 % of its stationary
+/// value). `None` at or past flutter: no stationary buffeting.
+#[derive(Clone, Debug)]
+pub struct SpeedSetup {
+    pub speed_m_s: f64,
+    pub inwind: Vec<(f64, f64)>,
+    pub decay_time_s: f64,
+    pub start_up_s: f64,
+}
+
+/// [`SpeedSetup`] at speed `u`, m/s.
+pub fn speed_setup(case: &Case, u: f64) -> Option<SpeedSetup> {
+    let m = case.model.modes.len();
+    let (pk, _) = pk_sweep(
+        &case.model,
+        &case.site,
+        &[u],
+        crate::freq::sweep::PK_STEP_M_S,
+        |_| (),
+    );
+    let inwind: Vec<(f64, f64)> = (0..m)
+        .map(|i| (pk.frequency_hz[0][i], pk.damping[0][i]))
+        .collect();
+    if inwind.iter().any(|x| x.1 <= 0.0) {
+        return None;
+    }
+    let tau = inwind
+        .iter()
+        .map(|(f, z)| 1.0 / (z * 2.0 * PI * f))
+        .filter(|t| t.is_finite())
+        .fold(0.0, f64::max);
+    Some(SpeedSetup {
+        speed_m_s: u,
+        inwind,
+        decay_time_s: tau,
+        start_up_s: (3.0 * tau).max(100.0),
+    })
+}
+
+/// What one buffeting record gives: per output DOF (node-major ξ, η, θ) its RMS about its own
+/// mean and its peak factor max|x − x̄|/σ, and the Welch spectra of the first output node's
+/// three DOFs. `ok` is false when the field could not be synthesised (the record is left out,
+/// as the serial run leaves it out).
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
+pub struct RecordStats {
+    pub speed_m_s: f64,
+    pub seed: u64,
+    pub ok: bool,
+    pub rms: Vec<f64>,
+    pub peak_factor: Vec<f64>,
+    /// (frequency Hz, one-sided S_x) of ξ, η, θ at the first output node.
+    pub welch: Vec<Vec<(f64, f64)>>,
+}
+
+/// One seeded buffeting record of check (a) at the speed of `sp`: the field synthesised
+/// (Eq. 42-48; at sub-points of the loaded lengths where the case lumps by App. A), the loads of
+/// Eq. 24-25 with Roger's self-excited forces, exact integration, the start-up dropped.
+/// Independent of every other record: the unit of work of a distributed campaign.
+pub fn buffeting_record(
+    case: &Case,
+    vs: &VerifySetup,
+    sp: &SpeedSetup,
+    seed: u64,
+    plan: &VerifyPlan,
+) -> RecordStats {
     let model = &case.model;
     let m = model.modes.len();
-    let total = (speeds.len() + vortex_speeds.len()) * seeds.len() + 1;
-    let mut done = 0;
-    // Frequency domain over the whole band: the finite-record statistics below account for
-    // what a record of length T resolves (its mean removal takes out the lowest band).
-    let mut fc = case.clone();
-    fc.analysis.frequency_min_hz = fc.analysis.frequency_min_hz.min(0.05 / record_s);
-    fc.analysis.frequency_max_hz = fc.analysis.frequency_max_hz.max(0.3 / dt_s);
-    // The fixed grid: the finite-record statistics sum R(τ) = Σ w S cos 2πnτ over the grid up
-    // to τ = T, which needs spacings below 1/T everywhere; the adaptive panels are wide in the
-    // background.
-    fc.analysis.frequency_grid = crate::case::FrequencyGrid::Fixed;
-    // Per line: (index into `buffeting`, the standard error of the mean record RMS); the
-    // intervals are set once the number of judged lines is known (family-wise control).
+    let (u, record_s, dt_s) = (sp.speed_m_s, plan.record_s, plan.dt_s);
+    let drop_s = sp.start_up_s;
+    let no = case.analysis.output_nodes.len();
+    let seg = ((record_s / dt_s) as usize / 8).max(64);
+    let mut out = RecordStats {
+        speed_m_s: u,
+        seed,
+        ok: false,
+        rms: Vec::with_capacity(3 * no),
+        peak_factor: Vec::with_capacity(3 * no),
+        welch: Vec::new(),
+    };
+    let opt = SynthOptions {
+        duration_s: record_s + drop_s,
+        dt_s,
+        seed,
+        path: SynthPath::Auto,
+    };
+    // App. A in time: where the case lumps by app. A and the deck is one level line, the field
+    // is synthesised at sub-points of every node's loaded length, so the loads integrate the
+    // wind's partial coherence as the frequency domain does.
+    let n_max = model
+        .modes
+        .frequencies_hz
+        .iter()
+        .cloned()
+        .fold(0.0, f64::max);
+    let sub = (case.analysis.load_lumping == LoadLumping::AppA)
+        .then(|| lumped_points(model, &case.site, u, n_max))
+        .flatten();
+    let field = match sub {
+        Some(pts) => synthesize_points(
+            model,
+            &case.site,
+            u,
+            &opt,
+            pts,
+            DEFAULT_MAX_MEMORY_BYTES,
+            |_, _| (),
+        ),
+        None => synthesize(model, &case.site, u, &opt, |_, _| ()),
+    };
+    let Ok(field) = field else {
+        return out;
+    };
+    out.ok = true;
+    let q = simulate(model, &case.site, u, &vs.fits, &field);
+    let skip = (drop_s / dt_s) as usize;
+    for (k, &node) in case.analysis.output_nodes.iter().enumerate() {
+        for d in 0..3 {
+            let x: Vec<f64> = (skip..q[0].len())
+                .map(|t| {
+                    (0..m)
+                        .map(|i| model.modes.shapes[(3 * node + d, i)] * q[i][t])
+                        .sum()
+                })
+                .collect();
+            let mo = moments(&x);
+            let sd = mo[1].sqrt();
+            out.rms.push(sd);
+            let peak = x.iter().map(|v| (v - mo[0]).abs()).fold(0.0, f64::max);
+            out.peak_factor
+                .push(if sd > 0.0 { peak / sd } else { 0.0 });
+            if k == 0 {
+                let (fr, sx) = welch_cross(&x, &x, dt_s, seg);
+                out.welch
+                    .push(fr.into_iter().zip(sx.iter().map(|c| c.re)).collect());
+            }
+        }
+    }
+    out
+}
+
+/// Check (a) from its records: at every speed of the plan, the frequency-domain σ, the
+/// expected record RMS and its spread (finite-record statistics), the records' mean and the
+/// verdict at the Šidák level of the whole family of judged lines. `records` may come in any
+/// order and from anywhere (a distributed campaign); they are taken in the plan's seed order,
+/// so the result is the serial run's to the last bit.
+pub fn buffeting_check(
+    case: &Case,
+    vs: &VerifySetup,
+    plan: &VerifyPlan,
+    records: &[RecordStats],
+) -> (Vec<RmsCheck>, Vec<SpectrumOverlay>) {
+    let model = &case.model;
+    let m = model.modes.len();
+    let seeds = &plan.seeds[..];
+    let record_s = plan.record_s;
     let mut pending: Vec<(usize, f64)> = Vec::new();
     let mut buffeting = Vec::new();
     let mut spectra = Vec::new();
-    for &u in speeds {
-        let outside = modes_outside_tables(case, u);
-        let (pk, _) = pk_sweep(
-            model,
-            &case.site,
-            &[u],
-            crate::freq::sweep::PK_STEP_M_S,
-            |_| (),
-        );
-        let inwind: Vec<(f64, f64)> = (0..m)
-            .map(|i| (pk.frequency_hz[0][i], pk.damping[0][i]))
-            .collect();
-        if inwind.iter().any(|x| x.1 <= 0.0) {
+    for &u in &plan.buffeting_speeds {
+        let Some(sp) = speed_setup(case, u) else {
             continue; // at or past flutter: no stationary buffeting
-        }
-        // The start-up transient decays like e^(−t/τ) with τ = 1/(ζω) of the lightest-damped
-        // mode (total in-wind damping): 3τ are dropped (at least 100 s), which leaves the
-        // variance within e^(−6) ≈ 0.25 % of its stationary value.
-        let tau = inwind
-            .iter()
-            .map(|(f, z)| 1.0 / (z * 2.0 * PI * f))
-            .filter(|t| t.is_finite())
-            .fold(0.0, f64::max);
-        let drop_s = (3.0 * tau).max(100.0);
+        };
+        let outside = modes_outside_tables(case, u);
         let twist = vec![0.0; model.nodes.len()];
-        let (g, b) = buffeting_at(&fc, u, &twist, &inwind, &SweepOptions::default());
+        let (g, b) = buffeting_at(
+            &vs.frequency_case,
+            u,
+            &twist,
+            &sp.inwind,
+            &SweepOptions::default(),
+        );
         let no = case.analysis.output_nodes.len();
         let mut td: Vec<Vec<f64>> = vec![Vec::new(); 3 * no];
         let mut pf: Vec<Vec<f64>> = vec![Vec::new(); 3 * no];
-        let seg = ((record_s / dt_s) as usize / 8).max(64);
         let mut welch: Vec<Vec<(f64, f64)>> = vec![Vec::new(); 3 * no];
         for &s in seeds {
-            let opt = SynthOptions {
-                duration_s: record_s + drop_s,
-                dt_s,
-                seed: s,
-                path: SynthPath::Auto,
-            };
-            // App. A in time: where the case lumps by app. A and the deck is one level line,
-            // the field is synthesised at sub-points of every node's loaded length, so the
-            // loads integrate the wind's partial coherence as the frequency domain does.
-            let n_max = model
-                .modes
-                .frequencies_hz
+            let Some(r) = records
                 .iter()
-                .cloned()
-                .fold(0.0, f64::max);
-            let sub = (case.analysis.load_lumping == LoadLumping::AppA)
-                .then(|| lumped_points(model, &case.site, u, n_max))
-                .flatten();
-            let field = match sub {
-                Some(pts) => synthesize_points(
-                    model,
-                    &case.site,
-                    u,
-                    &opt,
-                    pts,
-                    DEFAULT_MAX_MEMORY_BYTES,
-                    |_, _| (),
-                ),
-                None => synthesize(model, &case.site, u, &opt, |_, _| ()),
+                .find(|r| r.seed == s && r.speed_m_s.to_bits() == u.to_bits())
+            else {
+                continue;
             };
-            if let Ok(field) = field {
-                let q = simulate(model, &case.site, u, &fits, &field);
-                let skip = (drop_s / dt_s) as usize;
-                for (k, &node) in case.analysis.output_nodes.iter().enumerate() {
-                    for d in 0..3 {
-                        let x: Vec<f64> = (skip..q[0].len())
-                            .map(|t| {
-                                (0..m)
-                                    .map(|i| model.modes.shapes[(3 * node + d, i)] * q[i][t])
-                                    .sum()
-                            })
-                            .collect();
-                        let mo = moments(&x);
-                        let sd = mo[1].sqrt();
-                        td[3 * k + d].push(sd);
-                        let peak = x.iter().map(|v| (v - mo[0]).abs()).fold(0.0, f64::max);
-                        pf[3 * k + d].push(if sd > 0.0 { peak / sd } else { 0.0 });
-                        if k == 0 {
-                            let (fr, sx) = welch_cross(&x, &x, dt_s, seg);
-                            let w = &mut welch[3 * k + d];
-                            if w.is_empty() {
-                                *w = fr.iter().map(|f| (*f, 0.0)).collect();
-                            }
-                            for (a, b) in w.iter_mut().zip(&sx) {
-                                a.1 += b.re / seeds.len() as f64;
-                            }
-                        }
-                    }
+            if !r.ok {
+                continue;
+            }
+            for j in 0..3 * no {
+                td[j].push(r.rms[j]);
+                pf[j].push(r.peak_factor[j]);
+            }
+            for (d, sx) in r.welch.iter().enumerate() {
+                let w = &mut welch[d];
+                if w.is_empty() {
+                    *w = sx.iter().map(|(f, _)| (*f, 0.0)).collect();
+                }
+                for (a, b) in w.iter_mut().zip(sx) {
+                    a.1 += b.1 / seeds.len() as f64;
                 }
             }
-            done += 1;
-            progress(done, total);
         }
         for (k, &node) in case.analysis.output_nodes.iter().enumerate() {
             for d in 0..3 {
@@ -662,8 +770,8 @@ pub fn verify(
                     frequency_domain: sf,
                     expected_record_rms: fr.mean,
                     interval: 0.0,
-                    start_up_s: drop_s,
-                    decay_time_s: tau,
+                    start_up_s: sp.start_up_s,
+                    decay_time_s: sp.decay_time_s,
                     time_domain_mean: mean,
                     records: rec,
                     peak_factor_frequency_domain: st.peak_factor[0],
@@ -698,11 +806,18 @@ pub fn verify(
         r.interval = z * se;
         r.pass = (r.time_domain_mean - r.expected_record_rms).abs() <= r.interval;
     }
-    // Flutter: the frequency-domain onset, then free decays from 0.9 to 1.1 of it.
+    (buffeting, spectra)
+}
+
+/// Check (b): the frequency-domain onset (p-k to 1.3 × the top speed), then the damping of
+/// simulated free decays of the flutter mode from 0.9 to 1.1 of it; the time-domain onset is
+/// the zero crossing, within 2 % to pass.
+pub fn flutter_check(case: &Case, vs: &VerifySetup, plan: &VerifyPlan) -> FlutterCheck {
+    let top = vs.top_speed_m_s;
     let grid: Vec<f64> = (1..=40).map(|i| 1.3 * top * i as f64 / 40.0).collect();
     let onset = if plan.flutter {
         pk_sweep(
-            model,
+            &case.model,
             &case.site,
             &grid,
             crate::freq::sweep::PK_STEP_M_S,
@@ -724,7 +839,7 @@ pub fn verify(
     } else if let Some(o) = onset {
         for k in 0..=8 {
             let u = o.speed_m_s * (0.9 + 0.025 * k as f64);
-            let z = free_decay_damping(case, &fits, u, o.mode, 60.0);
+            let z = free_decay_damping(case, &vs.fits, u, o.mode, 60.0);
             flutter.decays.push((u, z));
         }
         for w in flutter.decays.windows(2) {
@@ -740,25 +855,65 @@ pub fn verify(
     } else {
         flutter.pass = true; // nothing to compare below the top speed
     }
-    let vortex = if vortex_speeds.is_empty() {
-        None
-    } else {
-        vortex_check(case, &vortex_speeds, seeds, plan.vortex_record_s, || {
-            done += 1;
-            progress(done, total)
-        })
-    };
-    progress(total, total);
+    flutter
+}
+
+/// The whole verification from its parts: check (a) from `records` ([`buffeting_check`]),
+/// check (b) and (c) as run.
+pub fn assemble(
+    case: &Case,
+    vs: &VerifySetup,
+    plan: &VerifyPlan,
+    records: &[RecordStats],
+    flutter: FlutterCheck,
+    vortex: Option<VortexVerification>,
+) -> Verification {
+    let (buffeting, spectra) = buffeting_check(case, vs, plan, records);
     Verification {
-        seeds: seeds.to_vec(),
-        record_s,
-        dt_s,
-        rfa_errors: fits.rfa.iter().flatten().map(|r| r.error).collect(),
+        seeds: plan.seeds.clone(),
+        record_s: plan.record_s,
+        dt_s: plan.dt_s,
+        rfa_errors: vs.fits.rfa.iter().flatten().map(|r| r.error).collect(),
         buffeting,
         spectra,
         flutter,
         vortex,
     }
+}
+
+/// Runs the checks of `plan`; `progress(done, total)` counts records. The records of check (a)
+/// run in parallel (each is independent and seeded); the result does not depend on the order.
+pub fn verify(
+    case: &Case,
+    plan: &VerifyPlan,
+    mut progress: impl FnMut(usize, usize),
+) -> Verification {
+    let vs = setup(case, plan);
+    let seeds = &plan.seeds[..];
+    let total = (plan.buffeting_speeds.len() + vs.vortex_speeds.len()) * seeds.len() + 1;
+    let mut done = 0;
+    let mut records = Vec::new();
+    for &u in &plan.buffeting_speeds {
+        let Some(sp) = speed_setup(case, u) else {
+            continue;
+        };
+        for &s in seeds {
+            records.push(buffeting_record(case, &vs, &sp, s, plan));
+            done += 1;
+            progress(done, total);
+        }
+    }
+    let flutter = flutter_check(case, &vs, plan);
+    let vortex = if vs.vortex_speeds.is_empty() {
+        None
+    } else {
+        vortex_check(case, &vs.vortex_speeds, seeds, plan.vortex_record_s, || {
+            done += 1;
+            progress(done, total)
+        })
+    };
+    progress(total, total);
+    assemble(case, &vs, plan, &records, flutter, vortex)
 }
 
 #[cfg(test)]
