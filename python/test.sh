@@ -10,7 +10,7 @@ if [ ! -x "$VENV/bin/python" ]; then
     python3 -m venv "$VENV"
 fi
 PIP=("$VENV/bin/python" -m pip install -q --disable-pip-version-check)
-"${PIP[@]}" numpy pytest pandas xarray nbclient nbformat ipykernel matplotlib
+"${PIP[@]}" numpy pytest pandas xarray nbclient nbformat ipykernel matplotlib "dask[distributed]" pyarrow
 # This checkout's package, rebuilt every time (maturin reuses cargo's target/ folder).
 "${PIP[@]}" --force-reinstall --no-deps ./python
 # The CLI the parity tests compare against (built already by `cargo test --release`).

@@ -379,6 +379,49 @@ impl CaseHandle {
         ))
     }
 
+    /// The plan of a verification (the same checks of the arguments as `verify`), as JSON:
+    /// what every task of a distributed campaign receives.
+    #[pyo3(signature = (buffeting_speeds_m_s, flutter, vortex, vortex_speeds_m_s, seeds, record_s, dt_s, vortex_record_s))]
+    #[allow(clippy::too_many_arguments)]
+    fn verify_plan(
+        &self,
+        buffeting_speeds_m_s: Vec<f64>,
+        flutter: bool,
+        vortex: bool,
+        vortex_speeds_m_s: Option<Vec<f64>>,
+        seeds: Vec<u64>,
+        record_s: f64,
+        dt_s: f64,
+        vortex_record_s: f64,
+    ) -> PyResult<String> {
+        let plan = make_plan(
+            &self.case,
+            buffeting_speeds_m_s,
+            flutter,
+            vortex,
+            vortex_speeds_m_s,
+            seeds,
+            record_s,
+            dt_s,
+            vortex_record_s,
+        )?;
+        Ok(serde_json::to_string(&plan).unwrap_or_default())
+    }
+
+    /// The shared part of a verification by the plan `plan_json` ([`verify_plan`]): the unit
+    /// of work of a campaign runs on it.
+    fn verify_setup(&self, py: Python<'_>, plan_json: &str) -> PyResult<SetupHandle> {
+        let plan: spanwind::time::verify::VerifyPlan = serde_json::from_str(plan_json)
+            .map_err(|e| err(format!("plan: {e}; expected the JSON of verify_plan")))?;
+        let c = &self.case;
+        let vs = py.detach(|| spanwind::time::verify::setup(c, &plan));
+        Ok(SetupHandle {
+            case: c.clone(),
+            plan,
+            vs,
+        })
+    }
+
     /// The time-domain cross-check of `spanwind verify` (buffeting RMS, flutter from free
     /// decays, vortex lock-in), seeds 1..=seeds.
     #[pyo3(signature = (buffeting_speeds_m_s, flutter, vortex, vortex_speeds_m_s, seeds, record_s, dt_s, vortex_record_s, progress=None))]
@@ -396,59 +439,22 @@ impl CaseHandle {
         vortex_record_s: f64,
         progress: Option<Py<PyAny>>,
     ) -> PyResult<VerifyHandle> {
-        use spanwind::time::verify::{verify, VerifyPlan};
+        use spanwind::time::verify::verify;
         let c = &self.case;
-        let speeds_ok = |v: &[f64]| {
-            v.len() <= 1000 && v.iter().all(|u| u.is_finite() && *u > 0.0 && *u <= 300.0)
-        };
-        if !speeds_ok(&buffeting_speeds_m_s) {
-            return Err(err(format!("buffeting_speeds_m_s: {buffeting_speeds_m_s:?}; expected at most 1000 speeds above 0 and at most 300 m/s")));
-        }
-        if let Some(v) = &vortex_speeds_m_s {
-            if v.is_empty() || !speeds_ok(v) {
-                return Err(err(format!("vortex_speeds_m_s: {v:?}; expected 1 to 1000 speeds above 0 and at most 300 m/s")));
-            }
-        }
-        if c.analysis.output_nodes.is_empty() {
-            return Err(err(format!(
-                "{}: analysis.output_nodes: empty; expected at least one node id",
-                c.path.display()
-            )));
-        }
         if !(2..=1000).contains(&seeds) {
             return Err(err(format!("seeds: {seeds} is out of range; expected 2 to 1000 records per speed (the sampling interval needs at least two)")));
         }
-        if !(dt_s.is_finite() && (1e-3..=10.0).contains(&dt_s)) {
-            return Err(err(format!(
-                "dt_s: {dt_s} is out of range; expected 0.001 to 10 s"
-            )));
-        }
-        if !(record_s.is_finite() && record_s >= 20.0 * dt_s && record_s <= 1e6) {
-            return Err(err(format!("record_s: {record_s} is out of range; expected a record of 20 time steps ({} s) to 1e6 s", 20.0 * dt_s)));
-        }
-        if !(vortex_record_s.is_finite() && vortex_record_s > 0.0 && vortex_record_s <= 1e6) {
-            return Err(err(format!(
-                "vortex_record_s: {vortex_record_s}; expected a positive length of at most 1e6 s"
-            )));
-        }
-        let n_points = spanwind::time::synth::points(&c.model, &c.site, 1.0).len();
-        let need = spanwind::time::synth::memory_estimate_bytes(
-            n_points,
-            (record_s * 1.2 / dt_s) as usize,
-        );
-        if need > 8 << 30 {
-            return Err(err(format!("record_s/dt_s: one record of {n_points} points needs about {:.2} GiB, above 8 GiB; expected a shorter record or a larger dt_s", need as f64 / (1u64 << 30) as f64)));
-        }
-        let plan = VerifyPlan {
-            buffeting_speeds: buffeting_speeds_m_s,
+        let plan = make_plan(
+            c,
+            buffeting_speeds_m_s,
             flutter,
             vortex,
-            vortex_speeds: vortex_speeds_m_s,
-            seeds: (1..=seeds).collect(),
+            vortex_speeds_m_s,
+            (1..=seeds).collect(),
             record_s,
             dt_s,
             vortex_record_s,
-        };
+        )?;
         let v = py.detach(|| {
             let mut bar = Progress::new(progress);
             verify(c, &plan, |i, n| bar.set("records", i, n))
@@ -456,6 +462,154 @@ impl CaseHandle {
         Ok(VerifyHandle {
             case: c.clone(),
             buffeting_asked: !plan.buffeting_speeds.is_empty(),
+            v,
+        })
+    }
+}
+
+/// A validated plan of the time-domain cross-check.
+#[allow(clippy::too_many_arguments)]
+fn make_plan(
+    c: &Case,
+    buffeting_speeds_m_s: Vec<f64>,
+    flutter: bool,
+    vortex: bool,
+    vortex_speeds_m_s: Option<Vec<f64>>,
+    seeds: Vec<u64>,
+    record_s: f64,
+    dt_s: f64,
+    vortex_record_s: f64,
+) -> PyResult<spanwind::time::verify::VerifyPlan> {
+    use spanwind::time::verify::VerifyPlan;
+    let speeds_ok =
+        |v: &[f64]| v.len() <= 1000 && v.iter().all(|u| u.is_finite() && *u > 0.0 && *u <= 300.0);
+    if !speeds_ok(&buffeting_speeds_m_s) {
+        return Err(err(format!("buffeting_speeds_m_s: {buffeting_speeds_m_s:?}; expected at most 1000 speeds above 0 and at most 300 m/s")));
+    }
+    if let Some(v) = &vortex_speeds_m_s {
+        if v.is_empty() || !speeds_ok(v) {
+            return Err(err(format!(
+                "vortex_speeds_m_s: {v:?}; expected 1 to 1000 speeds above 0 and at most 300 m/s"
+            )));
+        }
+    }
+    if c.analysis.output_nodes.is_empty() {
+        return Err(err(format!(
+            "{}: analysis.output_nodes: empty; expected at least one node id",
+            c.path.display()
+        )));
+    }
+    if !(2..=1000).contains(&seeds.len())
+        || seeds
+            .iter()
+            .enumerate()
+            .any(|(i, s)| seeds[..i].contains(s))
+    {
+        return Err(err(format!("seeds: {seeds:?}; expected 2 to 1000 distinct seeds (the sampling interval needs at least two records)")));
+    }
+    if !(dt_s.is_finite() && (1e-3..=10.0).contains(&dt_s)) {
+        return Err(err(format!(
+            "dt_s: {dt_s} is out of range; expected 0.001 to 10 s"
+        )));
+    }
+    if !(record_s.is_finite() && record_s >= 20.0 * dt_s && record_s <= 1e6) {
+        return Err(err(format!("record_s: {record_s} is out of range; expected a record of 20 time steps ({} s) to 1e6 s", 20.0 * dt_s)));
+    }
+    if !(vortex_record_s.is_finite() && vortex_record_s > 0.0 && vortex_record_s <= 1e6) {
+        return Err(err(format!(
+            "vortex_record_s: {vortex_record_s}; expected a positive length of at most 1e6 s"
+        )));
+    }
+    let n_points = spanwind::time::synth::points(&c.model, &c.site, 1.0).len();
+    let need =
+        spanwind::time::synth::memory_estimate_bytes(n_points, (record_s * 1.2 / dt_s) as usize);
+    if need > 8 << 30 {
+        return Err(err(format!("record_s/dt_s: one record of {n_points} points needs about {:.2} GiB, above 8 GiB; expected a shorter record or a larger dt_s", need as f64 / (1u64 << 30) as f64)));
+    }
+    let plan = VerifyPlan {
+        buffeting_speeds: buffeting_speeds_m_s,
+        flutter,
+        vortex,
+        vortex_speeds: vortex_speeds_m_s,
+        seeds,
+        record_s,
+        dt_s,
+        vortex_record_s,
+    };
+    Ok(plan)
+}
+
+/// The shared part of one case's verification, kept on a worker for its tasks.
+#[pyclass(frozen, module = "spanwind._spanwind")]
+struct SetupHandle {
+    case: Case,
+    plan: spanwind::time::verify::VerifyPlan,
+    vs: spanwind::time::verify::VerifySetup,
+}
+
+#[pymethods]
+impl SetupHandle {
+    /// Check (a)'s records at one speed for `seeds` (JSON each; none at or past flutter).
+    fn records(&self, py: Python<'_>, speed_m_s: f64, seeds: Vec<u64>) -> Vec<String> {
+        use spanwind::time::verify::{buffeting_record, speed_setup};
+        py.detach(|| {
+            let Some(sp) = speed_setup(&self.case, speed_m_s) else {
+                return vec![];
+            };
+            seeds
+                .iter()
+                .map(|&s| {
+                    let r = buffeting_record(&self.case, &self.vs, &sp, s, &self.plan);
+                    serde_json::to_string(&r).unwrap_or_default()
+                })
+                .collect()
+        })
+    }
+    /// Check (b) (JSON).
+    fn flutter(&self, py: Python<'_>) -> String {
+        py.detach(|| {
+            let f = spanwind::time::verify::flutter_check(&self.case, &self.vs, &self.plan);
+            serde_json::to_string(&f).unwrap_or_default()
+        })
+    }
+    /// Check (c) (JSON; null without vortex data or speeds).
+    fn vortex(&self, py: Python<'_>) -> String {
+        py.detach(|| {
+            let v = if self.vs.vortex_speeds.is_empty() {
+                None
+            } else {
+                spanwind::time::verify::vortex_check(
+                    &self.case,
+                    &self.vs.vortex_speeds,
+                    &self.plan.seeds,
+                    self.plan.vortex_record_s,
+                    || (),
+                )
+            };
+            serde_json::to_string(&v).unwrap_or_default()
+        })
+    }
+    /// The verification from its parts, as the serial run assembles it.
+    fn assemble(
+        &self,
+        py: Python<'_>,
+        records: Vec<String>,
+        flutter: &str,
+        vortex: &str,
+    ) -> PyResult<VerifyHandle> {
+        let recs: Vec<spanwind::time::verify::RecordStats> = records
+            .iter()
+            .map(|r| serde_json::from_str(r))
+            .collect::<Result<_, _>>()
+            .map_err(|e| err(format!("records: {e}")))?;
+        let fl = serde_json::from_str(flutter).map_err(|e| err(format!("flutter: {e}")))?;
+        let vx = serde_json::from_str(vortex).map_err(|e| err(format!("vortex: {e}")))?;
+        let v = py.detach(|| {
+            spanwind::time::verify::assemble(&self.case, &self.vs, &self.plan, &recs, fl, vx)
+        });
+        Ok(VerifyHandle {
+            case: self.case.clone(),
+            buffeting_asked: !self.plan.buffeting_speeds.is_empty(),
             v,
         })
     }
@@ -1069,6 +1223,7 @@ fn _spanwind(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<SweepHandle>()?;
     m.add_class::<VerifyHandle>()?;
     m.add_class::<FieldHandle>()?;
+    m.add_class::<SetupHandle>()?;
     m.add_class::<RecordHandle>()?;
     m.add_class::<IdentifyHandle>()?;
     m.add_function(wrap_pyfunction!(load_case, m)?)?;

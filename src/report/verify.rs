@@ -93,7 +93,7 @@ pub fn write(
                     "| {:.2} | {} | {:.4} | {:.2} | {:.4e} | {:.4e} | {:.2e} | {:+.1} % | {} | {} |\n",
                     k.speed_m_s, k.mode, k.frequency_hz, k.speed_m_s / (h * k.frequency_hz),
                     k.frequency_domain, k.time_domain_mean, k.interval, 100.0 * k.relative_error,
-                    k.at_node.map_or("–".to_string(), |(n, d, f, t)| format!("{d} {n}: {f:.3e} / {t:.3e}")),
+                    k.at_node.as_ref().map_or("–".to_string(), |(n, d, f, t)| format!("{d} {n}: {f:.3e} / {t:.3e}")),
                     if k.pass { "pass" } else { "FAIL" }
                 );
             }

@@ -71,7 +71,7 @@ pub struct SpectrumOverlay {
 }
 
 /// The flutter comparison.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct FlutterCheck {
     /// Whether check (b) was asked for.
     pub run: bool,
@@ -108,7 +108,7 @@ impl Verification {
 }
 
 /// One vortex lock-in comparison: a mode at a speed inside its lock-in band.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct VortexCheck {
     pub speed_m_s: f64,
     /// 1-based.
@@ -129,11 +129,11 @@ pub struct VortexCheck {
     pub pass: bool,
     /// The same at the first output node, in the mode's larger deck DOF there (η in m or θ in
     /// rad): (node id, DOF, frequency domain, time domain mean) = |φ| × σ_q.
-    pub at_node: Option<(i64, &'static str, f64, f64)>,
+    pub at_node: Option<(i64, String, f64, f64)>,
 }
 
 /// The vortex lock-in check (c).
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct VortexVerification {
     pub record_s: f64,
     pub warmup_s: f64,
@@ -146,7 +146,7 @@ pub struct VortexVerification {
 }
 
 /// What [`verify`] runs.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct VerifyPlan {
     /// Speeds of the buffeting check (a); empty: no check (a).
     pub buffeting_speeds: Vec<f64>,
@@ -293,7 +293,7 @@ pub fn vortex_check(
                     let d = if phi(2) > phi(1) { 2 } else { 1 };
                     (
                         model.nodes[node].id,
-                        ["xi", "eta", "theta"][d],
+                        ["xi", "eta", "theta"][d].to_string(),
                         phi(d) * fm.sigma_q,
                         phi(d) * mean,
                     )
@@ -658,8 +658,7 @@ pub fn buffeting_record(
             let sd = mo[1].sqrt();
             out.rms.push(sd);
             let peak = x.iter().map(|v| (v - mo[0]).abs()).fold(0.0, f64::max);
-            out.peak_factor
-                .push(if sd > 0.0 { peak / sd } else { 0.0 });
+            out.peak_factor.push(if sd > 0.0 { peak / sd } else { 0.0 });
             if k == 0 {
                 let (fr, sx) = welch_cross(&x, &x, dt_s, seg);
                 out.welch

@@ -31,7 +31,7 @@ use serde::Serialize;
 use std::f64::consts::PI;
 
 /// Where the simulation starts.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
 pub enum VortexStart {
     /// At rest: reaches the solution the frequency domain's damped iteration reaches from rest.
     Rest,
