@@ -466,3 +466,45 @@ class CampaignResult:
         return (f"<CampaignResult {self.campaign.name!r}: {len(self.verifications)} of "
                 f"{len(self.campaign.cases)} cases merged, {len(self.failures)} failures, "
                 f"{len(self.computed)} tasks computed now>")
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """``python -m spanwind.campaign CAMPAIGN.toml --store DIR [--scheduler ADDRESS]
+    [--workers N]``: runs (or resumes) a campaign; exit 0 when every merged check passes, 1 when
+    one fails or a task failed, 2 on bad input."""
+    import argparse
+
+    p = argparse.ArgumentParser(
+        prog="python -m spanwind.campaign",
+        description="Run or resume a spanwind verification campaign on Dask distributed: a "
+        "LocalCluster of --workers processes, or the scheduler at --scheduler "
+        "(tcp://host:8786). Results go to STORE/tasks (Parquet, one file per task) and "
+        "STORE/reports/<case>/verify.md.",
+    )
+    p.add_argument("campaign", help="the campaign file (TOML)")
+    p.add_argument("--store", required=True, help="the campaign's folder (created; resumed if it exists)")
+    p.add_argument("--scheduler", help="address of a running Dask scheduler (default: a LocalCluster)")
+    p.add_argument("--workers", type=int, default=2, help="LocalCluster worker processes (default 2)")
+    a = p.parse_args(argv)
+    try:
+        camp = Campaign.load(a.campaign)
+        client = None
+        if a.scheduler:
+            from dask.distributed import Client
+
+            client = Client(a.scheduler)
+        r = camp.run(a.store, client=client, n_workers=a.workers, progress=True)
+    except SpanwindError as e:
+        print(e, file=sys.stderr)
+        return 2
+    for f in r.failures:
+        print(f"task failed: {f}", file=sys.stderr)
+    for i, v in sorted(r.verifications.items()):
+        print(f"{camp.cases[i].name or camp.cases[i].file}: {'pass' if v.passed else 'FAIL'}")
+    print(f"{len(r.computed)} tasks computed, {len(r.missing)} without a result; reports in "
+          f"{os.path.join(os.fspath(a.store), 'reports')}")
+    return 0 if r.passed else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
