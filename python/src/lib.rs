@@ -675,6 +675,18 @@ struct SweepHandle {
 
 const DOFS: [&str; 3] = ["xi", "eta", "theta"];
 
+/// The index of a statistic in (rms, peak factor, peak).
+fn statistic(what: &str) -> PyResult<usize> {
+    match what {
+        "rms" => Ok(0),
+        "peak_factor" => Ok(1),
+        "peak" => Ok(2),
+        _ => Err(err(format!(
+            "what: '{what}'; expected rms, peak_factor or peak"
+        ))),
+    }
+}
+
 #[pymethods]
 impl SweepHandle {
     /// summary.json of `spanwind run`, as text.
@@ -714,22 +726,14 @@ impl SweepHandle {
     /// velocity, acceleration); NaN at speeds at or above flutter or divergence. `what`: "rms"
     /// (Eq. 57-58), "peak_factor" (Eq. 63), "peak".
     fn stats<'py>(&self, py: Python<'py>, what: &str) -> PyResult<Bound<'py, PyArray4<f64>>> {
+        let which = statistic(what)?;
         let s = &self.sweep;
         let no = self.case.analysis.output_nodes.len();
         let mut a = Array4::<f64>::from_elem((s.speeds.len(), no, 3, 3), f64::NAN);
         for (i, sp) in s.speeds.iter().enumerate() {
             for (k, n) in sp.nodes.iter().enumerate().take(no) {
                 for (d, st) in [&n.xi, &n.eta, &n.theta].into_iter().enumerate() {
-                    let v = match what {
-                        "rms" => st.rms,
-                        "peak_factor" => st.peak_factor,
-                        "peak" => st.peak,
-                        _ => {
-                            return Err(err(format!(
-                                "what: '{what}'; expected rms, peak_factor or peak"
-                            )))
-                        }
-                    };
+                    let v = [st.rms, st.peak_factor, st.peak][which];
                     for g in 0..3 {
                         a[[i, k, d, g]] = v[g];
                     }
@@ -873,6 +877,7 @@ impl SweepHandle {
     /// (buffeting, signature, vortex, combined) × (displacement, velocity, acceleration);
     /// `what` = "rms", "peak_factor" or "peak".
     fn mechanisms<'py>(&self, py: Python<'py>, what: &str) -> PyResult<Bound<'py, PyArray5<f64>>> {
+        let which = statistic(what)?;
         let s = &self.sweep;
         let no = self.case.analysis.output_nodes.len();
         let mut a = Array5::<f64>::from_elem((s.speeds.len(), no, 3, 4, 3), f64::NAN);
@@ -883,16 +888,7 @@ impl SweepHandle {
                         .into_iter()
                         .enumerate()
                     {
-                        let v = match what {
-                            "rms" => m.rms,
-                            "peak_factor" => m.peak_factor,
-                            "peak" => m.peak,
-                            _ => {
-                                return Err(err(format!(
-                                    "what: '{what}'; expected rms, peak_factor or peak"
-                                )))
-                            }
-                        };
+                        let v = [m.rms, m.peak_factor, m.peak][which];
                         for g in 0..3 {
                             a[[i, k, d, j, g]] = v[g];
                         }
