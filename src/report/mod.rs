@@ -7,6 +7,7 @@ pub mod plot;
 pub mod run;
 pub mod synth;
 pub mod verify;
+pub mod viv;
 
 use std::io::Write;
 use std::path::Path;
