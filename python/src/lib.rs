@@ -1059,6 +1059,18 @@ fn rig(
     }))
 }
 
+/// A records × K array from one fixed-size row per record.
+fn rows<'py, const K: usize>(
+    py: Python<'py>,
+    it: impl ExactSizeIterator<Item = [f64; K]>,
+) -> Bound<'py, PyArray2<f64>> {
+    let n = it.len();
+    let v: Vec<f64> = it.flatten().collect();
+    Array2::from_shape_vec((n, K), v)
+        .expect("records × K")
+        .into_pyarray(py)
+}
+
 /// The result of identifying a set of records.
 #[pyclass(frozen, module = "spanwind._spanwind")]
 struct IdentifyHandle {
@@ -1084,42 +1096,22 @@ impl IdentifyHandle {
     /// Identified H1*-H4*, A1*-A4* (Eq. 100), records × 8.
     #[getter]
     fn derivatives<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let v: Vec<f64> = self.results.iter().flat_map(|r| r.1.derivatives).collect();
-        Array2::from_shape_vec((self.results.len(), 8), v)
-            .expect("records × 8")
-            .into_pyarray(py)
+        rows(py, self.results.iter().map(|r| r.1.derivatives))
     }
     /// The rig's true derivatives at the in-wind frequencies, records × 8.
     #[getter]
     fn truth<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let v: Vec<f64> = self
-            .results
-            .iter()
-            .flat_map(|r| r.0.meta.truth.derivatives)
-            .collect();
-        Array2::from_shape_vec((self.results.len(), 8), v)
-            .expect("records × 8")
-            .into_pyarray(py)
+        rows(py, self.results.iter().map(|r| r.0.meta.truth.derivatives))
     }
     /// Reduced velocities U/(nB) of the heave and torsion modes, records × 2.
     #[getter]
     fn reduced_velocity<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let v: Vec<f64> = self
-            .results
-            .iter()
-            .flat_map(|r| r.1.reduced_velocity)
-            .collect();
-        Array2::from_shape_vec((self.results.len(), 2), v)
-            .expect("records × 2")
-            .into_pyarray(py)
+        rows(py, self.results.iter().map(|r| r.1.reduced_velocity))
     }
     /// Identified in-wind damping ratios (heave, torsion), records × 2.
     #[getter]
     fn damping<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let v: Vec<f64> = self.results.iter().flat_map(|r| r.1.damping).collect();
-        Array2::from_shape_vec((self.results.len(), 2), v)
-            .expect("records × 2")
-            .into_pyarray(py)
+        rows(py, self.results.iter().map(|r| r.1.damping))
     }
     #[getter]
     fn names(&self) -> Vec<&'static str> {
