@@ -7,6 +7,7 @@ use std::sync::Once;
 
 static FONT: Once = Once::new();
 
+#[cfg(not(target_arch = "wasm32"))]
 fn register_font() {
     FONT.call_once(|| {
         let bytes: &'static [u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
@@ -67,10 +68,22 @@ fn tick(v: f64) -> String {
     }
 }
 
+/// The WebAssembly build has no files and no bitmap backend: the browser page draws its
+/// charts from the same series itself, so a PNG chart is an error there.
+#[cfg(target_arch = "wasm32")]
+pub fn line_chart(path: &Path, _chart: &Chart) -> Result<(), ReportError> {
+    let _ = (&FONT, COLOURS, tick as fn(f64) -> String);
+    Err(ReportError::Plot {
+        path: path.display().to_string(),
+        message: "PNG charts are not drawn in the WebAssembly build".into(),
+    })
+}
+
 /// Draws the chart to a PNG at `path` (written to a temporary name, then renamed). Points that
 /// are not finite, or not positive on a log axis, are left out. A chart with nothing to draw
 /// (one speed, every speed past flutter) is skipped with a note on stderr, and a chart of an
 /// earlier run at `path` is removed, so that a folder never mixes new tables with old charts.
+#[cfg(not(target_arch = "wasm32"))]
 pub fn line_chart(path: &Path, chart: &Chart) -> Result<(), ReportError> {
     register_font();
     let tmp = path.with_extension("tmp.png");
