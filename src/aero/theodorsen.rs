@@ -51,3 +51,30 @@ mod tests {
         }
     }
 }
+
+/// Selberg's estimate of the flutter speed of a flat-plate section (m/s; Selberg 1961, in the
+/// form quoted beside the thesis's §2.4 flat-plate checks):
+/// U_F = 3.72 B f_θ √(m r (1 − (f_η/f_θ)²) / (ρ B³)), r = √(J/m),
+/// with width `b_m`, mass `mass_kg_m` (kg/m), inertia `inertia_kg_m2_m` (kg m²/m), still-air
+/// heave and torsion frequencies (Hz) and air density (kg/m³). Within a few per cent of the
+/// two-mode Theodorsen solution for f_θ/f_η between 1.5 and 3.2; `None` when f_θ ≤ f_η (the
+/// formula has no real value) or an input is not positive.
+pub fn selberg_flutter_speed(
+    b_m: f64,
+    mass_kg_m: f64,
+    inertia_kg_m2_m: f64,
+    heave_hz: f64,
+    torsion_hz: f64,
+    air_density: f64,
+) -> Option<f64> {
+    let all_positive = [b_m, mass_kg_m, inertia_kg_m2_m, heave_hz, torsion_hz, air_density]
+        .iter()
+        .all(|v| v.is_finite() && *v > 0.0);
+    if !all_positive || torsion_hz <= heave_hz {
+        return None;
+    }
+    let r = (inertia_kg_m2_m / mass_kg_m).sqrt();
+    let radicand =
+        mass_kg_m * r * (1.0 - (heave_hz / torsion_hz).powi(2)) / (air_density * b_m.powi(3));
+    Some(3.72 * b_m * torsion_hz * radicand.sqrt())
+}

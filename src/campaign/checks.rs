@@ -56,9 +56,8 @@ pub fn flat_plate(root: &Path) -> Result<Campaign, CampaignError> {
     let f = &c.model.modes.frequencies_hz;
     let (fe, ft) = (f[0].min(f[1]), f[0].max(f[1]));
     let rho = c.site.air_density;
-    // Selberg (SPEC-NOTES §3): U_F = 3.72 B f_θ √(m r (1 − (f_η/f_θ)²)/(ρB³)), r = √(J/m).
-    let r = (j / mass).sqrt();
-    let selberg = 3.72 * b * ft * (mass * r * (1.0 - (fe / ft).powi(2)) / (rho * b.powi(3))).sqrt();
+    let selberg = crate::aero::theodorsen::selberg_flutter_speed(b, mass, j, fe, ft, rho)
+        .unwrap_or(f64::NAN);
     let ((pk, _), (sp, _)) = onsets(&c)?;
     Ok(Campaign {
         name: "flat-plate",

@@ -68,6 +68,12 @@ pub fn read_numeric(path: &Path) -> Result<NumericCsv, CaseError> {
             format!("cannot be read ({e}); expected a CSV file"),
         )
     })?;
+    parse_numeric(&text, path)
+}
+
+/// Parses CSV text whose cells are all numbers (as [`read_numeric`]; `path` labels the
+/// messages): the browser build and other callers without files use it.
+pub fn parse_numeric(text: &str, path: &Path) -> Result<NumericCsv, CaseError> {
     let mut rdr = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .comment(Some(b'#'))

@@ -2,6 +2,7 @@
 //! physics is in the library.
 
 mod check;
+mod demo;
 mod flutter;
 mod identify;
 mod progress;
@@ -73,6 +74,7 @@ enum Command {
     Rig(rig::RigArgs),
     Identify(identify::IdentifyArgs),
     Validate(validate::ValidateArgs),
+    Demo(demo::DemoArgs),
 }
 
 /// Runs the command line; returns the process exit code (0 ok, 1 a failed check, 2 bad input).
@@ -99,6 +101,7 @@ pub fn run() -> i32 {
         Command::Flutter(a) => flutter::run(a),
         Command::Run(a) => run::run(a),
         Command::Viv(a) => viv::run(a),
+        Command::Demo(a) => demo::run(a),
         Command::Rig(a) => rig::run(a),
         Command::Identify(a) => identify::run(a),
         Command::Verify(a) => match verify::run(a) {

@@ -15,25 +15,47 @@ use num_complex::Complex64;
 use rustfft::FftPlanner;
 use std::f64::consts::PI;
 
-/// Filters a record by the admittance `theta(K)` at K = Bω/U (real output; θ(−ω) = conj θ(ω)).
-fn filter(x: &[f64], dt: f64, b: f64, u: f64, theta: &dyn Fn(f64) -> Complex64) -> Vec<f64> {
+/// The admittance set at K = Bω/U on the non-negative bins k = 0..=m/2 of an FFT of length
+/// `m` and step `dt` (the negative bins are the conjugates: θ(−ω) = conj θ(ω)). Evaluated once
+/// per member and mean speed, not per point: Sears' and Horlock's functions cost Bessel
+/// functions per bin.
+fn admittance_bins(
+    adm: &crate::aero::AdmittanceSet,
+    m: usize,
+    dt: f64,
+    b: f64,
+    u: f64,
+) -> Vec<[[Complex64; 2]; 3]> {
+    (0..=m / 2)
+        .map(|k| {
+            let omega = 2.0 * PI * k as f64 / (m as f64 * dt);
+            adm.at(b * omega / u)
+        })
+        .collect()
+}
+
+/// Filters a record by the admittance `bins[k][i][j]` of [`admittance_bins`] (real output),
+/// zero-padded to the FFT length `2 n`.
+fn filter(
+    x: &[f64],
+    planner: &mut FftPlanner<f64>,
+    bins: &[[[Complex64; 2]; 3]],
+    i: usize,
+    j: usize,
+) -> Vec<f64> {
     let n = x.len();
     let m = 2 * n;
-    let mut planner = FftPlanner::<f64>::new();
     let fwd = planner.plan_fft_forward(m);
     let inv = planner.plan_fft_inverse(m);
     let mut buf: Vec<Complex64> = x.iter().map(|v| Complex64::new(*v, 0.0)).collect();
     buf.resize(m, Complex64::new(0.0, 0.0));
     fwd.process(&mut buf);
     for (k, v) in buf.iter_mut().enumerate() {
-        let kk = if k <= m / 2 {
-            k as f64
+        *v *= if k <= m / 2 {
+            bins[k][i][j]
         } else {
-            k as f64 - m as f64
+            bins[m - k][i][j].conj()
         };
-        let omega = 2.0 * PI * kk / (m as f64 * dt);
-        let t = theta(b * omega.abs() / u);
-        *v *= if kk >= 0.0 { t } else { t.conj() };
     }
     inv.process(&mut buf);
     buf[..n].iter().map(|v| v.re / m as f64).collect()
@@ -47,6 +69,9 @@ pub fn modal_loads(model: &Model, site: &Site, field: &Field) -> Vec<Vec<f64>> {
     let m = model.modes.len();
     let steps = field.u.first().map_or(0, |r| r.len());
     let mut q = vec![vec![0.0; steps]; m];
+    let mut planner = FftPlanner::<f64>::new();
+    let mut cache: std::collections::HashMap<(usize, u64), Vec<[[Complex64; 2]; 3]>> =
+        std::collections::HashMap::new();
     for (k, p) in field.points.iter().enumerate() {
         // Every member the node belongs to loads it with its own section (usually one); a
         // sub-point of one member's loaded length (app. A in time) loads that member's share.
@@ -63,8 +88,9 @@ pub fn modal_loads(model: &Model, site: &Site, field: &Field) -> Vec<Vec<f64>> {
             let g = mem.aero.coefficients.global();
             let deck = mem.kind == MemberKind::Deck;
             let s = 0.5 * site.air_density * ubar * b * l;
-            let adm = &mem.aero.admittance;
-            let pick = |i: usize, j: usize| move |kk: f64| adm.at(kk)[i][j];
+            let bins = cache.entry((mi, ubar.to_bits())).or_insert_with(|| {
+                admittance_bins(&mem.aero.admittance, 2 * steps, field.dt_s, b, ubar)
+            });
             let dof_coef = [
                 (2.0 * g.ch, g.dch, 1.0, true),
                 (2.0 * g.cv, g.dcv, 1.0, deck),
@@ -75,8 +101,8 @@ pub fn modal_loads(model: &Model, site: &Site, field: &Field) -> Vec<Vec<f64>> {
                 if !on {
                     continue;
                 }
-                let fu = filter(&field.u[k], field.dt_s, b, ubar, &pick(d, 0));
-                let fw = filter(&field.w[k], field.dt_s, b, ubar, &pick(d, 1));
+                let fu = filter(&field.u[k], &mut planner, bins, d, 0);
+                let fw = filter(&field.w[k], &mut planner, bins, d, 1);
                 let mean_load = s * ubar * mean[d];
                 for (i, qi) in q.iter_mut().enumerate() {
                     let phi = model.modes.shapes[(3 * p.node + d, i)];
