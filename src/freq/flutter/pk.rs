@@ -208,6 +208,9 @@ const NEWTON_ITERATIONS: usize = 60;
 
 /// Scratch of the Newton solves of one branch (no allocation per iteration).
 struct Scratch {
+    /// Set when an iterate left the oscillatory half-plane (Im λ ≤ 0): the branch is becoming
+    /// non-oscillatory, which no smaller speed step cures.
+    non_oscillatory: bool,
     c: DMatrix<f64>,
     k: DMatrix<f64>,
     t: DMatrix<Complex64>,
@@ -219,6 +222,7 @@ struct Scratch {
 impl Scratch {
     fn new(m: usize) -> Self {
         Scratch {
+            non_oscillatory: false,
             c: DMatrix::zeros(m, m),
             k: DMatrix::zeros(m, m),
             t: DMatrix::zeros(m, m),
@@ -256,6 +260,7 @@ fn newton_root(
     for it in 1..=NEWTON_ITERATIONS {
         let omega = lam.im;
         if !(omega > 1e-9) {
+            s.non_oscillatory = true;
             return None;
         }
         aero.matrices(omega, &mut s.c, &mut s.k);
@@ -320,28 +325,40 @@ const MIN_STEP_SHARE: f64 = 1.0 / 64.0;
 
 /// Every branch continued by [`newton_root`] to the aeroelastic state `aero`, or `None` when a
 /// branch fails or a step check fails (see the constants above; two branches on one root fail
-/// too). Ended branches stay ended.
-fn continue_all(model: &Model, aero: &Aeroelastic, from: &[Branch]) -> Option<Vec<Branch>> {
+/// too). Ended branches stay ended. The error says whether a branch's Newton iterate became
+/// non-oscillatory (a smaller step would not help; the robust path decides).
+fn continue_all(
+    model: &Model,
+    aero: &Aeroelastic,
+    from: &[Branch],
+) -> Result<Vec<Branch>, StepFailure> {
     let m = model.modes.len();
-    let one = |s: &mut Scratch, b: &Branch| -> Option<Branch> {
+    let one = |s: &mut Scratch, b: &Branch| -> Result<Branch, bool> {
         if !b.lambda.is_finite() {
-            return Some(b.clone());
+            return Ok(b.clone());
         }
-        newton_root(model, aero, b, s).map(|x| x.0)
+        s.non_oscillatory = false;
+        newton_root(model, aero, b, s)
+            .map(|x| x.0)
+            .ok_or(s.non_oscillatory)
     };
     #[cfg(feature = "parallel")]
-    let next: Vec<Option<Branch>> = {
+    let next: Vec<Result<Branch, bool>> = {
         use rayon::prelude::*;
         from.par_iter()
             .map_init(|| Scratch::new(m), |s, b| one(s, b))
             .collect()
     };
     #[cfg(not(feature = "parallel"))]
-    let next: Vec<Option<Branch>> = {
+    let next: Vec<Result<Branch, bool>> = {
         let mut s = Scratch::new(m);
         from.iter().map(|b| one(&mut s, b)).collect()
     };
-    let next: Vec<Branch> = next.into_iter().collect::<Option<_>>()?;
+    if next.iter().any(|r| r.is_err()) {
+        let non_oscillatory = next.iter().any(|r| matches!(r, Err(true)));
+        return Err(StepFailure { non_oscillatory });
+    }
+    let next: Vec<Branch> = next.into_iter().map(|r| r.expect("checked")).collect();
     for (i, (a, b)) in from.iter().zip(&next).enumerate() {
         if !a.lambda.is_finite() {
             continue;
@@ -362,10 +379,18 @@ fn continue_all(model: &Model, aero: &Aeroelastic, from: &[Branch]) -> Option<Ve
             || change > STEP_RELATIVE * a.lambda.norm()
             || shared
         {
-            return None;
+            return Err(StepFailure {
+                non_oscillatory: false,
+            });
         }
     }
-    Some(next)
+    Ok(next)
+}
+
+/// Why a Newton continuation step failed.
+#[derive(Clone, Copy, Debug)]
+struct StepFailure {
+    non_oscillatory: bool,
 }
 
 /// Tracks all branches from `from` to the aeroelastic state `aero` by the robust path (one
@@ -486,7 +511,7 @@ fn sweep_with(
     let mut aero = Aeroelastic::new(model, site, start);
     state = match tracking {
         Tracking::Newton => {
-            continue_all(model, &aero, &state).unwrap_or_else(|| track_full(model, &aero, &state))
+            continue_all(model, &aero, &state).unwrap_or_else(|_| track_full(model, &aero, &state))
         }
         Tracking::Full => track_full(model, &aero, &state),
     };
@@ -518,17 +543,29 @@ fn sweep_with(
                     };
                     let trial = aero.at_speed(site, uk);
                     match continue_all(model, &trial, &state) {
-                        Some(next) => {
+                        Ok(next) => {
                             aero = trial;
                             h = (1.5 * hk).min(max_step);
                             (uk, next)
                         }
-                        None if hk > min_step && hk > floor => {
+                        // A branch turning non-oscillatory is no tracking ambiguity: halving
+                        // the step would only repeat the failure.
+                        Err(f) if !f.non_oscillatory && hk > min_step && hk > floor => {
                             h = 0.5 * hk;
                             continue;
                         }
-                        None => {
-                            aero = trial;
+                        // Where continuation fails even at the smallest step, the robust path
+                        // takes over with the steps of the full-solve oracle (`max_step`), and
+                        // continuation is tried again from there: creeping on at the smallest
+                        // step with full solves cost hundreds of solves per speed interval.
+                        Err(_) => {
+                            let uk = if u - u_prev <= 1.25 * max_step.max(floor) {
+                                u
+                            } else {
+                                u_prev + max_step.max(floor)
+                            };
+                            aero = aero.at_speed(site, uk);
+                            h = max_step;
                             (uk, track_full(model, &aero, &state))
                         }
                     }
