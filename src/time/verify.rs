@@ -6,6 +6,7 @@
 //! section data of `viv::section`); the frequency-domain values come from `freq/` and
 //! `viv::bridge` for the comparison.
 
+use num_complex::Complex64;
 use super::buffeting::simulate;
 use super::integrator::Discrete;
 use super::statespace::{state_matrix, Fits};
@@ -357,14 +358,23 @@ pub fn finite_record_rms(n_hz: &[f64], w_hz: &[f64], s: &[f64], t_s: f64) -> Fin
     let f_top = pts.iter().map(|p| p.0).fold(0.0, f64::max);
     let nt = ((8.0 * t_s * f_top).ceil() as usize).clamp(1024, 400_000);
     let h = t_s / nt as f64;
-    let r: Vec<f64> = (0..=nt)
-        .map(|k| {
-            let tau = k as f64 * h;
-            pts.iter()
-                .map(|(n, e)| e * (2.0 * PI * n * tau).cos())
-                .sum()
-        })
-        .collect();
+    // R(kh) = Σ e_j cos(2π n_j k h): each frequency's phasor turned by its step, re-anchored
+    // on exact values every 512 steps (round-off stays near 1e-13 of σ², at a tenth of the
+    // cost of a cosine per term).
+    let mut r = vec![0.0; nt + 1];
+    const ANCHOR: usize = 512;
+    for (n, e) in &pts {
+        let w = 2.0 * PI * n * h;
+        let step = Complex64::new(w.cos(), w.sin());
+        for (b, chunk) in r.chunks_mut(ANCHOR).enumerate() {
+            let k0 = (b * ANCHOR) as f64;
+            let mut z = Complex64::new((w * k0).cos(), (w * k0).sin());
+            for rk in chunk.iter_mut() {
+                *rk += e * z.re;
+                z *= step;
+            }
+        }
+    }
     // C(t) by the trapezoidal rule.
     let mut c = vec![0.0; nt + 1];
     for k in 1..=nt {
@@ -918,6 +928,43 @@ pub fn verify(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The finite-record statistics with R(τ) by the phasor recurrence against the same
+    /// formulas with a cosine per term (the slow path), on a resonant spectrum of 400 lines.
+    #[test]
+    fn finite_record_recurrence_matches_direct_cosines() {
+        let n: Vec<f64> = (1..=400).map(|k| 0.005 * k as f64).collect();
+        let w = vec![0.005; n.len()];
+        let s: Vec<f64> = n
+            .iter()
+            .map(|f| 1.0 / ((1.0 - (f / 0.3f64).powi(2)).powi(2) + (0.02 * f / 0.3f64).powi(2)))
+            .collect();
+        let t_s = 900.0;
+        let fast = finite_record_rms(&n, &w, &s, t_s);
+        // Slow path: R(τ) by direct cosines, then the same quadratures (written out again).
+        let var: f64 = s.iter().zip(&w).map(|(a, b)| a * b).sum();
+        let pts: Vec<(f64, f64)> = n.iter().zip(s.iter().zip(&w)).map(|(f, (a, b))| (*f, a * b)).collect();
+        let f_top = 2.0;
+        let nt = ((8.0 * t_s * f_top).ceil() as usize).clamp(1024, 400_000);
+        let h = t_s / nt as f64;
+        let r: Vec<f64> = (0..=nt)
+            .map(|k| pts.iter().map(|(f, e)| e * (2.0 * PI * f * k as f64 * h).cos()).sum())
+            .collect();
+        let mut c = vec![0.0; nt + 1];
+        for k in 1..=nt {
+            c[k] = c[k - 1] + 0.5 * h * (r[k - 1] + r[k]);
+        }
+        let trap = |f: &dyn Fn(usize) -> f64| {
+            (0..=nt).map(|k| f(k) * if k == 0 || k == nt { 0.5 } else { 1.0 }).sum::<f64>() * h
+        };
+        let g = |k: usize| (c[k] + c[nt - k]) / t_s;
+        let var_mean = (trap(&|k| g(k)) / t_s).clamp(0.0, var);
+        let a = 4.0 / t_s * trap(&|k| (1.0 - k as f64 * h / t_s) * r[k] * r[k]);
+        let cov = 4.0 / t_s * trap(&|k| g(k) * g(k));
+        let slow = rms_of_gamma(var - var_mean, (a + 2.0 * var_mean * var_mean - cov).max(0.0));
+        assert!((fast.mean - slow.mean).abs() <= 1e-10 * slow.mean, "{fast:?} vs {slow:?}");
+        assert!((fast.sd - slow.sd).abs() <= 1e-8 * slow.sd, "{fast:?} vs {slow:?}");
+    }
 
     #[test]
     fn sidak_quantiles() {
