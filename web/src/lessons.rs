@@ -59,7 +59,6 @@ pub fn buffeting(p: &SpanParams) -> Result<Value, String> {
         ..Default::default()
     };
     let s = sweep::run(&case, &opt, |_, _, _| ());
-    let su = sweep::run(&unity, &opt, |_, _, _| ());
     let r = &s.speeds[0];
     if !r.stable {
         return Ok(json!({
@@ -68,7 +67,24 @@ pub fn buffeting(p: &SpanParams) -> Result<Value, String> {
             "files": files.to_json(),
         }));
     }
-    let ru = &su.speeds[0];
+    // The same deck with unity admittance: the in-wind modes do not depend on the admittance,
+    // so only its buffeting integral is evaluated again.
+    let inwind: Vec<(f64, f64)> = r
+        .inwind_frequency_hz
+        .iter()
+        .zip(&r.inwind_damping)
+        .map(|(f, z)| (*f, *z))
+        .collect();
+    let twist = sweep::static_twist(&unity, p.speed_m_s);
+    let (grid_u, bu) = sweep::buffeting_at(&unity, p.speed_m_s, &twist, &inwind, &opt);
+    let node = unity.analysis.output_nodes[0];
+    let shapes = &unity.model.modes.shapes;
+    let rms_unity: Vec<f64> = (0..3)
+        .map(|d| {
+            let phi = shapes.row(3 * node + d);
+            (&phi * &bu.cov[0] * phi.transpose())[(0, 0)].max(0.0).sqrt()
+        })
+        .collect();
     let turb = case.site.point(60.0, p.speed_m_s);
     let grid = &r.grid_hz;
     let s_u: Vec<f64> = grid.iter().map(|n| turb.s_uu(*n)).collect();
@@ -85,12 +101,12 @@ pub fn buffeting(p: &SpanParams) -> Result<Value, String> {
         "speed_m_s": p.speed_m_s,
         "grid_hz": grid,
         "spectra": r.spectra,
-        "grid_unity_hz": ru.grid_hz,
-        "spectra_unity": ru.spectra,
+        "grid_unity_hz": grid_u.n_hz,
+        "spectra_unity": bu.spectra,
         "s_u": s_u,
         "s_w": s_w,
         "rms": [mech.xi.buffeting.rms[0], mech.eta.buffeting.rms[0], mech.theta.buffeting.rms[0]],
-        "rms_unity": [ru.mechanisms[0].xi.buffeting.rms[0], ru.mechanisms[0].eta.buffeting.rms[0], ru.mechanisms[0].theta.buffeting.rms[0]],
+        "rms_unity": rms_unity,
         "mechanisms": {"xi": dof(&mech.xi), "eta": dof(&mech.eta), "theta": dof(&mech.theta)},
         "static": [st.xi, st.eta, st.theta],
         "inwind_frequency_hz": r.inwind_frequency_hz,

@@ -76,7 +76,7 @@ function writeCase(files) {
   for (const [n, t] of Object.entries(files)) fs.writeFileSync(path.join(dir, n), t);
   return dir;
 }
-const cli = (...args) => execFileSync(bin, args, { encoding: "utf8", maxBuffer: 1 << 28 });
+const cli = (...args) => execFileSync(bin, args, { encoding: "utf8", maxBuffer: 1 << 28, stdio: ["ignore", "pipe", "pipe"] });
 
 async function shoot(name) {
   await page.screenshot({ path: path.join(out, `${name}.png`), fullPage: true });

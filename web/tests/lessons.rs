@@ -95,7 +95,16 @@ fn buffeting_spectra_integrate_to_the_rms_and_admittance_lowers_them() {
     }
     // Unity admittance and the lesson with unity chosen are the same run.
     let u = lessons::buffeting(&SpanParams { admittance: AdmittanceChoice::Unity, ..Default::default() }).unwrap();
-    assert_eq!(u["rms"], v["rms_unity"]);
+    let a: Vec<f64> = serde_json::from_value(u["rms"].clone()).unwrap();
+    let b: Vec<f64> = serde_json::from_value(v["rms_unity"].clone()).unwrap();
+    for d in 0..3 {
+        assert!((a[d] - b[d]).abs() <= 1e-9 * a[d], "dof {d}: {} vs {}", a[d], b[d]);
+    }
+    // The unity spectra integrate to the unity RMS too.
+    let gu: Vec<f64> = serde_json::from_value(v["grid_unity_hz"].clone()).unwrap();
+    let su: Vec<Vec<f64>> = serde_json::from_value(v["spectra_unity"].clone()).unwrap();
+    let var: f64 = gu.windows(2).zip(su[1].windows(2)).map(|(x, y)| 0.5 * (y[0] + y[1]) * (x[1] - x[0])).sum();
+    assert!((var.sqrt() - b[1]).abs() <= 0.01 * b[1]);
 }
 
 #[test]
