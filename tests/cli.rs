@@ -800,3 +800,25 @@ fn runs_with_nothing_to_plot_succeed_and_skip_the_charts() {
         String::from_utf8_lossy(&o.stderr)
     );
 }
+
+/// `spanwind demo` without a built page, or on a privileged port, is bad input (exit 2) with
+/// the flag named and what is expected; it never starts a server then.
+#[test]
+fn demo_refuses_a_missing_page_and_a_privileged_port() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_spanwind"))
+        .args(["demo", "--dir"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--dir") && err.contains("web/build.sh"), "{err}");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_spanwind"))
+        .args(["demo", "--port", "80"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--port") && err.contains("1024"), "{err}");
+}

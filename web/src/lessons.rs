@@ -185,7 +185,7 @@ pub fn record(p: &RecordParams) -> Result<Value, String> {
     };
     let w = weights(&r.grid_hz);
     let checkpoints: Vec<f64> = (0..=12)
-        .map(|k| 60.0 * (p.record_s / 60.0).powf(k as f64 / 12.0))
+        .map(|k| 20.0 * (p.record_s / 20.0).powf(k as f64 / 12.0))
         .collect();
     let mut out = serde_json::Map::new();
     for (d, name) in [(1usize, "eta"), (2, "theta")] {
@@ -249,7 +249,7 @@ pub fn vortex(p: &VortexParams) -> Result<Value, String> {
     let mut s = spanwind::viv::section_model::SectionModel::karkinen();
     s.iu = p.iu;
     s.damping = p.damping;
-    let speeds: Vec<f64> = (0..=240).map(|k| 2.0 + 0.05 * k as f64).collect();
+    let speeds: Vec<f64> = (0..=120).map(|k| 2.0 + 0.1 * k as f64).collect();
     let pts: Vec<_> = speeds.iter().map(|u| s.at(*u)).collect();
     Ok(json!({"points": pts, "height_m": s.section.height_m, "frequency_hz": s.frequency_hz}))
 }

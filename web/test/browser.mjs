@@ -146,16 +146,21 @@ async function shoot(name) {
   const r = await page.evaluate(() => window.spanwind.results.vortex);
   const dir = fs.mkdtempSync(path.join(os.tmpdir(), "spanwind-viv-"));
   const toml = fs.readFileSync(path.join(root, "data/karkinen-section/section.toml"), "utf8")
-    .replace(/^iu = .*$/m, "iu = 0.02").replace(/^speeds_m_s = .*$/m, 'speeds_m_s = "2.0:14.0:0.05"');
+    .replace(/^iu = .*$/m, "iu = 0.02").replace(/^speeds_m_s = .*$/m, 'speeds_m_s = "2.0:14.0:0.1"');
   fs.writeFileSync(path.join(dir, "section.toml"), toml);
   const j = JSON.parse(cli("viv", "--json", path.join(dir, "section.toml")));
   const pts = j.points || j;
-  let worst = 0;
+  let worst = 0, matched = 0;
   for (const p of r.points) {
     const q = pts.find((x) => Math.abs(x.speed_m_s - p.speed_m_s) < 1e-9);
-    if (q) worst = Math.max(worst, Math.abs(q.heave.vortex - p.heave.vortex) / Math.max(q.heave.vortex, 1e-12));
+    if (!q) continue;
+    matched++;
+    for (const d of ["heave", "torsion"]) {
+      worst = Math.max(worst, Math.abs(q[d].vortex - p[d].vortex) / Math.max(q[d].vortex, 1e-12));
+    }
   }
-  check(worst < 1e-9, `vortex: page curve = spanwind viv at I_u 0.02 (worst relative difference ${worst})`);
+  check(matched === r.points.length && matched > 100, `vortex: every page speed (${matched}) found in spanwind viv's table`);
+  check(worst < 1e-9, `vortex: page curves = spanwind viv at I_u 0.02 (worst relative difference ${worst})`);
   await shoot("vortex");
 }
 

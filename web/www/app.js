@@ -23,6 +23,15 @@ function showOutputs(form) {
   }
 }
 
+// Tick labels: plain for moderate magnitudes, scientific otherwise (log axes reach 1e-8).
+const ticks = (u, vals) => vals.map((v) => {
+  if (v === null || v === undefined) return "";
+  const a = Math.abs(v);
+  if (a === 0) return "0";
+  if (a >= 1e-3 && a < 1e4) return String(Number(v.toPrecision(3)));
+  return v.toExponential(0);
+});
+
 // One chart per container; redrawn in place on every slider move.
 const charts = {};
 function chart(id, { title, xLabel, yLabel, xLog = false, yLog = false, series, data, marks = [] }) {
@@ -33,7 +42,7 @@ function chart(id, { title, xLabel, yLabel, xLog = false, yLog = false, series, 
     width,
     height: 280,
     scales: { x: { time: false, distr: xLog ? 3 : 1 }, y: { distr: yLog ? 3 : 1 } },
-    axes: [{ label: xLabel }, { label: yLabel, size: 70 }],
+    axes: [{ label: xLabel, values: ticks }, { label: yLabel, size: 70, values: ticks }],
     series: [{ label: xLabel }, ...series],
     legend: { live: false },
     plugins: [marksPlugin(marks)],
@@ -181,7 +190,7 @@ const lessons = {
     const b = r.eta.band;
     chart("record-rms-chart", {
       title: "Running RMS of η and its 95 % band", xLabel: "record length T (s)", yLabel: "σ η (m)",
-      series: [line("running RMS", 0), line("frequency domain σ", 2), line("95 % band", 3, [4, 4]), line("", 3, [4, 4])],
+      series: [line("running RMS", 0), line("frequency domain σ", 2), line("95 % band, lower", 3, [4, 4]), line("95 % band, upper", 3, [4, 4])],
       data: [tr, r.eta.running_rms.map((x) => x[1]), tr.map(() => r.eta.sigma_fd), interp(b, 1), interp(b, 3)],
     });
     animate(r, p.magnify);
@@ -194,7 +203,12 @@ const lessons = {
     const heave = r.points.map((x) => x.heave.vortex);
     const torsion = r.points.map((x) => x.torsion.vortex);
     // Second stable solution where the fixed point has two (Eq. 86-91).
-    const second = (d) => r.points.map((x) => (x[d].solutions.length > 1 ? x[d].solutions[x[d].solutions.length - 1] : null));
+    // The other stable solution where the fixed point has two (the line is the reported one).
+    const second = (d) => r.points.map((x) => {
+      const s = x[d].solutions;
+      if (s.length < 2) return null;
+      return s.reduce((a, b) => (Math.abs(b - x[d].vortex) > Math.abs(a - x[d].vortex) ? b : a));
+    });
     let best = 0, at = null, two = 0;
     r.points.forEach((x, i) => {
       if (heave[i] > best) { best = heave[i]; at = u[i]; }
@@ -217,7 +231,7 @@ const lessons = {
 
   identify(p) {
     const r = JSON.parse(sw.identify(JSON.stringify({
-      speed_m_s: p.speed_m_s, snr_db: p.snr_db, seed: p.seed, record_s: 5, simulator: p.simulator,
+      speed_m_s: p.speed_m_s, snr_db: p.snr_db, seed: p.seed, record_s: 3, simulator: p.simulator,
     })));
     window.spanwind.results.identify = r;
     $("identify-freq").textContent = `${fmt(r.frequency_hz[0])}, ${fmt(r.frequency_hz[1])}`;
@@ -241,41 +255,42 @@ const lessons = {
   },
 };
 
-// The box girder's outline (B = 31 m, depth 3 m), moved by η and turned by θ, looped over the record.
+// The box girder's outline (B = 31 m, depth 3 m, y up), moved by η and turned by θ (nose up),
+// looped over the record; the dashed outline is the rest position.
 let anim = null;
 function animate(r, magnify) {
   if (anim) cancelAnimationFrame(anim);
   const cv = $("record-canvas");
   const ctx = cv.getContext("2d");
-  const B = r.width_m, D = 3;
-  const shape = [[-B / 2, 0], [-B / 2 + 4, -D], [B / 2 - 4, -D], [B / 2, 0]];
+  const B = r.width_m, D = 3, c = 3;
+  const shape = [[-B / 2, D / 2], [B / 2, D / 2], [B / 2 - c, -D / 2], [-B / 2 + c, -D / 2]];
   const n = r.eta.trace.length;
-  const t0 = performance.now();
-  const frame = () => {
-    const k = Math.floor(((performance.now() - t0) / 1000) * 20) % n; // 20 samples (10 s of record) per second
-    const eta = r.eta.trace[k] * magnify, th = r.theta.trace[k] * magnify;
-    const s = (cv.width * 0.8) / B;
-    ctx.clearRect(0, 0, cv.width, cv.height);
-    ctx.save();
-    ctx.translate(cv.width / 2, cv.height / 2);
-    ctx.strokeStyle = "#aaa";
-    ctx.setLineDash([4, 4]);
-    ctx.strokeRect((-B / 2) * s, -D * s / 2, B * s, D * s); // the rest position's box
-    ctx.setLineDash([]);
-    ctx.fillStyle = "#1f77b4";
+  const s = (cv.width * 0.8) / B;
+  const path = (eta, th) => {
     ctx.beginPath();
     shape.forEach(([x, y], i) => {
-      const xr = x * Math.cos(th) - (y + D / 2) * Math.sin(th);
-      const yr = x * Math.sin(th) + (y + D / 2) * Math.cos(th) - eta;
-      const px = xr * s, py = (yr - D / 2) * s + D * s / 2;
+      const xr = x * Math.cos(th) - y * Math.sin(th);
+      const yr = x * Math.sin(th) + y * Math.cos(th) + eta;
+      const px = cv.width / 2 + xr * s, py = cv.height / 2 - yr * s;
       i ? ctx.lineTo(px, py) : ctx.moveTo(px, py);
     });
     ctx.closePath();
+  };
+  const t0 = performance.now();
+  const frame = () => {
+    const k = Math.floor(((performance.now() - t0) / 1000) * 20) % n; // 10 s of record per second
+    ctx.clearRect(0, 0, cv.width, cv.height);
+    ctx.strokeStyle = "#888";
+    ctx.setLineDash([4, 4]);
+    path(0, 0);
+    ctx.stroke();
+    ctx.setLineDash([]);
+    ctx.fillStyle = "rgba(31, 119, 180, 0.85)";
+    path(r.eta.trace[k] * magnify, r.theta.trace[k] * magnify);
     ctx.fill();
-    ctx.restore();
     ctx.fillStyle = "#000";
     ctx.font = "14px sans-serif";
-    ctx.fillText(`t = ${(k * r.eta.trace_dt_s).toFixed(0)} s   η = ${r.eta.trace[k].toFixed(3)} m   θ = ${(r.theta.trace[k] * 180 / Math.PI).toFixed(3)}°   (drawn × ${magnify})`, 10, 20);
+    ctx.fillText(`t = ${(k * r.eta.trace_dt_s).toFixed(0)} s   η = ${r.eta.trace[k].toFixed(3)} m   θ = ${(r.theta.trace[k] * 180 / Math.PI).toFixed(3)}°   (drawn × ${magnify}; wind from the right)`, 10, 20);
     anim = requestAnimationFrame(frame);
   };
   frame();
