@@ -85,6 +85,32 @@ pub fn buffeting(p: &SpanParams) -> Result<Value, String> {
             (&phi * &bu.cov[0] * phi.transpose())[(0, 0)].max(0.0).sqrt()
         })
         .collect();
+    // The modal load spectra S_Q,ii (Eq. 56, app. A) of the vertical and torsional modes, with
+    // the chosen admittance and with unity: what the admittance and the coherence remove.
+    let load_spectra = |c: &spanwind::case::Case| -> Vec<Vec<f64>> {
+        let tw = sweep::static_twist(c, p.speed_m_s);
+        let ls = spanwind::freq::loads::LoadState::with_lumping(
+            &c.model,
+            &c.site,
+            p.speed_m_s,
+            &tw,
+            spanwind::freq::loads::CoherencePath::Fast,
+            c.analysis.load_lumping,
+        );
+        let mut ws = ls.workspace();
+        let m = c.model.modes.len();
+        let mut out = nalgebra::DMatrix::zeros(m, m);
+        let mut rows = vec![Vec::with_capacity(r.grid_hz.len()); m];
+        for n in &r.grid_hz {
+            ls.modal_spectrum(*n, &mut ws, &mut out);
+            for (i, row) in rows.iter_mut().enumerate() {
+                row.push(out[(i, i)].re);
+            }
+        }
+        rows
+    };
+    let sq = load_spectra(&case);
+    let sq_unity = load_spectra(&unity);
     let turb = case.site.point(60.0, p.speed_m_s);
     let grid = &r.grid_hz;
     let s_u: Vec<f64> = grid.iter().map(|n| turb.s_uu(*n)).collect();
@@ -103,6 +129,8 @@ pub fn buffeting(p: &SpanParams) -> Result<Value, String> {
         "spectra": r.spectra,
         "grid_unity_hz": grid_u.n_hz,
         "spectra_unity": bu.spectra,
+        "load_spectra": sq,
+        "load_spectra_unity": sq_unity,
         "s_u": s_u,
         "s_w": s_w,
         "rms": [mech.xi.buffeting.rms[0], mech.eta.buffeting.rms[0], mech.theta.buffeting.rms[0]],

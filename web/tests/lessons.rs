@@ -93,6 +93,14 @@ fn buffeting_spectra_integrate_to_the_rms_and_admittance_lowers_them() {
             assert!(rms[d] < rms_unity[d], "dof {d}: {} vs unity {}", rms[d], rms_unity[d]);
         }
     }
+    // |χ|² ≤ 1 at every frequency: the modal loads of the vertical and torsional modes lie
+    // below their unity-admittance values everywhere.
+    let sq: Vec<Vec<f64>> = serde_json::from_value(v["load_spectra"].clone()).unwrap();
+    let sq1: Vec<Vec<f64>> = serde_json::from_value(v["load_spectra_unity"].clone()).unwrap();
+    for i in 1..3 {
+        assert!(sq[i].iter().zip(&sq1[i]).all(|(a, b)| *a <= b * (1.0 + 1e-12) && *a >= 0.0), "mode {i}");
+        assert!(sq[i].iter().zip(&sq1[i]).any(|(a, b)| *a < 0.5 * b), "mode {i}: no reduction");
+    }
     // Unity admittance and the lesson with unity chosen are the same run.
     let u = lessons::buffeting(&SpanParams { admittance: AdmittanceChoice::Unity, ..Default::default() }).unwrap();
     let a: Vec<f64> = serde_json::from_value(u["rms"].clone()).unwrap();

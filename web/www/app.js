@@ -153,6 +153,12 @@ const lessons = {
       series: [line("η", 0), line("θ", 1), line("η, unity admittance", 0, [5, 4]), line("θ, unity admittance", 1, [5, 4])],
       data: [g, r.spectra[1].map(pos), r.spectra[2].map(pos), onto(r.spectra_unity[1]).map(pos), onto(r.spectra_unity[2]).map(pos)],
     });
+    chart("buffeting-load-chart", {
+      title: "Modal load spectra (mass-normalised modes)", xLabel: "frequency n (Hz)", yLabel: "S_Q (per Hz)",
+      xLog: true, yLog: true,
+      series: [line("vertical mode", 0), line("torsional mode", 1), line("vertical, unity admittance", 0, [5, 4]), line("torsional, unity admittance", 1, [5, 4])],
+      data: [g, r.load_spectra[1].map(pos), r.load_spectra[2].map(pos), r.load_spectra_unity[1].map(pos), r.load_spectra_unity[2].map(pos)],
+    });
     chart("buffeting-wind-chart", {
       title: "Wind spectra at deck level", xLabel: "frequency n (Hz)", yLabel: "S (m²/s² per Hz)",
       xLog: true, yLog: true,
