@@ -12,7 +12,8 @@ ver="$(awk '/^name = "wasm-bindgen"$/{getline; gsub(/version = |"/, ""); print; 
 tools="$root/target/tools"
 if ! "$tools/bin/wasm-bindgen" --version 2>/dev/null | grep -q " $ver\$"; then
   echo "installing wasm-bindgen-cli $ver from crates.io into $tools" >&2
-  cargo install --quiet wasm-bindgen-cli --version "$ver" --root "$tools"
+  # Without its default TLS features: the command line never downloads anything here.
+  cargo install --quiet wasm-bindgen-cli --version "$ver" --no-default-features --root "$tools"
 fi
 cargo build --quiet --release -p spanwind-web --target wasm32-unknown-unknown
 dist="$here/dist"

@@ -186,6 +186,9 @@ check(await page.getAttribute("#tab-flutter", "aria-selected") === "true", "keyb
 // A phone's width: nothing wider than the viewport.
 await page.setViewportSize({ width: 390, height: 844 });
 await page.click("#tab-flutter");
+await page.waitForTimeout(300); // the charts follow the new width on the next frame
+const chartOverflow = await page.evaluate(() => Math.max(...[...document.querySelectorAll("#flutter .chart")].map((c) => c.scrollWidth - c.clientWidth)));
+check(chartOverflow <= 0, `phone width: the charts fit their column (${chartOverflow} px cut)`);
 const overflow = await page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
 check(overflow <= 0, `phone width: no horizontal scrolling (${overflow} px)`);
 await shoot("flutter-phone");

@@ -37,6 +37,7 @@ const charts = {};
 function chart(id, { title, xLabel, yLabel, xLog = false, yLog = false, series, data, marks = [] }) {
   const el = $(id);
   const width = Math.max(280, Math.min(el.clientWidth || 600, 900));
+  // (280 px is the narrowest: a 320 px phone less the margins)
   const opts = {
     title,
     width,
@@ -321,6 +322,20 @@ function select(tab) {
     recompute(form);
   }
 }
+
+// Charts follow the width of their column (a phone turned, a window resized).
+let resizing = false;
+window.addEventListener("resize", () => {
+  if (resizing) return;
+  resizing = true;
+  requestAnimationFrame(() => {
+    resizing = false;
+    for (const [id, c] of Object.entries(charts)) {
+      const w = Math.max(280, Math.min($(id).clientWidth || 600, 900));
+      c.setSize({ width: w, height: 280 });
+    }
+  });
+});
 
 async function main() {
   await init();
