@@ -813,7 +813,10 @@ fn demo_refuses_a_missing_page_and_a_privileged_port() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("--dir") && err.contains("web/build.sh"), "{err}");
+    assert!(
+        err.contains("--dir") && err.contains("web/build.sh"),
+        "{err}"
+    );
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_spanwind"))
         .args(["demo", "--port", "80"])
         .output()

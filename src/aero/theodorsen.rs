@@ -67,9 +67,16 @@ pub fn selberg_flutter_speed(
     torsion_hz: f64,
     air_density: f64,
 ) -> Option<f64> {
-    let all_positive = [b_m, mass_kg_m, inertia_kg_m2_m, heave_hz, torsion_hz, air_density]
-        .iter()
-        .all(|v| v.is_finite() && *v > 0.0);
+    let all_positive = [
+        b_m,
+        mass_kg_m,
+        inertia_kg_m2_m,
+        heave_hz,
+        torsion_hz,
+        air_density,
+    ]
+    .iter()
+    .all(|v| v.is_finite() && *v > 0.0);
     if !all_positive || torsion_hz <= heave_hz {
         return None;
     }

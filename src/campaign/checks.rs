@@ -56,8 +56,8 @@ pub fn flat_plate(root: &Path) -> Result<Campaign, CampaignError> {
     let f = &c.model.modes.frequencies_hz;
     let (fe, ft) = (f[0].min(f[1]), f[0].max(f[1]));
     let rho = c.site.air_density;
-    let selberg = crate::aero::theodorsen::selberg_flutter_speed(b, mass, j, fe, ft, rho)
-        .unwrap_or(f64::NAN);
+    let selberg =
+        crate::aero::theodorsen::selberg_flutter_speed(b, mass, j, fe, ft, rho).unwrap_or(f64::NAN);
     let ((pk, _), (sp, _)) = onsets(&c)?;
     Ok(Campaign {
         name: "flat-plate",

@@ -44,9 +44,10 @@ pub fn run(a: DemoArgs) -> Result<(), CliError> {
             a.dir.display()
         )));
     }
-    let root = a.dir.canonicalize().map_err(|e| {
-        CliError::Input(format!("--dir: {}: {e}", a.dir.display()))
-    })?;
+    let root = a
+        .dir
+        .canonicalize()
+        .map_err(|e| CliError::Input(format!("--dir: {}: {e}", a.dir.display())))?;
     let server = tiny_http::Server::http(("127.0.0.1", a.port)).map_err(|e| {
         CliError::Input(format!(
             "--port: {}: cannot listen ({e}); expected a free port",

@@ -6,7 +6,6 @@
 //! section data of `viv::section`); the frequency-domain values come from `freq/` and
 //! `viv::bridge` for the comparison.
 
-use num_complex::Complex64;
 use super::buffeting::simulate;
 use super::integrator::Discrete;
 use super::statespace::{state_matrix, Fits};
@@ -23,6 +22,7 @@ use crate::structure::lumping::LoadLumping;
 use crate::viv::bridge::vortex_modes;
 use crate::viv::Branch;
 use nalgebra::{DMatrix, DVector};
+use num_complex::Complex64;
 use serde::Serialize;
 use std::f64::consts::PI;
 
@@ -943,27 +943,47 @@ mod tests {
         let fast = finite_record_rms(&n, &w, &s, t_s);
         // Slow path: R(τ) by direct cosines, then the same quadratures (written out again).
         let var: f64 = s.iter().zip(&w).map(|(a, b)| a * b).sum();
-        let pts: Vec<(f64, f64)> = n.iter().zip(s.iter().zip(&w)).map(|(f, (a, b))| (*f, a * b)).collect();
+        let pts: Vec<(f64, f64)> = n
+            .iter()
+            .zip(s.iter().zip(&w))
+            .map(|(f, (a, b))| (*f, a * b))
+            .collect();
         let f_top = 2.0;
         let nt = ((8.0 * t_s * f_top).ceil() as usize).clamp(1024, 400_000);
         let h = t_s / nt as f64;
         let r: Vec<f64> = (0..=nt)
-            .map(|k| pts.iter().map(|(f, e)| e * (2.0 * PI * f * k as f64 * h).cos()).sum())
+            .map(|k| {
+                pts.iter()
+                    .map(|(f, e)| e * (2.0 * PI * f * k as f64 * h).cos())
+                    .sum()
+            })
             .collect();
         let mut c = vec![0.0; nt + 1];
         for k in 1..=nt {
             c[k] = c[k - 1] + 0.5 * h * (r[k - 1] + r[k]);
         }
         let trap = |f: &dyn Fn(usize) -> f64| {
-            (0..=nt).map(|k| f(k) * if k == 0 || k == nt { 0.5 } else { 1.0 }).sum::<f64>() * h
+            (0..=nt)
+                .map(|k| f(k) * if k == 0 || k == nt { 0.5 } else { 1.0 })
+                .sum::<f64>()
+                * h
         };
         let g = |k: usize| (c[k] + c[nt - k]) / t_s;
         let var_mean = (trap(&|k| g(k)) / t_s).clamp(0.0, var);
         let a = 4.0 / t_s * trap(&|k| (1.0 - k as f64 * h / t_s) * r[k] * r[k]);
         let cov = 4.0 / t_s * trap(&|k| g(k) * g(k));
-        let slow = rms_of_gamma(var - var_mean, (a + 2.0 * var_mean * var_mean - cov).max(0.0));
-        assert!((fast.mean - slow.mean).abs() <= 1e-10 * slow.mean, "{fast:?} vs {slow:?}");
-        assert!((fast.sd - slow.sd).abs() <= 1e-8 * slow.sd, "{fast:?} vs {slow:?}");
+        let slow = rms_of_gamma(
+            var - var_mean,
+            (a + 2.0 * var_mean * var_mean - cov).max(0.0),
+        );
+        assert!(
+            (fast.mean - slow.mean).abs() <= 1e-10 * slow.mean,
+            "{fast:?} vs {slow:?}"
+        );
+        assert!(
+            (fast.sd - slow.sd).abs() <= 1e-8 * slow.sd,
+            "{fast:?} vs {slow:?}"
+        );
     }
 
     #[test]

@@ -9,7 +9,8 @@ use std::collections::HashMap;
 use std::path::Path;
 
 /// The measured derivatives of the bundled box girder (U/(nB) 0.2-40, corrected signs).
-pub const BOX_GIRDER_TABLE: &str = include_str!("../../data/box-girder-section/flutter_derivatives.csv");
+pub const BOX_GIRDER_TABLE: &str =
+    include_str!("../../data/box-girder-section/flutter_derivatives.csv");
 
 /// A case as files: the TOML text and the CSV tables it names.
 #[derive(Clone, Debug)]
@@ -47,7 +48,9 @@ pub fn in_range(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<f64
     if v.is_finite() && v >= lo && v <= hi {
         Ok(v)
     } else {
-        Err(format!("{field}: {v} is out of range; expected {lo} to {hi} {unit}"))
+        Err(format!(
+            "{field}: {v} is out of range; expected {lo} to {hi} {unit}"
+        ))
     }
 }
 
@@ -96,7 +99,13 @@ impl SectionParams {
     pub fn validate(&self) -> Result<(), String> {
         in_range("width_m", self.width_m, 1.0, 80.0, "m")?;
         in_range("mass_kg_m", self.mass_kg_m, 100.0, 1e6, "kg/m")?;
-        in_range("inertia_kg_m2_m", self.inertia_kg_m2_m, 100.0, 1e9, "kg m²/m")?;
+        in_range(
+            "inertia_kg_m2_m",
+            self.inertia_kg_m2_m,
+            100.0,
+            1e9,
+            "kg m²/m",
+        )?;
         in_range("heave_hz", self.heave_hz, 0.01, 5.0, "Hz")?;
         in_range("torsion_hz", self.torsion_hz, 0.01, 5.0, "Hz")?;
         in_range("damping_ratio", self.damping_ratio, 0.0, 0.1, "")?;
@@ -105,7 +114,8 @@ impl SectionParams {
     }
 }
 
-const COEFF_FLAT: &str = "cd = 0.0\ndcd = 0.0\ncl = 0.0\ndcl = 6.283185307179586\ncm = 0.0\ndcm = 1.5707963267948966\n";
+const COEFF_FLAT: &str =
+    "cd = 0.0\ndcd = 0.0\ncl = 0.0\ndcl = 6.283185307179586\ncm = 0.0\ndcm = 1.5707963267948966\n";
 const COEFF_BOX: &str = "cd = 0.077\ndcd = 0.27\ncl = 0.067\ndcl = 4.37\ncm = 0.028\ndcm = 1.17\n";
 
 /// The site block: uniform mean wind (no roughness length), von Kármán turbulence,
@@ -278,7 +288,9 @@ pub fn span_case(p: &SpanParams) -> Result<CaseFiles, String> {
         )
     } else {
         (
-            String::from("node,x,y,z,mode1_xi,mode1_eta,mode1_theta,mode2_xi,mode2_eta,mode2_theta\n"),
+            String::from(
+                "node,x,y,z,mode1_xi,mode1_eta,mode1_theta,mode2_xi,mode2_eta,mode2_theta\n",
+            ),
             "0,1,0,0,0,1",
         )
     };

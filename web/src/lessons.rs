@@ -82,7 +82,9 @@ pub fn buffeting(p: &SpanParams) -> Result<Value, String> {
     let rms_unity: Vec<f64> = (0..3)
         .map(|d| {
             let phi = shapes.row(3 * node + d);
-            (&phi * &bu.cov[0] * phi.transpose())[(0, 0)].max(0.0).sqrt()
+            (&phi * &bu.cov[0] * phi.transpose())[(0, 0)]
+                .max(0.0)
+                .sqrt()
         })
         .collect();
     // The modal load spectra S_Q,ii (Eq. 56, app. A) of the vertical and torsional modes, with
@@ -162,7 +164,6 @@ pub fn record(p: &RecordParams) -> Result<Value, String> {
     let files = span_case(&p.span)?;
     let case = files.load()?;
     let u = p.span.speed_m_s;
-    // Output DOF rows of the spectra: node-major ξ, η, θ of the one output node.
     let dt = 0.1;
     let plan = VerifyPlan {
         buffeting_speeds: vec![u],
@@ -182,7 +183,14 @@ pub fn record(p: &RecordParams) -> Result<Value, String> {
     };
     // The frequency-domain spectra on the verification's grid (whole band a record resolves).
     let fc = &vs.frequency_case;
-    let s = sweep::run(fc, &SweepOptions { spectral_peak: false, ..Default::default() }, |_, _, _| ());
+    let s = sweep::run(
+        fc,
+        &SweepOptions {
+            spectral_peak: false,
+            ..Default::default()
+        },
+        |_, _, _| (),
+    );
     let r = &s.speeds[0];
     let opt = spanwind::time::synth::SynthOptions {
         duration_s: p.record_s + sp.start_up_s,
@@ -198,7 +206,11 @@ pub fn record(p: &RecordParams) -> Result<Value, String> {
     let m = case.model.modes.len();
     let series = |d: usize| -> Vec<f64> {
         (skip..q[0].len())
-            .map(|t| (0..m).map(|i| case.model.modes.shapes[(3 * node + d, i)] * q[i][t]).sum())
+            .map(|t| {
+                (0..m)
+                    .map(|i| case.model.modes.shapes[(3 * node + d, i)] * q[i][t])
+                    .sum()
+            })
             .collect()
     };
     let weights = |g: &[f64]| -> Vec<f64> {
@@ -329,7 +341,8 @@ pub fn identify(p: &IdentifyParams) -> Result<Value, String> {
     let id = spanwind::ident::identify(&rec, &spanwind::ident::IdentOptions::default())
         .map_err(|e| e.to_string())?;
     let thin = (id.measured.len() / 1500).max(1);
-    let pick = |v: &[[f64; 2]], c: usize| -> Vec<f64> { v.iter().step_by(thin).map(|x| x[c]).collect() };
+    let pick =
+        |v: &[[f64; 2]], c: usize| -> Vec<f64> { v.iter().step_by(thin).map(|x| x[c]).collect() };
     Ok(json!({
         "seed": p.seed,
         "dt_s": id.dt_s * thin as f64,

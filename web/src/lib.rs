@@ -13,9 +13,10 @@ fn run<P: serde::de::DeserializeOwned>(
     params_json: &str,
     f: impl FnOnce(&P) -> Result<serde_json::Value, String>,
 ) -> Result<String, JsError> {
-    let p: P = serde_json::from_str(params_json)
-        .map_err(|e| JsError::new(&format!("{what}: {e}")))?;
-    f(&p).map(|v| v.to_string())
+    let p: P =
+        serde_json::from_str(params_json).map_err(|e| JsError::new(&format!("{what}: {e}")))?;
+    f(&p)
+        .map(|v| v.to_string())
         .map_err(|e| JsError::new(&format!("{what}: {e}")))
 }
 

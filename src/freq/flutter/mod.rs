@@ -10,7 +10,7 @@
 //!    identity checked by eigenvector continuity (modal assurance criterion), so that modes 1 %
 //!    apart in frequency keep their identity.
 
-pub mod pk;
+mod pk;
 mod spectral_peak;
 
 pub use pk::{pk_sweep, pk_sweep_full, Branch, PkSweep};
