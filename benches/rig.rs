@@ -1,8 +1,9 @@
 //! The section-model rig and the identifier: one 6 s trigger-release record at the 30 kHz
-//! reading rate (rapier3d and the exact state space) and its IV identification.
+//! reading rate (rapier3d and the exact state space) and its identification (IV alone, and the
+//! default: IV refined by output error).
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use spanwind::ident::{identify, IdentOptions};
+use spanwind::ident::{identify, IdentOptions, Method};
 use spanwind::rig::{run, Instruments, Rig, Simulator};
 use std::hint::black_box;
 
@@ -21,8 +22,16 @@ fn bench(c: &mut Criterion) {
         b.iter(|| black_box(run(&rig, &inst, 20.0, 1, Simulator::StateSpace, None, 6.0)))
     });
     let r = run(&rig, &inst, 20.0, 1, Simulator::StateSpace, None, 6.0).unwrap();
+    let iv = IdentOptions {
+        method: Method::Iv,
+        ..Default::default()
+    };
     g.bench_function(
         "IV identification of one record (600 samples after averaging by 3)",
+        |b| b.iter(|| black_box(identify(&r, &iv).unwrap())),
+    );
+    g.bench_function(
+        "output-error identification (the default) of the same record",
         |b| b.iter(|| black_box(identify(&r, &IdentOptions::default()).unwrap())),
     );
     g.finish();

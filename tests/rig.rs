@@ -100,12 +100,21 @@ fn noise_free_records_give_the_true_derivatives() {
     for (sim, method) in [
         (Simulator::StateSpace, Method::Ols),
         (Simulator::StateSpace, Method::Iv),
+        (Simulator::StateSpace, Method::OutputError),
         (Simulator::Rapier, Method::Iv),
+        (Simulator::Rapier, Method::OutputError),
     ] {
+        // The output error fits the whole response, including the inclined springs' geometric
+        // stiffening over the 3 mm release that the linear truth leaves out: 1 % on rapier.
+        let tol = if sim == Simulator::Rapier && method == Method::OutputError {
+            0.01
+        } else {
+            0.005
+        };
         for e in range_errors(&[5.0, 15.0, 25.0, 35.0], &inst, sim, method) {
             for (k, v) in e.iter().enumerate() {
                 assert!(
-                    *v < 0.005,
+                    *v < tol,
                     "{sim:?} {method:?}: derivative {k} off by {v} of its range"
                 );
             }
@@ -121,27 +130,34 @@ fn rapier_and_state_space_records_give_the_same_derivatives() {
         snr_db: None,
         ..Default::default()
     };
-    // 0.5 % of each derivative's range between 10 and 30 m/s (the measure).
+    // 0.5 % of each derivative's range between 10 and 30 m/s (the measure) for the IV
+    // chain; 1 % for the output error (the springs' geometric stiffening, see above).
     let (t10, t30) = (truth(&rig, 10.0).unwrap(), truth(&rig, 30.0).unwrap());
-    for u in [10.0, 30.0] {
-        let a = identify(
-            &run(&rig, &inst, u, 1, Simulator::Rapier, None, 6.0).unwrap(),
-            &IdentOptions::default(),
-        )
-        .unwrap();
-        let b = identify(
-            &run(&rig, &inst, u, 1, Simulator::StateSpace, None, 6.0).unwrap(),
-            &IdentOptions::default(),
-        )
-        .unwrap();
-        for k in 0..8 {
-            let scale = (t30.derivatives[k] - t10.derivatives[k]).abs();
-            assert!(
-                (a.derivatives[k] - b.derivatives[k]).abs() < 0.005 * scale,
-                "{u} m/s derivative {k}: {} vs {}",
-                a.derivatives[k],
-                b.derivatives[k]
-            );
+    for (method, tol) in [(Method::Iv, 0.005), (Method::OutputError, 0.01)] {
+        let opt = IdentOptions {
+            method,
+            ..Default::default()
+        };
+        for u in [10.0, 30.0] {
+            let a = identify(
+                &run(&rig, &inst, u, 1, Simulator::Rapier, None, 6.0).unwrap(),
+                &opt,
+            )
+            .unwrap();
+            let b = identify(
+                &run(&rig, &inst, u, 1, Simulator::StateSpace, None, 6.0).unwrap(),
+                &opt,
+            )
+            .unwrap();
+            for k in 0..8 {
+                let scale = (t30.derivatives[k] - t10.derivatives[k]).abs();
+                assert!(
+                    (a.derivatives[k] - b.derivatives[k]).abs() < tol * scale,
+                    "{method:?} {u} m/s derivative {k}: {} vs {}",
+                    a.derivatives[k],
+                    b.derivatives[k]
+                );
+            }
         }
     }
 }
@@ -184,6 +200,79 @@ fn at_20_db_the_iv_error_is_at_most_half_the_ols_error() {
             "{j}: IV {} vs OLS {}",
             err[1][j],
             err[0][j]
+        );
+    }
+}
+
+/// Measurement noise does not bias the default estimator, and it is efficient: over 32 records
+/// at 20 dB the mean of each derivative lies within 3 standard errors of the truth, and the
+/// records scatter as the Cramér–Rao bound each fit reports (the Fisher information of the
+/// output error at the estimate), while the IV estimate alone scatters several times more in
+/// the direct damping derivatives. An unbiased efficient estimate's error of the mean of k
+/// records shrinks like 1/√k, which the first assertion checks at k = 32.
+#[test]
+fn output_error_at_20_db_is_unbiased_and_scatters_at_the_cramer_rao_bound() {
+    let rig = Rig::karkinen();
+    let inst = Instruments {
+        snr_db: Some(20.0),
+        ..Default::default()
+    };
+    let u = 16.0;
+    let (mut oe, mut iv, mut crb) = (Vec::new(), Vec::new(), Vec::new());
+    let mut truth = [0.0; 8];
+    for seed in 101..=132 {
+        let r = run(&rig, &inst, u, seed, Simulator::StateSpace, None, 6.0).unwrap();
+        truth = r.meta.truth.derivatives;
+        let a = identify(&r, &IdentOptions::default()).unwrap();
+        assert_eq!(a.method, Method::OutputError);
+        assert!(a.converged, "seed {seed}: not converged");
+        crb.push(
+            a.standard_error
+                .expect("output error reports standard errors"),
+        );
+        oe.push(a.derivatives);
+        let b = identify(
+            &r,
+            &IdentOptions {
+                method: Method::Iv,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        assert!(b.standard_error.is_none());
+        iv.push(b.derivatives);
+    }
+    let stats = |v: &[[f64; 8]], k: usize| {
+        let n = v.len() as f64;
+        let m = v.iter().map(|d| d[k]).sum::<f64>() / n;
+        let sd = (v.iter().map(|d| (d[k] - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+        (m, sd)
+    };
+    let n = oe.len() as f64;
+    for (k, name) in [(0, "H1*"), (1, "H2*"), (4, "A1*"), (5, "A2*"), (6, "A3*")] {
+        let (m, sd) = stats(&oe, k);
+        let bound = crb.iter().map(|s| s[k]).sum::<f64>() / n;
+        eprintln!(
+            "{name}: mean {m:.5} true {:.5} sd {sd:.5} bound {bound:.5}",
+            truth[k]
+        );
+        assert!(
+            (m - truth[k]).abs() <= 3.0 * sd / n.sqrt(),
+            "{name}: mean {m} vs true {} (standard error {})",
+            truth[k],
+            sd / n.sqrt()
+        );
+        assert!(
+            (0.70..=1.35).contains(&(sd / bound)),
+            "{name}: scatter {sd} vs Cramér–Rao {bound}"
+        );
+    }
+    for k in [0, 5] {
+        let (_, sd_oe) = stats(&oe, k);
+        let (_, sd_iv) = stats(&iv, k);
+        assert!(
+            sd_iv > 3.0 * sd_oe,
+            "derivative {k}: IV scatter {sd_iv} vs output error {sd_oe}"
         );
     }
 }

@@ -817,14 +817,19 @@ class Identification:
 def identify(
     records: Sequence[Record],
     *,
-    method: str = "iv",
+    method: str = "output_error",
     shift_s: float = 0.0,
     samples: Optional[int] = None,
     band_hz: Optional[Tuple[float, float]] = None,
     decimate: int = 3,
 ) -> Identification:
-    """H1*-H4*, A1*-A4* from rig records by the instrumental-variable method (Eq. 104-116,
-    110, 100) or ordinary least squares (``method="ols"``, Eq. 111), as ``spanwind identify``."""
+    """H1*-H4*, A1*-A4* from rig records, as ``spanwind identify``.
+
+    ``method``: ``"output_error"`` (default: the instrumental-variable estimate of Eq. 104-116
+    refined to the maximum-likelihood fit of the model's noise-free response, which reaches the
+    Cramér-Rao bound under white measurement noise; the identified.csv columns ``*_se`` carry
+    that bound per record), ``"iv"`` (Eq. 115 alone, the thesis's method) or ``"ols"``
+    (Eq. 111); then Eq. 110 and 100."""
     import warnings
 
     h, warns = _core.identify(

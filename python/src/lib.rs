@@ -1140,9 +1140,14 @@ fn identify(
 ) -> PyResult<(IdentifyHandle, Vec<String>)> {
     use spanwind::ident::{IdentOptions, Method};
     let method = match method {
+        "output_error" | "oe" => Method::OutputError,
         "iv" => Method::Iv,
         "ols" => Method::Ols,
-        m => return Err(err(format!("method: '{m}'; expected \"iv\" or \"ols\""))),
+        m => {
+            return Err(err(format!(
+                "method: '{m}'; expected \"output_error\", \"iv\" or \"ols\""
+            )))
+        }
     };
     if !(shift_s.is_finite() && (0.0..=600.0).contains(&shift_s)) {
         return Err(err(format!(

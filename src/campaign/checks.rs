@@ -20,7 +20,8 @@ pub const TD_FLAT: &str =
     "time domain against frequency domain on the flat plate: buffeting RMS and flutter onset";
 pub const TD_VIV: &str =
     "time domain against frequency domain: vortex lock-in on the idealised Kärkinen span";
-pub const IDENTIFIER: &str = "the IV identifier on rig records with known derivatives";
+pub const IDENTIFIER: &str =
+    "the IV and output-error identifier on rig records with known derivatives";
 pub const TD_12: &str =
     "time domain against frequency domain on the 12-mode suspension bridge (slow: about 3.5 min)";
 pub const TD_12_UNIFORM: &str = "time domain against frequency domain on the 12-mode benchmark (uniform wind, exponential coherence, App. A sub-points; slow: about 7 min)";
@@ -342,26 +343,89 @@ pub fn identifier(_root: &Path) -> Result<Campaign, CampaignError> {
         ..Default::default()
     };
     let speeds: Vec<f64> = (1..=10).map(|k| 8.0 * k as f64).collect();
-    let mut rows = Vec::new();
-    for &u in &speeds {
-        let r = rig_run(&rig, &clean, u, 1, Simulator::Rapier, None, 6.0)
-            .ok_or_else(|| CampaignError::Failed(format!("{u} m/s: at flutter")))?;
-        let id = identify(&r, &IdentOptions::default())
-            .map_err(|e| CampaignError::Failed(format!("{u} m/s: {e}")))?;
-        rows.push((r.meta.truth.derivatives, id.derivatives));
-    }
+    let records: Vec<_> = speeds
+        .iter()
+        .map(|&u| {
+            rig_run(&rig, &clean, u, 1, Simulator::Rapier, None, 6.0)
+                .ok_or_else(|| CampaignError::Failed(format!("{u} m/s: at flutter")))
+        })
+        .collect::<Result<_, _>>()?;
     let names = crate::rig::truth::NAMES;
-    for (k, (range, err)) in crate::ident::range_errors(&rows).into_iter().enumerate() {
+    // The thesis's IV chain to the issue's 0.5 % of range; the output-error refinement to 1 %:
+    // it fits the whole response, and the inclined springs' geometric stiffening over the 3 mm
+    // release is part of it (with a 0.3 mm release its largest error is 0.36 %, as IV's).
+    for (method, tol) in [(Method::Iv, 0.005), (Method::OutputError, 0.01)] {
+        let mut rows = Vec::new();
+        for r in &records {
+            let id = identify(
+                r,
+                &IdentOptions {
+                    method,
+                    ..Default::default()
+                },
+            )
+            .map_err(|e| CampaignError::Failed(format!("{} m/s: {e}", r.meta.speed_m_s)))?;
+            rows.push((r.meta.truth.derivatives, id.derivatives));
+        }
+        for (k, (range, err)) in crate::ident::range_errors(&rows).into_iter().enumerate() {
+            checks.push(absolute(
+                &format!(
+                    "noise-free rapier, {}: largest |error| of {}* / range",
+                    method_name(method),
+                    names[k]
+                ),
+                err / range,
+                0.0,
+                tol,
+                "the rig's true (flat-plate) derivatives; issue 7's 0.5 % of range (IV)",
+            ));
+        }
+    }
+    // 20 dB, output error: unbiased (the mean of 32 records within 3 standard errors of the
+    // truth) and efficient (the records' scatter at the Cramér–Rao bound each fit reports:
+    // the 99 % interval of a standard deviation from 32 samples is 0.70-1.35 of the true one).
+    let noisy = Instruments {
+        snr_db: Some(20.0),
+        ..Default::default()
+    };
+    let mut est: Vec<([f64; 8], [f64; 8], [f64; 8])> = Vec::new();
+    for seed in 1..=32 {
+        let r = rig_run(&rig, &noisy, 8.0, seed, Simulator::StateSpace, None, 6.0)
+            .ok_or_else(|| CampaignError::Failed("8 m/s: at flutter".into()))?;
+        let id = identify(&r, &IdentOptions::default())
+            .map_err(|e| CampaignError::Failed(format!("8 m/s, seed {seed}: {e}")))?;
+        let se = id.standard_error.ok_or_else(|| {
+            CampaignError::Failed(format!("8 m/s, seed {seed}: no standard error"))
+        })?;
+        est.push((r.meta.truth.derivatives, id.derivatives, se));
+    }
+    let n = est.len() as f64;
+    for k in [0usize, 1, 4, 5, 6] {
+        let mean = est.iter().map(|e| e.1[k]).sum::<f64>() / n;
+        let sd = (est.iter().map(|e| (e.1[k] - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+        let crb = est.iter().map(|e| e.2[k]).sum::<f64>() / n;
+        let truth = est[0].0[k];
         checks.push(absolute(
             &format!(
-                "noise-free rapier: largest |error| of {}* / range",
+                "20 dB, 8 m/s, output error: (mean − true) / standard error of {}*",
                 names[k]
             ),
-            err / range,
+            (mean - truth) / (sd / n.sqrt()),
             0.0,
-            0.005,
-            "the rig's true (flat-plate) derivatives; the issue's 0.5 % of range",
+            3.0,
+            "the truth; an unbiased estimate's mean of 32 lies within 3 standard errors",
         ));
+        checks.push(Check {
+            quantity: format!(
+                "20 dB, 8 m/s, output error: scatter / Cramér–Rao bound of {}*",
+                names[k]
+            ),
+            computed: sd / crb,
+            reference: 1.0,
+            source: "the Fisher information of the fit (an efficient estimator attains it)".into(),
+            tolerance: "0.70 to 1.35 (99 % of 32-sample SDs)".into(),
+            pass: (0.70..=1.35).contains(&(sd / crb)),
+        });
     }
     // 20 dB: IV error at most half the OLS error for H1*, A2*, A3*.
     let noisy = Instruments {
@@ -410,6 +474,14 @@ pub fn identifier(_root: &Path) -> Result<Campaign, CampaignError> {
                 .into(),
         ],
     })
+}
+
+fn method_name(m: Method) -> &'static str {
+    match m {
+        Method::Ols => "OLS",
+        Method::Iv => "IV",
+        Method::OutputError => "output error",
+    }
 }
 
 pub const BRIDGES: &str = "thesis Tables 5-6 and Figs. 31-34 as case studies on the idealised Kärkinen and Raippaluoto models";

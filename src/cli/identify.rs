@@ -7,9 +7,10 @@ use spanwind::rig::Record;
 use std::path::PathBuf;
 
 /// Identify H1*-H4*, A1*-A4* from every record_*.csv in DIR by the instrumental-variable method
-/// of thesis §4.1.3 (or ordinary least squares): heave and torsion from the two channels, the
-/// ARMA model (Eq. 104-107), OLS (Eq. 111), IV iterations (Eq. 115) with initial conditions
-/// consistent with the trigger (Eq. 116), the matrix logarithm and Eq. 110, then Eq. 100.
+/// of thesis §4.1.3 refined by output error (or IV alone, or ordinary least squares): heave and
+/// torsion from the two channels, the ARMA model (Eq. 104-107), OLS (Eq. 111), IV iterations
+/// (Eq. 115) with initial conditions consistent with the trigger (Eq. 116), the output-error fit
+/// of the model's noise-free response, the matrix logarithm and Eq. 110, then Eq. 100.
 ///
 /// Writes DIR/identified.csv (every record), DIR/derivatives.csv (mean and standard deviation
 /// over the repeats per speed, with the truth), DIR/accuracy.csv (errors relative to each
@@ -20,8 +21,10 @@ use std::path::PathBuf;
 pub struct IdentifyArgs {
     /// Folder written by `spanwind rig`.
     dir: PathBuf,
-    /// Estimator.
-    #[arg(long, value_enum, default_value_t = M::Iv)]
+    /// Estimator: output-error (the IV estimate of Eq. 115 refined to the maximum-likelihood
+    /// fit of the noise-free ARMA response; it reaches the Cramér–Rao bound under white
+    /// measurement noise), iv (the thesis's Eq. 115 alone) or ols (Eq. 111).
+    #[arg(long, value_enum, default_value_t = M::OutputError)]
     method: M,
     /// Time-origin shift past the trigger, s (Table 2).
     #[arg(long, default_value_t = 0.0)]
@@ -41,6 +44,8 @@ pub struct IdentifyArgs {
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
 pub enum M {
+    #[value(alias = "oe")]
+    OutputError,
     Iv,
     Ols,
 }
@@ -71,6 +76,7 @@ pub fn run(a: IdentifyArgs) -> Result<(), CliError> {
     };
     let opt = IdentOptions {
         method: match a.method {
+            M::OutputError => Method::OutputError,
             M::Iv => Method::Iv,
             M::Ols => Method::Ols,
         },

@@ -3,6 +3,7 @@
 use super::arma::{delayed_iv, iv_step, ols, simulate, transition, Arma};
 use super::filter::band_pass;
 use super::logm::logm4;
+use super::output_error;
 use crate::rig::model::Rig;
 use crate::rig::truth::{derivatives_from_matrix, modes};
 use crate::rig::Record;
@@ -17,6 +18,10 @@ pub enum Method {
     Ols,
     /// Instrumental variables (Eq. 115), iterated to convergence.
     Iv,
+    /// The IV estimate refined by output error (the maximum-likelihood criterion for white
+    /// measurement noise, [`super::output_error`]): the same ARMA model, its noise-free response
+    /// fitted to the record.
+    OutputError,
 }
 
 /// Options of [`identify`].
@@ -50,7 +55,7 @@ pub struct IdentOptions {
 impl Default for IdentOptions {
     fn default() -> Self {
         IdentOptions {
-            method: Method::Iv,
+            method: Method::OutputError,
             band_hz: None,
             shift_s: 0.0,
             samples: None,
@@ -78,6 +83,9 @@ pub struct Identified {
     pub aerodynamic_damping: [f64; 2],
     pub iterations: usize,
     pub converged: bool,
+    /// Standard errors of H1*..A4* (output error only): the Cramér–Rao bound at the estimate,
+    /// from the residuals' covariance, carried through Eq. 110 and 100 to first order.
+    pub standard_error: Option<[f64; 8]>,
     /// The identified system matrix A (Eq. 110), row-major.
     pub system_matrix: [[f64; 4]; 4],
     /// Measured (filtered) and fitted heave and torsion accelerations, m/s² and rad/s² (Fig. 17).
@@ -179,7 +187,7 @@ pub fn identify(rec: &Record, opt: &IdentOptions) -> Result<Identified, IdentErr
     let mut converged = true;
     let y_b = Vector4::new(m.initial_state[0], m.initial_state[1], 0.0, 0.0);
     let mut z = simulate(&f, x[0], x[1], n);
-    if opt.method == Method::Iv {
+    if matches!(opt.method, Method::Iv | Method::OutputError) {
         converged = false;
         f = delayed_iv(&x).ok_or(IdentError::Singular)?;
         for _ in 0..opt.initial_condition_iterations.max(1) {
@@ -218,10 +226,45 @@ pub fn identify(rec: &Record, opt: &IdentOptions) -> Result<Identified, IdentErr
         }
         z = simulate(&f, z[0], z[1], n);
     }
+    let mut parameter_cov = None;
+    if opt.method == Method::OutputError {
+        if let Some(fit) =
+            output_error::refine(&x, f, z[0], z[1], opt.max_iterations, opt.tolerance)
+        {
+            iterations += fit.iterations;
+            converged = fit.converged;
+            f = fit.f;
+            z = simulate(&f, fit.z0, fit.z1, n);
+            parameter_cov = output_error::parameter_covariance(&fit, n);
+        }
+    }
+    let derivatives_of = |f: &Arma| -> Option<([f64; 8], Matrix4<f64>, [(f64, f64); 2])> {
+        let a = system_matrix(f, dt)?;
+        let md = modes(&a, rig.width_m)?;
+        Some((derivatives_from_matrix(&rig, &a, [md[0].0, md[1].0]), a, md))
+    };
     let a = system_matrix(&f, dt).ok_or(IdentError::NoLogarithm)?;
-    let md = modes(&a, rig.width_m).ok_or(IdentError::Modes)?;
+    let (derivatives, _, md) = derivatives_of(&f).ok_or(IdentError::Modes)?;
     let omega = [md[0].0, md[1].0];
-    let derivatives = derivatives_from_matrix(&rig, &a, omega);
+    // First-order propagation of the parameters' covariance: central differences of the chain
+    // F → A (Eq. 110) → derivatives (Eq. 100) in each entry of [F1 F2].
+    let standard_error = parameter_cov.and_then(|c| {
+        let mut g = nalgebra::SMatrix::<f64, 8, 8>::zeros();
+        for j in 0..8 {
+            let h = 1e-7 * f[(j / 4, j % 4)].abs().max(1e-3);
+            let (mut fp, mut fm) = (f, f);
+            fp[(j / 4, j % 4)] += h;
+            fm[(j / 4, j % 4)] -= h;
+            let (dp, dm) = (derivatives_of(&fp)?.0, derivatives_of(&fm)?.0);
+            for i in 0..8 {
+                g[(i, j)] = (dp[i] - dm[i]) / (2.0 * h);
+            }
+        }
+        let cff = c.fixed_view::<8, 8>(0, 0).into_owned();
+        let v = g * cff * g.transpose();
+        let se: [f64; 8] = std::array::from_fn(|i| v[(i, i)].max(0.0).sqrt());
+        se.iter().all(|s| s.is_finite()).then_some(se)
+    });
     let u = m.speed_m_s;
     let mut sm = [[0.0; 4]; 4];
     for (i, row) in sm.iter_mut().enumerate() {
@@ -242,6 +285,7 @@ pub fn identify(rec: &Record, opt: &IdentOptions) -> Result<Identified, IdentErr
         aerodynamic_damping: [md[0].1 - rig.damping[0], md[1].1 - rig.damping[1]],
         iterations,
         converged,
+        standard_error,
         system_matrix: sm,
         measured: x,
         fitted: z,

@@ -13,6 +13,7 @@ pub mod arma;
 pub mod extract;
 pub mod filter;
 pub mod logm;
+pub mod output_error;
 
 pub use extract::{identify, IdentError, IdentOptions, Identified, Method};
 

@@ -35,7 +35,11 @@ pub fn write(results: &[(Record, Identified)], dir: &Path) -> Result<String, Rep
     for n in NAMES {
         csv += &format!(",{n},{n}_true");
     }
-    csv += ",damping_heave,damping_torsion,aero_damping_heave,aero_damping_torsion,iterations,converged\n";
+    csv += ",damping_heave,damping_torsion,aero_damping_heave,aero_damping_torsion,iterations,converged";
+    for n in NAMES {
+        csv += &format!(",{n}_se");
+    }
+    csv += "\n";
     for (r, id) in results {
         csv += &format!(
             "{},{},{},{:?},{:.5},{:.5}",
@@ -53,7 +57,7 @@ pub fn write(results: &[(Record, Identified)], dir: &Path) -> Result<String, Rep
             );
         }
         csv += &format!(
-            ",{:.6},{:.6},{:.6},{:.6},{},{}\n",
+            ",{:.6},{:.6},{:.6},{:.6},{},{}",
             id.damping[0],
             id.damping[1],
             id.aerodynamic_damping[0],
@@ -61,6 +65,14 @@ pub fn write(results: &[(Record, Identified)], dir: &Path) -> Result<String, Rep
             id.iterations,
             id.converged
         );
+        for k in 0..8 {
+            // Empty where the estimator gives none (IV, OLS).
+            match id.standard_error {
+                Some(se) => csv += &format!(",{}", c6(se[k])),
+                None => csv += ",",
+            }
+        }
+        csv += "\n";
     }
     write_atomic(&dir.join("identified.csv"), csv.as_bytes())?;
     // Per speed: mean and standard deviation over the repeats.

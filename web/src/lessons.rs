@@ -308,7 +308,8 @@ pub struct IdentifyParams {
 }
 
 /// A trigger-release record of the Kärkinen rig (thesis §3.2, Table 2) and its
-/// instrumental-variable identification (Eq. 104-116): the measured and fitted accelerations,
+/// instrumental-variable identification (Eq. 104-116) refined by output error (the library's
+/// default): the measured and fitted accelerations,
 /// the identified and the true H1*-H4*, A1*-A4*.
 pub fn identify(p: &IdentifyParams) -> Result<Value, String> {
     use spanwind::rig::{self, Simulator};

@@ -252,12 +252,12 @@ const lessons = {
     });
     const t = r.measured[0].map((_, i) => i * r.dt_s);
     chart("identify-heave-chart", {
-      title: "Heave acceleration: record and IV fit", xLabel: "t (s)", yLabel: "η̈ (m/s²)",
-      series: [line("record", 0), line("IV fit", 1, [5, 3])], data: [t, r.measured[0], r.fitted[0]],
+      title: "Heave acceleration: record and fit", xLabel: "t (s)", yLabel: "η̈ (m/s²)",
+      series: [line("record", 0), line("fit (IV + output error)", 1, [5, 3])], data: [t, r.measured[0], r.fitted[0]],
     });
     chart("identify-torsion-chart", {
-      title: "Torsion acceleration: record and IV fit", xLabel: "t (s)", yLabel: "θ̈ (rad/s²)",
-      series: [line("record", 0), line("IV fit", 1, [5, 3])], data: [t, r.measured[1], r.fitted[1]],
+      title: "Torsion acceleration: record and fit", xLabel: "t (s)", yLabel: "θ̈ (rad/s²)",
+      series: [line("record", 0), line("fit (IV + output error)", 1, [5, 3])], data: [t, r.measured[1], r.fitted[1]],
     });
   },
 };
