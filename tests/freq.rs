@@ -1159,3 +1159,50 @@ fn the_frequency_grid_fields_are_checked_with_their_location() {
         case::FrequencyGrid::Adaptive { tolerance: 1e-5 }
     );
 }
+
+/// App. A at member ends: the typical section (a rigid 1 m span on two nodes) and the same
+/// span on 11 and 41 nodes give the same buffeting RMS with app. A lumping. Each node's loaded
+/// length is its tributary interval (an end node's lies inside the member), so the lumped
+/// loads of a rigid mode carry the distributed load's variance exactly on any mesh; with the
+/// lengths centred on the nodes the 2-node section lost 7 % of the torsional RMS.
+#[test]
+fn app_a_lumping_is_mesh_independent_at_member_ends() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = Path::new("data/typical-section");
+    let text = std::fs::read_to_string(src.join("case.toml")).unwrap();
+    let shapes = "0,1.0157258128,0.0786290639,0,0.0820564041,1.0";
+    let mut rms = Vec::new();
+    for n in [2usize, 11, 41] {
+        let mut csv = String::from(
+            "node,x,y,z,mode1_xi,mode1_eta,mode1_theta,mode2_xi,mode2_eta,mode2_theta\n",
+        );
+        for k in 0..n {
+            let x = -0.5 + k as f64 / (n - 1) as f64;
+            csv += &format!("{},{x},0,50,{shapes}\n", k + 1);
+        }
+        let sub = dir.path().join(format!("n{n}"));
+        std::fs::create_dir_all(&sub).unwrap();
+        std::fs::write(sub.join("section.csv"), csv).unwrap();
+        let list: Vec<String> = (1..=n).map(|k| k.to_string()).collect();
+        let t = text.replace("nodes = [1, 2]", &format!("nodes = [{}]", list.join(", ")));
+        let p = sub.join("case.toml");
+        std::fs::write(&p, &t).unwrap();
+        let c = case::load(&p).unwrap();
+        let mut v = Vec::new();
+        for u in [6.0, 10.0] {
+            let iw = inwind(&c, u);
+            v.extend(output_rms(&c, u, &iw, 1.0).0);
+        }
+        rms.push(v);
+    }
+    for (n, r) in [(11, &rms[1]), (41, &rms[2])] {
+        for (k, (a, b)) in rms[0].iter().zip(r.iter()).enumerate() {
+            if *b > 0.0 {
+                assert!(
+                    (a / b - 1.0).abs() < 2e-3,
+                    "line {k}: 2 nodes {a} vs {n} nodes {b}"
+                );
+            }
+        }
+    }
+}

@@ -14,7 +14,9 @@ use super::pairs::{coherence_classes, dead_omega, live_prefix, EsduPair, Pair};
 use super::semisep::{lumped_uw_apply_line, uw_scratch_len, LineGeometry};
 use super::strided::{gemm, View, ViewMut};
 use crate::aero::StaticCoefficients;
-use crate::structure::lumping::{corrected_pair_correlation, j_self, LoadLumping};
+use crate::structure::lumping::{
+    corrected_pair_correlation, j_self, tributary_gap, tributary_halves, LoadLumping,
+};
 use crate::structure::{MemberKind, Model};
 use crate::wind::{CoherenceModel, PointTurbulence, Site};
 use nalgebra::DMatrix;
@@ -40,6 +42,22 @@ pub struct LoadNode {
     pub node: usize,
     /// Interference length l in m.
     pub l: f64,
+    /// Position of the node in its member's node list.
+    pub pos: usize,
+    /// The parts (h⁻, h⁺) of `l` toward the previous and the next node of the member, m
+    /// ([`crate::structure::lumping::tributary_halves`]).
+    pub half: [f64; 2],
+}
+
+impl LoadNode {
+    /// How far this node's loaded interval reaches toward `other` (a node of the same member), m.
+    pub fn toward(&self, other: &LoadNode) -> f64 {
+        if other.pos > self.pos {
+            self.half[1]
+        } else {
+            self.half[0]
+        }
+    }
 }
 
 /// A member's contiguous range of load nodes.
@@ -128,8 +146,7 @@ impl ExpClasses {
             for kappa in [ku, kw, 0.5 * (ku + kw)] {
                 if lumping == LoadLumping::AppA && p.same_member && p.ds > 0.0 {
                     let (la, lb) = (nodes[p.a].l, nodes[p.b].l);
-                    let gap = (p.ds - 0.5 * (la + lb)).max(0.0);
-                    a.push(kappa * gap / p.ds);
+                    a.push(kappa * p.gap / p.ds);
                     b.push(kappa * la / p.ds);
                     c.push(kappa * lb / p.ds);
                 } else {
@@ -345,25 +362,50 @@ impl<'a> LoadState<'a> {
                 && m.kind != MemberKind::Cable
                 && matches!(site.coherence, CoherenceModel::Exponential { .. })
                 && pts.len() > 1;
-            let mut qualifies = qualifies;
-            if qualifies {
-                idx.sort_by(|a, b| pts[*a][lat].total_cmp(&pts[*b][lat]));
-                // The O(N) form is J_AB of centred intervals: it needs neighbours whose centred
-                // interference intervals do not overlap (always so on a uniform mesh).
-                qualifies = idx.windows(2).all(|w| {
-                    let ds = (pts[w[1]][lat] - pts[w[0]][lat]).abs();
-                    ds >= 0.5 * (m.interference_m[w[0]] + m.interference_m[w[1]]) * (1.0 - 1e-9)
-                });
-            }
-            for &k in &idx {
-                nodes.push(LoadNode {
+            let seg: Vec<f64> = pts
+                .windows(2)
+                .map(|w| frame.projected_length(&w[0], &w[1]))
+                .collect();
+            let half = tributary_halves(&seg, &m.interference_m);
+            let member_nodes: Vec<LoadNode> = (0..pts.len())
+                .map(|k| LoadNode {
                     member: mi,
                     node: m.nodes[k],
                     l: m.interference_m[k],
+                    pos: k,
+                    half: half[k],
+                })
+                .collect();
+            let mut qualifies = qualifies;
+            if qualifies {
+                idx.sort_by(|a, b| pts[*a][lat].total_cmp(&pts[*b][lat]));
+                // The O(N) form needs neighbours whose loaded (tributary) intervals do not
+                // overlap (always so when the lengths are the mesh's own).
+                qualifies = idx.windows(2).all(|w| {
+                    let ds = (pts[w[1]][lat] - pts[w[0]][lat]).abs();
+                    let (a, b) = (&member_nodes[w[0]], &member_nodes[w[1]]);
+                    ds >= (a.toward(b) + b.toward(a)) * (1.0 - 1e-9)
                 });
             }
+            for &k in &idx {
+                nodes.push(member_nodes[k].clone());
+            }
             let line = qualifies.then(|| {
-                let s: Vec<f64> = idx.iter().map(|k| pts[*k][lat]).collect();
+                // The recursion sees positions only through the spacings: a spacing that makes
+                // its centred-interval form e^(−aΔ') d_(k−1) d_k equal the tributary one
+                // e^(−a g) g(a l_(k−1)) g(a l_k), i.e. Δ' = g + (l_(k−1) + l_k)/2.
+                let mut s = Vec::with_capacity(idx.len());
+                for (j, &k) in idx.iter().enumerate() {
+                    if j == 0 {
+                        s.push(pts[k][lat]);
+                        continue;
+                    }
+                    let p = idx[j - 1];
+                    let (a, b) = (&member_nodes[p], &member_nodes[k]);
+                    let ds = (pts[k][lat] - pts[p][lat]).abs();
+                    let gap = tributary_gap(ds, a.toward(b), b.toward(a));
+                    s.push(s[j - 1] + gap + 0.5 * (a.l + b.l));
+                }
                 let l: Vec<f64> = idx.iter().map(|k| m.interference_m[*k]).collect();
                 LineGeometry::new(&s, &l)
             });
@@ -448,11 +490,17 @@ impl<'a> LoadState<'a> {
                 let pb = model.nodes[nodes[b].node].position;
                 let sep = frame.separation(&pa, &pb);
                 let mid = site.point(0.5 * (heights[a] + heights[b]), speed);
+                let ds = (sep.dy * sep.dy + sep.dz * sep.dz).sqrt();
                 let mut pair = Pair {
                     a,
                     b,
                     same_member: same,
-                    ds: (sep.dy * sep.dy + sep.dz * sep.dz).sqrt(),
+                    ds,
+                    gap: if same && a != b {
+                        tributary_gap(ds, nodes[a].toward(&nodes[b]), nodes[b].toward(&nodes[a]))
+                    } else {
+                        ds
+                    },
                     sep,
                     u_mid: mid.mean_speed,
                     sum_speed: speed_a[a] + speed_a[b],
@@ -465,7 +513,7 @@ impl<'a> LoadState<'a> {
                 let gap_ratio = if a == b || pair.ds <= 0.0 {
                     0.0
                 } else if same {
-                    (pair.ds - 0.5 * (nodes[a].l + nodes[b].l)) / pair.ds
+                    pair.gap / pair.ds
                 } else {
                     1.0
                 };
@@ -635,7 +683,7 @@ impl<'a> LoadState<'a> {
         let luw = 0.5 * (lu + lw); // Eq. 47
         if p.same_member && p.ds > 0.0 {
             let (la, lb) = (self.nodes[p.a].l, self.nodes[p.b].l);
-            let f = |lc: f64| corrected_pair_correlation(-lc / p.ds, la, lb, p.ds);
+            let f = |lc: f64| corrected_pair_correlation(-lc / p.ds, la, lb, p.gap);
             [f(lu), f(lw), f(luw)]
         } else {
             [lu.exp(), lw.exp(), luw.exp()]

@@ -16,6 +16,9 @@ pub(super) struct Pair {
     pub(super) same_member: bool,
     /// Separation length used for c_Eq (Eq. A6), m.
     pub(super) ds: f64,
+    /// Gap between the two nodes' loaded (tributary) intervals along one member, m (app. A's
+    /// double integral); `ds` for pairs on different members.
+    pub(super) gap: f64,
     pub(super) sep: crate::wind::Separation,
     /// Mean speed at the mean height and ESDU length scales there.
     pub(super) u_mid: f64,
@@ -37,7 +40,7 @@ const DEAD_LN: f64 = 60.0;
 ///
 /// Every coherence here is e^(−decay·distance) averaged over the two loaded lengths (app. A;
 /// e^(ln χ) for pairs on different members), and every distance between the two intervals is at
-/// least the gap g = Δs − (l_a + l_b)/2 (Δs for pairs on different members). The decay is
+/// least the gap g between their loaded intervals (`Pair::gap`; Δs for pairs on different members). The decay is
 /// −ln χ/Δs with −ln χ ≥ k (base + w²)^p for ESDU 86010 (c ≥ 1 in Eq. 45) and = ωD/(πΣU) for the
 /// exponential model (Eq. 43-44), both increasing in ω; so the pair is negligible once
 /// −ln χ · g/Δs > DEAD_LN for u and for w (the u-w term takes their mean, Eq. 47).
@@ -128,6 +131,7 @@ pub(super) fn coherence_classes(
             q(p.ds),
             q(la.min(lb)),
             q(la.max(lb)),
+            q(p.gap),
             q(p.sep.dx.abs()),
             q(p.sep.dy.abs()),
             q(p.sep.dz.abs()),
@@ -148,7 +152,7 @@ pub(super) fn coherence_classes(
         .collect();
     let mut classes: Vec<(Pair, f64)> = Vec::new();
     if merge {
-        let keys: Vec<[i64; 15]> = off.iter().map(|&i| key(&pairs[i])).collect();
+        let keys: Vec<[i64; 16]> = off.iter().map(|&i| key(&pairs[i])).collect();
         let mut order: Vec<usize> = (0..off.len()).collect();
         order.sort_by(|a, b| keys[*a].cmp(&keys[*b]));
         let mut class_of = vec![0usize; off.len()];

@@ -588,7 +588,12 @@ mod tests {
                         v[j] * if i == j {
                             j_self(a, l[i])
                         } else {
-                            corrected_pair_correlation(a, l[i], l[j], (s[i] - s[j]).abs())
+                            corrected_pair_correlation(
+                                a,
+                                l[i],
+                                l[j],
+                                (s[i] - s[j]).abs() - 0.5 * (l[i] + l[j]),
+                            )
                         }
                     })
                     .sum();

@@ -32,15 +32,44 @@ pub fn j_pair(c_per_m: f64, la_m: f64, lb_m: f64) -> f64 {
 }
 
 /// The corrected correlation of two nodes' lumped loads, R·J_AB, for the exponential
-/// correlation e^(−c|Δs|): the double integral of app. A over intervals of lengths `la_m`,
-/// `lb_m` centred on nodes `ds_m` apart, divided by l_A l_B:
-/// e^(−c g) (1 − e^(−c l_A))(1 − e^(−c l_B))/(c² l_A l_B), with the gap g = Δs − (l_A + l_B)/2.
-/// For g ≥ 0 it equals e^(−cΔs) J_AB of Eq. A5 exactly; it never overflows. Where a
-/// non-uniform mesh makes the centred intervals overlap (g < 0), the gap is taken as zero: the
-/// intervals then abut, as the midpoint-to-midpoint interference lengths do.
-pub fn corrected_pair_correlation(c_per_m: f64, la_m: f64, lb_m: f64, ds_m: f64) -> f64 {
-    let gap = (ds_m - 0.5 * (la_m + lb_m)).max(0.0);
-    (-c_per_m * gap).exp() * one_minus_exp_over(c_per_m * la_m) * one_minus_exp_over(c_per_m * lb_m)
+/// correlation e^(−c|Δs|): the double integral of app. A over the two nodes' loaded intervals,
+/// of lengths `la_m`, `lb_m`, that lie `gap_m` apart, divided by l_A l_B:
+/// e^(−c g) (1 − e^(−c l_A))(1 − e^(−c l_B))/(c² l_A l_B). It never overflows. With intervals
+/// centred on nodes Δs apart (g = Δs − (l_A + l_B)/2 ≥ 0) it equals e^(−cΔs) J_AB of Eq. A5
+/// exactly; the load states pass the gap between the nodes' tributary intervals
+/// ([`tributary_halves`], [`tributary_gap`]), which is what the mesh's loaded lengths cover.
+pub fn corrected_pair_correlation(c_per_m: f64, la_m: f64, lb_m: f64, gap_m: f64) -> f64 {
+    (-c_per_m * gap_m.max(0.0)).exp()
+        * one_minus_exp_over(c_per_m * la_m)
+        * one_minus_exp_over(c_per_m * lb_m)
+}
+
+/// Each node's loaded length split into the parts (h⁻, h⁺) toward the previous and the next
+/// node of its member (in member order), m: in proportion to the half-segments on either side,
+/// so that midpoint-to-midpoint lengths give exactly the tributary intervals — an end node's
+/// whole length lies inside the member, on the side of its neighbour. A node without
+/// neighbours keeps its length centred. `seg_m[k]` is the length between nodes k and k + 1
+/// (as the interference lengths measure it: normal to the wind).
+pub fn tributary_halves(seg_m: &[f64], l_m: &[f64]) -> Vec<[f64; 2]> {
+    let n = l_m.len();
+    (0..n)
+        .map(|k| {
+            let dm = if k > 0 { 0.5 * seg_m[k - 1] } else { 0.0 };
+            let dp = if k + 1 < n { 0.5 * seg_m[k] } else { 0.0 };
+            if dm + dp > 0.0 {
+                [l_m[k] * dm / (dm + dp), l_m[k] * dp / (dm + dp)]
+            } else {
+                [0.5 * l_m[k], 0.5 * l_m[k]]
+            }
+        })
+        .collect()
+}
+
+/// The gap between the loaded intervals of two nodes of one member `ds_m` apart, each reaching
+/// `toward_a_m` and `toward_b_m` toward the other (their h⁺ or h⁻ of [`tributary_halves`]),
+/// m; never negative (intervals that overlap on a non-uniform mesh are taken as abutting).
+pub fn tributary_gap(ds_m: f64, toward_a_m: f64, toward_b_m: f64) -> f64 {
+    (ds_m - toward_a_m - toward_b_m).max(0.0)
 }
 
 /// (1 − e^(−x))/x, exact near zero.
@@ -115,6 +144,48 @@ mod tests {
         }
     }
 
+    /// A member's lumped loads with the tributary gaps carry exactly the variance of the
+    /// distributed load of a rigid mode: Σ_ab l_a l_b R_ab = L² J(c, L) (Eq. A4 over the whole
+    /// member), on the 2-node section, a uniform and a graded mesh.
+    #[test]
+    fn tributary_lumping_integrates_a_rigid_mode_exactly() {
+        for s in [
+            vec![0.0, 1.0],
+            vec![0.0, 10.0, 20.0, 30.0, 40.0],
+            vec![0.0, 3.0, 10.0, 12.0, 30.0, 31.0],
+        ] {
+            let n = s.len();
+            let seg: Vec<f64> = s.windows(2).map(|w| w[1] - w[0]).collect();
+            let mut l = vec![0.0; n];
+            for (k, d) in seg.iter().enumerate() {
+                l[k] += 0.5 * d;
+                l[k + 1] += 0.5 * d;
+            }
+            let h = tributary_halves(&seg, &l);
+            let length = s[n - 1] - s[0];
+            for c in [0.01, 0.3, 2.0, 40.0] {
+                let mut sum = 0.0;
+                for a in 0..n {
+                    sum += l[a] * l[a] * j_self(c, l[a]);
+                    for b in a + 1..n {
+                        let gap = tributary_gap(s[b] - s[a], h[a][1], h[b][0]);
+                        sum += 2.0 * l[a] * l[b] * corrected_pair_correlation(c, l[a], l[b], gap);
+                    }
+                }
+                let want = length * length * j_self(c, length);
+                assert!(
+                    (sum / want - 1.0).abs() < 1e-12,
+                    "{s:?}, c = {c}: {sum} vs {want}"
+                );
+            }
+            for k in 0..n {
+                assert!((h[k][0] + h[k][1] - l[k]).abs() < 1e-15);
+            }
+        }
+        // A lone node keeps its length centred.
+        assert_eq!(tributary_halves(&[], &[4.0]), vec![[2.0, 2.0]]);
+    }
+
     #[test]
     fn corrected_pair_correlation_is_r_times_j_ab_and_stays_finite() {
         for (c, la, lb, ds) in [
@@ -123,11 +194,12 @@ mod tests {
             (0.1, 8.0, 2.0, 40.0),
         ] {
             let want = (-c * ds).exp() * j_pair(c, la, lb);
-            assert!((corrected_pair_correlation(c, la, lb, ds) / want - 1.0).abs() < 1e-12);
+            let gap = ds - 0.5 * (la + lb);
+            assert!((corrected_pair_correlation(c, la, lb, gap) / want - 1.0).abs() < 1e-12);
         }
         // Incoherent neighbours: J_AB alone overflows, the product is 1/(c² l_A l_B).
         let (c, l) = (200.0, 24.0);
-        let v = corrected_pair_correlation(c, l, l, l);
+        let v = corrected_pair_correlation(c, l, l, 0.0);
         assert!(v.is_finite() && (v * c * c * l * l - 1.0).abs() < 1e-9);
     }
 

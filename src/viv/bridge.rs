@@ -22,6 +22,9 @@ struct VivNode {
     /// Position along the member (lateral wind-frame coordinate), m.
     s: f64,
     l: f64,
+    /// Position in the member's node list and the parts (h⁻, h⁺) of `l` toward its neighbours.
+    pos: usize,
+    half: [f64; 2],
     /// Mean speed, m/s, and turbulence intensity I_u at the node.
     speed: f64,
     iu: f64,
@@ -63,6 +66,12 @@ fn viv_nodes(model: &Model, site: &Site, speed: f64) -> Vec<VivNode> {
         if m.viv.is_none() || m.kind != MemberKind::Deck {
             continue;
         }
+        let pts: Vec<[f64; 3]> = m.nodes.iter().map(|k| model.nodes[*k].position).collect();
+        let seg: Vec<f64> = pts
+            .windows(2)
+            .map(|w| frame.projected_length(&w[0], &w[1]))
+            .collect();
+        let half = crate::structure::lumping::tributary_halves(&seg, &m.interference_m);
         for (k, &node) in m.nodes.iter().enumerate() {
             let p = model.nodes[node].position;
             let z = frame.height(&p);
@@ -72,6 +81,8 @@ fn viv_nodes(model: &Model, site: &Site, speed: f64) -> Vec<VivNode> {
                 node,
                 s: p[lat],
                 l: m.interference_m[k],
+                pos: k,
+                half: half[k],
                 speed: pt.mean_speed,
                 iu: if pt.mean_speed > 0.0 {
                     pt.sigma_u / pt.mean_speed
@@ -387,12 +398,20 @@ pub fn signature_modes(
                         let chi = if a == b {
                             j_self(decay, la)
                         } else {
-                            corrected_pair_correlation(
-                                decay,
-                                la,
-                                lb,
-                                (nodes[a].s - nodes[b].s).abs(),
-                            )
+                            let (na, nb) = (&nodes[a], &nodes[b]);
+                            let toward = |x: &VivNode, y: &VivNode| {
+                                if y.pos > x.pos {
+                                    x.half[1]
+                                } else {
+                                    x.half[0]
+                                }
+                            };
+                            let gap = crate::structure::lumping::tributary_gap(
+                                (na.s - nb.s).abs(),
+                                toward(na, nb),
+                                toward(nb, na),
+                            );
+                            corrected_pair_correlation(decay, la, lb, gap)
                         };
                         let f = if a == b { 1.0 } else { 2.0 };
                         for d in 0..2 {
