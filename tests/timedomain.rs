@@ -311,3 +311,59 @@ fn a_verification_assembled_from_records_in_any_order_is_the_serial_one() {
     assert_eq!(merged.buffeting.len(), 2 * 2); // η and θ (the deck has no lateral mode)
     assert!(merged.buffeting.iter().all(|r| r.records.len() == 3));
 }
+
+/// The n/a rule of `verify` compares the two domains' in-wind modes: the 12-mode benchmark's
+/// lateral mode 1 lies beyond the table's measured range at 30 and 60 m/s, but its damping is
+/// the quasi-steady P1*, which the rational fit holds exactly, so the time-domain model's mode
+/// equals the p-k mode and its lines are judged. With the table's end values held
+/// (`extrapolate = "hold"`) the frequency domain freezes that damping while the fit does not:
+/// the same mode is then flagged.
+#[test]
+fn lines_are_judged_where_the_domains_share_the_in_wind_mode() {
+    use spanwind::time::verify::{
+        aerodynamics_differ, modes_outside_tables, setup, speed_setup, VerifyPlan,
+    };
+    // The table cut where its measurements end (U/(nB) = 17), so that the extrapolation rule
+    // decides what the frequency domain uses beyond.
+    let dir = tempfile::tempdir().unwrap();
+    let src = Path::new("data/suspension-12-modes");
+    for f in ["uniform.toml", "mode_shapes.csv", "modes.csv"] {
+        std::fs::copy(src.join(f), dir.path().join(f)).unwrap();
+    }
+    let table = std::fs::read_to_string(src.join("flutter_derivatives.csv")).unwrap();
+    let cut: Vec<&str> = table
+        .lines()
+        .filter(|l| {
+            l.split(',')
+                .next()
+                .and_then(|v| v.parse::<f64>().ok())
+                .is_none_or(|vr| vr <= 17.0)
+        })
+        .collect();
+    std::fs::write(dir.path().join("flutter_derivatives.csv"), cut.join("\n")).unwrap();
+    let p = dir.path().join("uniform.toml");
+    let text = std::fs::read_to_string(&p).unwrap();
+    let plan = VerifyPlan {
+        buffeting_speeds: vec![60.0],
+        flutter: false,
+        vortex: false,
+        vortex_speeds: None,
+        seeds: vec![1, 2],
+        record_s: 600.0,
+        dt_s: 0.1,
+        vortex_record_s: 600.0,
+    };
+    for (extrapolate, flagged) in [("quasi_steady", false), ("hold", true)] {
+        let t = text.replace(
+            "extrapolate = \"quasi_steady\"",
+            &format!("extrapolate = \"{extrapolate}\""),
+        );
+        let c = spanwind::case::load_str(&t, &p).unwrap();
+        let vs = setup(&c, &plan);
+        let sp = speed_setup(&c, 60.0).unwrap();
+        let outside = modes_outside_tables(&c, 60.0);
+        assert!(outside.contains(&1), "{outside:?}");
+        let differ = aerodynamics_differ(&c, &vs, &sp, &outside);
+        assert_eq!(differ.contains(&1), flagged, "{extrapolate}: {differ:?}");
+    }
+}

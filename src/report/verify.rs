@@ -60,7 +60,7 @@ pub fn write(
             );
         }
         if v.buffeting.iter().any(|r| !r.outside_table.is_empty()) {
-            md += "\nn/a: at that speed a mode carrying more than 10 % of the DOF's variance has a reduced velocity U/(nB) outside the measured range of a member's derivative table. The frequency domain extrapolates the table (quasi-steadily by default); the rational fit of the time domain covers the measured range and extrapolates its own way, so the two domains solve different aerodynamics and the line is informative only.\n";
+            md += "\nn/a: at that speed a mode carrying more than 10 % of the DOF's variance has a reduced velocity U/(nB) outside the measured range of a member's derivative table, and the two domains do not give it the same in-wind mode: the frequency domain extrapolates the table (quasi-steadily by default), the rational fit of the time domain covers the measured range and extrapolates its own way, and the time-domain model's mode differs from the p-k mode by more than |δζ/ζ| + 3|δf/f| = 5 % (the first-order change of its resonant variance). The two domains then solve different aerodynamics and the line is informative only. Modes outside the measured range whose in-wind modes agree are judged.\n";
         }
         md += "\n![RMS](rms_check.png)\n\nResponse spectra of the first output node at the highest speed: the records' Welch estimate over the frequency-domain S_x(n).\n\n![spectra](spectra_overlay.png)\n\n";
     }

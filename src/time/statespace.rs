@@ -200,6 +200,27 @@ pub fn max_growth(model: &Model, site: &Site, speed: f64, fits: &Fits) -> f64 {
     }
 }
 
+/// The in-wind modes of the time-domain model at `speed` (m/s): frequency (Hz) and damping
+/// ratio of every oscillating eigenvalue pair of the state matrix (the lag poles are real),
+/// ascending in frequency; `None` when the eigenvalues cannot be found. What the time domain's
+/// rational-function forces make of each mode, to set beside the p-k modes (Eq. 17-20).
+pub fn inwind_modes(
+    model: &Model,
+    site: &Site,
+    speed: f64,
+    fits: &Fits,
+) -> Option<Vec<(f64, f64)>> {
+    let a = state_matrix(model, site, speed, fits);
+    let ev = crate::numeric::eigenvalues(&a)?;
+    let mut out: Vec<(f64, f64)> = ev
+        .iter()
+        .filter(|l| l.im > 1e-9)
+        .map(|l| (l.im / (2.0 * std::f64::consts::PI), -l.re / l.norm()))
+        .collect();
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Some(out)
+}
+
 /// The state-space flutter speed: the first speed of `grid` where [`max_growth`] turns positive,
 /// refined by bisection to `tol` m/s.
 pub fn flutter_speed(

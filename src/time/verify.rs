@@ -52,10 +52,12 @@ pub struct RmsCheck {
     /// records of max|x − x̄|/σ (informative; no verdict).
     pub peak_factor_frequency_domain: f64,
     pub peak_factor_time_domain: f64,
-    /// Modes (1-based) that carry more than 10 % of this DOF's variance and whose reduced
-    /// velocity U/(nB) at this speed lies outside a member's derivative table. There the frequency domain holds the table's end values (as the data
-    /// prescribe) while the rational fit extrapolates its own way, so the two domains solve
-    /// different aerodynamics: such a line is shown but does not enter the verdict.
+    /// Modes (1-based) that carry more than 10 % of this DOF's variance, whose reduced
+    /// velocity U/(nB) at this speed lies outside a member's measured derivative table, and
+    /// whose in-wind mode differs between the domains ([`aerodynamics_differ`]): there the
+    /// frequency domain extrapolates the table while the rational fit extrapolates its own way,
+    /// so the two domains solve different aerodynamics: such a line is shown but does not enter
+    /// the verdict.
     pub outside_table: Vec<usize>,
     pub pass: bool,
 }
@@ -495,6 +497,43 @@ pub fn modes_outside_tables(case: &Case, u: f64) -> Vec<usize> {
     out
 }
 
+/// Of the modes `outside` a table's measured range (1-based), those whose in-wind mode the two
+/// domains do not share: the time-domain model's mode (the state matrix with the rational
+/// fits, [`crate::time::statespace::inwind_modes`]) nearest in frequency to the p-k mode
+/// (Eq. 17-20) of `sp` must have the damping within |δζ/ζ| + 3|δf/f| ≤ 5 % — the first-order
+/// change of a resonant variance σ² ∝ S/(ζω³). Beyond the measured range the frequency domain
+/// extrapolates the table and the rational fit its own way; where they still give the same
+/// mode (the quasi-steady lateral mode of a long span, typically), the line is judged.
+pub fn aerodynamics_differ(
+    case: &Case,
+    vs: &VerifySetup,
+    sp: &SpeedSetup,
+    outside: &[usize],
+) -> Vec<usize> {
+    if outside.is_empty() {
+        return Vec::new();
+    }
+    let Some(ss) =
+        crate::time::statespace::inwind_modes(&case.model, &case.site, sp.speed_m_s, &vs.fits)
+    else {
+        return outside.to_vec();
+    };
+    outside
+        .iter()
+        .copied()
+        .filter(|&i| {
+            let (f, z) = sp.inwind[i - 1];
+            let Some(&(fs, zs)) = ss
+                .iter()
+                .min_by(|a, b| (a.0 - f).abs().total_cmp(&(b.0 - f).abs()))
+            else {
+                return true;
+            };
+            !((zs / z - 1.0).abs() + 3.0 * (fs / f - 1.0).abs() <= 0.05)
+        })
+        .collect()
+}
+
 /// What every part of a verification shares: the rational fits of the self-excited forces
 /// (over the reduced frequencies up to 1.3 × the top speed, 3 lags), the case the frequency
 /// domain is evaluated on (whole band, fixed grid) and the speeds of check (c). Built once by
@@ -701,7 +740,7 @@ pub fn buffeting_check(
         let Some(sp) = speed_setup(case, u) else {
             continue; // at or past flutter: no stationary buffeting
         };
-        let outside = modes_outside_tables(case, u);
+        let outside = aerodynamics_differ(case, vs, &sp, &modes_outside_tables(case, u));
         let twist = vec![0.0; model.nodes.len()];
         let (g, b) = buffeting_at(
             &vs.frequency_case,
