@@ -782,7 +782,8 @@ class Identification:
 
     Attributes: speeds_m_s (R,), seeds, derivatives and truth (R, 8) in the order
     H1..H4, A1..A4, reduced_velocity (R, 2) U/(nB) of heave and torsion, damping (R, 2),
-    warnings (records left out).
+    standard_error (R, 8) the Cramér-Rao standard errors of the output-error estimate (None
+    for ``method="iv"`` or ``"ols"``), warnings (records left out).
     """
 
     names = _RIG_NAMES
@@ -795,6 +796,7 @@ class Identification:
         self.truth: np.ndarray = handle.truth
         self.reduced_velocity: np.ndarray = handle.reduced_velocity
         self.damping: np.ndarray = handle.damping
+        self.standard_error: Optional[np.ndarray] = handle.standard_error
         self.warnings = warnings
 
     def to_dataframe(self):

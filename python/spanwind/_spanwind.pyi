@@ -101,6 +101,7 @@ class IdentifyHandle:
     truth: npt.NDArray[np.float64]
     reduced_velocity: npt.NDArray[np.float64]
     damping: npt.NDArray[np.float64]
+    standard_error: Optional[npt.NDArray[np.float64]]
     names: List[str]
     def json(self) -> str: ...
     def write(self, dir: str) -> str: ...

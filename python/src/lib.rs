@@ -1113,6 +1113,13 @@ impl IdentifyHandle {
     fn damping<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         rows(py, self.results.iter().map(|r| r.1.damping))
     }
+    /// Cramér–Rao standard errors of H1*-A4* (the output-error estimate), records × 8; None
+    /// when a record has none (IV, OLS).
+    #[getter]
+    fn standard_error<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        let se: Option<Vec<[f64; 8]>> = self.results.iter().map(|r| r.1.standard_error).collect();
+        se.map(|v| rows(py, v.into_iter()))
+    }
     #[getter]
     fn names(&self) -> Vec<&'static str> {
         spanwind::rig::truth::NAMES.to_vec()

@@ -106,6 +106,16 @@ def test_rig_records_and_identification_are_the_clis(cli, data, tmp_path):
     for name in ["identified.csv", "derivatives.csv", "accuracy.csv", "identify.json"]:
         assert (a / name).read_bytes() == (b / name).read_bytes(), name
     assert ident.derivatives.shape == (4, 8) and ident.truth.shape == (4, 8)
+    # The standard errors are the *_se columns of identified.csv (read independently here).
+    import csv
+
+    with open(a / "identified.csv") as f:
+        rows_csv = list(csv.DictReader(f))
+    se_csv = np.array([[float(r[f"{n}_se"]) for n in ident.names] for r in rows_csv])
+    assert ident.standard_error is not None and ident.standard_error.shape == (4, 8)
+    assert np.all(ident.standard_error > 0)
+    np.testing.assert_allclose(ident.standard_error, se_csv, rtol=0, atol=5.1e-7)  # 6 decimals
+    assert sw.identify(sw.read_records(b), method="iv").standard_error is None
     # Low noise, short records: the IV estimate is near the truth for the well-determined
     # derivatives (the README's accuracy campaign states the bounds; here a sanity margin).
     h1 = ident.derivatives[:, 0]
