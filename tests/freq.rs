@@ -1206,3 +1206,81 @@ fn app_a_lumping_is_mesh_independent_at_member_ends() {
         }
     }
 }
+
+/// The spectral-peak search's grid for a case (as `sweep::flutter` builds it).
+fn peak_grid(c: &Case) -> Vec<f64> {
+    let s = &c.analysis.wind_speeds_m_s;
+    let top = 1.3 * s[s.len() - 1];
+    let lo = s[0].min(0.2 * top);
+    (0..=40)
+        .map(|i| lo + (top - lo) * i as f64 / 40.0)
+        .collect()
+}
+
+#[test]
+fn the_fast_spectral_peak_search_finds_what_the_plain_search_finds() {
+    use spanwind::freq::flutter::{spectral_peak_onset_with, PeakSearch};
+    // The plain search scans ±15 % for every peak and takes the probe load spectrum at every
+    // speed; the fast one starts each peak from the speed before and refreshes the probe
+    // every fourth speed. A peak's half-power width does not depend on the scale of S_Q and,
+    // near the onset, not on S_Q at all: the onsets must agree to the golden search's
+    // tolerance, and every width to a fraction of a percent.
+    let plain = PeakSearch {
+        probe_stride: 1,
+        warm_start: false,
+    };
+    let warm_only = PeakSearch {
+        probe_stride: 1,
+        warm_start: true,
+    };
+    let mut cases = vec![
+        case::load(Path::new("data/suspension-12-modes/uniform.toml")).unwrap(),
+        case::load(Path::new("data/karkinen-bridge/case.toml")).unwrap(),
+        plate_31(&(1..=20).map(|i| 5.0 * i as f64).collect::<Vec<_>>()),
+    ];
+    cases[1].analysis.wind_speeds_m_s = vec![10.0, 40.0, 70.0];
+    for c in &cases {
+        let grid = peak_grid(c);
+        let (m, s) = (&c.model, &c.site);
+        let (t0, o0) = spectral_peak_onset_with(m, s, &grid, plain, |_| ());
+        let (t1, o1) = spectral_peak_onset_with(m, s, &grid, warm_only, |_| ());
+        let (t4, o4) = spectral_peak_onset_with(m, s, &grid, PeakSearch::default(), |_| ());
+        let o0 = o0.expect("the plain search finds an onset");
+        for (o, what) in [(o1, "warm"), (o4, "warm, probe every 4th speed")] {
+            let o = o.unwrap_or_else(|| panic!("{}: {what} finds no onset", c.title));
+            assert_eq!(o.mode, o0.mode, "{}: {what}", c.title);
+            assert!(
+                (o.speed_m_s / o0.speed_m_s - 1.0).abs() < 1e-5,
+                "{}: {what} {} vs {}",
+                c.title,
+                o.speed_m_s,
+                o0.speed_m_s
+            );
+            assert!((o.frequency_hz / o0.frequency_hz - 1.0).abs() < 1e-5);
+        }
+        let mut worst = [0.0f64; 2];
+        for (si, row) in t0.iter().enumerate() {
+            for (j, p0) in row.iter().enumerate() {
+                let Some(p0) = p0 else { continue };
+                for (w, t) in worst.iter_mut().zip([&t1, &t4]) {
+                    let p = t[si][j].unwrap_or_else(|| panic!("{}: peak lost", c.title));
+                    // (the same peak: a scan may pick another mode's higher peak in ±15 %)
+                    if (p.frequency_hz / p0.frequency_hz - 1.0).abs() < 1e-3 {
+                        *w = w.max((p.width_hz / p0.width_hz - 1.0).abs());
+                    }
+                }
+            }
+        }
+        eprintln!(
+            "{}: widths differ by {:.2e} (warm), {:.2e} (probe stride 4)",
+            c.title, worst[0], worst[1]
+        );
+        assert!(worst[0] < 1e-8, "{}: warm widths {:e}", c.title, worst[0]);
+        assert!(
+            worst[1] < 1e-3,
+            "{}: stride-4 widths {:e}",
+            c.title,
+            worst[1]
+        );
+    }
+}

@@ -14,7 +14,7 @@ mod pk;
 mod spectral_peak;
 
 pub use pk::{pk_sweep, pk_sweep_full, Branch, PkSweep};
-pub use spectral_peak::{spectral_peak_onset, Peak};
+pub use spectral_peak::{spectral_peak_onset, spectral_peak_onset_with, Peak, PeakSearch};
 
 /// A flutter onset.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]

@@ -245,18 +245,168 @@ fn modal_response(
 /// Scan points of the peak search over ±15 % of the guess (the guess itself is one).
 const SCAN_POINTS: usize = 24;
 
-/// The peak of S_q,jj (Eq. 58) near `n_guess` (Hz) with the modal load spectrum held at its
-/// value at `n_guess` across the narrow peak: the highest of a scan over ±15 %, refined by
-/// Brent's method on 1/S (a parabola near a resonance), and its half-power points by regula
-/// falsi on 1/S − 2/S_peak, each to 1e-12 of the peak frequency.
+/// Speeds between two refreshes of a mode's probe load spectrum S_Q (Eq. 58) in
+/// [`spectral_peak_onset`]: the half-power width does not depend on the scale of S_Q, only on
+/// the mix of its modal terms, which changes slowly with U; near the onset it does not depend
+/// on S_Q at all (the width is that of the impedance's nearly undamped root).
+pub const PROBE_STRIDE: usize = 4;
+
+/// How [`spectral_peak_onset_with`] searches: the default is fast; `probe_stride = 1,
+/// warm_start = false` is the plain search (a scan of ±15 % for every peak and the probe load
+/// spectrum at every speed) that the tests compare it with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PeakSearch {
+    /// Speeds between refreshes of a mode's probe load spectrum ([`PROBE_STRIDE`]).
+    pub probe_stride: usize,
+    /// Start each peak from the same mode's peak at the speed before ([`warm_peak`]).
+    pub warm_start: bool,
+}
+
+impl Default for PeakSearch {
+    fn default() -> Self {
+        PeakSearch {
+            probe_stride: PROBE_STRIDE,
+            warm_start: true,
+        }
+    }
+}
+
+/// The half-power point of a peak at `np` (height `hp`) on the side `dir` (±1): steps outward
+/// from `np` by `step0`, growing by `grow`, to a bracket (at most 0.3 n_peak away), then regula
+/// falsi on 1/S − 2/S_peak to 1e-12 of the peak frequency.
+fn half_power(
+    s: &mut impl FnMut(f64) -> f64,
+    np: f64,
+    hp: f64,
+    dir: f64,
+    step0: f64,
+    grow: f64,
+) -> Option<f64> {
+    let mut step = step0;
+    let mut inner = np;
+    loop {
+        let x = np + dir * step;
+        if s(x) < 0.5 * hp {
+            let g = |y: f64| 1.0 / s(y) - 2.0 / hp;
+            return Some(illinois(g, inner, x, 1e-12 * np));
+        }
+        inner = x;
+        step *= grow;
+        if step > 0.3 * np {
+            return None;
+        }
+    }
+}
+
+/// The vertex of the parabola through three points (x ascending): abscissa, value and the
+/// curvature coefficient b of c + b (x − x_v)²; `None` unless it opens upward.
+fn vertex(p: [(f64, f64); 3]) -> Option<(f64, f64, f64)> {
+    let [(x0, f0), (x1, f1), (x2, f2)] = p;
+    let d01 = (f1 - f0) / (x1 - x0);
+    let d12 = (f2 - f1) / (x2 - x1);
+    let b = (d12 - d01) / (x2 - x0);
+    if !(b > 0.0 && b.is_finite()) {
+        return None;
+    }
+    let xv = 0.5 * (x0 + x1) - d01 / (2.0 * b);
+    let fv = f1 - b * (x1 - xv).powi(2);
+    xv.is_finite().then_some((xv, fv, b))
+}
+
+/// A peak from a good guess (the peak of the same mode at a nearby speed, of width `wp` Hz):
+/// 1/S of a resonance is nearly a parabola in n (exactly, for one pole), so successive
+/// parabolas through the three best points find its vertex in a few evaluations; the
+/// half-power points by the secant method in t = (n − n_peak)², in which 1/S is nearly
+/// linear. `None` (the caller scans) if a parabola opens downward, the vertex runs away, or a
+/// step does not settle.
+fn warm_peak(s: &mut impl FnMut(f64) -> f64, n_guess: f64, wp: f64) -> Option<Peak> {
+    let h = (0.5 * wp).clamp(1e-6 * n_guess, 0.05 * n_guess);
+    let tol = (1e-12 * n_guess).max(1e-7 * wp);
+    let mut inv = |x: f64| 1.0 / s(x);
+    let mut pts = [
+        (n_guess - h, inv(n_guess - h)),
+        (n_guess, inv(n_guess)),
+        (n_guess + h, inv(n_guess + h)),
+    ];
+    let mut found = None;
+    for _ in 0..12 {
+        let (xv, _, _) = vertex(pts)?;
+        if (xv - n_guess).abs() > 0.15 * n_guess {
+            return None;
+        }
+        let fv = inv(xv);
+        let best = pts.iter().copied().min_by(|a, b| a.1.total_cmp(&b.1))?;
+        if (xv - best.0).abs() <= tol && fv <= best.1 * (1.0 + 1e-9) {
+            found = Some((xv, fv));
+            break;
+        }
+        // Keep the three lowest of the four points, in ascending abscissa.
+        let mut four = [pts[0], pts[1], pts[2], (xv, fv)];
+        four.sort_by(|a, b| a.1.total_cmp(&b.1));
+        let mut three = [four[0], four[1], four[2]];
+        three.sort_by(|a, b| a.0.total_cmp(&b.0));
+        if three[0].0 == three[1].0 || three[1].0 == three[2].0 {
+            return None;
+        }
+        pts = three;
+    }
+    let (np, fmin) = found?;
+    let hp = 1.0 / fmin;
+    if !(hp > 0.0 && hp.is_finite()) {
+        return None;
+    }
+    let (_, c, b) = vertex(pts)?;
+    let gamma = (c.max(fmin) / b).sqrt();
+    let tol_half = (1e-12 * np).max(1e-9 * gamma);
+    let mut side = |dir: f64| -> Option<f64> {
+        let mut g = |t: f64| 1.0 / s(np + dir * t.sqrt()) - 2.0 / hp;
+        let (mut t0, mut g0) = (0.0, -fmin);
+        let mut t1 = gamma * gamma;
+        let mut g1 = g(t1);
+        for _ in 0..10 {
+            if g1 == g0 {
+                return None;
+            }
+            let t2 = t1 - g1 * (t1 - t0) / (g1 - g0);
+            if !(t2 > 0.0 && t2.is_finite() && t2 < (0.3 * np).powi(2)) {
+                return None;
+            }
+            let g2 = g(t2);
+            if (t2.sqrt() - t1.sqrt()).abs() <= tol_half {
+                return Some(np + dir * t2.sqrt());
+            }
+            (t0, g0, t1, g1) = (t1, g1, t2, g2);
+        }
+        None
+    };
+    let n1 = side(-1.0)?;
+    let n2 = side(1.0)?;
+    Some(Peak {
+        frequency_hz: np,
+        height: hp,
+        width_hz: n2 - n1,
+    })
+}
+
+/// The peak of S_q,jj (Eq. 58) near `n_guess` (Hz) with the modal load spectrum held at `sq`
+/// across the narrow peak. Cold (no `prior_width_hz`): the highest of a scan over ±15 %,
+/// refined by Brent's method on 1/S (a parabola near a resonance), and the half-power points
+/// by regula falsi on 1/S − 2/S_peak, each to 1e-12 of the peak frequency. Warm (the width of
+/// this mode's peak at a nearby speed is known): [`warm_peak`], the cold search if it fails.
 fn modal_peak(
     aero: &Aeroelastic,
     sq: &DMatrix<Complex64>,
     j: usize,
     n_guess: f64,
+    prior_width_hz: Option<f64>,
     w: &mut PeakScratch,
 ) -> Option<Peak> {
     let mut s = |n: f64| modal_response(aero, sq, j, n, w);
+    if let Some(wp) = prior_width_hz.filter(|x| x.is_finite() && *x > 0.0) {
+        if let Some(p) = warm_peak(&mut s, n_guess, wp) {
+            return Some(p);
+        }
+    }
     let (lo, hi) = (0.85 * n_guess, 1.15 * n_guess);
     let mut best = (lo, 0.0);
     for i in 0..=SCAN_POINTS {
@@ -273,25 +423,9 @@ fn modal_peak(
     let (np, inv) = brent_min(|x| 1.0 / s(x), best.0 - h, best.0 + h, 1e-12 * n_guess);
     let hp = (1.0 / inv).max(best.1);
     let np = if 1.0 / inv >= best.1 { np } else { best.0 };
-    // Half-power points: expand outward by factors of 4 from 1e-4 n_peak to a bracket, then
-    // regula falsi.
-    let mut half = |dir: f64| -> Option<f64> {
-        let mut step = 1e-4 * np;
-        let mut inner = np;
-        loop {
-            let x = np + dir * step;
-            if s(x) < 0.5 * hp {
-                let g = |y: f64| 1.0 / s(y) - 2.0 / hp;
-                return Some(illinois(g, inner, x, 1e-12 * np));
-            }
-            inner = x;
-            step *= 4.0;
-            if step > 0.3 * np {
-                return None;
-            }
-        }
-    };
-    let (n1, n2) = (half(-1.0)?, half(1.0)?);
+    // Half-power points: expand outward by factors of 4 from 1e-4 n_peak to a bracket.
+    let n1 = half_power(&mut s, np, hp, -1.0, 1e-4 * np, 4.0)?;
+    let n2 = half_power(&mut s, np, hp, 1.0, 1e-4 * np, 4.0)?;
     Some(Peak {
         frequency_hz: np,
         height: hp,
@@ -299,60 +433,98 @@ fn modal_peak(
     })
 }
 
+/// One mode's walk up the speeds: its peak at each speed (the guess and the prior width from
+/// the speed before), and the probe load spectra it used (one per `stride` speeds).
+fn mode_walk(
+    model: &Model,
+    aero: &[Aeroelastic],
+    loads: &[LoadState],
+    stride: usize,
+    warm: bool,
+    j: usize,
+) -> (Vec<Option<Peak>>, Vec<DMatrix<Complex64>>) {
+    let m = model.modes.len();
+    let mut guess = model.modes.frequencies_hz[j];
+    let mut prior: Option<f64> = None;
+    let mut pw = PeakScratch::new(m);
+    let mut probes: Vec<DMatrix<Complex64>> = Vec::with_capacity(loads.len());
+    let mut peaks = Vec::with_capacity(aero.len());
+    for (si, a) in aero.iter().enumerate() {
+        if si % stride == 0 {
+            let ls = &loads[si / stride];
+            let mut sq = DMatrix::zeros(m, m);
+            ls.modal_spectrum(guess, &mut ls.workspace(), &mut sq);
+            probes.push(sq);
+        }
+        let p = modal_peak(a, &probes[si / stride], j, guess, prior, &mut pw);
+        if let Some(pk) = p {
+            guess = pk.frequency_hz;
+        }
+        prior = p.map(|pk| pk.width_hz).filter(|_| warm);
+        peaks.push(p);
+    }
+    (peaks, probes)
+}
+
+/// `f` over `0..n` (in parallel with the `parallel` feature).
+fn map_indices<T: Send>(n: usize, f: impl Fn(usize) -> T + Sync + Send) -> Vec<T> {
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        (0..n).into_par_iter().map(f).collect()
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        (0..n).map(f).collect()
+    }
+}
+
 /// The spectral-peak method (a): widths of every modal peak at the `speeds` (ascending, m/s),
 /// then golden-section search of the width's minimum for each mode whose width has an interior
-/// minimum; the onset is the lowest such minimum with ζ below 1e-3.
+/// minimum; the onset is the lowest such minimum with ζ below 1e-3. Each mode's peak is
+/// followed up the speeds from its still-air frequency; its probe load spectrum S_Q (Eq. 58 at
+/// the peak's frequency) is refreshed every [`PROBE_STRIDE`] speeds. `progress` gets the index
+/// of the last speed done. Returns the table `[speed][mode]` and the onset.
 pub fn spectral_peak_onset(
     model: &Model,
     site: &Site,
     speeds: &[f64],
+    progress: impl FnMut(usize),
+) -> (Vec<Vec<Option<Peak>>>, Option<Onset>) {
+    spectral_peak_onset_with(model, site, speeds, PeakSearch::default(), progress)
+}
+
+/// [`spectral_peak_onset`] searched as `how` says.
+pub fn spectral_peak_onset_with(
+    model: &Model,
+    site: &Site,
+    speeds: &[f64],
+    how: PeakSearch,
     mut progress: impl FnMut(usize),
 ) -> (Vec<Vec<Option<Peak>>>, Option<Onset>) {
     let m = model.modes.len();
-    let mut guess: Vec<f64> = model.modes.frequencies_hz.clone();
-    let zero = vec![0.0; model.nodes.len()];
-    let peaks_at = |u: f64, guess: &[f64], modes: &[usize]| -> Vec<Option<Peak>> {
-        let loads = LoadState::new(model, site, u, &zero, CoherencePath::Fast);
-        let aero = Aeroelastic::new(model, site, u);
-        let one = |(ws, pw): &mut (crate::freq::loads::Workspace, PeakScratch), j: usize| {
-            let mut sq = DMatrix::zeros(m, m);
-            loads.modal_spectrum(guess[j], ws, &mut sq);
-            modal_peak(&aero, &sq, j, guess[j], pw)
-        };
-        #[cfg(feature = "parallel")]
-        {
-            use rayon::prelude::*;
-            modes
-                .par_iter()
-                .map_init(
-                    || (loads.workspace(), PeakScratch::new(m)),
-                    |w, &j| one(w, j),
-                )
-                .collect()
-        }
-        #[cfg(not(feature = "parallel"))]
-        {
-            let mut w = (loads.workspace(), PeakScratch::new(m));
-            modes.iter().map(|&j| one(&mut w, j)).collect()
-        }
-    };
-    let all: Vec<usize> = (0..m).collect();
-    let mut table = Vec::new();
-    for (si, &u) in speeds.iter().enumerate() {
-        let p = peaks_at(u, &guess, &all);
-        for j in 0..m {
-            if let Some(pk) = p[j] {
-                guess[j] = pk.frequency_hz;
-            }
-        }
-        table.push(p);
-        progress(si);
+    let ns = speeds.len();
+    if m == 0 || ns == 0 {
+        return (vec![Vec::new(); ns], None);
     }
-    let mut onset: Option<Onset> = None;
-    for j in 0..m {
-        let z: Vec<f64> = table
+    let stride = how.probe_stride.max(1);
+    let warm = how.warm_start;
+    let zero = vec![0.0; model.nodes.len()];
+    let base = Aeroelastic::new(model, site, speeds[0]);
+    let aero: Vec<Aeroelastic> = speeds.iter().map(|&u| base.at_speed(site, u)).collect();
+    let loads: Vec<LoadState> = map_indices(ns.div_ceil(stride), |p| {
+        LoadState::new(model, site, speeds[p * stride], &zero, CoherencePath::Fast)
+    });
+    let walks = map_indices(m, |j| mode_walk(model, &aero, &loads, stride, warm, j));
+    progress(ns - 1);
+    let table: Vec<Vec<Option<Peak>>> = (0..ns)
+        .map(|si| walks.iter().map(|(p, _)| p[si]).collect())
+        .collect();
+    let onsets = map_indices(m, |j| {
+        let z: Vec<f64> = walks[j]
+            .0
             .iter()
-            .map(|r| r[j].map_or(f64::INFINITY, |p| p.damping()))
+            .map(|p| p.map_or(f64::INFINITY, |p| p.damping()))
             .collect();
         // Interior local minima of the width, in ascending speed; the first that reaches zero
         // is this mode's onset.
@@ -360,43 +532,48 @@ pub fn spectral_peak_onset(
             if !(z[k].is_finite() && z[k] < z[k - 1] && z[k] <= z[k + 1]) {
                 continue;
             }
-            if let Some(o) = refine_width_minimum(model, site, &table, speeds, j, k) {
-                if onset.is_none_or(|b| o.speed_m_s < b.speed_m_s) {
-                    onset = Some(o);
-                }
-                break;
+            let probe = &walks[j].1[k / stride];
+            let peaks = &walks[j].0;
+            if let Some(o) = refine_width_minimum(site, &aero[k], probe, peaks, speeds, warm, j, k)
+            {
+                return Some(o);
             }
         }
-    }
+        None
+    });
+    let onset = onsets.into_iter().flatten().min_by(|a, b| {
+        a.speed_m_s
+            .total_cmp(&b.speed_m_s)
+            .then(a.mode.cmp(&b.mode))
+    });
     (table, onset)
 }
 
 /// Golden-section search of the width minimum of mode `j` on [U_{k−1}, U_{k+1}]; an onset if
-/// the minimum width is below ζ = 1e-3. The modal load spectrum is held at its value at U_k
-/// and the peak's frequency there: near the onset the half-power width is that of the
-/// impedance's nearly undamped root (Eq. 58 with H = B̃⁻¹), so the speed where it vanishes
-/// does not depend on S_Q; only the impedance is evaluated at each trial speed.
+/// the minimum width is below ζ = 1e-3. The modal load spectrum is held at the probe `sq` of
+/// U_k: near the onset the half-power width is that of the impedance's nearly undamped root
+/// (Eq. 58 with H = B̃⁻¹), so the speed where it vanishes does not depend on S_Q; only the
+/// impedance is evaluated at each trial speed, each peak started from the last one.
 fn refine_width_minimum(
-    model: &Model,
     site: &Site,
-    table: &[Vec<Option<Peak>>],
+    base: &Aeroelastic,
+    sq: &DMatrix<Complex64>,
+    peaks: &[Option<Peak>],
     speeds: &[f64],
+    warm: bool,
     j: usize,
     k: usize,
 ) -> Option<Onset> {
-    let m = model.modes.len();
-    let mut g_at = table[k][j].map_or(model.modes.frequencies_hz[j], |p| p.frequency_hz);
-    let zero = vec![0.0; model.nodes.len()];
-    let loads = LoadState::new(model, site, speeds[k], &zero, CoherencePath::Fast);
-    let mut sq = DMatrix::zeros(m, m);
-    loads.modal_spectrum(g_at, &mut loads.workspace(), &mut sq);
-    let base = Aeroelastic::new(model, site, speeds[k]);
+    let m = sq.nrows();
+    let mut g_at = peaks[k]?.frequency_hz;
+    let mut prior = peaks[k].map(|p| p.width_hz).filter(|_| warm);
     let mut w = PeakScratch::new(m);
     let mut eval = |u: f64| -> (f64, f64) {
         let aero = base.at_speed(site, u);
-        match modal_peak(&aero, &sq, j, g_at, &mut w) {
+        match modal_peak(&aero, sq, j, g_at, prior, &mut w) {
             Some(p) => {
                 g_at = p.frequency_hz;
+                prior = Some(p.width_hz).filter(|_| warm);
                 (p.damping(), p.frequency_hz)
             }
             None => (f64::INFINITY, g_at),
