@@ -251,3 +251,76 @@ fn ensemble_statistics_match_the_targets() {
         );
     }
 }
+
+#[test]
+fn lumped_synthesis_has_the_app_a_spectra_in_closed_form() {
+    // App. A in time on the dense path: the synthesised u at a load node is the average over
+    // its loaded length l. For the exponential coherence e^(−a|x−x'|), a = C n/U, the average's
+    // spectrum is S_u J(al) with J(x) = 2(x − 1 + e^(−x))/x², and two adjacent intervals that
+    // touch have the co-spectrum S_u (1 − e^(−al))²/(al)² (closed forms of the double
+    // integrals, not the program's). 24 records of 600 s; 25 m elements, so that al runs from
+    // 0.1 to 3 over the bands checked.
+    use spanwind::time::synth::synthesize_lumped;
+    let spacing = 25.0;
+    let (m, s) = line(16, spacing, UwModel::None);
+    let (dur, dt, seg) = (600.0, 0.25, 480);
+    let seeds = 24u64;
+    let opt = |seed| SynthOptions {
+        duration_s: dur,
+        dt_s: dt,
+        seed,
+        path: SynthPath::Auto,
+    };
+    let fields: Vec<Field> = (0..seeds)
+        .map(|k| synthesize_lumped(&m, &s, 30.0, &opt(500 + k), u64::MAX, |_, _| ()).unwrap())
+        .collect();
+    assert_eq!(fields[0].report.path, "dense-app-a");
+    assert_eq!(fields[0].points.len(), 16);
+    let pt = fields[0].points[0].turbulence;
+    let u_mean = pt.mean_speed;
+    let avg = |a: usize, b: usize| {
+        let mut acc: Vec<f64> = Vec::new();
+        let mut f0 = Vec::new();
+        for f in &fields {
+            let (fr, sxy) = welch_cross(&f.u[a], &f.u[b], dt, seg);
+            if acc.is_empty() {
+                acc = vec![0.0; sxy.len()];
+                f0 = fr;
+            }
+            for (x, v) in acc.iter_mut().zip(&sxy) {
+                *x += v.re / seeds as f64;
+            }
+        }
+        (f0, acc)
+    };
+    let j = |x: f64| 2.0 * (x - 1.0 + (-x).exp()) / (x * x);
+    let touching = |x: f64| ((1.0 - (-x).exp()) / x).powi(2);
+    let lowest = 8.0 / (seg as f64 * dt);
+    // Interior nodes 7 and 8 (the field's points are the load nodes in member order).
+    let (fr, s77) = avg(7, 7);
+    let (_, s78) = avg(7, 8);
+    let x = |n: f64| CU * n / u_mean * spacing;
+    let auto_t: Vec<f64> = fr.iter().map(|&n| pt.s_uu(n) * j(x(n))).collect();
+    let cross_t: Vec<f64> = fr.iter().map(|&n| pt.s_uu(n) * touching(x(n))).collect();
+    let point_t: Vec<f64> = fr.iter().map(|&n| pt.s_uu(n)).collect();
+    let bands = |v: &[f64]| octave_bands(&fr, v, lowest, 8);
+    let (be, bt, bp) = (bands(&s77), bands(&auto_t), bands(&point_t));
+    let mut below = false;
+    for ((fc, e), ((_, t), (_, p))) in be.iter().zip(bt.iter().zip(&bp)).filter(|(b, _)| b.0 < 1.0)
+    {
+        assert!(
+            (e / t - 1.0).abs() < 0.07,
+            "auto, band {fc:.3} Hz: {e} vs {t} (point {p})"
+        );
+        below |= e / p < 0.8;
+    }
+    assert!(below, "the averaging shows in the spectrum");
+    for ((fc, e), (_, t)) in bands(&s78).iter().zip(bands(&cross_t).iter()) {
+        if *fc < 0.5 {
+            assert!(
+                (e / t - 1.0).abs() < 0.10,
+                "cross, band {fc:.3} Hz: {e} vs {t}"
+            );
+        }
+    }
+}

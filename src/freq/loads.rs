@@ -618,6 +618,42 @@ impl<'a> LoadState<'a> {
         self.hmatrix.is_some()
     }
 
+    /// The load nodes (one per member and node), in the order of every per-node quantity here.
+    pub fn load_nodes(&self) -> &[LoadNode] {
+        &self.nodes
+    }
+
+    /// The one-point turbulence of load node `a` (at its height, Eq. 36-41).
+    pub fn point_turbulence(&self, a: usize) -> &PointTurbulence {
+        &self.turb[a]
+    }
+
+    /// The u, w and u-w coherences of the lumped loads of every pair of load nodes at `n_hz`
+    /// (N × N each, symmetric): what multiplies √(S_a S_b) in the load cross-spectra — with
+    /// app. A, J_ii (Eq. A5 at zero separation) on the diagonal, the exact average over the two
+    /// loaded lengths and their gap along a member (Eq. A5), the point coherence (Eq. 43-47)
+    /// across members; with nodal lumping 1 on the diagonal and the point coherence elsewhere.
+    /// Only the dense pairs are filled: build the state with [`CoherencePath::Dense`] for all.
+    /// The time domain synthesises its lumped turbulence from these, so that its loads have
+    /// the frequency domain's spectra.
+    pub fn coherence_matrices(&self, n_hz: f64) -> [DMatrix<f64>; 3] {
+        let nl = self.nodes.len();
+        let omega = 2.0 * PI * n_hz;
+        let mut out = [
+            DMatrix::zeros(nl, nl),
+            DMatrix::zeros(nl, nl),
+            DMatrix::zeros(nl, nl),
+        ];
+        for p in &self.dense_pairs {
+            let v = self.pair_coherence(p, omega);
+            for (mat, v) in out.iter_mut().zip(v) {
+                mat[(p.a, p.b)] = v;
+                mat[(p.b, p.a)] = v;
+            }
+        }
+        out
+    }
+
     /// Number of load nodes.
     pub fn len(&self) -> usize {
         self.nodes.len()

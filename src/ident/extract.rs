@@ -243,8 +243,10 @@ pub fn identify(rec: &Record, opt: &IdentOptions) -> Result<Identified, IdentErr
         let md = modes(&a, rig.width_m)?;
         Some((derivatives_from_matrix(&rig, &a, [md[0].0, md[1].0]), a, md))
     };
-    let a = system_matrix(&f, dt).ok_or(IdentError::NoLogarithm)?;
-    let (derivatives, _, md) = derivatives_of(&f).ok_or(IdentError::Modes)?;
+    if system_matrix(&f, dt).is_none() {
+        return Err(IdentError::NoLogarithm);
+    }
+    let (derivatives, a, md) = derivatives_of(&f).ok_or(IdentError::Modes)?;
     let omega = [md[0].0, md[1].0];
     // First-order propagation of the parameters' covariance: central differences of the chain
     // F → A (Eq. 110) → derivatives (Eq. 100) in each entry of [F1 F2].

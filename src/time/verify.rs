@@ -11,7 +11,8 @@ use super::integrator::Discrete;
 use super::statespace::{state_matrix, Fits};
 use super::stats::{moments, welch_cross};
 use super::synth::{
-    lumped_points, synthesize, synthesize_points, SynthOptions, SynthPath, DEFAULT_MAX_MEMORY_BYTES,
+    lumped_points, markov_applies, points, synthesize, synthesize_lumped, synthesize_points,
+    SynthOptions, SynthPath, DEFAULT_MAX_MEMORY_BYTES,
 };
 use super::vortex::{simulate as simulate_vortex, VortexOptions, VortexStart};
 use crate::case::Case;
@@ -673,9 +674,14 @@ pub fn buffeting_record(
         .iter()
         .cloned()
         .fold(0.0, f64::max);
-    let sub = (case.analysis.load_lumping == LoadLumping::AppA)
+    // Elsewhere (ESDU coherence, pylons and stays, lines the O(N) factor does not take) the
+    // lumped turbulence of every load node is synthesised with the app. A coherences, unless
+    // the nodal field would take the O(N) factor anyway (no node is long enough to subdivide).
+    let app_a = case.analysis.load_lumping == LoadLumping::AppA;
+    let sub = app_a
         .then(|| lumped_points(model, &case.site, u, n_max))
         .flatten();
+    let nodal_markov = || markov_applies(model, &case.site, &points(model, &case.site, u));
     let field = match sub {
         Some(pts) => synthesize_points(
             model,
@@ -683,6 +689,14 @@ pub fn buffeting_record(
             u,
             &opt,
             pts,
+            DEFAULT_MAX_MEMORY_BYTES,
+            |_, _| (),
+        ),
+        None if app_a && !nodal_markov() => synthesize_lumped(
+            model,
+            &case.site,
+            u,
+            &opt,
             DEFAULT_MAX_MEMORY_BYTES,
             |_, _| (),
         ),

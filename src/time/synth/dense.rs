@@ -4,6 +4,7 @@
 //! clipped to zero and the relative change (Frobenius) is reported.
 
 use super::SynthPoint;
+use crate::freq::loads::LoadState;
 use crate::structure::Model;
 use crate::wind::coherence::cross_uw;
 use crate::wind::cross::root_coherences;
@@ -16,6 +17,9 @@ pub struct DenseTarget<'a> {
     pts: Vec<PointTurbulence>,
     mid: Vec<Vec<PointTurbulence>>,
     sep: Vec<Vec<Separation>>,
+    /// App. A in time: the points are this state's load nodes, and their target is the lumped
+    /// turbulence whose loads have the frequency domain's cross-spectra.
+    lumped: Option<LoadState<'a>>,
 }
 
 impl<'a> DenseTarget<'a> {
@@ -35,6 +39,24 @@ impl<'a> DenseTarget<'a> {
             pts: pts.iter().map(|p| p.turbulence).collect(),
             mid,
             sep,
+            lumped: None,
+        }
+    }
+
+    /// The lumped turbulence of the load nodes of `loads` (built with
+    /// [`crate::freq::loads::CoherencePath::Dense`]): at load node a the average of u and w over
+    /// its loaded length, so that the point-wise load of Eq. 49 with it has the cross-spectra of
+    /// the app. A lumping (the coherences of [`LoadState::coherence_matrices`], J_ii on the
+    /// diagonal). Points in the order of [`super::load_node_points`].
+    pub fn lumped(site: &'a Site, loads: LoadState<'a>) -> Self {
+        DenseTarget {
+            site,
+            pts: (0..loads.len())
+                .map(|a| *loads.point_turbulence(a))
+                .collect(),
+            mid: Vec::new(),
+            sep: Vec::new(),
+            lumped: Some(loads),
         }
     }
 
@@ -55,21 +77,24 @@ impl<'a> DenseTarget<'a> {
             })
             .collect();
         let mut g = DMatrix::zeros(2 * n, 2 * n);
+        let lumped = self.lumped.as_ref().map(|l| l.coherence_matrices(n_hz));
         for i in 0..n {
             for j in 0..=i {
-                let (cu, cw) = if i == j {
-                    (1.0, 1.0)
+                let (cu, cw, cuw) = if let Some([mu, mw, muw]) = &lumped {
+                    (mu[(i, j)], mw[(i, j)], muw[(i, j)])
+                } else if i == j {
+                    (1.0, 1.0, 1.0)
                 } else {
-                    root_coherences(
+                    let (cu, cw) = root_coherences(
                         &self.site.coherence,
                         &self.pts[i],
                         &self.pts[j],
                         &self.mid[i][j],
                         self.sep[i][j],
                         n_hz,
-                    )
+                    );
+                    (cu, cw, cross_uw(cu, cw))
                 };
-                let cuw = cross_uw(cu, cw);
                 let (ai, aj) = (amp[i], amp[j]);
                 let s = [
                     [ai[0] * aj[0] * cu, -ai[2] * aj[2] * cuw],

@@ -20,6 +20,8 @@ pub mod dense;
 pub mod markov;
 mod taylor;
 
+use crate::freq::loads::{CoherencePath, LoadState};
+use crate::structure::lumping::LoadLumping;
 use crate::structure::{MemberKind, Model};
 use crate::wind::{CoherenceModel, PointTurbulence, Site};
 use serde::Serialize;
@@ -232,6 +234,66 @@ pub fn lumped_points(
     any.then_some(out)
 }
 
+/// One synthesis point per load node of the frequency domain (per member and node, in the
+/// order of [`LoadState`] built with [`CoherencePath::Dense`]), each carrying its member's whole
+/// loaded length: the points of [`synthesize_lumped`].
+pub fn load_node_points(loads: &LoadState, model: &Model) -> Vec<SynthPoint> {
+    let frame = &model.frame;
+    let lat = 1 - frame.along_axis;
+    loads
+        .load_nodes()
+        .iter()
+        .enumerate()
+        .map(|(a, ln)| {
+            let p = model.nodes[ln.node].position;
+            SynthPoint {
+                node: ln.node,
+                lateral_m: p[lat],
+                height_m: frame.height(&p),
+                turbulence: *loads.point_turbulence(a),
+                share: 1.0,
+                member: Some(ln.member),
+            }
+        })
+        .collect()
+}
+
+/// App. A in time on any layout (ESDU coherence, pylons and stays, curved or inclined members,
+/// profiles): u and w at every load node as the averages over its loaded length, synthesised
+/// from the 2N × 2N bin covariance with the app. A coherences of the frequency domain
+/// ([`dense::DenseTarget::lumped`]), so that the time-domain loads have the frequency domain's
+/// load cross-spectra (Eq. 42-48, app. A) without sub-points (whose dense factor would grow with
+/// the cube of their number). The nodal synthesis with point coherences is [`synthesize`].
+pub fn synthesize_lumped(
+    model: &Model,
+    site: &Site,
+    speed: f64,
+    opt: &SynthOptions,
+    max_bytes: u64,
+    progress: impl FnMut(usize, usize),
+) -> Result<Field, SynthError> {
+    let zero = vec![0.0; model.nodes.len()];
+    let loads = LoadState::with_lumping(
+        model,
+        site,
+        speed,
+        &zero,
+        CoherencePath::Dense,
+        LoadLumping::AppA,
+    );
+    let pts = load_node_points(&loads, model);
+    synthesize_target(
+        model,
+        site,
+        speed,
+        opt,
+        pts,
+        Some(loads),
+        max_bytes,
+        progress,
+    )
+}
+
 /// Whether the O(N) Markov factor applies: exponential coherence without an along-wind term,
 /// every point on one line across the wind with distinct lateral positions and one set of
 /// one-point spectra (one height, or a uniform profile), and the line level or gently curved
@@ -311,7 +373,23 @@ pub fn synthesize_points(
     site: &Site,
     speed: f64,
     opt: &SynthOptions,
+    pts: Vec<SynthPoint>,
+    max_bytes: u64,
+    progress: impl FnMut(usize, usize),
+) -> Result<Field, SynthError> {
+    synthesize_target(model, site, speed, opt, pts, None, max_bytes, progress)
+}
+
+/// The synthesis at `pts` of point turbulence, or of the lumped turbulence of `lumped`'s load
+/// nodes (then `pts` are [`load_node_points`] and the factor is dense).
+#[allow(clippy::too_many_arguments)]
+fn synthesize_target(
+    model: &Model,
+    site: &Site,
+    speed: f64,
+    opt: &SynthOptions,
     mut pts: Vec<SynthPoint>,
+    lumped: Option<LoadState>,
     max_bytes: u64,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<Field, SynthError> {
@@ -347,7 +425,9 @@ pub fn synthesize_points(
     let t = steps as f64 * opt.dt_s;
     // Bins up to the Nyquist frequency (the last one is left empty so nothing aliases).
     let bins = steps / 2;
-    let markov = opt.path == SynthPath::Auto && markov_applies(model, site, &pts);
+    let markov =
+        lumped.is_none() && opt.path == SynthPath::Auto && markov_applies(model, site, &pts);
+    let lumped_path = lumped.is_some();
     if markov {
         pts.sort_by(|a, b| a.lateral_m.total_cmp(&b.lateral_m));
     }
@@ -359,7 +439,10 @@ pub fn synthesize_points(
         let chain = markov::Chain::new(&pts, cu, cw);
         chain.synthesize(bins, steps, t, &phases, &mut progress)
     } else {
-        let d = dense::DenseTarget::new(model, site, &pts, speed);
+        let d = match lumped {
+            Some(l) => dense::DenseTarget::lumped(site, l),
+            None => dense::DenseTarget::new(model, site, &pts, speed),
+        };
         taylor::assemble_dense(
             2 * pts.len(),
             steps,
@@ -383,7 +466,13 @@ pub fn synthesize_points(
         dt_s: opt.dt_s,
         report: SynthReport {
             seed: opt.seed,
-            path: if markov { "markov" } else { "dense" },
+            path: if markov {
+                "markov"
+            } else if lumped_path {
+                "dense-app-a"
+            } else {
+                "dense"
+            },
             points: n,
             steps,
             bins,
