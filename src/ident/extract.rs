@@ -238,15 +238,14 @@ pub fn identify(rec: &Record, opt: &IdentOptions) -> Result<Identified, IdentErr
             parameter_cov = output_error::parameter_covariance(&fit, n);
         }
     }
-    let derivatives_of = |f: &Arma| -> Option<([f64; 8], Matrix4<f64>, [(f64, f64); 2])> {
-        let a = system_matrix(f, dt)?;
-        let md = modes(&a, rig.width_m)?;
-        Some((derivatives_from_matrix(&rig, &a, [md[0].0, md[1].0]), a, md))
+    // Eq. 100 from the system matrix A (Eq. 110) and its modes.
+    let from_matrix = |a: &Matrix4<f64>| -> Option<([f64; 8], [(f64, f64); 2])> {
+        let md = modes(a, rig.width_m)?;
+        Some((derivatives_from_matrix(&rig, a, [md[0].0, md[1].0]), md))
     };
-    if system_matrix(&f, dt).is_none() {
-        return Err(IdentError::NoLogarithm);
-    }
-    let (derivatives, a, md) = derivatives_of(&f).ok_or(IdentError::Modes)?;
+    let derivatives_of = |f: &Arma| Some(from_matrix(&system_matrix(f, dt)?)?.0);
+    let a = system_matrix(&f, dt).ok_or(IdentError::NoLogarithm)?;
+    let (derivatives, md) = from_matrix(&a).ok_or(IdentError::Modes)?;
     let omega = [md[0].0, md[1].0];
     // First-order propagation of the parameters' covariance: central differences of the chain
     // F → A (Eq. 110) → derivatives (Eq. 100) in each entry of [F1 F2].
@@ -257,7 +256,7 @@ pub fn identify(rec: &Record, opt: &IdentOptions) -> Result<Identified, IdentErr
             let (mut fp, mut fm) = (f, f);
             fp[(j / 4, j % 4)] += h;
             fm[(j / 4, j % 4)] -= h;
-            let (dp, dm) = (derivatives_of(&fp)?.0, derivatives_of(&fm)?.0);
+            let (dp, dm) = (derivatives_of(&fp)?, derivatives_of(&fm)?);
             for i in 0..8 {
                 g[(i, j)] = (dp[i] - dm[i]) / (2.0 * h);
             }
