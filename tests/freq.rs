@@ -1284,3 +1284,108 @@ fn the_fast_spectral_peak_search_finds_what_the_plain_search_finds() {
         );
     }
 }
+
+#[test]
+fn the_interpolated_load_spectrum_matches_direct_evaluation() {
+    use spanwind::freq::adaptive::{buffeting_adaptive, AdaptiveOptions};
+    use spanwind::freq::load_interp::LoadInterpolant;
+    // ESDU 86010 coherence with pylons and stays (Kärkinen, non-uniform mesh, log profile),
+    // the cambered 12-mode deck with ESDU coherence and static twist, and the same deck in
+    // uniform wind with 2-D exponential coherence refined 2× (141 nodes, interpolated shapes).
+    let dir = tempfile::tempdir().unwrap();
+    common::refined_12_mode(dir.path(), "uniform.toml", 2);
+    let cases = [
+        (
+            case::load(Path::new("data/karkinen-bridge/case.toml")).unwrap(),
+            [12.0, 45.0],
+        ),
+        (
+            case::load(Path::new("data/suspension-12-modes/case.toml")).unwrap(),
+            [20.0, 50.0],
+        ),
+        (
+            case::load(&dir.path().join("uniform.toml")).unwrap(),
+            [15.0, 60.0],
+        ),
+    ];
+    let tol = 1e-4;
+    for (c, speeds) in &cases {
+        let m = c.model.modes.len();
+        let (f_min, f_max) = (c.analysis.frequency_min_hz, c.analysis.frequency_max_hz);
+        for &u in speeds {
+            let twist = spanwind::freq::sweep::static_twist(c, u);
+            let loads = LoadState::new(&c.model, &c.site, u, &twist, CoherencePath::Fast);
+            let (interp, report) = LoadInterpolant::build(&loads, m, f_min, f_max, tol, 20_000);
+            assert!(
+                report.converged && report.error_estimate <= tol,
+                "{report:?}"
+            );
+            // Pointwise, at frequencies that are not interpolation nodes: every entry within
+            // 10 tol of √(S_ii S_jj) there (the estimate is the Chebyshev tail; the kinks of
+            // the ESDU clamp make the true error a few times larger).
+            let mut ws = loads.workspace();
+            let (mut direct, mut interpolated) = (
+                DMatrix::<Complex64>::zeros(m, m),
+                DMatrix::<Complex64>::zeros(m, m),
+            );
+            for k in 0..301 {
+                let n = f_min * (f_max / f_min).powf((k as f64 + 0.37) / 301.0);
+                loads.modal_spectrum(n, &mut ws, &mut direct);
+                interp.at(n, &mut interpolated);
+                for i in 0..m {
+                    for j in 0..m {
+                        let s = (direct[(i, i)].re * direct[(j, j)].re).sqrt();
+                        let e = (direct[(i, j)] - interpolated[(i, j)]).norm();
+                        assert!(
+                            e <= 10.0 * tol * s + 1e-300,
+                            "{} at {u} m/s, {n} Hz, S_Q[{i},{j}]: {} vs {}",
+                            c.title,
+                            interpolated[(i, j)],
+                            direct[(i, j)]
+                        );
+                    }
+                }
+            }
+            // The response: every modal variance of displacement and acceleration within
+            // 3e-4 (RMS values within 0.015 %) of the integration with S_Q at every node.
+            let aero = Aeroelastic::new(&c.model, &c.site, u);
+            let iw = inwind(c, u);
+            let run = |load_tolerance: f64| {
+                let o = AdaptiveOptions {
+                    load_tolerance,
+                    ..Default::default()
+                };
+                buffeting_adaptive(
+                    &loads,
+                    &aero,
+                    &c.model.modes.shapes,
+                    f_min,
+                    f_max,
+                    &iw,
+                    &[],
+                    &o,
+                )
+            };
+            let (g0, b0, r0) = run(0.0);
+            let (_, b1, r1) = run(tol);
+            assert!(r0.load_evaluations >= g0.n_hz.len());
+            assert!(
+                r1.load_evaluations < g0.n_hz.len(),
+                "{} at {u} m/s: {} load evaluations for {} nodes",
+                c.title,
+                r1.load_evaluations,
+                g0.n_hz.len()
+            );
+            for gm in [0, 2] {
+                for i in 0..m {
+                    let (v0, v1) = (b0.cov[gm][(i, i)], b1.cov[gm][(i, i)]);
+                    assert!(
+                        (v1 - v0).abs() <= 3e-4 * v0,
+                        "{} at {u} m/s, mode {i}, γ {gm}: {v1} vs {v0}",
+                        c.title
+                    );
+                }
+            }
+        }
+    }
+}

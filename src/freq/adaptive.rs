@@ -11,9 +11,13 @@
 //! the tolerance. The Kronrod error estimate is pessimistic on smooth integrands (the K15 value
 //! is far more accurate than |K15 − G7|), so the stated tolerance bounds the error of every
 //! modal variance with a wide margin; tests check RMS values against a 4× refined fixed grid.
+//!
+//! S_Q at the nodes comes from its interpolant in ln n ([`super::load_interp`]) unless
+//! `load_tolerance` is 0: the nodes cluster at the resonances of H̃, S_Q does not need them.
 
 use super::grid::Grid;
 use super::impedance::Aeroelastic;
+use super::load_interp::{LoadInterpolant, DEFAULT_LOAD_TOLERANCE};
 use super::loads::LoadState;
 use super::response::{quad, Buffeting, Transfer};
 use nalgebra::DMatrix;
@@ -73,6 +77,9 @@ pub struct AdaptiveOptions {
     pub tolerance: f64,
     /// At most this many frequencies (a bound on the work, never reached on a sound case).
     pub max_points: usize,
+    /// Relative tolerance of the interpolant of the modal load spectrum S_Q
+    /// ([`super::load_interp`]); 0 evaluates S_Q directly at every node (the oracle).
+    pub load_tolerance: f64,
 }
 
 impl Default for AdaptiveOptions {
@@ -80,6 +87,7 @@ impl Default for AdaptiveOptions {
         AdaptiveOptions {
             tolerance: DEFAULT_TOLERANCE,
             max_points: MAX_POINTS,
+            load_tolerance: DEFAULT_LOAD_TOLERANCE,
         }
     }
 }
@@ -97,6 +105,13 @@ pub struct AdaptiveReport {
     pub error_estimate: f64,
     pub converged: bool,
     pub panels: usize,
+    /// Evaluations of the modal load spectrum S_Q (the costly part; equal to the number of
+    /// frequencies when S_Q is evaluated directly).
+    pub load_evaluations: usize,
+    /// The interpolant's largest relative error estimate (0 when S_Q is evaluated directly).
+    pub load_error_estimate: f64,
+    /// Whether the interpolant met its tolerance (always true when evaluated directly).
+    pub load_converged: bool,
 }
 
 /// One evaluated frequency: Re S_q (M × M, column-major) and the kept DOF spectra.
@@ -165,6 +180,17 @@ pub fn buffeting_adaptive(
     let m = shapes.ncols();
     let mut store: Vec<Sample> = Vec::new();
     let mut freqs: Vec<f64> = Vec::new();
+    // S_Q from its interpolant in ln n where it is smooth enough to pay (see `load_interp`).
+    let interp = (opt.load_tolerance > 0.0 && f_min > 0.0 && f_max > f_min).then(|| {
+        LoadInterpolant::build(
+            loads,
+            m,
+            f_min,
+            f_max,
+            opt.load_tolerance,
+            opt.max_points / 4,
+        )
+    });
     let bp = breakpoints(f_min, f_max, resonances);
     let mut pending: Vec<(f64, f64)> = bp.windows(2).map(|w| (w[0], w[1])).collect();
     let mut panels: Vec<Panel> = Vec::new();
@@ -175,7 +201,14 @@ pub fn buffeting_adaptive(
             .iter()
             .flat_map(|&(a, b)| kronrod_nodes(a, b).map(|x| x.0))
             .collect();
-        let samples = evaluate(loads, aero, shapes, &nodes, rows);
+        let samples = evaluate(
+            loads,
+            interp.as_ref().map(|i| &i.0),
+            aero,
+            shapes,
+            &nodes,
+            rows,
+        );
         let base = store.len();
         freqs.extend_from_slice(&nodes);
         store.extend(samples);
@@ -210,6 +243,9 @@ pub fn buffeting_adaptive(
             error_estimate: sum,
             converged: sum <= opt.tolerance,
             panels: panels.len(),
+            load_evaluations: interp.as_ref().map_or(store.len(), |i| i.1.evaluations),
+            load_error_estimate: interp.as_ref().map_or(0.0, |i| i.1.error_estimate),
+            load_converged: interp.as_ref().is_none_or(|i| i.1.converged),
         };
         if report.converged || !sum.is_finite() || store.len() + 30 > opt.max_points {
             break;
@@ -307,9 +343,11 @@ fn panel(a: f64, b: f64, samples: [usize; 15], store: &[Sample], m: usize) -> Pa
     }
 }
 
-/// Re S_q (Eq. 58) and the kept DOF spectra at each frequency of `nodes` (Hz), in parallel.
+/// Re S_q (Eq. 58) and the kept DOF spectra at each frequency of `nodes` (Hz), in parallel;
+/// S_Q from `interp` when given, else evaluated.
 fn evaluate(
     loads: &LoadState,
+    interp: Option<&LoadInterpolant>,
     aero: &Aeroelastic,
     shapes: &DMatrix<f64>,
     nodes: &[f64],
@@ -317,7 +355,7 @@ fn evaluate(
 ) -> Vec<Sample> {
     let m = shapes.ncols();
     struct Work {
-        ws: super::loads::Workspace,
+        ws: Option<super::loads::Workspace>,
         sq: DMatrix<Complex64>,
         b: DMatrix<Complex64>,
         c: DMatrix<f64>,
@@ -325,7 +363,7 @@ fn evaluate(
         rt: Transfer,
     }
     let init = || Work {
-        ws: loads.workspace(),
+        ws: interp.is_none().then(|| loads.workspace()),
         sq: DMatrix::zeros(m, m),
         b: DMatrix::zeros(m, m),
         c: DMatrix::zeros(m, m),
@@ -333,7 +371,11 @@ fn evaluate(
         rt: Transfer::new(m),
     };
     let one = |w: &mut Work, n: &f64| {
-        loads.modal_spectrum(*n, &mut w.ws, &mut w.sq);
+        match (interp, w.ws.as_mut()) {
+            (Some(i), _) => i.at(*n, &mut w.sq),
+            (None, Some(ws)) => loads.modal_spectrum(*n, ws, &mut w.sq),
+            (None, None) => unreachable!("a workspace is made when S_Q is evaluated"),
+        }
         aero.impedance(2.0 * PI * n, &mut w.b, &mut w.c, &mut w.k);
         let s = w.rt.apply(&w.b, &w.sq);
         Sample {
@@ -403,6 +445,7 @@ mod tests {
             let o = AdaptiveOptions {
                 tolerance,
                 max_points,
+                ..Default::default()
             };
             buffeting_adaptive(
                 &loads,

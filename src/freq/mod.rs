@@ -8,6 +8,7 @@ pub mod flutter;
 pub mod grid;
 pub mod hmatrix;
 pub mod impedance;
+pub mod load_interp;
 pub mod loads;
 mod pairs;
 pub mod project;
