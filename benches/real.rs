@@ -1,7 +1,7 @@
 //! The real cases (issue: speed on real models): the 12-mode suspension bridge (71 nodes,
 //! cambered deck, uniform wind, exponential coherence in y and z) — flutter by both methods
 //! and by p-k alone, buffeting at one speed, the whole `run` sweep — the README's main job
-//! (Kärkinen, 14 speeds), and the scaling of one buffeting evaluation with the mesh: the
+//! (Kärkinen, 27 speeds), and the scaling of one buffeting evaluation with the mesh: the
 //! 12-mode deck refined to 141, 281 and 561 nodes, and a cambered deck with 48 sine modes on the
 //! same meshes.
 
@@ -71,7 +71,7 @@ fn bench(cr: &mut Criterion) {
         },
     );
     g.bench_function(
-        "Kärkinen bridge: whole sweep, 14 speeds (README main job)",
+        "Kärkinen bridge: whole sweep, 27 speeds (README main job)",
         |b| {
             b.iter(|| {
                 run(&karkinen, &SweepOptions::default(), |_, _, _| ())

@@ -480,6 +480,9 @@ impl<'a> LoadState<'a> {
         // Dense pairs: every pair not inside one O(N) block.
         let block_of: Vec<usize> = nodes.iter().map(|n| n.member).collect();
         let mut dense_pairs = Vec::new();
+        // The turbulence at each distinct mean height of a pair (a deck repeats them).
+        let mut at_height: std::collections::HashMap<u64, PointTurbulence> =
+            std::collections::HashMap::new();
         for a in 0..nl {
             for b in a..nl {
                 let same = block_of[a] == block_of[b];
@@ -489,7 +492,10 @@ impl<'a> LoadState<'a> {
                 let pa = model.nodes[nodes[a].node].position;
                 let pb = model.nodes[nodes[b].node].position;
                 let sep = frame.separation(&pa, &pb);
-                let mid = site.point(0.5 * (heights[a] + heights[b]), speed);
+                let zm = 0.5 * (heights[a] + heights[b]);
+                let mid = *at_height
+                    .entry(zm.to_bits())
+                    .or_insert_with(|| site.point(zm, speed));
                 let ds = (sep.dy * sep.dy + sep.dz * sep.dz).sqrt();
                 let mut pair = Pair {
                     a,
