@@ -429,6 +429,26 @@ fn rig_records_and_identify_reads_them_back() {
     );
     let n = std::fs::read_dir(&out).unwrap().count();
     assert_eq!(n, 4);
+    // No two records share a seed (noise and excitation), across repeats and speeds alike.
+    let mut seeds: Vec<u64> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| std::fs::read_to_string(e.unwrap().path()).unwrap())
+        .map(|t| {
+            let at = t
+                .find("\"seed\":")
+                .expect("a seed in the record's metadata")
+                + 7;
+            let digits: String = t[at..]
+                .chars()
+                .skip_while(|c| *c == ' ')
+                .take_while(|c| c.is_ascii_digit())
+                .collect();
+            digits.parse().unwrap()
+        })
+        .collect();
+    seeds.sort_unstable();
+    seeds.dedup();
+    assert_eq!(seeds.len(), 4, "{seeds:?}");
     let o = spanwind(&["identify", out.to_str().unwrap()]);
     assert_eq!(
         o.status.code(),

@@ -746,8 +746,8 @@ def rig(
     progress: ProgressArg = None,
 ) -> List[Record]:
     """Trigger-release tests of the rig of ``rig_file`` (as ``spanwind rig``): rapier3d rigid
-    body on eight springs, or the exact state-space reference; repeat k uses seed
-    ``seed + k``. A speed at or beyond the rig's flutter gives no record and a warning."""
+    body on eight springs, or the exact state-space reference; repeat k at the i-th speed
+    uses seed ``seed + i * repeats + k`` (each record's ``seed``). A speed at or beyond the rig's flutter gives no record and a warning."""
     import warnings
 
     recs, skipped = _core.rig(

@@ -982,7 +982,7 @@ fn read_record(path: PathBuf) -> PyResult<RecordHandle> {
 }
 
 /// Trigger-release tests of the rig of a rig file at each speed, `repeats` each (seed
-/// `seed + k` for repeat k): the records of `spanwind rig`, in speed-major order; a speed at or
+/// `seed + i·repeats + k` for repeat k at the i-th speed, `rig::record_seed`): the records of `spanwind rig`, in speed-major order; a speed at or
 /// beyond the rig's flutter gives no record (its speed is listed in the second value).
 #[pyfunction]
 #[pyo3(signature = (rig_file, speeds_m_s, repeats, record_s, seed, simulator, progress=None))]
@@ -1042,9 +1042,10 @@ fn rig(
         let mut out = Vec::new();
         let mut skipped = Vec::new();
         let mut done = 0;
-        for &u in &speeds_m_s {
+        for (i, &u) in speeds_m_s.iter().enumerate() {
             for k in 0..repeats {
-                match spanwind::rig::run(&r, &inst, u, seed + k, sim, exc.as_ref(), record_s) {
+                let s = spanwind::rig::record_seed(seed, i, repeats, k);
+                match spanwind::rig::run(&r, &inst, u, s, sim, exc.as_ref(), record_s) {
                     Some(rec) => out.push(RecordHandle { rec }),
                     None => {
                         skipped.push(u);

@@ -16,7 +16,8 @@ use std::path::PathBuf;
 /// measuring chain (averaging, sampling, 16-bit quantisation, noise, gain error).
 ///
 /// Writes DIR/record_<U>ms_<repeat>.csv (metadata with the true derivatives in its '#' lines)
-/// for `spanwind identify DIR`. Repeat k uses seed SEED + k (noise and excitation streams).
+/// for `spanwind identify DIR`. Repeat k at the i-th speed uses seed SEED + i·REPEATS + k
+/// (noise and excitation streams; written in each record's metadata).
 #[derive(Args, Debug)]
 pub struct RigArgs {
     /// The rig file (TOML): `preset = "karkinen"` and optional tables [rig] (length_m, width_m,
@@ -105,9 +106,9 @@ pub fn run(a: RigArgs) -> Result<(), CliError> {
     let total = speeds.len() * a.repeats as usize;
     let mut done = 0;
     let mut skipped = Vec::new();
-    for &u in &speeds {
+    for (i, &u) in speeds.iter().enumerate() {
         for k in 0..a.repeats {
-            let seed = a.seed + k;
+            let seed = spanwind::rig::record_seed(a.seed, i, a.repeats, k);
             match run_test(&rig, &inst, u, seed, sim, excitation.as_ref(), a.record) {
                 Some(r) => {
                     let name = format!("record_{u:05.1}ms_{k:02}.csv");

@@ -29,6 +29,17 @@ pub enum Simulator {
     StateSpace,
 }
 
+/// The seed of repeat `k` (0-based) at the `speed_index`-th speed of a series with `repeats`
+/// records per speed whose first seed is `first`: first + speed_index·repeats + k (wrapping),
+/// so that no two records of a series share a noise or excitation stream (with one seed per
+/// repeat only, the records of every speed would carry the same noise, and errors that look
+/// like scatter over the speeds would be one draw).
+pub fn record_seed(first: u64, speed_index: usize, repeats: u64, k: u64) -> u64 {
+    first
+        .wrapping_add((speed_index as u64).wrapping_mul(repeats))
+        .wrapping_add(k)
+}
+
 /// One trigger-release test at flow speed `u` (m/s): `record_s` of samples from the release,
 /// measured by `inst`; `None` at or beyond flutter (no free decay to identify).
 pub fn run(
