@@ -261,6 +261,30 @@ fn dense_and_semiseparable_coherence_agree() {
         let diff = (&a - &b).iter().map(|x| x.norm()).fold(0.0, f64::max);
         assert!(diff <= 1e-10 * scale, "n = {n}: {diff} vs {scale}");
     }
+    // The comparison above includes the u-w cross-spectrum (Kaimal, Eq. 41-42, the default
+    // with a log profile): the dense path's cross terms (three products and the transposed
+    // correction of `modal_spectrum`) against the O(N) recursion's own. Without it S_Q moves
+    // by more than round-off, so the cross terms were there to be compared.
+    let text = std::fs::read_to_string(dir.path().join("case.toml")).unwrap();
+    let none = text.replace(
+        "wind_along = \"y\"",
+        "wind_along = \"y\"\nuw_cospectrum = \"none\"",
+    );
+    assert_ne!(none, text);
+    let c0 = load_str(&none, &dir.path().join("case.toml")).unwrap();
+    let plain = LoadState::new(&c0.model, &c0.site, 25.0, &twist, CoherencePath::Dense);
+    let mut w3 = plain.workspace();
+    let mut p = DMatrix::zeros(3, 3);
+    for n in [0.001, 0.05, 0.3, 1.5] {
+        dense.modal_spectrum(n, &mut w2, &mut b);
+        plain.modal_spectrum(n, &mut w3, &mut p);
+        let scale = b.iter().map(|x: &Complex64| x.norm()).fold(0.0, f64::max);
+        let moved = (&b - &p).iter().map(|x| x.norm()).fold(0.0, f64::max);
+        assert!(
+            moved > 1e-4 * scale,
+            "n = {n}: no u-w term ({moved} vs {scale})"
+        );
+    }
 }
 
 fn assert_hermitian_psd(s: &DMatrix<Complex64>, what: &str) {

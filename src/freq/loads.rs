@@ -238,6 +238,10 @@ pub struct Workspace {
     cww: DMatrix<f64>,
     /// r_u,a C_uw,ab r_w,b (the u-w cross kernel with the spectral amplitude ratios).
     kuw: DMatrix<f64>,
+    /// T = K X_w (N × 2M, row-major) and the M × M products P, Q of `cross_correction`.
+    t: Vec<f64>,
+    p: Vec<f64>,
+    q: Vec<f64>,
     /// Re S_Q (upper triangle) and A = Xiᵀ Yr (M × M each; see `project`).
     re: DMatrix<f64>,
     a: DMatrix<f64>,
@@ -694,6 +698,9 @@ impl<'a> LoadState<'a> {
             cuu: DMatrix::zeros(dense, dense),
             cww: DMatrix::zeros(dense, dense),
             kuw: DMatrix::zeros(dense, dense),
+            t: vec![0.0; 2 * m * dense],
+            p: vec![0.0; m * m],
+            q: vec![0.0; m * m],
             re: DMatrix::zeros(m, m),
             a: DMatrix::zeros(m, m),
             scratch: vec![0.0; uw_scratch_len(nl.max(1), 2 * m)],
@@ -872,16 +879,31 @@ impl<'a> LoadState<'a> {
             ws.coh_vals = vals;
             let sq = (nl, nl);
             let k_mat = View::new(ws.kuw.as_slice(), sq, (1, nl));
-            let k_tr = View::new(ws.kuw.as_slice(), sq, (nl, 1));
             let xu = View::new(&ws.x, (nl, 2 * m), (w4, 1));
             let xw = View::new(&ws.x[2 * m..], (nl, 2 * m), (w4, 1));
-            for (off, c, k, own, other) in
-                [(0, &ws.cuu, k_mat, xu, xw), (2 * m, &ws.cww, k_tr, xw, xu)]
-            {
+            // Y_u = C_uu X_u − T with T = K X_w, and Y_w = C_ww X_w: the cross term of Y_w,
+            // −Kᵀ X_u, adds the transpose of T's contribution to S_Q (see `cross_correction`),
+            // so three products of N² × 2M instead of four.
+            gemm(
+                1.0,
+                k_mat,
+                xw,
+                0.0,
+                ViewMut::new(&mut ws.t, (nl, 2 * m), (2 * m, 1)),
+            );
+            for (off, c, own) in [(0, &ws.cuu, xu), (2 * m, &ws.cww, xw)] {
                 let c = View::new(c.as_slice(), sq, (1, nl));
                 let y = &mut ws.y[off..];
                 gemm(1.0, c, own, 0.0, ViewMut::new(y, (nl, 2 * m), (w4, 1)));
-                gemm(-1.0, k, other, 1.0, ViewMut::new(y, (nl, 2 * m), (w4, 1)));
+            }
+            for a in 0..nl {
+                let (ya, ta) = (
+                    &mut ws.y[a * w4..a * w4 + 2 * m],
+                    &ws.t[a * 2 * m..(a + 1) * 2 * m],
+                );
+                for (yv, tv) in ya.iter_mut().zip(ta) {
+                    *yv -= tv;
+                }
             }
         }
         let mut first = !self.any_dense;
@@ -902,6 +924,9 @@ impl<'a> LoadState<'a> {
             ws.re.as_mut_slice(),
             ws.a.as_mut_slice(),
         );
+        if self.any_dense && self.hmatrix.is_none() {
+            self.cross_correction(ws);
+        }
         for j in 0..mr {
             for i in 0..=j {
                 let re = ws.re[(i, j)];
@@ -912,6 +937,36 @@ impl<'a> LoadState<'a> {
                 };
                 out[(i, j)] = Complex64::new(re, im);
                 out[(j, i)] = Complex64::new(re, -im);
+            }
+        }
+    }
+
+    /// The contribution of the dense pairs' −Kᵀ X_u to Y_w, which `modal_spectrum` leaves
+    /// out of Y: it is the transpose of the contribution of −T = −K X_w to Y_u. In the real
+    /// parts of [`super::project::hermitian_products`], with X_u = [U_r | U_i] and
+    /// T = [T_r | T_i]: Re S_Q gains −Pᵀ with P = U_rᵀ T_r + U_iᵀ T_i (its upper triangle is
+    /// what is kept), and A gains −Qᵀ with Q = U_rᵀ T_i.
+    fn cross_correction(&self, ws: &mut Workspace) {
+        let nl = self.nodes.len();
+        let m = self.mp;
+        let w4 = 4 * m;
+        let w2 = 2 * m;
+        let ur = View::new(&ws.x, (m, nl), (1, w4));
+        let ui = View::new(&ws.x[m..], (m, nl), (1, w4));
+        let tr = View::new(&ws.t, (nl, m), (w2, 1));
+        let ti = View::new(&ws.t[m..], (nl, m), (w2, 1));
+        let mm = (m, m);
+        gemm(1.0, ur, tr, 0.0, ViewMut::new(&mut ws.p, mm, (m, 1)));
+        gemm(1.0, ui, ti, 1.0, ViewMut::new(&mut ws.p, mm, (m, 1)));
+        gemm(1.0, ur, ti, 0.0, ViewMut::new(&mut ws.q, mm, (m, 1)));
+        let mr = self.model.modes.len();
+        // p, q row-major (i, j) at i·m + j; re, a column-major.
+        for j in 0..mr {
+            for i in 0..mr {
+                if i <= j {
+                    ws.re[(i, j)] -= ws.p[j * m + i];
+                }
+                ws.a[(i, j)] -= ws.q[j * m + i];
             }
         }
     }
