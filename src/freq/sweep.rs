@@ -463,6 +463,9 @@ pub fn run(case: &Case, opt: &SweepOptions, mut progress: impl FnMut(&str, usize
             res.modal_correlation = (0..3).map(|gm| to_rows(&correlation(&b.cov[gm]))).collect();
             res.modal_rms = (0..m).map(|i| b.cov[0][(i, i)].max(0.0).sqrt()).collect();
             res.grid_points = g.n_hz.len();
+            if let Some(r) = b.integration.filter(|r| !r.load_converged) {
+                warnings.push(format!("U = {u} m/s: the interpolant of the modal load spectrum stopped at {} evaluations with a relative error estimate of {:.2e}, above a tenth of the case's variance_tolerance (a load spectrum that is not smooth in frequency)", r.load_evaluations, r.load_error_estimate));
+            }
             if let Some(r) = b.integration.filter(|r| !r.converged) {
                 warnings.push(format!("U = {u} m/s: the adaptive frequency integration stopped at {} frequencies with a relative error estimate of {:.2e} on the modal variances, above the case's variance_tolerance (a response with no finite variance, or a tolerance too tight)", res.grid_points, r.error_estimate));
             }
