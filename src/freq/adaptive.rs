@@ -17,7 +17,7 @@
 
 use super::grid::Grid;
 use super::impedance::Aeroelastic;
-use super::load_interp::{LoadInterpolant, DEFAULT_LOAD_TOLERANCE};
+use super::load_interp::{LoadInterpolant, MIN_LOAD_TOLERANCE};
 use super::loads::LoadState;
 use super::response::{quad, Buffeting, Transfer};
 use nalgebra::DMatrix;
@@ -84,10 +84,24 @@ pub struct AdaptiveOptions {
 
 impl Default for AdaptiveOptions {
     fn default() -> Self {
+        AdaptiveOptions::for_tolerance(DEFAULT_TOLERANCE)
+    }
+}
+
+impl AdaptiveOptions {
+    /// The options for a bound `tolerance` on the modal variances: S_Q interpolated to a tenth
+    /// of it ([`super::load_interp`]), or evaluated at every node where that would be tighter
+    /// than [`MIN_LOAD_TOLERANCE`] (there the interpolant no longer saves evaluations).
+    pub fn for_tolerance(tolerance: f64) -> Self {
+        let load = tolerance / 10.0;
         AdaptiveOptions {
-            tolerance: DEFAULT_TOLERANCE,
+            tolerance,
             max_points: MAX_POINTS,
-            load_tolerance: DEFAULT_LOAD_TOLERANCE,
+            load_tolerance: if load >= MIN_LOAD_TOLERANCE {
+                load
+            } else {
+                0.0
+            },
         }
     }
 }

@@ -8,9 +8,9 @@
 //! every node pair and the products with the mode shapes. So S_Q is evaluated at the
 //! Chebyshev–Lobatto points of panels in x = ln n (degree [`DEGREE`]), the panels halved until
 //! the tail of every entry's Chebyshev series is below `tolerance` × √(S̄_ii S̄_jj) (S̄ the
-//! panel's mean diagonal), and the integration's nodes take S_Q from the barycentric formula.
-//! A few dozen evaluations per speed replace the integration's several hundred; the impedance
-//! and the transfer matrix stay exact at every node.
+//! panel's smallest diagonal), and the integration's nodes take S_Q from the barycentric
+//! formula. About 100-250 evaluations per speed replace the integration's 400-800; the
+//! impedance and the transfer matrix stay exact at every node.
 
 use super::loads::LoadState;
 use nalgebra::DMatrix;
@@ -21,10 +21,6 @@ use std::f64::consts::PI;
 /// Degree of the interpolant on each panel (DEGREE + 1 Chebyshev–Lobatto points, the two ends
 /// shared with the neighbours).
 pub const DEGREE: usize = 8;
-
-/// The default relative tolerance of the interpolant (of every entry, against √(S̄_ii S̄_jj)):
-/// a tenth of the adaptive integration's default tolerance on the variances.
-pub const DEFAULT_LOAD_TOLERANCE: f64 = 1e-4;
 
 /// Below this tolerance the interpolant needs about as many evaluations as the integration has
 /// nodes (the ESDU 86010 coherence has a kink per pair class, where its c ≥ 1 clamp sets in, so
@@ -210,25 +206,25 @@ impl LoadInterpolant {
 }
 
 /// The largest relative tail of the panel's entries (upper triangle with the diagonal), each
-/// against √(S̄_ii S̄_jj) with S̄ the mean diagonal over the panel's nodes (a diagonal that is
-/// zero throughout is measured against the largest one, 1e-14 of it at least).
+/// against √(S̄_ii S̄_jj) with S̄ the smallest diagonal over the panel's nodes (a diagonal that
+/// vanishes is measured against 1e-14 of the largest one).
 fn panel_error(f: &[Complex64], m: usize) -> f64 {
     let mm = m * m;
-    let mean: Vec<f64> = (0..m)
+    let smallest: Vec<f64> = (0..m)
         .map(|i| {
             (0..=DEGREE)
                 .map(|k| f[k * mm + i + m * i].re.abs())
                 .fold(f64::INFINITY, f64::min)
         })
         .collect();
-    let floor = 1e-14 * mean.iter().cloned().fold(0.0, f64::max);
+    let floor = 1e-14 * smallest.iter().cloned().fold(0.0, f64::max);
     if floor == 0.0 {
         return 0.0;
     }
     let mut worst = 0.0f64;
     for j in 0..m {
         for i in 0..=j {
-            let scale = (mean[i] * mean[j]).sqrt().max(floor);
+            let scale = (smallest[i] * smallest[j]).sqrt().max(floor);
             worst = worst.max(tail(f, mm, i + m * j) / scale);
         }
     }

@@ -7,7 +7,6 @@ use super::adaptive::{buffeting_adaptive, AdaptiveOptions};
 use super::flutter::{pk_sweep, spectral_peak_onset, Onset, PkSweep};
 use super::grid::{self, Grid};
 use super::impedance::Aeroelastic;
-use super::load_interp::MIN_LOAD_TOLERANCE;
 use super::loads::{CoherencePath, LoadState};
 use super::response::{buffeting, correlation, dof_stats, DofStats};
 use super::static_resp::{divergence_speed, static_modal};
@@ -293,18 +292,7 @@ pub fn buffeting_at(
         .collect();
     match a.frequency_grid {
         FrequencyGrid::Adaptive { tolerance } => {
-            let tol = tolerance / (opt.grid_refine * opt.grid_refine);
-            let o = AdaptiveOptions {
-                tolerance: tol,
-                // S_Q interpolated to a tenth of the variance tolerance (`load_interp`);
-                // evaluated directly where that would be tighter than the interpolant pays for.
-                load_tolerance: if tol / 10.0 >= MIN_LOAD_TOLERANCE {
-                    tol / 10.0
-                } else {
-                    0.0
-                },
-                ..Default::default()
-            };
+            let o = AdaptiveOptions::for_tolerance(tolerance / (opt.grid_refine * opt.grid_refine));
             let (g, b, _) = buffeting_adaptive(
                 &loads,
                 &aero,
