@@ -126,6 +126,40 @@ fn full_solve(model: &Model, aero: &Aeroelastic, prev: &Branch) -> Option<Branch
     pk_solve_excluding(model, aero, prev, &[])
 }
 
+/// The root of one full eigenvalue solve of the state matrix at the frequency of `prev` that
+/// continues `prev` (of the three eigenvalues nearest its eigenvalue, the best eigenvector
+/// match), taken to the p-k fixed point by [`newton_root`]; `None` where that fails or the
+/// Newton root leaves the picked eigenvector.
+fn polished_solve(model: &Model, aero: &Aeroelastic, prev: &Branch) -> Option<Branch> {
+    let a = state_matrix(model, aero, prev.lambda.im.max(1e-6));
+    let eig = crate::numeric::eigenvalues(&a)?;
+    let mut cands: Vec<Complex64> = eig.iter().copied().filter(|l| l.im > 1e-9).collect();
+    cands.sort_by(|x, y| {
+        (x - prev.lambda)
+            .norm()
+            .total_cmp(&(y - prev.lambda).norm())
+    });
+    cands.truncate(3);
+    let pick = cands
+        .into_iter()
+        .filter_map(|l| {
+            eigenvector(&a, l).map(|v| {
+                (
+                    mac(&v, &prev.vector),
+                    Branch {
+                        lambda: l,
+                        vector: v,
+                    },
+                )
+            })
+        })
+        .max_by(|x, y| x.0.total_cmp(&y.0))?
+        .1;
+    let mut s = Scratch::new(model.modes.len());
+    let (b, _) = newton_root(model, aero, &pick, pick.lambda, &mut s)?;
+    (mac(&b.vector, &pick.vector) >= STEP_MAC).then_some(b)
+}
+
 /// [`full_solve`] that may not land on any of the roots `taken` (held by other branches):
 /// candidates near them are skipped during the iteration, and a converged root that is one of
 /// them is no solution (`None`: the branch has no root of its own).
@@ -213,10 +247,14 @@ struct Scratch {
     non_oscillatory: bool,
     c: DMatrix<f64>,
     k: DMatrix<f64>,
+    /// The aeroelastic matrices of the previous iterate (the secant of T_ω).
+    c0: DMatrix<f64>,
+    k0: DMatrix<f64>,
     t: DMatrix<Complex64>,
     lu: ComplexLu,
     rhs: Vec<Complex64>,
     u: Vec<Complex64>,
+    u2: Vec<Complex64>,
 }
 
 impl Scratch {
@@ -225,27 +263,37 @@ impl Scratch {
             non_oscillatory: false,
             c: DMatrix::zeros(m, m),
             k: DMatrix::zeros(m, m),
+            c0: DMatrix::zeros(m, m),
+            k0: DMatrix::zeros(m, m),
             t: DMatrix::zeros(m, m),
             lu: ComplexLu::new(m),
             rhs: vec![Complex64::new(0.0, 0.0); m],
             u: vec![Complex64::new(0.0, 0.0); m],
+            u2: vec![Complex64::new(0.0, 0.0); m],
         }
     }
 }
 
-/// The p-k root that continues `prev` at the aeroelastic state `aero`, by Newton's method on
-/// the modal quadratic eigenproblem of Eq. 52 with q = x e^(λt):
+/// The p-k root that continues `prev` at the aeroelastic state `aero`, started from the
+/// eigenvalue `start` (a prediction, or `prev.lambda`), by Newton's method on the modal
+/// eigenproblem of Eq. 52 with q = x e^(λt) and the derivatives at ω = Im λ:
 ///
-///   T(λ) x = [λ² I + λ (2ζΩ − C̃_Ae(ω)) + Ω² − K̃_Ae(ω)] x = 0,  wᴴ x = 1 (w = prev.vector),
+///   T(λ, ω) x = [λ² I + λ (2ζΩ − C̃_Ae(ω)) + Ω² − K̃_Ae(ω)] x = 0,  ω = Im λ,  wᴴ x = 1
 ///
-/// whose Newton step is u = T(λ)⁻¹ T′(λ) x, λ ← λ − 1/(wᴴu), x ← u/(wᴴu) (Ruhe's nonlinear
-/// inverse iteration), with the derivatives re-evaluated at ω = Im λ of every iterate, so that
-/// the converged root is the p-k fixed point Im λ = ω. Returns the root and the iterations, or
-/// `None` when the iteration fails (a singular step, a non-oscillatory iterate, no convergence).
+/// (w = prev.vector). Linearised in δλ = a + ib and δx, T x + T_λ x δλ + T_ω x b + T δx = 0
+/// gives x + δx = −(u₁ δλ + u₂ b) with u₁ = T⁻¹ T_λ x, u₂ = T⁻¹ T_ω x, and the normalisation
+/// wᴴ(x + δx) = 1 two real equations for a and b. T_ω = −λ C̃′_Ae − K̃′_Ae is taken by the
+/// secant through the aeroelastic matrices of the last two iterates (exact where the tables
+/// interpolate linearly), so one LU per iteration still serves both solves. Without the T_ω
+/// term this is Ruhe's nonlinear inverse iteration, δλ = −1/(wᴴu₁), which converges only
+/// linearly to the p-k fixed point (at the rate Im λ changes with the ω of the derivatives);
+/// the first iteration takes that step. Returns the root and the iterations, or `None` when
+/// the iteration fails (a singular step, a non-oscillatory iterate, no convergence).
 fn newton_root(
     model: &Model,
     aero: &Aeroelastic,
     prev: &Branch,
+    start: Complex64,
     s: &mut Scratch,
 ) -> Option<(Branch, usize)> {
     let modes = &model.modes;
@@ -255,8 +303,15 @@ fn newton_root(
     if !(wn > 0.0) || !prev.lambda.is_finite() {
         return None;
     }
-    let mut lam = prev.lambda;
+    let zero = Complex64::new(0.0, 0.0);
+    let mut lam = if start.is_finite() {
+        start
+    } else {
+        prev.lambda
+    };
     let mut x: Vec<Complex64> = w.iter().map(|v| v / wn).collect();
+    // ω of the previous iterate's matrices (in s.c0, s.k0), if any.
+    let mut omega0: Option<f64> = None;
     for it in 1..=NEWTON_ITERATIONS {
         let omega = lam.im;
         if !(omega > 1e-9) {
@@ -271,7 +326,7 @@ fn newton_root(
                 s.t[(i, j)] = -(lam * s.c[(i, j)]) - s.k[(i, j)];
             }
             s.t[(i, i)] += lam * lam + lam * di + wi * wi;
-            // T′(λ) x = (2λ I + 2ζΩ − C̃_Ae) x
+            // T_λ x = (2λ I + 2ζΩ − C̃_Ae) x
             let mut r = (2.0 * lam + di) * x[i];
             for j in 0..m {
                 r -= s.c[(i, j)] * x[j];
@@ -282,20 +337,58 @@ fn newton_root(
             return None;
         }
         s.lu.solve_vector(&s.rhs, &mut s.u);
-        let sc: Complex64 = w.iter().zip(&s.u).map(|(a, b)| a.conj() * b).sum();
-        if !sc.is_finite() || sc.norm() == 0.0 {
+        let s1: Complex64 = w.iter().zip(&s.u).map(|(a, b)| a.conj() * b).sum();
+        if !s1.is_finite() || s1.norm() == 0.0 {
             return None;
         }
-        let step = sc.inv();
-        let next = lam - step;
-        for (xi, ui) in x.iter_mut().zip(&s.u) {
-            *xi = ui * step;
+        // The secant T_ω x from the matrices of the previous iterate.
+        let mut full = None;
+        if let Some(w0) = omega0.filter(|w0| *w0 != omega) {
+            let inv = 1.0 / (omega - w0);
+            for i in 0..m {
+                let mut r = zero;
+                for j in 0..m {
+                    let dc = (s.c[(i, j)] - s.c0[(i, j)]) * inv;
+                    let dk = (s.k[(i, j)] - s.k0[(i, j)]) * inv;
+                    r -= (lam * dc + dk) * x[j];
+                }
+                s.rhs[i] = r;
+            }
+            s.lu.solve_vector(&s.rhs, &mut s.u2);
+            let s2: Complex64 = w.iter().zip(&s.u2).map(|(a, b)| a.conj() * b).sum();
+            // s₁ a + (i s₁ + s₂) b = −1 in real and imaginary parts.
+            let q = Complex64::new(0.0, 1.0) * s1 + s2;
+            let det = s1.re * q.im - q.re * s1.im;
+            let (da, db) = (-q.im / det, s1.im / det);
+            if det.is_finite() && det != 0.0 && da.is_finite() && db.is_finite() {
+                full = Some(Complex64::new(da, db));
+            }
         }
+        std::mem::swap(&mut s.c, &mut s.c0);
+        std::mem::swap(&mut s.k, &mut s.k0);
+        omega0 = Some(omega);
+        let dl = match full {
+            Some(dl) => {
+                let b = dl.im;
+                for ((xi, u1), u2) in x.iter_mut().zip(&s.u).zip(&s.u2) {
+                    *xi = -(u1 * dl + u2 * b);
+                }
+                dl
+            }
+            None => {
+                let step = s1.inv();
+                for (xi, ui) in x.iter_mut().zip(&s.u) {
+                    *xi = ui * step;
+                }
+                -step
+            }
+        };
+        let next = lam + dl;
         if !next.is_finite() {
             return None;
         }
         lam = next;
-        if step.norm() <= 1e-12 * lam.norm() {
+        if dl.norm() <= 1e-12 * lam.norm() {
             let v = DVector::from_vec(x);
             let nv = v.norm();
             if !(nv > 0.0 && nv.is_finite()) || !(lam.im > 1e-9) {
@@ -323,7 +416,8 @@ const STEP_RELATIVE: f64 = 0.05;
 /// The smallest step, as a share of the largest: below it, the robust path.
 const MIN_STEP_SHARE: f64 = 1.0 / 64.0;
 
-/// Every branch continued by [`newton_root`] to the aeroelastic state `aero`, or `None` when a
+/// Every branch continued by [`newton_root`] to the aeroelastic state `aero` (Newton started
+/// from the eigenvalues `start`, one per branch), or `None` when a
 /// branch fails or a step check fails (see the constants above; two branches on one root fail
 /// too). Ended branches stay ended. The error says whether a branch's Newton iterate became
 /// non-oscillatory (a smaller step would not help; the robust path decides).
@@ -331,14 +425,15 @@ fn continue_all(
     model: &Model,
     aero: &Aeroelastic,
     from: &[Branch],
+    start: &[Complex64],
 ) -> Result<Vec<Branch>, StepFailure> {
     let m = model.modes.len();
-    let one = |s: &mut Scratch, b: &Branch| -> Result<Branch, bool> {
+    let one = |s: &mut Scratch, (b, l0): (&Branch, &Complex64)| -> Result<Branch, bool> {
         if !b.lambda.is_finite() {
             return Ok(b.clone());
         }
         s.non_oscillatory = false;
-        newton_root(model, aero, b, s)
+        newton_root(model, aero, b, *l0, s)
             .map(|x| x.0)
             .ok_or(s.non_oscillatory)
     };
@@ -346,13 +441,14 @@ fn continue_all(
     let next: Vec<Result<Branch, bool>> = {
         use rayon::prelude::*;
         from.par_iter()
-            .map_init(|| Scratch::new(m), |s, b| one(s, b))
+            .zip(start.par_iter())
+            .map_init(|| Scratch::new(m), |s, x| one(s, x))
             .collect()
     };
     #[cfg(not(feature = "parallel"))]
     let next: Vec<Result<Branch, bool>> = {
         let mut s = Scratch::new(m);
-        from.iter().map(|b| one(&mut s, b)).collect()
+        from.iter().zip(start).map(|x| one(&mut s, x)).collect()
     };
     if next.iter().any(|r| r.is_err()) {
         let non_oscillatory = next.iter().any(|r| matches!(r, Err(true)));
@@ -398,13 +494,23 @@ struct StepFailure {
 /// eigenvalue lies nearer keeps it and the other is solved again with that root excluded; a
 /// branch left without a root of its own ends (see [`ended`]). A branch whose solve fails
 /// keeps its previous state.
-fn track_full(model: &Model, aero: &Aeroelastic, from: &[Branch]) -> Vec<Branch> {
+///
+/// With `polish` (the Newton tracking's fallback), each branch's root is picked among the
+/// eigenvalues of one state matrix, at the branch's previous frequency, and Newton's method
+/// ([`newton_root`]) takes it from there to the p-k fixed point, where the plain robust path
+/// iterates the full solve on the frequency (about seven solves per root); where that Newton
+/// iterate fails or leaves the picked eigenvector (MAC below [`STEP_MAC`]), the plain path.
+fn track_full(model: &Model, aero: &Aeroelastic, from: &[Branch], polish: bool) -> Vec<Branch> {
     let m = model.modes.len();
     let one = |b: &Branch| {
         if !b.lambda.is_finite() {
             return b.clone();
         }
-        full_solve(model, aero, b).unwrap_or_else(|| b.clone())
+        polish
+            .then(|| polished_solve(model, aero, b))
+            .flatten()
+            .or_else(|| full_solve(model, aero, b))
+            .unwrap_or_else(|| b.clone())
     };
     #[cfg(feature = "parallel")]
     let mut next: Vec<Branch> = {
@@ -445,10 +551,39 @@ fn track_full(model: &Model, aero: &Aeroelastic, from: &[Branch]) -> Vec<Branch>
 /// (MAC ≥ [`STEP_MAC`]), else the robust path.
 fn solve_one(model: &Model, aero: &Aeroelastic, prev: &Branch) -> Option<Branch> {
     let mut s = Scratch::new(model.modes.len());
-    match newton_root(model, aero, prev, &mut s) {
+    match newton_root(model, aero, prev, prev.lambda, &mut s) {
         Some((b, _)) if mac(&b.vector, &prev.vector) >= STEP_MAC => Some(b),
         _ => full_solve(model, aero, prev),
     }
+}
+
+/// Start values of the Newton steps from `u_prev` (branches `state`) to `u`: each eigenvalue
+/// extrapolated linearly from the state one step `behind` (speed, eigenvalues), or the branch's
+/// own eigenvalue where there is none. A first-order predictor leaves the corrector an error of
+/// the order of the step squared, which saves about half of its iterations; the step checks of
+/// [`continue_all`] still compare each root with the branch's previous one.
+fn predict(
+    state: &[Branch],
+    behind: Option<&(f64, Vec<Complex64>)>,
+    u_prev: f64,
+    u: f64,
+) -> Vec<Complex64> {
+    state
+        .iter()
+        .enumerate()
+        .map(|(i, b)| {
+            let Some((ub, lb)) = behind else {
+                return b.lambda;
+            };
+            let (ub, lb) = (*ub, lb[i]);
+            let p = b.lambda + (b.lambda - lb) * ((u - u_prev) / (u_prev - ub));
+            if u_prev > ub && p.is_finite() && p.im > 0.0 {
+                p
+            } else {
+                b.lambda
+            }
+        })
+        .collect()
 }
 
 /// Which tracking a sweep uses.
@@ -511,11 +646,15 @@ fn sweep_with(
     let mut aero = Aeroelastic::new(model, site, start);
     state = match tracking {
         Tracking::Newton => {
-            continue_all(model, &aero, &state).unwrap_or_else(|_| track_full(model, &aero, &state))
+            let start: Vec<Complex64> = state.iter().map(|b| b.lambda).collect();
+            continue_all(model, &aero, &state, &start)
+                .unwrap_or_else(|_| track_full(model, &aero, &state, true))
         }
-        Tracking::Full => track_full(model, &aero, &state),
+        Tracking::Full => track_full(model, &aero, &state, false),
     };
     let mut u_prev = start;
+    // The state one step back, for the predictor of the Newton steps.
+    let mut behind: Option<(f64, Vec<Complex64>)> = None;
     let min_step = max_step * MIN_STEP_SHARE;
     let mut h = max_step;
     for (si, &u) in speeds.iter().enumerate() {
@@ -531,7 +670,7 @@ fn sweep_with(
                         u_prev + (u - u_prev) / n
                     };
                     aero = aero.at_speed(site, uk);
-                    (uk, track_full(model, &aero, &state))
+                    (uk, track_full(model, &aero, &state, false))
                 }
                 Tracking::Newton => {
                     let hk = h.max(floor);
@@ -542,7 +681,8 @@ fn sweep_with(
                         u_prev + hk
                     };
                     let trial = aero.at_speed(site, uk);
-                    match continue_all(model, &trial, &state) {
+                    let start = predict(&state, behind.as_ref(), u_prev, uk);
+                    match continue_all(model, &trial, &state, &start) {
                         Ok(next) => {
                             aero = trial;
                             h = (1.5 * hk).min(max_step);
@@ -566,7 +706,7 @@ fn sweep_with(
                             };
                             aero = aero.at_speed(site, uk);
                             h = max_step;
-                            (uk, track_full(model, &aero, &state))
+                            (uk, track_full(model, &aero, &state, true))
                         }
                     }
                 }
@@ -583,6 +723,7 @@ fn sweep_with(
                     onset = Some(bisect(model, site, u_prev, uk, &state, &next, i));
                 }
             }
+            behind = Some((u_prev, state.iter().map(|b| b.lambda).collect()));
             state = next;
             u_prev = uk;
         }
@@ -593,7 +734,10 @@ fn sweep_with(
 }
 
 /// The onset of branch `mode` between `lo` (stable, state `from`) and `hi` (unstable, state
-/// `at_hi`), by bisection to 1e-7 relative.
+/// `at_hi`): the zero of the branch's damping ratio ζ(U), by regula falsi with the Illinois
+/// modification to 1e-7 relative in U (ζ is smooth in U, so a handful of p-k solves replace
+/// the two dozen of a bisection). Each solve starts from the bracket end nearer to the trial
+/// speed; the bracket shrinks on both sides, so the result is bracketed like a bisection's.
 fn bisect(
     model: &Model,
     site: &Site,
@@ -606,17 +750,47 @@ fn bisect(
     let (mut lo, mut hi) = (lo, hi);
     let mut at_hi = at_hi[mode].clone();
     let mut at_lo = from[mode].clone();
+    let (mut z_lo, mut z_hi) = (at_lo.damping(), at_hi.damping());
     let base = Aeroelastic::new(model, site, lo);
-    while hi - lo > 1e-7 * hi {
-        let mid = 0.5 * (lo + hi);
-        let aero = base.at_speed(site, mid);
-        let b = solve_one(model, &aero, &at_lo).unwrap_or_else(|| at_lo.clone());
-        if b.damping() < 0.0 {
-            hi = mid;
-            at_hi = b;
+    // Which end was kept last (−1 low, +1 high): the Illinois halving of the other's value.
+    let mut kept = 0i8;
+    for _ in 0..200 {
+        if hi - lo <= 1e-7 * hi {
+            break;
+        }
+        let width = hi - lo;
+        let mut u = if z_lo.is_finite() && z_hi.is_finite() && z_lo != z_hi {
+            lo + width * z_lo / (z_lo - z_hi)
         } else {
-            lo = mid;
+            0.5 * (lo + hi)
+        };
+        // Keep the trial inside the bracket, off its ends by 1e-3 of it (at least half the
+        // tolerance): a falsi step sticking to one end would not shrink the other.
+        let margin = (1e-3 * width).max(2.5e-8 * hi).min(0.5 * width);
+        if !u.is_finite() {
+            u = 0.5 * (lo + hi);
+        }
+        u = u.clamp(lo + margin, hi - margin);
+        let aero = base.at_speed(site, u);
+        let start = if u - lo <= hi - u { &at_lo } else { &at_hi };
+        let b = solve_one(model, &aero, start).unwrap_or_else(|| start.clone());
+        let z = b.damping();
+        if z < 0.0 {
+            hi = u;
+            z_hi = z;
+            at_hi = b;
+            if kept == 1 {
+                z_lo *= 0.5;
+            }
+            kept = 1;
+        } else {
+            lo = u;
+            z_lo = z;
             at_lo = b;
+            if kept == -1 {
+                z_hi *= 0.5;
+            }
+            kept = -1;
         }
     }
     Onset {
