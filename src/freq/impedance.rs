@@ -141,30 +141,18 @@ impl<'a> Aeroelastic<'a> {
     /// Modal aeroelastic damping and stiffness Φᵀ C_Ae Φ and Φᵀ K_Ae Φ (Eq. 18-20, 52) at the
     /// circular frequency `omega` (rad/s), into `c` and `k` (M × M).
     pub fn matrices(&self, omega: f64, c: &mut DMatrix<f64>, k: &mut DMatrix<f64>) {
-        c.fill(0.0);
-        k.fill(0.0);
+        c.as_mut_slice().fill(0.0);
+        k.as_mut_slice().fill(0.0);
         for g in self.groups.iter().filter(|g| g.speed > 0.0) {
             let sec = &self.model.members[g.member].aero;
             let kred = sec.width_m * omega.abs().max(1e-12) / g.speed;
             let d = sec.derivatives.at(kred);
             let (cm, km) = d.matrices(self.rho, sec.width_m, g.speed, kred);
-            for r in 0..3 {
-                for s in 0..3 {
-                    // Contiguous slices, so that the loops vectorise (nalgebra's element
-                    // iterator does not).
-                    let gm = g.g[3 * r + s].as_slice();
-                    if cm[r][s] != 0.0 {
-                        for (x, y) in c.as_mut_slice().iter_mut().zip(gm) {
-                            *x += cm[r][s] * y;
-                        }
-                    }
-                    if km[r][s] != 0.0 {
-                        for (x, y) in k.as_mut_slice().iter_mut().zip(gm) {
-                            *x += km[r][s] * y;
-                        }
-                    }
-                }
-            }
+            let cf: [f64; 9] = std::array::from_fn(|rs| cm[rs / 3][rs % 3]);
+            let kf: [f64; 9] = std::array::from_fn(|rs| km[rs / 3][rs % 3]);
+            let gm: [&[f64]; 9] = std::array::from_fn(|rs| g.g[rs].as_slice());
+            accumulate(c.as_mut_slice(), &cf, &gm);
+            accumulate(k.as_mut_slice(), &kf, &gm);
         }
     }
 
@@ -188,5 +176,46 @@ impl<'a> Aeroelastic<'a> {
             out[(i, i)] +=
                 Complex64::new(wi * wi - omega * omega, omega * 2.0 * modes.damping[i] * wi);
         }
+    }
+}
+
+/// out += Σ_rs f[rs] · g[rs] over the entries (one pass, each product read once; compiled
+/// for AVX-512 or AVX2 + FMA where the processor has them).
+fn accumulate(out: &mut [f64], f: &[f64; 9], g: &[&[f64]; 9]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx512f") {
+        // SAFETY: the feature this function is compiled for was detected just above.
+        return unsafe { accumulate_avx512(out, f, g) };
+    }
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+        // SAFETY: the features this function is compiled for were detected just above.
+        return unsafe { accumulate_avx2(out, f, g) };
+    }
+    accumulate_portable(out, f, g)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2,fma")]
+fn accumulate_avx512(out: &mut [f64], f: &[f64; 9], g: &[&[f64]; 9]) {
+    accumulate_portable(out, f, g)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn accumulate_avx2(out: &mut [f64], f: &[f64; 9], g: &[&[f64]; 9]) {
+    accumulate_portable(out, f, g)
+}
+
+#[inline(always)]
+fn accumulate_portable(out: &mut [f64], f: &[f64; 9], g: &[&[f64]; 9]) {
+    let n = out.len();
+    let g: [&[f64]; 9] = std::array::from_fn(|r| &g[r][..n]);
+    for e in 0..n {
+        let mut v = out[e];
+        for r in 0..9 {
+            v += f[r] * g[r][e];
+        }
+        out[e] = v;
     }
 }

@@ -249,7 +249,7 @@ const SCAN_POINTS: usize = 24;
 /// [`spectral_peak_onset`]: the half-power width does not depend on the scale of S_Q, only on
 /// the mix of its modal terms, which changes slowly with U; near the onset it does not depend
 /// on S_Q at all (the width is that of the impedance's nearly undamped root).
-pub const PROBE_STRIDE: usize = 4;
+pub const PROBE_STRIDE: usize = 8;
 
 /// How [`spectral_peak_onset_with`] searches: the default is fast; `probe_stride = 1,
 /// warm_start = false` is the plain search (a scan of ±15 % for every peak and the probe load
@@ -313,30 +313,48 @@ fn vertex(p: [(f64, f64); 3]) -> Option<(f64, f64, f64)> {
     xv.is_finite().then_some((xv, fv, b))
 }
 
-/// A peak from a good guess (the peak of the same mode at a nearby speed, of width `wp` Hz):
-/// 1/S of a resonance is nearly a parabola in n (exactly, for one pole), so successive
-/// parabolas through the three best points find its vertex in a few evaluations; the
-/// half-power points by the secant method in t = (n − n_peak)², in which 1/S is nearly
-/// linear. `None` (the caller scans) if a parabola opens downward, the vertex runs away, or a
-/// step does not settle.
-fn warm_peak(s: &mut impl FnMut(f64) -> f64, n_guess: f64, wp: f64) -> Option<Peak> {
+/// A peak from a good guess (the peak of the same mode at a nearby speed, of width `wp` Hz),
+/// searched in x = n²: for one mode, 1/S ∝ |B̃|² = (x₀ − x)² + 4ζ²ω₀²x/(2π)²·… is exactly a
+/// parabola in x (Eq. 52 with constant derivatives), and nearly so for a peak that one pole of
+/// the coupled impedance dominates. Successive parabolas through the three best points find
+/// its vertex in two or three evaluations; the half-power points are found by the secant
+/// method in t = (x − x_peak)², in which 1/S is (nearly) linear, so one or two steps do. `None`
+/// (the caller scans) if a parabola opens downward, the vertex runs away, or a step does not
+/// settle.
+fn warm_peak(
+    s: &mut impl FnMut(f64) -> f64,
+    n_guess: f64,
+    wp: f64,
+    shape: &mut [f64; 2],
+) -> Option<Peak> {
     let h = (0.5 * wp).clamp(1e-6 * n_guess, 0.05 * n_guess);
+    // The vertex to 1e-5 of the width: the height, and with it the half-power level, is
+    // stationary there (an error of 1e-5 of the width changes it by ~1e-10).
     let tol = (1e-12 * n_guess).max(1e-7 * wp);
-    let mut inv = |x: f64| 1.0 / s(x);
+    let xg = n_guess * n_guess;
+    let (hx, tol_x) = (2.0 * n_guess * h, 2.0 * n_guess * tol);
+    // 1/S at n = √x (zero where B̃ is singular: S is f64::MAX there).
+    let mut inv = |x: f64| {
+        if x > 0.0 {
+            1.0 / s(x.sqrt())
+        } else {
+            f64::INFINITY
+        }
+    };
     let mut pts = [
-        (n_guess - h, inv(n_guess - h)),
-        (n_guess, inv(n_guess)),
-        (n_guess + h, inv(n_guess + h)),
+        (xg - hx, inv(xg - hx)),
+        (xg, inv(xg)),
+        (xg + hx, inv(xg + hx)),
     ];
     let mut found = None;
     for _ in 0..12 {
         let (xv, _, _) = vertex(pts)?;
-        if (xv - n_guess).abs() > 0.15 * n_guess {
+        if !(xv > 0.0) || (xv.sqrt() - n_guess).abs() > 0.15 * n_guess {
             return None;
         }
         let fv = inv(xv);
         let best = pts.iter().copied().min_by(|a, b| a.1.total_cmp(&b.1))?;
-        if (xv - best.0).abs() <= tol && fv <= best.1 * (1.0 + 1e-9) {
+        if (xv - best.0).abs() <= tol_x && fv <= best.1 * (1.0 + 1e-9) {
             found = Some((xv, fv));
             break;
         }
@@ -350,41 +368,57 @@ fn warm_peak(s: &mut impl FnMut(f64) -> f64, n_guess: f64, wp: f64) -> Option<Pe
         }
         pts = three;
     }
-    let (np, fmin) = found?;
+    let (xp, fmin) = found?;
+    let np = xp.sqrt();
     let hp = 1.0 / fmin;
     if !(hp > 0.0 && hp.is_finite()) {
         return None;
     }
     let (_, c, b) = vertex(pts)?;
+    // The half-power offset in x by the parabola.
     let gamma = (c.max(fmin) / b).sqrt();
-    let tol_half = (1e-12 * np).max(1e-9 * gamma);
-    let mut side = |dir: f64| -> Option<f64> {
-        let mut g = |t: f64| 1.0 / s(np + dir * t.sqrt()) - 2.0 / hp;
+    let tol_half = 2.0 * np * (1e-12 * np).max(1e-9 * gamma / (2.0 * np));
+    // Each side from the parabola's offset times the ratio found on that side at the speed
+    // before (`shape`): how far the peak is from a parabola changes slowly with U.
+    let mut side = |dir: f64, first: f64| -> Option<f64> {
+        let mut g = |t: f64| inv(xp + dir * t.sqrt()) - 2.0 / hp;
         let (mut t0, mut g0) = (0.0, -fmin);
-        let mut t1 = gamma * gamma;
+        let mut t1 = first * first;
         let mut g1 = g(t1);
         for _ in 0..10 {
             if g1 == g0 {
                 return None;
             }
             let t2 = t1 - g1 * (t1 - t0) / (g1 - g0);
-            if !(t2 > 0.0 && t2.is_finite() && t2 < (0.3 * np).powi(2)) {
+            // At most 0.3 n_peak away in n (x within ±0.5 x_peak).
+            if !(t2 > 0.0 && t2.is_finite() && t2 < (0.5 * xp).powi(2)) {
                 return None;
             }
             let g2 = g(t2);
             if (t2.sqrt() - t1.sqrt()).abs() <= tol_half {
-                return Some(np + dir * t2.sqrt());
+                return Some(xp + dir * t2.sqrt());
             }
             (t0, g0, t1, g1) = (t1, g1, t2, g2);
         }
         None
     };
-    let n1 = side(-1.0)?;
-    let n2 = side(1.0)?;
+    let ok = |r: f64| {
+        if r.is_finite() && (0.5..2.0).contains(&r) {
+            r
+        } else {
+            1.0
+        }
+    };
+    let x1 = side(-1.0, gamma * ok(shape[0]))?;
+    let x2 = side(1.0, gamma * ok(shape[1]))?;
+    if !(x1 > 0.0) {
+        return None;
+    }
+    *shape = [(xp - x1) / gamma, (x2 - xp) / gamma];
     Some(Peak {
         frequency_hz: np,
         height: hp,
-        width_hz: n2 - n1,
+        width_hz: x2.sqrt() - x1.sqrt(),
     })
 }
 
@@ -399,11 +433,12 @@ fn modal_peak(
     j: usize,
     n_guess: f64,
     prior_width_hz: Option<f64>,
+    shape: &mut [f64; 2],
     w: &mut PeakScratch,
 ) -> Option<Peak> {
     let mut s = |n: f64| modal_response(aero, sq, j, n, w);
     if let Some(wp) = prior_width_hz.filter(|x| x.is_finite() && *x > 0.0) {
-        if let Some(p) = warm_peak(&mut s, n_guess, wp) {
+        if let Some(p) = warm_peak(&mut s, n_guess, wp, shape) {
             return Some(p);
         }
     }
@@ -437,6 +472,7 @@ fn modal_peak(
 /// the speed before), and the probe load spectra it used (one per `stride` speeds).
 fn mode_walk(
     model: &Model,
+    speeds: &[f64],
     aero: &[Aeroelastic],
     loads: &[LoadState],
     stride: usize,
@@ -445,18 +481,36 @@ fn mode_walk(
 ) -> (Vec<Option<Peak>>, Vec<DMatrix<Complex64>>) {
     let m = model.modes.len();
     let mut guess = model.modes.frequencies_hz[j];
-    let mut prior: Option<f64> = None;
+    // The first peak warm from the still-air half-power width 2ζn (the warm search widens its
+    // points as it goes; a cold scan where it fails).
+    let mut prior: Option<f64> = Some(2.0 * model.modes.damping[j] * guess).filter(|_| warm);
     let mut pw = PeakScratch::new(m);
     let mut probes: Vec<DMatrix<Complex64>> = Vec::with_capacity(loads.len());
-    let mut peaks = Vec::with_capacity(aero.len());
+    let mut peaks: Vec<Option<Peak>> = Vec::with_capacity(aero.len());
+    // One workspace for every probe: its layout depends on the model's geometry and the
+    // coherence path, which the load states share, not on the speed.
+    let mut ws = loads.first().map(LoadState::workspace);
+    let mut shape = [1.0; 2];
     for (si, a) in aero.iter().enumerate() {
         if si % stride == 0 {
             let ls = &loads[si / stride];
             let mut sq = DMatrix::zeros(m, m);
-            ls.modal_spectrum(guess, &mut ls.workspace(), &mut sq);
+            let ws = ws.get_or_insert_with(|| ls.workspace());
+            ls.modal_spectrum(guess, ws, &mut sq);
             probes.push(sq);
         }
-        let p = modal_peak(a, &probes[si / stride], j, guess, prior, &mut pw);
+        // A peak lost at the two speeds before is searched for again only where the probe is
+        // refreshed: a heavily damped mode whose peak has merged into another's stays lost, and
+        // each search of it is a full scan.
+        let lost = si >= 2 && peaks[si - 1].is_none() && peaks[si - 2].is_none();
+        let p = if lost && si % stride != 0 {
+            None
+        } else if warm {
+            let (g, w) = predicted(speeds, &peaks, si, guess, prior);
+            modal_peak(a, &probes[si / stride], j, g, w, &mut shape, &mut pw)
+        } else {
+            modal_peak(a, &probes[si / stride], j, guess, None, &mut shape, &mut pw)
+        };
         if let Some(pk) = p {
             guess = pk.frequency_hz;
         }
@@ -464,6 +518,36 @@ fn mode_walk(
         peaks.push(p);
     }
     (peaks, probes)
+}
+
+/// The warm start of a mode's peak at speed index `si`: frequency and width extrapolated
+/// linearly in U from the mode's peaks at the two speeds before (the width kept above a quarter
+/// of the last one: it may pass through a minimum), or the last peak's (`guess`, `prior`).
+fn predicted(
+    speeds: &[f64],
+    peaks: &[Option<Peak>],
+    si: usize,
+    guess: f64,
+    prior: Option<f64>,
+) -> (f64, Option<f64>) {
+    if si < 2 {
+        return (guess, prior);
+    }
+    let (Some(a), Some(b)) = (peaks[si - 2], peaks[si - 1]) else {
+        return (guess, prior);
+    };
+    let (u0, u1, u2) = (speeds[si - 2], speeds[si - 1], speeds[si]);
+    if !(u1 > u0 && u2 > u1) {
+        return (guess, prior);
+    }
+    let r = (u2 - u1) / (u1 - u0);
+    let f = b.frequency_hz + r * (b.frequency_hz - a.frequency_hz);
+    let w = (b.width_hz + r * (b.width_hz - a.width_hz)).max(0.25 * b.width_hz);
+    if f.is_finite() && f > 0.0 && (f / b.frequency_hz - 1.0).abs() < 0.1 {
+        (f, prior.map(|_| w))
+    } else {
+        (guess, prior)
+    }
 }
 
 /// `f` over `0..n` (in parallel with the `parallel` feature).
@@ -515,7 +599,9 @@ pub fn spectral_peak_onset_with(
     let loads: Vec<LoadState> = map_indices(ns.div_ceil(stride), |p| {
         LoadState::new(model, site, speeds[p * stride], &zero, CoherencePath::Fast)
     });
-    let walks = map_indices(m, |j| mode_walk(model, &aero, &loads, stride, warm, j));
+    let walks = map_indices(m, |j| {
+        mode_walk(model, speeds, &aero, &loads, stride, warm, j)
+    });
     progress(ns - 1);
     let table: Vec<Vec<Option<Peak>>> = (0..ns)
         .map(|si| walks.iter().map(|(p, _)| p[si]).collect())
@@ -568,9 +654,10 @@ fn refine_width_minimum(
     let mut g_at = peaks[k]?.frequency_hz;
     let mut prior = peaks[k].map(|p| p.width_hz).filter(|_| warm);
     let mut w = PeakScratch::new(m);
+    let mut shape = [1.0; 2];
     let mut eval = |u: f64| -> (f64, f64) {
         let aero = base.at_speed(site, u);
-        match modal_peak(&aero, sq, j, g_at, prior, &mut w) {
+        match modal_peak(&aero, sq, j, g_at, prior, &mut shape, &mut w) {
             Some(p) => {
                 g_at = p.frequency_hz;
                 prior = Some(p.width_hz).filter(|_| warm);
