@@ -22,8 +22,23 @@ impl ComplexLu {
         }
     }
 
+    /// The matrix [`ComplexLu::factor_stored`] factors: write it here first (no copy).
+    pub fn matrix_mut(&mut self) -> &mut DMatrix<Complex64> {
+        &mut self.lu
+    }
+
+    /// Factors the matrix written into [`ComplexLu::matrix_mut`], in place. Returns false if a
+    /// pivot is exactly zero (singular matrix).
+    pub fn factor_stored(&mut self) -> bool {
+        self.factor_dispatch(None)
+    }
+
     /// Factors `a` (copied). Returns false if a pivot is exactly zero (singular matrix).
     pub fn factor(&mut self, a: &DMatrix<Complex64>) -> bool {
+        self.factor_dispatch(Some(a))
+    }
+
+    fn factor_dispatch(&mut self, a: Option<&DMatrix<Complex64>>) -> bool {
         // The same code compiled for AVX-512 or AVX2 + FMA where the processor has them.
         #[cfg(target_arch = "x86_64")]
         if std::is_x86_feature_detected!("avx512f") {
@@ -40,20 +55,22 @@ impl ComplexLu {
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f,avx2,fma")]
-    fn factor_avx512(&mut self, a: &DMatrix<Complex64>) -> bool {
+    fn factor_avx512(&mut self, a: Option<&DMatrix<Complex64>>) -> bool {
         self.factor_portable(a)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    fn factor_avx2(&mut self, a: &DMatrix<Complex64>) -> bool {
+    fn factor_avx2(&mut self, a: Option<&DMatrix<Complex64>>) -> bool {
         self.factor_portable(a)
     }
 
     #[inline(always)]
-    fn factor_portable(&mut self, a: &DMatrix<Complex64>) -> bool {
-        let n = a.nrows();
-        self.lu.copy_from(a);
+    fn factor_portable(&mut self, a: Option<&DMatrix<Complex64>>) -> bool {
+        if let Some(a) = a {
+            self.lu.copy_from(a);
+        }
+        let n = self.lu.nrows();
         self.singular = false;
         let lu = self.lu.as_mut_slice(); // column-major: (i, j) at i + j·n
         for (i, p) in self.perm.iter_mut().enumerate() {
@@ -387,7 +404,7 @@ mod tests {
                 outs.push(out.clone());
                 let mut lu2 = ComplexLu::new(n);
                 // SAFETY: as above.
-                assert!(unsafe { lu2.factor_avx2(&a) });
+                assert!(unsafe { lu2.factor_avx2(Some(&a)) });
                 lu2.solve_portable::<false>(|i, j| b[(i, j)], &mut out, &mut work);
                 outs.push(out.clone());
             }
@@ -397,6 +414,12 @@ mod tests {
                 outs.push(out.clone());
             }
         }
+        // The matrix written in place and factored there.
+        let mut lu3 = ComplexLu::new(n);
+        lu3.matrix_mut().copy_from(&a);
+        assert!(lu3.factor_stored());
+        lu3.solve_portable::<false>(|i, j| b[(i, j)], &mut out, &mut work);
+        outs.push(out.clone());
         for o in &outs {
             assert!((o - &xs).norm() < 1e-10 * xs.norm());
         }

@@ -179,28 +179,52 @@ pub fn flutter(
     let searched_to = speeds.last().map(|u| 1.3 * u);
     let mut extended = speeds.clone();
     extended.extend(searched_to);
-    let (mut pk, pk_onset) = pk_sweep(model, site, &extended, opt.pk_step_m_s, |i| {
-        progress("p-k", (i + 1).min(n), n)
-    });
+    // The spectral-peak grid: 41 speeds from the lower of the first speed and a fifth of the
+    // top of the search to 30 % above the top case speed.
+    let k = 40;
+    let grid: Vec<f64> = match (opt.spectral_peak, speeds.last()) {
+        (true, Some(&last)) => {
+            let top = last * 1.3;
+            let lo = speeds[0].min(0.2 * top);
+            (0..=k)
+                .map(|i| lo + (top - lo) * i as f64 / k as f64)
+                .collect()
+        }
+        _ => Vec::new(),
+    };
+    let spectral = || {
+        (!grid.is_empty())
+            .then(|| spectral_peak_onset(model, site, &grid, |_| ()).1)
+            .flatten()
+    };
+    // The two methods side by side (the p-k continuation is a chain of small parallel steps,
+    // which leaves the cores idle between them; the spectral-peak search fills them).
+    #[cfg(feature = "parallel")]
+    let ((mut pk, pk_onset), sp) = {
+        let mut sp = None;
+        let pk = rayon::in_place_scope(|s| {
+            s.spawn(|_| sp = spectral());
+            pk_sweep(model, site, &extended, opt.pk_step_m_s, |i| {
+                progress("p-k", (i + 1).min(n), n)
+            })
+        });
+        (pk, sp)
+    };
+    #[cfg(not(feature = "parallel"))]
+    let ((mut pk, pk_onset), sp) = (
+        pk_sweep(model, site, &extended, opt.pk_step_m_s, |i| {
+            progress("p-k", (i + 1).min(n), n)
+        }),
+        spectral(),
+    );
+    if !grid.is_empty() {
+        progress("spectral peaks", k + 1, k + 1);
+    }
     if searched_to.is_some() {
         pk.speeds_m_s.pop();
         pk.frequency_hz.pop();
         pk.damping.pop();
     }
-    let sp = if opt.spectral_peak && !speeds.is_empty() {
-        let top = speeds[n - 1] * 1.3;
-        let lo = speeds[0].min(0.2 * top);
-        let k = 40;
-        let grid: Vec<f64> = (0..=k)
-            .map(|i| lo + (top - lo) * i as f64 / k as f64)
-            .collect();
-        spectral_peak_onset(model, site, &grid, |i| {
-            progress("spectral peaks", i + 1, k + 1)
-        })
-        .1
-    } else {
-        None
-    };
     let main = pk_onset.or(sp);
     let agreement = match (pk_onset, sp) {
         (Some(a), Some(b)) => Some(100.0 * (b.speed_m_s - a.speed_m_s).abs() / a.speed_m_s),

@@ -250,7 +250,6 @@ struct Scratch {
     /// The aeroelastic matrices of the previous iterate (the secant of T_ω).
     c0: DMatrix<f64>,
     k0: DMatrix<f64>,
-    t: DMatrix<Complex64>,
     lu: ComplexLu,
     rhs: Vec<Complex64>,
     u: Vec<Complex64>,
@@ -265,7 +264,6 @@ impl Scratch {
             k: DMatrix::zeros(m, m),
             c0: DMatrix::zeros(m, m),
             k0: DMatrix::zeros(m, m),
-            t: DMatrix::zeros(m, m),
             lu: ComplexLu::new(m),
             rhs: vec![Complex64::new(0.0, 0.0); m],
             u: vec![Complex64::new(0.0, 0.0); m],
@@ -319,13 +317,14 @@ fn newton_root(
             return None;
         }
         aero.matrices(omega, &mut s.c, &mut s.k);
+        let t = s.lu.matrix_mut();
         for i in 0..m {
             let wi = modes.omega(i);
             let di = 2.0 * modes.damping[i] * wi;
             for j in 0..m {
-                s.t[(i, j)] = -(lam * s.c[(i, j)]) - s.k[(i, j)];
+                t[(i, j)] = -(lam * s.c[(i, j)]) - s.k[(i, j)];
             }
-            s.t[(i, i)] += lam * lam + lam * di + wi * wi;
+            t[(i, i)] += lam * lam + lam * di + wi * wi;
             // T_λ x = (2λ I + 2ζΩ − C̃_Ae) x
             let mut r = (2.0 * lam + di) * x[i];
             for j in 0..m {
@@ -333,7 +332,7 @@ fn newton_root(
             }
             s.rhs[i] = r;
         }
-        if !s.lu.factor(&s.t) {
+        if !s.lu.factor_stored() {
             return None;
         }
         s.lu.solve_vector(&s.rhs, &mut s.u);

@@ -187,7 +187,6 @@ fn illinois(mut g: impl FnMut(f64) -> f64, a: f64, b: f64, tol: f64) -> f64 {
 
 /// Scratch of the peak evaluations (no allocation per frequency).
 struct PeakScratch {
-    b: DMatrix<Complex64>,
     c: DMatrix<f64>,
     k: DMatrix<f64>,
     lu: ComplexLu,
@@ -199,7 +198,6 @@ struct PeakScratch {
 impl PeakScratch {
     fn new(m: usize) -> Self {
         PeakScratch {
-            b: DMatrix::zeros(m, m),
             c: DMatrix::zeros(m, m),
             k: DMatrix::zeros(m, m),
             lu: ComplexLu::new(m),
@@ -220,8 +218,8 @@ fn modal_response(
     w: &mut PeakScratch,
 ) -> f64 {
     let m = sq.nrows();
-    aero.impedance(2.0 * PI * n, &mut w.b, &mut w.c, &mut w.k);
-    if !w.lu.factor(&w.b) {
+    aero.impedance(2.0 * PI * n, w.lu.matrix_mut(), &mut w.c, &mut w.k);
+    if !w.lu.factor_stored() {
         return f64::MAX;
     }
     w.e.fill(Complex64::new(0.0, 0.0));
