@@ -1246,9 +1246,10 @@ fn the_fast_spectral_peak_search_finds_what_the_plain_search_finds() {
     use spanwind::freq::flutter::{spectral_peak_onset_with, PeakSearch};
     // The plain search scans ±15 % for every peak and takes the probe load spectrum at every
     // speed; the fast one starts each peak from the speed before and refreshes the probe
-    // every eighth speed. A peak's half-power width does not depend on the scale of S_Q and,
-    // near the onset, not on S_Q at all: the onsets must agree to the golden search's
-    // tolerance, and every width to a fraction of a percent.
+    // every tenth speed (taken at the middle speed of each block). A peak's half-power width
+    // does not depend on the scale of S_Q and, near the onset, not on S_Q at all: the onsets
+    // must agree to the golden search's tolerance, and every width to a fraction of a
+    // percent.
     let plain = PeakSearch {
         probe_stride: 1,
         warm_start: false,
@@ -1270,7 +1271,7 @@ fn the_fast_spectral_peak_search_finds_what_the_plain_search_finds() {
         let (t1, o1) = spectral_peak_onset_with(m, s, &grid, warm_only, |_| ());
         let (t4, o4) = spectral_peak_onset_with(m, s, &grid, PeakSearch::default(), |_| ());
         let o0 = o0.expect("the plain search finds an onset");
-        for (o, what) in [(o1, "warm"), (o4, "warm, probe every 8th speed")] {
+        for (o, what) in [(o1, "warm"), (o4, "warm, probe every 10th speed")] {
             let o = o.unwrap_or_else(|| panic!("{}: {what} finds no onset", c.title));
             assert_eq!(o.mode, o0.mode, "{}: {what}", c.title);
             assert!(
@@ -1296,13 +1297,13 @@ fn the_fast_spectral_peak_search_finds_what_the_plain_search_finds() {
             }
         }
         eprintln!(
-            "{}: widths differ by {:.2e} (warm), {:.2e} (probe stride 8)",
+            "{}: widths differ by {:.2e} (warm), {:.2e} (probe stride 10)",
             c.title, worst[0], worst[1]
         );
         assert!(worst[0] < 1e-8, "{}: warm widths {:e}", c.title, worst[0]);
         assert!(
             worst[1] < 1e-3,
-            "{}: stride-8 widths {:e}",
+            "{}: stride-10 widths {:e}",
             c.title,
             worst[1]
         );

@@ -246,8 +246,10 @@ const SCAN_POINTS: usize = 24;
 /// Speeds between two refreshes of a mode's probe load spectrum S_Q (Eq. 58) in
 /// [`spectral_peak_onset`]: the half-power width does not depend on the scale of S_Q, only on
 /// the mix of its modal terms, which changes slowly with U; near the onset it does not depend
-/// on S_Q at all (the width is that of the impedance's nearly undamped root).
-pub const PROBE_STRIDE: usize = 8;
+/// on S_Q at all (the width is that of the impedance's nearly undamped root). Each probe is
+/// taken at the middle speed of its block (at the mode's frequency when the block starts), so
+/// no speed is more than half a block from its probe's.
+pub const PROBE_STRIDE: usize = 10;
 
 /// How [`spectral_peak_onset_with`] searches: the default is fast; `probe_stride = 1,
 /// warm_start = false` is the plain search (a scan of ±15 % for every peak and the probe load
@@ -595,7 +597,9 @@ pub fn spectral_peak_onset_with(
     let base = Aeroelastic::new(model, site, speeds[0]);
     let aero: Vec<Aeroelastic> = speeds.iter().map(|&u| base.at_speed(site, u)).collect();
     let loads: Vec<LoadState> = map_indices(ns.div_ceil(stride), |p| {
-        LoadState::new(model, site, speeds[p * stride], &zero, CoherencePath::Fast)
+        // At the middle of the block of speeds it serves (half the distance to its ends).
+        let at = (p * stride + stride / 2).min(ns - 1);
+        LoadState::new(model, site, speeds[at], &zero, CoherencePath::Fast)
     });
     let walks = map_indices(m, |j| {
         mode_walk(model, speeds, &aero, &loads, stride, warm, j)
