@@ -3,13 +3,15 @@
 //! derivatives evaluated at the frequency of the eigenvalue they produce.
 //!
 //! Each branch is continued in speed on its own: Newton's method on the modal quadratic
-//! eigenproblem T(λ) x = 0 (an M × M complex solve per iteration, started from the branch's
-//! eigenpair at the previous speed), with the speed step adapted so that every branch keeps its
-//! identity (eigenvector continuity by the modal assurance criterion, an eigenvalue change
-//! small against the distance to the neighbouring branches). Where a step fails those checks
-//! at the smallest step, the full eigenvalue problem of the 2M × 2M state matrix is solved
-//! instead and the branch picked among its roots by eigenvector continuity (the robust path,
-//! also the fast path's test oracle).
+//! eigenproblem T(λ, ω = Im λ) x = 0 (one M × M complex LU per iteration, the derivatives'
+//! change with ω in the step, so that it converges quadratically to the p-k fixed point;
+//! started from the branch's eigenvalue extrapolated from the two speeds before), with the
+//! speed step adapted so that every branch keeps its identity (eigenvector continuity by the
+//! modal assurance criterion, an eigenvalue change small against the distance to the
+//! neighbouring branches). Where a step fails those checks at the smallest step, the full
+//! eigenvalue problem of the 2M × 2M state matrix is solved instead and the branch picked
+//! among its roots by eigenvector continuity (the robust path, also the fast path's test
+//! oracle; the fast path's fallback takes the picked root on by Newton's method).
 
 use super::Onset;
 use crate::freq::clu::ComplexLu;
@@ -131,7 +133,22 @@ fn full_solve(model: &Model, aero: &Aeroelastic, prev: &Branch) -> Option<Branch
 /// match), taken to the p-k fixed point by [`newton_root`]; `None` where that fails or the
 /// Newton root leaves the picked eigenvector.
 fn polished_solve(model: &Model, aero: &Aeroelastic, prev: &Branch) -> Option<Branch> {
-    let a = state_matrix(model, aero, prev.lambda.im.max(1e-6));
+    let pick = eigen_pick(model, aero, prev.lambda.im.max(1e-6), prev, &[])?;
+    let mut s = Scratch::new(model.modes.len());
+    let (b, _) = newton_root(model, aero, &pick, pick.lambda, &mut s)?;
+    (mac(&b.vector, &pick.vector) >= STEP_MAC).then_some(b)
+}
+
+/// Of the eigenvalues of the state matrix at `omega`, the three nearest to `prev`'s, the one
+/// whose eigenvector matches `prev`'s best (MAC), skipping those near the roots `taken`.
+fn eigen_pick(
+    model: &Model,
+    aero: &Aeroelastic,
+    omega: f64,
+    prev: &Branch,
+    taken: &[Branch],
+) -> Option<Branch> {
+    let a = state_matrix(model, aero, omega);
     let eig = crate::numeric::eigenvalues(&a)?;
     let mut cands: Vec<Complex64> = eig.iter().copied().filter(|l| l.im > 1e-9).collect();
     cands.sort_by(|x, y| {
@@ -140,24 +157,22 @@ fn polished_solve(model: &Model, aero: &Aeroelastic, prev: &Branch) -> Option<Br
             .total_cmp(&(y - prev.lambda).norm())
     });
     cands.truncate(3);
-    let pick = cands
-        .into_iter()
-        .filter_map(|l| {
-            eigenvector(&a, l).map(|v| {
-                (
-                    mac(&v, &prev.vector),
+    let mut pick: Option<(f64, Branch)> = None;
+    for l in cands {
+        if let Some(v) = eigenvector(&a, l).filter(|v| !is_taken(l, v, taken, 1e-3)) {
+            let score = mac(&v, &prev.vector);
+            if pick.as_ref().is_none_or(|(s, _)| score > *s) {
+                pick = Some((
+                    score,
                     Branch {
                         lambda: l,
                         vector: v,
                     },
-                )
-            })
-        })
-        .max_by(|x, y| x.0.total_cmp(&y.0))?
-        .1;
-    let mut s = Scratch::new(model.modes.len());
-    let (b, _) = newton_root(model, aero, &pick, pick.lambda, &mut s)?;
-    (mac(&b.vector, &pick.vector) >= STEP_MAC).then_some(b)
+                ));
+            }
+        }
+    }
+    pick.map(|p| p.1)
 }
 
 /// [`full_solve`] that may not land on any of the roots `taken` (held by other branches):
@@ -175,32 +190,7 @@ fn pk_solve_excluding(
     let mut omega = prev.lambda.im.max(1e-6);
     let mut best: Option<Branch> = None;
     for _ in 0..60 {
-        let a = state_matrix(model, aero, omega);
-        let eig = crate::numeric::eigenvalues(&a)?;
-        let mut cands: Vec<Complex64> = eig.iter().copied().filter(|l| l.im > 1e-9).collect();
-        // The three eigenvalues nearest to the previous one, then the best eigenvector match.
-        cands.sort_by(|x, y| {
-            (x - prev.lambda)
-                .norm()
-                .total_cmp(&(y - prev.lambda).norm())
-        });
-        cands.truncate(3);
-        let mut pick: Option<(f64, Branch)> = None;
-        for l in cands {
-            if let Some(v) = eigenvector(&a, l).filter(|v| !is_taken(l, v, taken, 1e-3)) {
-                let score = mac(&v, &prev.vector);
-                if pick.as_ref().is_none_or(|(s, _)| score > *s) {
-                    pick = Some((
-                        score,
-                        Branch {
-                            lambda: l,
-                            vector: v,
-                        },
-                    ));
-                }
-            }
-        }
-        let (_, b) = pick?;
+        let b = eigen_pick(model, aero, omega, prev, taken)?;
         let done = (b.lambda.im - omega).abs() <= 1e-11 * omega.max(1e-9);
         omega = b.lambda.im;
         best = Some(b);
