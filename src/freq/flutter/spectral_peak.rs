@@ -680,3 +680,68 @@ fn refine_width_minimum(
         mode: j,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::aero::DerivativeSource;
+    use std::path::Path;
+
+    /// Without self-excited forces the impedance is diagonal, B̃_jj = ω_j² − ω² + 2iζ_jω_jω, so
+    /// S_q,jj = S_Q,jj/|B̃_jj|² (Eq. 58) and its peak has a closed form: with X = ω², |B̃_jj|²
+    /// = (ω_j² − X)² + 4ζ²ω_j²X is least at X* = ω_j²(1 − 2ζ²) and twice that at
+    /// X* ± 2ζ√(1 − ζ²) ω_j². Both the cold search and the warm one (started off the peak
+    /// with a wrong width) must find it.
+    #[test]
+    fn peak_search_finds_the_closed_form_half_power_points_of_one_mode() {
+        let mut c = crate::case::load(Path::new("data/flat-plate/case.toml")).unwrap();
+        for mem in &mut c.model.members {
+            mem.aero.derivatives = DerivativeSource::None;
+        }
+        let m = c.model.modes.len();
+        c.model.modes.damping = (0..m).map(|i| 0.004 + 0.01 * i as f64).collect();
+        let aero = Aeroelastic::new(&c.model, &c.site, 40.0);
+        // Any Hermitian positive definite load spectrum: only S_Q,jj reaches mode j here.
+        let sq = DMatrix::from_fn(m, m, |p, q| {
+            if p == q {
+                Complex64::new(2.0 + p as f64, 0.0)
+            } else {
+                Complex64::new(0.3, 0.1 * (p as f64 - q as f64))
+            }
+        });
+        let mut w = PeakScratch::new(m);
+        for j in 0..m {
+            let (wj, z) = (c.model.modes.omega(j), c.model.modes.damping[j]);
+            let xs = wj * wj * (1.0 - 2.0 * z * z);
+            let d = 2.0 * z * (1.0 - z * z).sqrt() * wj * wj;
+            let np = xs.sqrt() / (2.0 * PI);
+            let width = ((xs + d).sqrt() - (xs - d).sqrt()) / (2.0 * PI);
+            let height = sq[(j, j)].re / (4.0 * z * z * wj.powi(4) * (1.0 - z * z));
+            let n0 = c.model.modes.frequencies_hz[j];
+            let starts = [
+                (n0, None),
+                (np + 0.3 * width, Some(2.0 * width)),
+                (np - 2.0 * width, Some(0.3 * width)),
+            ];
+            for (guess, prior) in starts {
+                let mut shape = [1.0; 2];
+                let p = modal_peak(&aero, &sq, j, guess, prior, &mut shape, &mut w)
+                    .unwrap_or_else(|| panic!("mode {j}: no peak from {guess} Hz"));
+                assert!(
+                    (p.width_hz / width - 1.0).abs() < 1e-8,
+                    "mode {j} from {guess} Hz, prior {prior:?}: width {} vs {width}",
+                    p.width_hz
+                );
+                // A minimum is located to about √ε of its abscissa (1/S is flat there), i.e.
+                // to a few millionths of this width; the height is stationary there.
+                assert!(
+                    (p.frequency_hz - np).abs() < 1e-5 * width,
+                    "mode {j} from {guess} Hz: peak at {} vs {np}",
+                    p.frequency_hz
+                );
+                assert!((p.height / height - 1.0).abs() < 1e-9);
+                assert!((p.damping() / (width / (2.0 * np)) - 1.0).abs() < 2e-8);
+            }
+        }
+    }
+}
