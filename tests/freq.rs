@@ -1231,14 +1231,9 @@ fn app_a_lumping_is_mesh_independent_at_member_ends() {
     }
 }
 
-/// The spectral-peak search's grid for a case (as `sweep::flutter` builds it).
+/// The spectral-peak search's grid for a case (the one `sweep::flutter` searches).
 fn peak_grid(c: &Case) -> Vec<f64> {
-    let s = &c.analysis.wind_speeds_m_s;
-    let top = 1.3 * s[s.len() - 1];
-    let lo = s[0].min(0.2 * top);
-    (0..=40)
-        .map(|i| lo + (top - lo) * i as f64 / 40.0)
-        .collect()
+    spanwind::freq::sweep::spectral_peak_grid(&c.analysis.wind_speeds_m_s)
 }
 
 #[test]

@@ -219,3 +219,65 @@ fn accumulate_portable(out: &mut [f64], f: &[f64; 9], g: &[&[f64]; 9]) {
         out[e] = v;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::aero::DerivativeSource;
+    use std::path::Path;
+
+    /// Φᵀ C_Ae Φ and Φᵀ K_Ae Φ (Eq. 18-20, 52) by the shape products against the plain sum over
+    /// the loaded nodes, Σ_a l_a Σ_rs c_rs φ_ia,r φ_ja,s, on the uniform-wind 12-mode model
+    /// (every node at the reference speed), at frequencies inside and beyond the table.
+    #[test]
+    fn modal_aeroelastic_matrices_equal_the_sum_over_the_nodes() {
+        let c = crate::case::load(Path::new("data/suspension-12-modes/uniform.toml")).unwrap();
+        let (model, site) = (&c.model, &c.site);
+        let m = model.modes.len();
+        let u = 45.0;
+        let aero = Aeroelastic::new(model, site, u);
+        let (mut cm, mut km) = (DMatrix::zeros(m, m), DMatrix::zeros(m, m));
+        for omega in [0.2, 1.1, 2.5, 9.0] {
+            aero.matrices(omega, &mut cm, &mut km);
+            let (mut cd, mut kd) = (DMatrix::<f64>::zeros(m, m), DMatrix::<f64>::zeros(m, m));
+            for mem in &model.members {
+                if mem.aero.derivatives == DerivativeSource::None {
+                    continue;
+                }
+                let ua =
+                    site.mean_speed(model.frame.height(&model.nodes[mem.nodes[0]].position), u);
+                let b = mem.aero.width_m;
+                let kred = b * omega / ua;
+                let (cs, ks) =
+                    mem.aero
+                        .derivatives
+                        .at(kred)
+                        .matrices(site.air_density, b, ua, kred);
+                for (a, &node) in mem.nodes.iter().enumerate() {
+                    let l = mem.interference_m[a];
+                    let phi = |i: usize, r: usize| model.modes.shapes[(3 * node + r, i)];
+                    for i in 0..m {
+                        for j in 0..m {
+                            for r in 0..3 {
+                                for s in 0..3 {
+                                    let p = l * phi(i, r) * phi(j, s);
+                                    cd[(i, j)] += cs[r][s] * p;
+                                    kd[(i, j)] += ks[r][s] * p;
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            for (got, want) in [(&cm, &cd), (&km, &kd)] {
+                let scale = want.norm();
+                assert!(scale > 0.0);
+                assert!(
+                    (got - want).norm() <= 1e-12 * scale,
+                    "ω = {omega}: {:e} of {scale:e}",
+                    (got - want).norm()
+                );
+            }
+        }
+    }
+}

@@ -162,6 +162,21 @@ pub struct Sweep {
     pub warnings: Vec<String>,
 }
 
+/// The speeds (m/s) of the spectral-peak search of [`flutter`]: 41, evenly spaced from the
+/// lower of the first case speed and a fifth of the top of the search to 30 % above the top
+/// case speed (`speeds` ascending; empty for no speeds).
+pub fn spectral_peak_grid(speeds: &[f64]) -> Vec<f64> {
+    let Some(&last) = speeds.last() else {
+        return Vec::new();
+    };
+    let k = 40;
+    let top = last * 1.3;
+    let lo = speeds[0].min(0.2 * top);
+    (0..=k)
+        .map(|i| lo + (top - lo) * i as f64 / k as f64)
+        .collect()
+}
+
 /// The flutter onset by both methods over the case's speeds (extended by 30 % above the top
 /// speed so that an onset at the top is bracketed).
 pub fn flutter(
@@ -179,18 +194,10 @@ pub fn flutter(
     let searched_to = speeds.last().map(|u| 1.3 * u);
     let mut extended = speeds.clone();
     extended.extend(searched_to);
-    // The spectral-peak grid: 41 speeds from the lower of the first speed and a fifth of the
-    // top of the search to 30 % above the top case speed.
-    let k = 40;
-    let grid: Vec<f64> = match (opt.spectral_peak, speeds.last()) {
-        (true, Some(&last)) => {
-            let top = last * 1.3;
-            let lo = speeds[0].min(0.2 * top);
-            (0..=k)
-                .map(|i| lo + (top - lo) * i as f64 / k as f64)
-                .collect()
-        }
-        _ => Vec::new(),
+    let grid = if opt.spectral_peak {
+        spectral_peak_grid(speeds)
+    } else {
+        Vec::new()
     };
     let spectral = || {
         (!grid.is_empty())
@@ -218,7 +225,7 @@ pub fn flutter(
         spectral(),
     );
     if !grid.is_empty() {
-        progress("spectral peaks", k + 1, k + 1);
+        progress("spectral peaks", grid.len(), grid.len());
     }
     if searched_to.is_some() {
         pk.speeds_m_s.pop();

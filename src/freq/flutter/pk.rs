@@ -4,7 +4,7 @@
 //!
 //! Each branch is continued in speed on its own: Newton's method on the modal quadratic
 //! eigenproblem T(λ, ω = Im λ) x = 0 (one M × M complex LU per iteration, the derivatives'
-//! change with ω in the step, so that it converges quadratically to the p-k fixed point;
+//! change with ω in the step, by a secant, so that it converges superlinearly to the p-k fixed point;
 //! started from the branch's eigenvalue extrapolated from the two speeds before), with the
 //! speed step adapted so that every branch keeps its identity (eigenvector continuity by the
 //! modal assurance criterion, an eigenvalue change small against the distance to the
@@ -271,8 +271,9 @@ impl Scratch {
 /// (w = prev.vector). Linearised in δλ = a + ib and δx, T x + T_λ x δλ + T_ω x b + T δx = 0
 /// gives x + δx = −(u₁ δλ + u₂ b) with u₁ = T⁻¹ T_λ x, u₂ = T⁻¹ T_ω x, and the normalisation
 /// wᴴ(x + δx) = 1 two real equations for a and b. T_ω = −λ C̃′_Ae − K̃′_Ae is taken by the
-/// secant through the aeroelastic matrices of the last two iterates (exact where the tables
-/// interpolate linearly), so one LU per iteration still serves both solves. Without the T_ω
+/// secant through the aeroelastic matrices of the last two iterates (superlinear convergence
+/// without a second evaluation of the matrices), so one LU per iteration still serves both
+/// solves. Without the T_ω
 /// term this is Ruhe's nonlinear inverse iteration, δλ = −1/(wᴴu₁), which converges only
 /// linearly to the p-k fixed point (at the rate Im λ changes with the ω of the derivatives);
 /// the first iteration takes that step. Returns the root and the iterations, or `None` when

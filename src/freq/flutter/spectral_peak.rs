@@ -314,13 +314,13 @@ fn vertex(p: [(f64, f64); 3]) -> Option<(f64, f64, f64)> {
 }
 
 /// A peak from a good guess (the peak of the same mode at a nearby speed, of width `wp` Hz),
-/// searched in x = n²: for one mode, 1/S ∝ |B̃|² = (x₀ − x)² + 4ζ²ω₀²x/(2π)²·… is exactly a
-/// parabola in x (Eq. 52 with constant derivatives), and nearly so for a peak that one pole of
-/// the coupled impedance dominates. Successive parabolas through the three best points find
-/// its vertex in two or three evaluations; the half-power points are found by the secant
-/// method in t = (x − x_peak)², in which 1/S is (nearly) linear, so one or two steps do. `None`
-/// (the caller scans) if a parabola opens downward, the vertex runs away, or a step does not
-/// settle.
+/// searched in x = n²: for one mode with constant derivatives, 1/S ∝ |B̃|² (Eq. 52), which in
+/// X = ω² is (ω₀² − X)² + 4ζ²ω₀²X, exactly a parabola; for a peak that one pole of the coupled
+/// impedance dominates it is nearly one. Successive parabolas through the three best points
+/// find its vertex (about six evaluations on the 12-mode model, the last one confirming); the
+/// half-power points come from the secant method in t = (x − x_peak)², in which 1/S is
+/// (nearly) linear (about four evaluations a side). `None` (the caller scans) if a parabola
+/// opens downward, the vertex runs away, or a step does not settle.
 fn warm_peak(
     s: &mut impl FnMut(f64) -> f64,
     n_guess: f64,
@@ -328,8 +328,9 @@ fn warm_peak(
     shape: &mut [f64; 2],
 ) -> Option<Peak> {
     let h = (0.5 * wp).clamp(1e-6 * n_guess, 0.05 * n_guess);
-    // The vertex to 1e-5 of the width: the height, and with it the half-power level, is
-    // stationary there (an error of 1e-5 of the width changes it by ~1e-10).
+    // The vertex to 1e-7 of the prior width (the height, and with it the half-power level,
+    // is stationary there; a looser 1e-5 moved widths near the onset, where they shrink fast
+    // from speed to speed, by 3e-8).
     let tol = (1e-12 * n_guess).max(1e-7 * wp);
     let xg = n_guess * n_guess;
     let (hx, tol_x) = (2.0 * n_guess * h, 2.0 * n_guess * tol);
@@ -377,7 +378,8 @@ fn warm_peak(
     let (_, c, b) = vertex(pts)?;
     // The half-power offset in x by the parabola.
     let gamma = (c.max(fmin) / b).sqrt();
-    let tol_half = 2.0 * np * (1e-12 * np).max(1e-9 * gamma / (2.0 * np));
+    // 1e-12 of the peak frequency or 1e-9 of the half-width, in x (dx = 2n dn).
+    let tol_half = (2e-12 * xp).max(1e-9 * gamma);
     // Each side from the parabola's offset times the ratio found on that side at the speed
     // before (`shape`): how far the peak is from a parabola changes slowly with U.
     let mut side = |dir: f64, first: f64| -> Option<f64> {
@@ -390,7 +392,7 @@ fn warm_peak(
                 return None;
             }
             let t2 = t1 - g1 * (t1 - t0) / (g1 - g0);
-            // At most 0.3 n_peak away in n (x within ±0.5 x_peak).
+            // x within ±0.5 x_peak (n within about −30 % and +22 %).
             if !(t2 > 0.0 && t2.is_finite() && t2 < (0.5 * xp).powi(2)) {
                 return None;
             }
