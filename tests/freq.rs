@@ -1070,47 +1070,108 @@ fn adaptive_integration_matches_a_4x_refined_fixed_grid_to_a_tenth_of_a_percent(
 #[path = "../benches/common/mod.rs"]
 mod common;
 
-#[test]
-fn hierarchical_coherence_matches_dense_on_refined_cambered_decks() {
-    // The 12-mode deck (cambered: 2-D separations) as given (71 nodes: the dense pairs with
-    // the batch exponential coherences) and refined 8× (561 nodes: hierarchical), with
-    // exponential coherence (uniform.toml) and with ESDU 86010 on a log profile (case.toml):
-    // S_Q by the hierarchical operator equals the plain dense product to 1e-8 (relative to
-    // its largest entry, and every diagonal entry relative to itself).
-    for name in ["uniform.toml", "case.toml"] {
-        for r in [1, 8] {
-            let dir = tempfile::tempdir().unwrap();
-            let c = common::refined_12_mode(dir.path(), name, r);
-            let zero = vec![0.0; c.model.nodes.len()];
-            let fast = LoadState::new(&c.model, &c.site, 40.0, &zero, CoherencePath::Fast);
-            let dense = LoadState::new(&c.model, &c.site, 40.0, &zero, CoherencePath::Dense);
-            assert_eq!(fast.hierarchical(), r == 8, "{name} ×{r}");
-            assert!(!dense.hierarchical());
-            let m = c.model.modes.len();
-            let (mut wf, mut wd) = (fast.workspace(), dense.workspace());
-            for n_hz in [0.0005, 0.003, 0.02, 0.08, 0.25, 0.6, 1.0] {
-                let (mut a, mut b) = (DMatrix::zeros(m, m), DMatrix::zeros(m, m));
-                fast.modal_spectrum(n_hz, &mut wf, &mut a);
-                dense.modal_spectrum(n_hz, &mut wd, &mut b);
-                let top = b.iter().map(|x: &Complex64| x.norm()).fold(0.0, f64::max);
-                for i in 0..m {
-                    for j in 0..m {
-                        let d = (a[(i, j)] - b[(i, j)]).norm();
-                        assert!(
-                            d <= 1e-8 * top,
-                            "{name} ×{r} at {n_hz} Hz ({i}, {j}): {d:e} of {top:e}"
-                        );
-                    }
-                    let (x, y) = (a[(i, i)].re, b[(i, i)].re);
-                    assert!(
-                        (x - y).abs() <= 1e-8 * y.abs(),
-                        "{name} ×{r} at {n_hz} Hz: S_Q,{i}{i} {x} vs {y}"
-                    );
-                }
+/// S_Q of `fast` against the plain dense product of `dense` at frequencies from 0.0005 to
+/// 1 Hz: every entry within 1e-8 of the largest, every diagonal entry within 1e-8 of itself.
+fn assert_same_load_spectra(what: &str, fast: &LoadState, dense: &LoadState, m: usize) {
+    let (mut wf, mut wd) = (fast.workspace(), dense.workspace());
+    for n_hz in [0.0005, 0.003, 0.02, 0.08, 0.25, 0.6, 1.0] {
+        let (mut a, mut b) = (DMatrix::zeros(m, m), DMatrix::zeros(m, m));
+        fast.modal_spectrum(n_hz, &mut wf, &mut a);
+        dense.modal_spectrum(n_hz, &mut wd, &mut b);
+        let top = b.iter().map(|x: &Complex64| x.norm()).fold(0.0, f64::max);
+        assert!(top > 0.0, "{what} at {n_hz} Hz: no load");
+        for i in 0..m {
+            for j in 0..m {
+                let d = (a[(i, j)] - b[(i, j)]).norm();
+                assert!(
+                    d <= 1e-8 * top,
+                    "{what} at {n_hz} Hz ({i}, {j}): {d:e} of {top:e}"
+                );
             }
+            let (x, y) = (a[(i, i)].re, b[(i, i)].re);
+            assert!(
+                (x - y).abs() <= 1e-8 * y.abs(),
+                "{what} at {n_hz} Hz: S_Q,{i}{i} {x} vs {y}"
+            );
         }
     }
 }
+
+#[test]
+fn hierarchical_coherence_matches_dense_on_refined_cambered_decks() {
+    // The 12-mode deck (cambered: 2-D separations) as given (71 nodes: the dense pairs with
+    // the batch exponential coherences) and refined 4× and 8× (281 and 561 nodes:
+    // hierarchical), with exponential coherence (uniform.toml) under both lumpings, and with
+    // ESDU 86010 on a log profile (case.toml, which stays dense at every size): S_Q equals
+    // the plain dense product to 1e-8.
+    use spanwind::structure::lumping::LoadLumping;
+    for (name, r, lumping, hier) in [
+        ("uniform.toml", 1, LoadLumping::AppA, false),
+        ("uniform.toml", 4, LoadLumping::AppA, true),
+        ("uniform.toml", 8, LoadLumping::AppA, true),
+        ("uniform.toml", 8, LoadLumping::Nodal, true),
+        ("case.toml", 8, LoadLumping::AppA, false),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let c = common::refined_12_mode(dir.path(), name, r);
+        let zero = vec![0.0; c.model.nodes.len()];
+        let build = |path| LoadState::with_lumping(&c.model, &c.site, 40.0, &zero, path, lumping);
+        let (fast, dense) = (build(CoherencePath::Fast), build(CoherencePath::Dense));
+        assert_eq!(fast.hierarchical(), hier, "{name} ×{r}");
+        assert!(!dense.hierarchical());
+        let what = format!("{name} ×{r} {lumping:?}");
+        assert_same_load_spectra(&what, &fast, &dense, c.model.modes.len());
+    }
+}
+
+#[test]
+fn hierarchical_coherence_matches_dense_on_pylons_stays_and_a_non_uniform_deck() {
+    // The Kärkinen bridge (deck, pylons and stays: several members, 3-D separations and
+    // interference lengths that change along the members) with exponential coherence in all
+    // three directions, every pair through the hierarchical representation (neighbouring
+    // clusters of different members meet at the pylon-deck and stay anchorages, where the
+    // kernel has its kink), and the 12-mode deck with its nodes moved off the uniform spacing.
+    use spanwind::wind::CoherenceModel;
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut k = case::load(&root.join("data/karkinen-bridge/case.toml")).unwrap();
+    k.site.coherence = CoherenceModel::Exponential {
+        cu: [3.0, 10.0, 10.0],
+        cw: [3.0, 6.5, 3.0],
+    };
+    let zero = vec![0.0; k.model.nodes.len()];
+    let hier = LoadState::new(&k.model, &k.site, 30.0, &zero, CoherencePath::Hierarchical);
+    let dense = LoadState::new(&k.model, &k.site, 30.0, &zero, CoherencePath::Dense);
+    assert!(hier.hierarchical() && hier.len() > 100);
+    assert_same_load_spectra("Kärkinen, exponential", &hier, &dense, k.model.modes.len());
+
+    let dir = tempfile::tempdir().unwrap();
+    let mut c = common::refined_12_mode(dir.path(), "uniform.toml", 4);
+    let n = c.model.nodes.len();
+    for (i, node) in c.model.nodes.iter_mut().enumerate() {
+        if i > 0 && i + 1 < n {
+            // Up to ±30 % of the spacing, deterministic.
+            node.position[0] += 0.3 * 5.8 * ((i * 7919 % 13) as f64 / 6.0 - 1.0);
+        }
+    }
+    let pts: Vec<[f64; 3]> = c.model.members[0]
+        .nodes
+        .iter()
+        .map(|k| c.model.nodes[*k].position)
+        .collect();
+    c.model.members[0].interference_m =
+        spanwind::structure::geometry::line_interference(&pts, &c.model.frame);
+    let zero = vec![0.0; n];
+    let hier = LoadState::new(&c.model, &c.site, 40.0, &zero, CoherencePath::Fast);
+    let dense = LoadState::new(&c.model, &c.site, 40.0, &zero, CoherencePath::Dense);
+    assert!(hier.hierarchical());
+    assert_same_load_spectra(
+        "non-uniform 281-node deck",
+        &hier,
+        &dense,
+        c.model.modes.len(),
+    );
+}
+
 #[test]
 fn the_12_mode_deck_refined_4x_confirms_app_a_on_the_bundled_mesh() {
     // The uniform-wind benchmark (exponential coherence, cambered deck) on its 71 nodes and

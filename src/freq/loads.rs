@@ -4,19 +4,21 @@
 //! 3 × 2 complex matrix A_a = (q̄Bl/Ū)_a [[2C_H Θ_Hu, C_H' Θ_Hw], [2C_V Θ_Vu, C_V' Θ_Vw],
 //! [2BC_M Θ_Mu, BC_M' Θ_Mw]]. The modal load is Q = Φᵀ f, so
 //! S_Q = Σ_ab Φ_aᵀ A_a S_ab A_bᴴ Φ_b (Eq. 56 with Eq. 34-35), where S_ab is the two-point 2 × 2
-//! cross-spectrum of Eq. 42/48 times the nodal-load correlation correction J (app. A). It is
-//! evaluated as four products X_kᵀ C_kl X̄_l with the coherence-and-correction matrices C_kl,
-//! which for exponential coherence along a straight member are applied in O(N) (semiseparable;
-//! [`super::semisep`]) and otherwise densely.
+//! cross-spectrum of Eq. 42/48 times the nodal-load correlation correction J (app. A).
+//!
+//! One evaluation, in order: [`LoadState::modal_spectrum`] fills the load rows X (admittance,
+//! load coefficients, root spectra, mode shapes), the coherence operator of
+//! [`super::coherence`] gives Y = C X (semiseparable, dense or hierarchical), and
+//! [`super::project::hermitian_products`] forms S_Q = Xᵀ Y.
 
-use super::hmatrix::{aca_by_lines, Line, LowRank, Partition};
-use super::pairs::{coherence_classes, dead_omega, live_prefix, EsduPair, Pair};
-use super::semisep::{lumped_uw_apply_line, uw_scratch_len, LineGeometry};
-use super::strided::{gemm, View, ViewMut};
+use super::coherence::dense::Dense;
+use super::coherence::hierarchical::Hierarchical;
+use super::coherence::kernel::{ExpNodes, PairKernel};
+use super::coherence::pairs::{self, live_prefix, EsduPair};
+use super::coherence::semiseparable::LineGeometry;
+use super::coherence::{CoherenceOperator, LineMember, PairPart, Representation, Scratch};
 use crate::aero::StaticCoefficients;
-use crate::structure::lumping::{
-    corrected_pair_correlation, j_self, tributary_gap, tributary_halves, LoadLumping,
-};
+use crate::structure::lumping::{tributary_gap, tributary_halves, LoadLumping};
 use crate::structure::{MemberKind, Model};
 use crate::wind::{CoherenceModel, PointTurbulence, Site};
 use nalgebra::DMatrix;
@@ -32,6 +34,10 @@ pub enum CoherencePath {
     Fast,
     /// Dense everywhere, every pair computed (the test oracle).
     Dense,
+    /// The hierarchical representation for every pair wherever the coherence model allows it
+    /// (exponential coherence; ESDU 86010 stays dense), no member on the O(N) recursion: to
+    /// test the representation on any model.
+    Hierarchical,
 }
 
 /// One loaded node of one member.
@@ -80,7 +86,6 @@ pub struct LoadState<'a> {
     model: &'a Model,
     site: &'a Site,
     pub nodes: Vec<LoadNode>,
-    blocks: Vec<Block>,
     /// Mean speed Ū_a at each load node, m/s.
     pub speed: Vec<f64>,
     /// Turbulence at each load node.
@@ -95,135 +100,18 @@ pub struct LoadState<'a> {
     /// Admittance groups: (member, speed) with the load nodes' group index.
     groups: Vec<(usize, f64)>,
     group_of: Vec<usize>,
-    dense_pairs: Vec<Pair>,
-    /// Distinct coherence inputs among the dense pairs (a uniform member repeats each
-    /// separation many times): one representative pair each, and the largest `omega_dead` of
-    /// the pairs that use it. `Pair::coh` indexes this.
-    coh_classes: Vec<(Pair, f64)>,
-    /// ESDU 86010 constants (u, w) of each load node's unit separation along its member.
-    unit_esdu: Vec<[EsduPair; 2]>,
-    any_dense: bool,
-    /// The dense pairs' coherence operator as a hierarchical matrix (fast path, many dense
-    /// nodes and no O(N) lines): see [`super::hmatrix`].
-    hmatrix: Option<HOperator>,
-    /// The pair classes' exponential coherences in batch form (fast path, exponential model).
-    exp_classes: Option<ExpClasses>,
+    /// The coherence operator C of S_Q = Xᵀ C X̄.
+    coherence: CoherenceOperator,
     /// Index of each load node's turbulence among the distinct heights (`unique_turb`).
     turb_index: Vec<usize>,
     unique_turb: Vec<PointTurbulence>,
 }
 
-/// The exponential coherences (Eq. 43-44, 47) of the dense pair classes with the app. A
-/// correction, in a form evaluated for all classes at once: kernel c (u, w, u-w) of class k is
-/// e^(−ω a) g(ω b) g(ω c) with g(x) = (1 − e^(−x))/x and `abc[3k + c]` = (a, b, c) per rad/s,
-/// the same values as `pair_coherence` (which the dense oracle uses).
-struct ExpClasses {
-    a: Vec<f64>,
-    b: Vec<f64>,
-    c: Vec<f64>,
-}
-
-impl ExpClasses {
-    fn new(
-        classes: &[(Pair, f64)],
-        nodes: &[LoadNode],
-        cu: [f64; 3],
-        cw: [f64; 3],
-        lumping: LoadLumping,
-    ) -> Self {
-        let n = 3 * classes.len();
-        let (mut a, mut b, mut c) = (
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-        );
-        for (p, _) in classes {
-            let d = |k: [f64; 3]| {
-                ((k[0] * p.sep.dx).powi(2) + (k[1] * p.sep.dy).powi(2) + (k[2] * p.sep.dz).powi(2))
-                    .sqrt()
-            };
-            let (ku, kw) = (d(cu) / (PI * p.sum_speed), d(cw) / (PI * p.sum_speed));
-            for kappa in [ku, kw, 0.5 * (ku + kw)] {
-                if lumping == LoadLumping::AppA && p.same_member && p.ds > 0.0 {
-                    let (la, lb) = (nodes[p.a].l, nodes[p.b].l);
-                    a.push(kappa * p.gap / p.ds);
-                    b.push(kappa * la / p.ds);
-                    c.push(kappa * lb / p.ds);
-                } else {
-                    a.push(kappa);
-                    b.push(0.0);
-                    c.push(0.0);
-                }
-            }
-        }
-        ExpClasses { a, b, c }
-    }
-
-    /// The coherences of the first `live` classes at ω (rad/s), appended to `out` (written in
-    /// place: no allocation per frequency once `out` has grown).
-    fn eval(&self, omega: f64, live: usize, out: &mut Vec<[f64; 3]>) {
-        let n = 3 * live;
-        let start = out.len();
-        out.resize(start + live, [0.0; 3]);
-        let flat = out[start..].as_flattened_mut();
-        let (a, b, c) = (&self.a[..n], &self.b[..n], &self.c[..n]);
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::is_x86_feature_detected!("avx512f") {
-                // SAFETY: the feature this function is compiled for was detected just above.
-                unsafe { exp_kernels_avx512(omega, a, b, c, flat) };
-            } else if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
-            {
-                // SAFETY: as above.
-                unsafe { exp_kernels_avx2(omega, a, b, c, flat) };
-            } else {
-                exp_kernels(omega, a, b, c, flat);
-            }
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        exp_kernels(omega, a, b, c, flat);
-    }
-}
-
-/// out_i = e^(−ω a_i) g(ω b_i) g(ω c_i), g(x) = (1 − e^(−x))/x (see [`ExpClasses`]).
-#[inline(always)]
-fn exp_kernels(omega: f64, a: &[f64], b: &[f64], c: &[f64], out: &mut [f64]) {
-    use crate::numeric::fastexp::{exp_neg, one_minus_exp_neg_over as g};
-    for (((o, a), b), c) in out.iter_mut().zip(a).zip(b).zip(c) {
-        *o = exp_neg(omega * a) * g(omega * b) * g(omega * c);
-    }
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx2,fma")]
-fn exp_kernels_avx512(omega: f64, a: &[f64], b: &[f64], c: &[f64], out: &mut [f64]) {
-    exp_kernels(omega, a, b, c, out);
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn exp_kernels_avx2(omega: f64, a: &[f64], b: &[f64], c: &[f64], out: &mut [f64]) {
-    exp_kernels(omega, a, b, c, out);
-}
-
-/// The geometry of the hierarchical coherence operator of a load state.
-struct HOperator {
-    partition: Partition,
-    /// `pair_index[a·N + b]`: the dense pair of load nodes a and b.
-    pair_index: Vec<u32>,
-    /// Per block, the largest `omega_dead` of its pairs (rad/s): above it the block is zero.
-    block_dead: Vec<f64>,
-}
-
-/// At least this many load nodes, all on the dense path with few repeated pair geometries,
-/// take the hierarchical operator.
-pub const HMATRIX_MIN_NODES: usize = 400;
-
-/// Far blocks smaller than this on a side are computed densely (cheaper than the ACA).
-const ACA_MIN_SIZE: usize = 12;
-
-/// Relative Frobenius accuracy of every low-rank block.
-const ACA_TOLERANCE: f64 = 1e-11;
+/// At least this many load nodes, none of them on the semiseparable representation, take the
+/// hierarchical representation of the coherence operator (fewer: dense, which is faster
+/// there: measured on the refined 12-mode deck, dense 0.7-1.0 ms per load spectrum at 211
+/// nodes against 1.5-1.7 ms, hierarchical 1.5 ms at 281 against 1.7-1.9 ms).
+pub const HMATRIX_MIN_NODES: usize = 256;
 
 /// Per-thread scratch for one frequency.
 ///
@@ -234,23 +122,14 @@ const ACA_TOLERANCE: f64 = 1e-11;
 pub struct Workspace {
     x: Vec<f64>,
     y: Vec<f64>,
-    cuu: DMatrix<f64>,
-    cww: DMatrix<f64>,
-    /// r_u,a C_uw,ab r_w,b (the u-w cross kernel with the spectral amplitude ratios).
-    kuw: DMatrix<f64>,
-    /// T = K X_w (N × 2M, row-major) and the M × M products P, Q of `cross_correction`.
-    t: Vec<f64>,
-    p: Vec<f64>,
-    q: Vec<f64>,
     /// Re S_Q (upper triangle) and A = Xiᵀ Yr (M × M each; see `project`).
     re: DMatrix<f64>,
     a: DMatrix<f64>,
     ru: Vec<f64>,
     rw: Vec<f64>,
-    scratch: Vec<f64>,
+    coherence: Scratch,
     theta: Vec<[[Complex64; 2]; 3]>,
     amps: Vec<[f64; 3]>,
-    coh_vals: Vec<[f64; 3]>,
     kcoef: Vec<[[f64; 3]; 4]>,
 }
 
@@ -481,111 +360,72 @@ impl<'a> LoadState<'a> {
                 }
             }
         }
-        // Dense pairs: every pair not inside one O(N) block.
-        let block_of: Vec<usize> = nodes.iter().map(|n| n.member).collect();
-        let mut dense_pairs = Vec::new();
-        // The turbulence at each distinct mean height of a pair (a deck repeats them).
-        let mut at_height: std::collections::HashMap<u64, PointTurbulence> =
-            std::collections::HashMap::new();
-        for a in 0..nl {
-            for b in a..nl {
-                let same = block_of[a] == block_of[b];
-                if same && blocks[block_of[a]].line.is_some() {
-                    continue;
-                }
-                let pa = model.nodes[nodes[a].node].position;
-                let pb = model.nodes[nodes[b].node].position;
-                let sep = frame.separation(&pa, &pb);
-                let zm = 0.5 * (heights[a] + heights[b]);
-                let mid = *at_height
-                    .entry(zm.to_bits())
-                    .or_insert_with(|| site.point(zm, speed));
-                let ds = (sep.dy * sep.dy + sep.dz * sep.dz).sqrt();
-                let mut pair = Pair {
-                    a,
-                    b,
-                    same_member: same,
-                    ds,
-                    gap: if same && a != b {
-                        tributary_gap(ds, nodes[a].toward(&nodes[b]), nodes[b].toward(&nodes[a]))
-                    } else {
-                        ds
-                    },
-                    sep,
-                    u_mid: mid.mean_speed,
-                    sum_speed: speed_a[a] + speed_a[b],
-                    esdu_u: EsduPair::new(mid.ylu, mid.zlu, &sep),
-                    esdu_w: EsduPair::new(mid.ylw, mid.zlw, &sep),
-                    omega_dead: f64::INFINITY,
-                    coh: 0,
-                };
-                // g/Δs: the lumped pairs of one member are averaged over their loaded lengths.
-                let gap_ratio = if a == b || pair.ds <= 0.0 {
-                    0.0
-                } else if same {
-                    pair.gap / pair.ds
-                } else {
-                    1.0
-                };
-                if path == CoherencePath::Fast {
-                    let dead = dead_omega(&pair, &site.coherence, gap_ratio);
-                    // (A NaN bound would sort first and hide every pair: keep such a pair.)
-                    pair.omega_dead = if dead >= 0.0 { dead } else { f64::INFINITY };
-                }
-                dense_pairs.push(pair);
-            }
-        }
-        let coh_classes = coherence_classes(&mut dense_pairs, &nodes, path == CoherencePath::Fast);
-        // The ESDU 86010 constants of each node's unit separation along its member (J_ii).
+        // The coherence operator: the members that qualify on the O(N) recursion, the other
+        // pairs dense or, on a large mesh with no such member, hierarchical.
+        let unit: Vec<crate::wind::Separation> =
+            nodes.iter().map(|n| blocks[n.member].unit).collect();
         let unit_esdu = (0..nl)
             .map(|a| {
-                let (t, unit) = (&turb[a], &blocks[nodes[a].member].unit);
+                let t = &turb[a];
                 [
-                    EsduPair::new(t.ylu, t.zlu, unit),
-                    EsduPair::new(t.ylw, t.zlw, unit),
+                    EsduPair::new(t.ylu, t.zlu, &unit[a]),
+                    EsduPair::new(t.ylw, t.zlw, &unit[a]),
                 ]
             })
             .collect();
-        let any_dense = !dense_pairs.is_empty();
-        // (A mesh whose pairs repeat a few geometries, such as a uniform one, is cheaper dense:
-        // one coherence per geometry; the hierarchical operator evaluates pairs one by one.)
-        let hmatrix = (path == CoherencePath::Fast
-            && nl >= HMATRIX_MIN_NODES
-            && 4 * coh_classes.len() > dense_pairs.len()
-            && blocks.iter().all(|b| b.line.is_none()))
-        .then(|| {
-            let pts: Vec<[f64; 3]> = nodes.iter().map(|n| model.nodes[n.node].position).collect();
-            let partition = Partition::new(&pts);
-            let mut pair_index = vec![0u32; nl * nl];
-            for (k, p) in dense_pairs.iter().enumerate() {
-                pair_index[p.a * nl + p.b] = k as u32;
-                pair_index[p.b * nl + p.a] = k as u32;
+        let kernel = PairKernel {
+            coherence: site.coherence,
+            lumping,
+            l: nodes.iter().map(|n| n.l).collect(),
+            speed: speed_a.clone(),
+            unit,
+            unit_esdu,
+        };
+        let in_line: Vec<bool> = blocks.iter().map(|b| b.line.is_some()).collect();
+        let fast = path != CoherencePath::Dense;
+        let hierarchical = match path {
+            CoherencePath::Fast => nl >= HMATRIX_MIN_NODES && !in_line.iter().any(|l| *l),
+            CoherencePath::Hierarchical => true,
+            CoherencePath::Dense => false,
+        };
+        let points: Vec<[f64; 3]> = nodes.iter().map(|n| model.nodes[n.node].position).collect();
+        let pair_part = match (hierarchical, site.coherence) {
+            (true, CoherenceModel::Exponential { cu, cw }) => {
+                let lat = 1 - frame.along_axis;
+                let wind: Vec<[f64; 3]> = points
+                    .iter()
+                    .map(|p| [p[frame.along_axis], p[lat], p[2]])
+                    .collect();
+                let member: Vec<usize> = nodes.iter().map(|n| n.member).collect();
+                PairPart::Hierarchical(Box::new(Hierarchical::new(&points, &member, |perm| {
+                    ExpNodes::new(&nodes, &wind, &kernel, cu, cw, perm)
+                })))
             }
-            let block_dead = partition
-                .blocks
-                .iter()
-                .map(|b| {
-                    let mut d = 0.0f64;
-                    for i in b.rows.0..b.rows.1 {
-                        for j in b.cols.0..b.cols.1 {
-                            let (x, y) = (partition.perm[i], partition.perm[j]);
-                            d = d.max(dense_pairs[pair_index[x * nl + y] as usize].omega_dead);
-                        }
-                    }
-                    d
+            _ => {
+                let pairs = pairs::enumerate(
+                    model, site, speed, &nodes, &heights, &speed_a, &in_line, fast,
+                );
+                if pairs.is_empty() {
+                    PairPart::None
+                } else {
+                    PairPart::Dense(Dense::new(pairs, &nodes, &kernel, fast))
+                }
+            }
+        };
+        let lines = blocks
+            .iter_mut()
+            .filter_map(|b| {
+                b.line.take().map(|geometry| LineMember {
+                    start: b.start,
+                    end: b.end,
+                    geometry,
                 })
-                .collect();
-            HOperator {
-                partition,
-                pair_index,
-                block_dead,
-            }
-        });
-        let exp_classes = match (path, site.coherence) {
-            (CoherencePath::Fast, CoherenceModel::Exponential { cu, cw }) => {
-                Some(ExpClasses::new(&coh_classes, &nodes, cu, cw, lumping))
-            }
-            _ => None,
+            })
+            .collect();
+        let coherence = CoherenceOperator {
+            kernel,
+            lines,
+            pairs: pair_part,
         };
         let mut unique_turb: Vec<PointTurbulence> = Vec::new();
         let turb_index = turb
@@ -605,7 +445,6 @@ impl<'a> LoadState<'a> {
             model,
             site,
             nodes,
-            blocks,
             speed: speed_a,
             turb,
             coef,
@@ -613,19 +452,19 @@ impl<'a> LoadState<'a> {
             mp,
             groups,
             group_of,
-            dense_pairs,
-            coh_classes,
-            unit_esdu,
-            any_dense,
-            hmatrix,
-            exp_classes,
+            coherence,
         }
     }
 
-    /// Whether the dense pairs go through the hierarchical low-rank operator
-    /// ([`super::hmatrix`]) rather than dense matrices.
+    /// Whether the pairs outside the semiseparable members take the hierarchical
+    /// representation of the coherence operator rather than dense matrices.
     pub fn hierarchical(&self) -> bool {
-        self.hmatrix.is_some()
+        self.coherence.representation() == Representation::Hierarchical
+    }
+
+    /// The coherence operator C of S_Q = Xᵀ C X̄.
+    pub fn coherence(&self) -> &CoherenceOperator {
+        &self.coherence
     }
 
     /// The load nodes (one per member and node), in the order of every per-node quantity here.
@@ -654,8 +493,8 @@ impl<'a> LoadState<'a> {
             DMatrix::zeros(nl, nl),
             DMatrix::zeros(nl, nl),
         ];
-        for p in &self.dense_pairs {
-            let v = self.pair_coherence(p, omega);
+        for p in self.coherence.dense_pairs() {
+            let v = self.coherence.kernel.pair(p, omega);
             for (mat, v) in out.iter_mut().zip(v) {
                 mat[(p.a, p.b)] = v;
                 mat[(p.b, p.a)] = v;
@@ -677,86 +516,29 @@ impl<'a> LoadState<'a> {
     /// The dense pairs (node pairs outside the O(N) blocks, the diagonal included, whose
     /// coherences of Eq. 43-47 are computed one by one), their distinct coherence geometries,
     /// and how many are provably negligible (coherence below e^(−60), so left out) at `n_hz`.
+    /// Zeros unless the representation is dense.
     pub fn dense_pair_counts(&self, n_hz: f64) -> (usize, usize, usize) {
-        let live = live_prefix(&self.dense_pairs, 2.0 * PI * n_hz, |p| p.omega_dead);
-        let total = self.dense_pairs.len();
-        (total, self.coh_classes.len(), total - live)
+        let pairs = self.coherence.dense_pairs();
+        let live = live_prefix(pairs, 2.0 * PI * n_hz, |p| p.omega_dead);
+        let total = pairs.len();
+        (total, self.coherence.dense_classes(), total - live)
     }
 
     /// A workspace sized for this model.
     pub fn workspace(&self) -> Workspace {
         let nl = self.nodes.len();
         let m = self.mp;
-        let dense = if self.any_dense && self.hmatrix.is_none() {
-            nl
-        } else {
-            0
-        };
         Workspace {
             x: vec![0.0; 4 * m * nl],
             y: vec![0.0; 4 * m * nl],
-            cuu: DMatrix::zeros(dense, dense),
-            cww: DMatrix::zeros(dense, dense),
-            kuw: DMatrix::zeros(dense, dense),
-            t: vec![0.0; 2 * m * dense],
-            p: vec![0.0; m * m],
-            q: vec![0.0; m * m],
             re: DMatrix::zeros(m, m),
             a: DMatrix::zeros(m, m),
-            scratch: vec![0.0; uw_scratch_len(nl.max(1), 2 * m)],
             ru: vec![0.0; nl],
             rw: vec![0.0; nl],
+            coherence: self.coherence.scratch(nl, m),
             theta: Vec::with_capacity(self.groups.len()),
             amps: Vec::with_capacity(self.unique_turb.len()),
-            coh_vals: Vec::with_capacity(self.coh_classes.len()),
             kcoef: vec![[[0.0; 3]; 4]; nl],
-        }
-    }
-
-    /// The u, w and u-w coherences of a dense pair at ω with the load-lumping correction
-    /// (Eq. 43-47, app. A: J_ii on the diagonal, Eq. A5 along one member).
-    fn pair_coherence(&self, p: &Pair, omega: f64) -> [f64; 3] {
-        if self.lumping == LoadLumping::Nodal {
-            if p.a == p.b {
-                return [1.0; 3];
-            }
-            let (lu, lw) = p.ln_coherence(&self.site.coherence, omega);
-            return [lu.exp(), lw.exp(), (0.5 * (lu + lw)).exp()];
-        }
-        if p.a == p.b {
-            let (du, dw) = self.unit_decay(p.a, omega);
-            let l = self.nodes[p.a].l;
-            return [j_self(du, l), j_self(dw, l), j_self(0.5 * (du + dw), l)];
-        }
-        let (lu, lw) = p.ln_coherence(&self.site.coherence, omega);
-        let luw = 0.5 * (lu + lw); // Eq. 47
-        if p.same_member && p.ds > 0.0 {
-            let (la, lb) = (self.nodes[p.a].l, self.nodes[p.b].l);
-            let f = |lc: f64| corrected_pair_correlation(-lc / p.ds, la, lb, p.gap);
-            [f(lu), f(lw), f(luw)]
-        } else {
-            [lu.exp(), lw.exp(), luw.exp()]
-        }
-    }
-
-    /// Equivalent decays (u, w) per metre along the member of load node `a` (Eq. A6 at unit
-    /// separation, as the thesis does for J_ii).
-    fn unit_decay(&self, a: usize, omega: f64) -> (f64, f64) {
-        let blk = &self.blocks[self.nodes[a].member];
-        let u = self.speed[a];
-        match self.site.coherence {
-            CoherenceModel::Exponential { cu, cw } => {
-                let d = |c: [f64; 3]| {
-                    ((c[1] * blk.unit.dy).powi(2) + (c[2] * blk.unit.dz).powi(2)).sqrt()
-                };
-                let f = omega / (2.0 * PI * u);
-                (f * d(cu), f * d(cw))
-            }
-            CoherenceModel::Esdu86010 => {
-                let [eu, ew] = &self.unit_esdu[a];
-                let w2 = omega * omega / (u * u);
-                (-eu.ln_chi(w2, 1.15, 0.75), -ew.ln_chi(w2, 0.65, 0.65))
-            }
         }
     }
 
@@ -841,77 +623,15 @@ impl<'a> LoadState<'a> {
         // Y = C X with the symmetric 2N × 2N operator [[C_uu, −K], [−Kᵀ, C_ww]] on the stacked
         // (u, w) loads, K_ab = r_u,a C_uw,ab r_w,b (the u-w term of Eq. 42 with its phase π:
         // CU_a = r_u,a U_a, CW_b = r_w,b W_b).
-        let w4 = 4 * m;
-        if let Some(h) = &self.hmatrix {
-            self.apply_hmatrix(h, omega, ws);
-        } else if self.any_dense {
-            for c in [&mut ws.cuu, &mut ws.cww, &mut ws.kuw] {
-                c.as_mut_slice().fill(0.0);
-            }
-            // The coherences (the costly part: powers and exponentials) once per distinct pair
-            // geometry; the diagonal terms per node. Classes and pairs are sorted so that the
-            // live ones (coherence not provably below e^(−60)) come first; the rest stay zero.
-            let live_classes = live_prefix(&self.coh_classes, omega, |c| c.1);
-            let live_pairs = live_prefix(&self.dense_pairs, omega, |p| p.omega_dead);
-            let mut vals = std::mem::take(&mut ws.coh_vals);
-            vals.clear();
-            match &self.exp_classes {
-                Some(e) => e.eval(omega, live_classes, &mut vals),
-                None => vals.extend(
-                    self.coh_classes[..live_classes]
-                        .iter()
-                        .map(|(rep, _)| self.pair_coherence(rep, omega)),
-                ),
-            }
-            for p in &self.dense_pairs[..live_pairs] {
-                let [vu, vw, vuw] = if p.a == p.b {
-                    self.pair_coherence(p, omega)
-                } else {
-                    vals[p.coh as usize]
-                };
-                for (mat, v) in [(&mut ws.cuu, vu), (&mut ws.cww, vw)] {
-                    mat[(p.a, p.b)] = v;
-                    mat[(p.b, p.a)] = v;
-                }
-                ws.kuw[(p.a, p.b)] = ws.ru[p.a] * vuw * ws.rw[p.b];
-                ws.kuw[(p.b, p.a)] = ws.ru[p.b] * vuw * ws.rw[p.a];
-            }
-            ws.coh_vals = vals;
-            let sq = (nl, nl);
-            let k_mat = View::new(ws.kuw.as_slice(), sq, (1, nl));
-            let xu = View::new(&ws.x, (nl, 2 * m), (w4, 1));
-            let xw = View::new(&ws.x[2 * m..], (nl, 2 * m), (w4, 1));
-            // Y_u = C_uu X_u − T with T = K X_w, and Y_w = C_ww X_w: the cross term of Y_w,
-            // −Kᵀ X_u, adds the transpose of T's contribution to S_Q (see `cross_correction`),
-            // so three products of N² × 2M instead of four.
-            gemm(
-                1.0,
-                k_mat,
-                xw,
-                0.0,
-                ViewMut::new(&mut ws.t, (nl, 2 * m), (2 * m, 1)),
-            );
-            for (off, c, own) in [(0, &ws.cuu, xu), (2 * m, &ws.cww, xw)] {
-                let c = View::new(c.as_slice(), sq, (1, nl));
-                let y = &mut ws.y[off..];
-                gemm(1.0, c, own, 0.0, ViewMut::new(y, (nl, 2 * m), (w4, 1)));
-            }
-            for a in 0..nl {
-                let (ya, ta) = (
-                    &mut ws.y[a * w4..a * w4 + 2 * m],
-                    &ws.t[a * 2 * m..(a + 1) * 2 * m],
-                );
-                for (yv, tv) in ya.iter_mut().zip(ta) {
-                    *yv -= tv;
-                }
-            }
-        }
-        let mut first = !self.any_dense;
-        for blk in &self.blocks {
-            let Some(line) = &blk.line else { continue };
-            self.apply_line(blk, line, omega, ws, first);
-            first = false;
-        }
+        self.coherence.apply(
+            omega,
+            &ws.x,
+            &ws.ru,
+            &ws.rw,
+            &mut ws.y,
+            m,
+            &mut ws.coherence,
+        );
         // S_Q = Xᵀ C X̄ in real parts (C real symmetric): Re S_Q = Xrᵀ Yr + Xiᵀ Yi (symmetric,
         // its upper triangle) and Im S_Q = A − Aᵀ with A = Xiᵀ Yr, so S_Q is Hermitian by
         // construction.
@@ -924,9 +644,8 @@ impl<'a> LoadState<'a> {
             ws.re.as_mut_slice(),
             ws.a.as_mut_slice(),
         );
-        if self.any_dense && self.hmatrix.is_none() {
-            self.cross_correction(ws);
-        }
+        self.coherence
+            .correct(&ws.x, nl, m, mr, &mut ws.re, &mut ws.a, &mut ws.coherence);
         for j in 0..mr {
             for i in 0..=j {
                 let re = ws.re[(i, j)];
@@ -937,283 +656,6 @@ impl<'a> LoadState<'a> {
                 };
                 out[(i, j)] = Complex64::new(re, im);
                 out[(j, i)] = Complex64::new(re, -im);
-            }
-        }
-    }
-
-    /// The contribution of the dense pairs' −Kᵀ X_u to Y_w, which `modal_spectrum` leaves
-    /// out of Y: it is the transpose of the contribution of −T = −K X_w to Y_u. In the real
-    /// parts of [`super::project::hermitian_products`], with X_u = [U_r | U_i] and
-    /// T = [T_r | T_i]: Re S_Q gains −Pᵀ with P = U_rᵀ T_r + U_iᵀ T_i (its upper triangle is
-    /// what is kept), and A gains −Qᵀ with Q = U_rᵀ T_i.
-    fn cross_correction(&self, ws: &mut Workspace) {
-        let nl = self.nodes.len();
-        let m = self.mp;
-        let w4 = 4 * m;
-        let w2 = 2 * m;
-        let ur = View::new(&ws.x, (m, nl), (1, w4));
-        let ui = View::new(&ws.x[m..], (m, nl), (1, w4));
-        let tr = View::new(&ws.t, (nl, m), (w2, 1));
-        let ti = View::new(&ws.t[m..], (nl, m), (w2, 1));
-        let mm = (m, m);
-        gemm(1.0, ur, tr, 0.0, ViewMut::new(&mut ws.p, mm, (m, 1)));
-        gemm(1.0, ui, ti, 1.0, ViewMut::new(&mut ws.p, mm, (m, 1)));
-        gemm(1.0, ur, ti, 0.0, ViewMut::new(&mut ws.q, mm, (m, 1)));
-        let mr = self.model.modes.len();
-        // p, q row-major (i, j) at i·m + j; re, a column-major.
-        for j in 0..mr {
-            for i in 0..mr {
-                if i <= j {
-                    ws.re[(i, j)] -= ws.p[j * m + i];
-                }
-                ws.a[(i, j)] -= ws.q[j * m + i];
-            }
-        }
-    }
-
-    /// Y = C X for the dense pairs by the hierarchical operator (see [`super::hmatrix`]): the
-    /// same product as the dense matrices of `modal_spectrum`, Y_u = C_uu X_u − K X_w and
-    /// Y_w = C_ww X_w − Kᵀ X_u with K_ab = r_u,a C_uw,ab r_w,b, block by block.
-    fn apply_hmatrix(&self, h: &HOperator, omega: f64, ws: &mut Workspace) {
-        let nl = self.nodes.len();
-        let m2 = 2 * self.mp;
-        let w4 = 2 * m2;
-        ws.y[..nl * w4].fill(0.0);
-        let perm = &h.partition.perm;
-        let coh = |a: usize, b: usize| -> [f64; 3] {
-            let p = &self.dense_pairs[h.pair_index[a * nl + b] as usize];
-            if p.omega_dead < omega {
-                [0.0; 3]
-            } else {
-                self.pair_coherence(p, omega)
-            }
-        };
-        let (x, y, ru, rw) = (&ws.x, &mut ws.y, &ws.ru, &ws.rw);
-        let mut t = Vec::new();
-        let mut tri: Vec<[f64; 3]> = Vec::new();
-        for (bi, b) in h.partition.blocks.iter().enumerate() {
-            if h.block_dead[bi] < omega {
-                continue;
-            }
-            let rows = &perm[b.rows.0..b.rows.1];
-            let cols = &perm[b.cols.0..b.cols.1];
-            let (mr, nc) = (rows.len(), cols.len());
-            // Far blocks: one ACA of the three kernels side by side, [C_u | C_w | C_uw] (a row
-            // of all three from one pass over the pairs); too small or too high a rank: dense.
-            let low = if b.far && mr.min(nc) >= ACA_MIN_SIZE {
-                aca_by_lines(
-                    mr,
-                    3 * nc,
-                    |line, k, out| match line {
-                        Line::Row => {
-                            for (j, &c) in cols.iter().enumerate() {
-                                let t = coh(rows[k], c);
-                                out[j] = t[0];
-                                out[nc + j] = t[1];
-                                out[2 * nc + j] = t[2];
-                            }
-                        }
-                        Line::Column => {
-                            let (comp, j) = (k / nc, k % nc);
-                            for (i, &a) in rows.iter().enumerate() {
-                                out[i] = coh(a, cols[j])[comp];
-                            }
-                        }
-                    },
-                    ACA_TOLERANCE,
-                    mr.min(nc) / 2,
-                )
-                .map(|lr| {
-                    // Split V into the three kernels' factors (k columns of n each).
-                    let k = lr.rank();
-                    let parts: Vec<LowRank> = (0..3)
-                        .map(|c| LowRank {
-                            m: mr,
-                            n: nc,
-                            u: lr.u.clone(),
-                            v: (0..k)
-                                .flat_map(|l| {
-                                    lr.v[l * 3 * nc + c * nc..l * 3 * nc + (c + 1) * nc]
-                                        .iter()
-                                        .copied()
-                                })
-                                .collect(),
-                        })
-                        .collect();
-                    parts
-                })
-            } else {
-                None
-            };
-            match low {
-                Some(lr) => {
-                    // C_uu, C_ww on their own loads; the u-w kernel scaled by r_u, r_w.
-                    for (dir, (p, q, pn, qn)) in [(rows, cols, 0usize, 1usize), (cols, rows, 1, 0)]
-                        .into_iter()
-                        .enumerate()
-                    {
-                        if dir == 1 && b.diagonal {
-                            break;
-                        }
-                        fn f(l: &LowRank, s: usize) -> &[f64] {
-                            if s == 0 {
-                                &l.u
-                            } else {
-                                &l.v
-                            }
-                        }
-                        let (a, bb) = (pn, qn);
-                        // (kernel, source and receiving half, source and receiving scaling, sign)
-                        let terms: [(usize, (usize, usize), Option<&[f64]>, Option<&[f64]>, f64);
-                            4] = [
-                            (0, (0, 0), None, None, 1.0),
-                            (1, (m2, m2), None, None, 1.0),
-                            (2, (m2, 0), Some(rw), Some(ru), -1.0),
-                            (2, (0, m2), Some(ru), Some(rw), -1.0),
-                        ];
-                        for (kern, halves, ss, ds, sign) in terms {
-                            let (fa, fb) = (f(&lr[kern], a), f(&lr[kern], bb));
-                            low_rank_apply(
-                                fa, fb, p, q, x, y, halves, ss, ds, sign, m2, w4, &mut t,
-                            );
-                        }
-                    }
-                }
-                None => {
-                    // Dense: each pair's coherences once (on a diagonal block the upper
-                    // triangle), applied both ways.
-                    tri.clear();
-                    for (i, &a) in rows.iter().enumerate() {
-                        let from = if b.diagonal { i } else { 0 };
-                        for &c in &cols[from..] {
-                            tri.push(coh(a, c));
-                        }
-                    }
-                    let mut t = tri.iter();
-                    for (i, &a) in rows.iter().enumerate() {
-                        let from = if b.diagonal { i } else { 0 };
-                        for (j, &c) in cols.iter().enumerate().skip(from) {
-                            let [vu, vw, vuw] = *t.next().expect("one value per pair");
-                            dense_pair_apply(a, c, vu, vw, vuw, x, y, ru, rw, m2, w4);
-                            if !(b.diagonal && i == j) {
-                                dense_pair_apply(c, a, vu, vw, vuw, x, y, ru, rw, m2, w4);
-                            }
-                        }
-                    }
-                }
-            }
-        }
-    }
-
-    /// The O(N) product for one straight, level member with exponential coherence: the kernel
-    /// e^(−a|Δs|) J_AB off the diagonal and J_ii on it ([`lumped_exp_apply`]). `first` means
-    /// Y has not been written yet (overwrite instead of accumulate).
-    fn apply_line(
-        &self,
-        blk: &Block,
-        line: &LineGeometry,
-        omega: f64,
-        ws: &mut Workspace,
-        first: bool,
-    ) {
-        let CoherenceModel::Exponential { cu, cw } = self.site.coherence else {
-            return;
-        };
-        let m = self.mp;
-        let w4 = 4 * m;
-        let u = self.speed[blk.start];
-        let f = omega / (2.0 * PI * u);
-        let (au, aw) = (f * cu[1], f * cw[1]);
-        // A level member has one height, so r_u r_w (the u-w coherence magnitude) is constant.
-        let rr = ws.ru[blk.start] * ws.rw[blk.start];
-        let beta = if first { 0.0 } else { 1.0 };
-        let base = blk.start * w4;
-        let n = blk.end - blk.start;
-        lumped_uw_apply_line(
-            line,
-            [au, aw, 0.5 * (au + aw)], // Eq. 47 for the u-w decay
-            rr,
-            &ws.x[base..],
-            &mut ws.y[base..],
-            (2 * m, w4),
-            beta,
-            &mut ws.scratch[..uw_scratch_len(n, 2 * m)],
-        );
-    }
-}
-
-/// One pair's terms of Y = C X (see `apply_hmatrix`): row a receives from node b
-/// y_u,a += c_u x_u,b − r_u,a c_uw r_w,b x_w,b and y_w,a += c_w x_w,b − r_w,a c_uw r_u,b x_u,b.
-#[allow(clippy::too_many_arguments)]
-#[inline]
-fn dense_pair_apply(
-    a: usize,
-    b: usize,
-    vu: f64,
-    vw: f64,
-    vuw: f64,
-    x: &[f64],
-    y: &mut [f64],
-    ru: &[f64],
-    rw: &[f64],
-    m2: usize,
-    w4: usize,
-) {
-    let (ku, kw) = (ru[a] * vuw * rw[b], rw[a] * vuw * ru[b]);
-    let xb = &x[b * w4..(b + 1) * w4];
-    let (xu, xw) = xb.split_at(m2);
-    let ya = &mut y[a * w4..(a + 1) * w4];
-    let (yu, yw) = ya.split_at_mut(m2);
-    for k in 0..m2 {
-        yu[k] += vu * xu[k] - ku * xw[k];
-        yw[k] += vw * xw[k] - kw * xu[k];
-    }
-}
-
-/// y[p_i][dst..dst+2M] += sign · d_(p_i) Σ_l a_l[i] Σ_j b_l[j] s_(q_j) x[q_j][src..src+2M]
-/// for the rank-k factors `a` (k columns over p) and `b` (k columns over q), with the optional
-/// diagonal scalings d (`dscale`, on the receiving node) and s (`sscale`, on the source);
-/// `(src, dst)` are the offsets of the u or w half of a node's row.
-#[allow(clippy::too_many_arguments)]
-fn low_rank_apply(
-    a: &[f64],
-    b: &[f64],
-    p: &[usize],
-    q: &[usize],
-    x: &[f64],
-    y: &mut [f64],
-    (src, dst): (usize, usize),
-    sscale: Option<&[f64]>,
-    dscale: Option<&[f64]>,
-    sign: f64,
-    m2: usize,
-    w4: usize,
-    t: &mut Vec<f64>,
-) {
-    let (np, nq) = (p.len(), q.len());
-    if np == 0 || nq == 0 {
-        return;
-    }
-    let k = b.len() / nq;
-    t.clear();
-    t.resize(k * m2, 0.0);
-    for l in 0..k {
-        let tl = &mut t[l * m2..(l + 1) * m2];
-        for (j, &node) in q.iter().enumerate() {
-            let w = b[l * nq + j] * sscale.map_or(1.0, |s| s[node]);
-            let xr = &x[node * w4 + src..node * w4 + src + m2];
-            for (tv, xv) in tl.iter_mut().zip(xr) {
-                *tv += w * xv;
-            }
-        }
-    }
-    for (i, &node) in p.iter().enumerate() {
-        let d = sign * dscale.map_or(1.0, |s| s[node]);
-        let yr = &mut y[node * w4 + dst..node * w4 + dst + m2];
-        for l in 0..k {
-            let w = d * a[l * np + i];
-            for (yv, tv) in yr.iter_mut().zip(&t[l * m2..(l + 1) * m2]) {
-                *yv += w * tv;
             }
         }
     }

@@ -4,16 +4,14 @@
 
 pub mod adaptive;
 pub mod clu;
+pub mod coherence;
 pub mod flutter;
 pub mod grid;
-pub mod hmatrix;
 pub mod impedance;
 pub mod load_interp;
 pub mod loads;
-mod pairs;
 pub mod project;
 pub mod response;
-pub mod semisep;
 pub mod static_resp;
 pub mod strided;
 pub mod sweep;

@@ -1,40 +1,40 @@
 //! The dense node pairs of the modal load spectra (those outside the O(N) blocks of
-//! [`super::semisep`]): their geometry, the two-point coherences of Eq. 43-47 (ESDU 86010 or
+//! [`super::semiseparable`]): their geometry, the two-point coherences of Eq. 43-47 (ESDU 86010 or
 //! exponential), and two exact shortcuts of the fast path: one coherence per distinct pair
 //! geometry ([`coherence_classes`]) and pairs whose coherence is provably negligible at a
 //! frequency left out ([`dead_omega`]).
 
-use super::loads::LoadNode;
+use crate::freq::loads::LoadNode;
 use crate::wind::CoherenceModel;
 use std::f64::consts::PI;
 
 /// Geometry of a pair of load nodes for the dense path.
 #[derive(Clone, Copy, Debug)]
-pub(super) struct Pair {
-    pub(super) a: usize,
-    pub(super) b: usize,
-    pub(super) same_member: bool,
+pub(crate) struct Pair {
+    pub(crate) a: usize,
+    pub(crate) b: usize,
+    pub(crate) same_member: bool,
     /// Separation length used for c_Eq (Eq. A6), m.
-    pub(super) ds: f64,
+    pub(crate) ds: f64,
     /// Gap between the two nodes' loaded (tributary) intervals along one member, m (app. A's
     /// double integral); `ds` for pairs on different members.
-    pub(super) gap: f64,
-    pub(super) sep: crate::wind::Separation,
+    pub(crate) gap: f64,
+    pub(crate) sep: crate::wind::Separation,
     /// Mean speed at the mean height and ESDU length scales there.
-    pub(super) u_mid: f64,
-    pub(super) sum_speed: f64,
-    pub(super) esdu_u: EsduPair,
-    pub(super) esdu_w: EsduPair,
+    pub(crate) u_mid: f64,
+    pub(crate) sum_speed: f64,
+    pub(crate) esdu_u: EsduPair,
+    pub(crate) esdu_w: EsduPair,
     /// Above this circular frequency (rad/s) the pair's u, w and u-w coherences, with the
     /// lumping correction, are provably below e^(−[`DEAD_LN`]) and are left at zero.
-    pub(super) omega_dead: f64,
+    pub(crate) omega_dead: f64,
     /// Index of the pair's coherence class (`LoadState::coh_classes`; unused on the diagonal).
-    pub(super) coh: u32,
+    pub(crate) coh: u32,
 }
 
 /// −ln of the coherence below which a dense pair is dropped: e^(−60) ≈ 1e-26, far below the
 /// round-off of the diagonal terms (which are 1).
-const DEAD_LN: f64 = 60.0;
+pub(crate) const DEAD_LN: f64 = 60.0;
 
 /// The frequency above which a pair's coherence is provably negligible (see `Pair::omega_dead`).
 ///
@@ -44,7 +44,7 @@ const DEAD_LN: f64 = 60.0;
 /// −ln χ/Δs with −ln χ ≥ k (base + w²)^p for ESDU 86010 (c ≥ 1 in Eq. 45) and = ωD/(πΣU) for the
 /// exponential model (Eq. 43-44), both increasing in ω; so the pair is negligible once
 /// −ln χ · g/Δs > DEAD_LN for u and for w (the u-w term takes their mean, Eq. 47).
-pub(super) fn dead_omega(p: &Pair, coherence: &CoherenceModel, gap_ratio: f64) -> f64 {
+pub(crate) fn dead_omega(p: &Pair, coherence: &CoherenceModel, gap_ratio: f64) -> f64 {
     if gap_ratio <= 0.0 || !gap_ratio.is_finite() {
         return f64::INFINITY;
     }
@@ -76,14 +76,14 @@ pub(super) fn dead_omega(p: &Pair, coherence: &CoherenceModel, gap_ratio: f64) -
 }
 
 #[derive(Clone, Copy, Debug, Default)]
-pub(super) struct EsduPair {
-    pub(super) base: f64,
-    pub(super) b: f64,
-    pub(super) c0: f64,
+pub(crate) struct EsduPair {
+    pub(crate) base: f64,
+    pub(crate) b: f64,
+    pub(crate) c0: f64,
 }
 
 impl EsduPair {
-    pub(super) fn new(yl: f64, zl: f64, s: &crate::wind::Separation) -> Self {
+    pub(crate) fn new(yl: f64, zl: f64, s: &crate::wind::Separation) -> Self {
         let d2 = s.dy * s.dy + s.dz * s.dz;
         if d2 <= 0.0 {
             return EsduPair::default();
@@ -97,7 +97,7 @@ impl EsduPair {
     }
 
     /// ln χ of Eq. 45 for ω²Δ²/Ū_m² = `w2`; (k, p) = (1.15, 0.75) for u, (0.65, 0.65) for w.
-    pub(super) fn ln_chi(&self, w2: f64, k: f64, p: f64) -> f64 {
+    pub(crate) fn ln_chi(&self, w2: f64, k: f64, p: f64) -> f64 {
         if self.c0 == 0.0 {
             return 0.0;
         }
@@ -111,7 +111,7 @@ impl EsduPair {
 /// significant digits), sets each pair's `coh` and returns one representative per class with the class's
 /// largest `omega_dead`; classes and pairs come back sorted by descending `omega_dead`.
 /// With `merge` false every off-diagonal pair is a class of its own (the plain dense path).
-pub(super) fn coherence_classes(
+pub(crate) fn coherence_classes(
     pairs: &mut [Pair],
     nodes: &[LoadNode],
     merge: bool,
@@ -202,13 +202,13 @@ pub(super) fn coherence_classes(
 
 /// The number of leading entries whose `omega_dead` (by `dead`) is at least `omega`: the live
 /// part of a list sorted by [`coherence_classes`].
-pub(super) fn live_prefix<T>(items: &[T], omega: f64, dead: impl Fn(&T) -> f64) -> usize {
+pub(crate) fn live_prefix<T>(items: &[T], omega: f64, dead: impl Fn(&T) -> f64) -> usize {
     items.partition_point(|x| dead(x) >= omega)
 }
 
 impl Pair {
     /// ln of the root coherences (u, w) of the pair at ω (Eq. 43-45).
-    pub(super) fn ln_coherence(&self, coherence: &CoherenceModel, omega: f64) -> (f64, f64) {
+    pub(crate) fn ln_coherence(&self, coherence: &CoherenceModel, omega: f64) -> (f64, f64) {
         match *coherence {
             CoherenceModel::Exponential { cu, cw } => {
                 let d = |c: [f64; 3]| {
@@ -230,4 +230,79 @@ impl Pair {
             }
         }
     }
+}
+
+/// Every pair (a ≤ b, the diagonal included) of load nodes that is not inside one member of
+/// the semiseparable representation (`in_line[member]`), with its geometry: separation, the gap
+/// between the two loaded (tributary) intervals along one member, the mean speed and ESDU
+/// 86010 constants at the pair's mean height, and with `fast` the frequency above which it is
+/// negligible ([`dead_omega`]). O(N²): the dense representation and the tabulated entries of
+/// the hierarchical one (ESDU 86010) use it.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn enumerate(
+    model: &crate::structure::Model,
+    site: &crate::wind::Site,
+    speed: f64,
+    nodes: &[LoadNode],
+    heights: &[f64],
+    speed_a: &[f64],
+    in_line: &[bool],
+    fast: bool,
+) -> Vec<Pair> {
+    use crate::structure::lumping::tributary_gap;
+    let frame = &model.frame;
+    let nl = nodes.len();
+    let mut pairs = Vec::new();
+    // The turbulence at each distinct mean height of a pair (a deck repeats them).
+    let mut at_height: std::collections::HashMap<u64, crate::wind::PointTurbulence> =
+        std::collections::HashMap::new();
+    for a in 0..nl {
+        for b in a..nl {
+            let same = nodes[a].member == nodes[b].member;
+            if same && in_line[nodes[a].member] {
+                continue;
+            }
+            let pa = model.nodes[nodes[a].node].position;
+            let pb = model.nodes[nodes[b].node].position;
+            let sep = frame.separation(&pa, &pb);
+            let zm = 0.5 * (heights[a] + heights[b]);
+            let mid = *at_height
+                .entry(zm.to_bits())
+                .or_insert_with(|| site.point(zm, speed));
+            let ds = (sep.dy * sep.dy + sep.dz * sep.dz).sqrt();
+            let mut pair = Pair {
+                a,
+                b,
+                same_member: same,
+                ds,
+                gap: if same && a != b {
+                    tributary_gap(ds, nodes[a].toward(&nodes[b]), nodes[b].toward(&nodes[a]))
+                } else {
+                    ds
+                },
+                sep,
+                u_mid: mid.mean_speed,
+                sum_speed: speed_a[a] + speed_a[b],
+                esdu_u: EsduPair::new(mid.ylu, mid.zlu, &sep),
+                esdu_w: EsduPair::new(mid.ylw, mid.zlw, &sep),
+                omega_dead: f64::INFINITY,
+                coh: 0,
+            };
+            // g/Δs: the lumped pairs of one member are averaged over their loaded lengths.
+            let gap_ratio = if a == b || pair.ds <= 0.0 {
+                0.0
+            } else if same {
+                pair.gap / pair.ds
+            } else {
+                1.0
+            };
+            if fast {
+                let dead = dead_omega(&pair, &site.coherence, gap_ratio);
+                // (A NaN bound would sort first and hide every pair: keep such a pair.)
+                pair.omega_dead = if dead >= 0.0 { dead } else { f64::INFINITY };
+            }
+            pairs.push(pair);
+        }
+    }
+    pairs
 }

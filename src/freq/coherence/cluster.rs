@@ -1,9 +1,5 @@
-//! The coherence operator of the dense pairs as a hierarchical matrix: near blocks dense,
-//! well-separated blocks in low rank by adaptive cross approximation (ACA), rebuilt at every
-//! frequency from the pair coherences (Eq. 43-47 with app. A). The coherence of two separated
-//! groups of nodes is a smooth function of the separations (low rank at low frequency), and
-//! vanishes at high frequency (the e^(−60) cut-off of `pairs::dead_omega` skips the block), so
-//! the work per frequency grows like N log N instead of N².
+//! The cluster tree, block partition and adaptive cross approximation (ACA) of the
+//! hierarchical representation ([`super::hierarchical`]).
 //!
 //! The geometry (cluster tree and block partition) is built once per load state: the nodes
 //! are split recursively at the median of their bounding box's longest side (so a cambered
@@ -53,6 +49,12 @@ pub struct BlockRef {
     pub far: bool,
     /// On the diagonal (rows = cols).
     pub diagonal: bool,
+    /// A block of two distinct clusters that are not well separated but may still be of low
+    /// rank (neighbouring stretches of one smooth member): tried in low rank first, and only
+    /// if that fails replaced by the `descendants` blocks that follow it in the list (its
+    /// partition into smaller clusters).
+    pub tentative: bool,
+    pub descendants: usize,
 }
 
 /// The cluster tree and block partition of a node set.
@@ -64,12 +66,18 @@ pub struct Partition {
 }
 
 impl Partition {
-    /// The partition of the nodes at `points` (m).
-    pub fn new(points: &[[f64; 3]]) -> Self {
+    /// The partition of the nodes at `points` (m), each of group `group[k]` (its member):
+    /// a cluster holds the nodes of one group only, unless it is a union of whole groups'
+    /// clusters. (A block whose clusters mix members is a patchwork of kernels — app. A's
+    /// corrected form along a member, the point coherence across — on which ACA's partial
+    /// pivoting can converge on one piece and miss another.)
+    pub fn new(points: &[[f64; 3]], group: &[usize]) -> Self {
+        assert_eq!(points.len(), group.len());
         let mut perm: Vec<usize> = (0..points.len()).collect();
+        perm.sort_by_key(|k| group[*k]);
         let mut clusters = Vec::new();
         if !points.is_empty() {
-            split(points, &mut perm, 0, points.len(), &mut clusters);
+            split(points, group, &mut perm, 0, points.len(), &mut clusters);
         }
         let mut blocks = Vec::new();
         if !clusters.is_empty() {
@@ -82,6 +90,7 @@ impl Partition {
 /// Builds the cluster of `perm[start..end]` and its subtree; returns its index.
 fn split(
     points: &[[f64; 3]],
+    group: &[usize],
     perm: &mut [usize],
     start: usize,
     end: usize,
@@ -103,31 +112,53 @@ fn split(
         hi,
         children: None,
     });
-    if end - start > LEAF {
+    let (first, last) = (group[perm[start]], group[perm[end - 1]]);
+    if first != last {
+        // Several groups (sorted by group): split at the group boundary nearest the middle.
+        let half = start + (end - start) / 2;
+        let mid = (start + 1..end)
+            .filter(|&k| group[perm[k]] != group[perm[k - 1]])
+            .min_by_key(|&k| k.abs_diff(half))
+            .expect("two groups have a boundary");
+        let c1 = split(points, group, perm, start, mid, out);
+        let c2 = split(points, group, perm, mid, end, out);
+        out[id].children = Some((c1, c2));
+    } else if end - start > LEAF {
         let axis = (0..3)
             .max_by(|a, b| (hi[*a] - lo[*a]).total_cmp(&(hi[*b] - lo[*b])))
             .unwrap_or(0);
         perm[start..end].sort_by(|a, b| points[*a][axis].total_cmp(&points[*b][axis]));
         let mid = start + (end - start) / 2;
-        let c1 = split(points, perm, start, mid, out);
-        let c2 = split(points, perm, mid, end, out);
+        let c1 = split(points, group, perm, start, mid, out);
+        let c2 = split(points, group, perm, mid, end, out);
         out[id].children = Some((c1, c2));
     }
     id
 }
 
-/// The blocks of clusters (t, s), upper triangle only (t's range before s's, or t = s).
+/// The blocks of clusters (t, s), upper triangle only (t's range before s's, or t = s), in
+/// pre-order: a tentative block is followed by its partition.
 fn partition(c: &[Cluster], t: usize, s: usize, out: &mut Vec<BlockRef>) {
     let (ct, cs) = (&c[t], &c[s]);
-    let block = |far| BlockRef {
+    let block = |far, tentative| BlockRef {
         rows: (ct.start, ct.end),
         cols: (cs.start, cs.end),
         far,
         diagonal: t == s,
+        tentative,
+        descendants: 0,
     };
     if t != s && ct.diameter().max(cs.diameter()) <= ct.distance(cs) {
-        out.push(block(true));
+        out.push(block(true, false));
         return;
+    }
+    if ct.children.is_none() && cs.children.is_none() {
+        out.push(block(false, false));
+        return;
+    }
+    let me = out.len();
+    if t != s {
+        out.push(block(false, true));
     }
     match (ct.children, cs.children) {
         (Some((t1, t2)), Some(_)) if t == s => {
@@ -150,7 +181,10 @@ fn partition(c: &[Cluster], t: usize, s: usize, out: &mut Vec<BlockRef>) {
             partition(c, t, s1, out);
             partition(c, t, s2, out);
         }
-        (None, None) => out.push(block(false)),
+        (None, None) => unreachable!("leaf pairs are handled above"),
+    }
+    if t != s {
+        out[me].descendants = out.len() - me - 1;
     }
 }
 
@@ -254,14 +288,18 @@ pub fn aca_by_lines(
         };
         let piv = row[jp];
         if piv == 0.0 || !piv.is_finite() {
-            // A zero residual row: try another row, else the block is done.
+            // A zero residual row before the tolerance is met: the rows the pivots lead to
+            // may miss a part of the block that does not couple to the rest (at a high
+            // frequency the kernel underflows between far-apart parts), so convergence cannot
+            // be told from it. Try a few other rows, then leave the block to the caller (dense).
             tries += 1;
             match (0..m).find(|r| !used_row[*r]) {
                 Some(r) if tries < 4 => {
                     i = r;
                     continue;
                 }
-                _ => return Some(out),
+                None => return Some(out),
+                Some(_) => return None,
             }
         }
         tries = 0;
@@ -332,9 +370,13 @@ mod tests {
     #[test]
     fn the_partition_covers_every_pair_once() {
         for (n, sag) in [(1, 0.0), (17, 0.0), (100, 40.0), (333, 100.0)] {
-            let p = Partition::new(&chain(n, sag));
+            let pts = chain(n, sag);
+            let group: Vec<usize> = (0..n).map(|k| usize::from(k >= n / 3)).collect();
+            let p = Partition::new(&pts, &group);
             let mut seen = vec![0u8; n * n];
-            for b in &p.blocks {
+            // The blocks without the tentative ones cover every pair once, and so does each
+            // tentative block with what follows its partition.
+            for b in p.blocks.iter().filter(|b| !b.tentative) {
                 for i in b.rows.0..b.rows.1 {
                     for j in b.cols.0..b.cols.1 {
                         let (a, c) = (p.perm[i], p.perm[j]);

@@ -1,0 +1,362 @@
+//! The hierarchical representation of the coherence operator: the load nodes in a cluster
+//! tree ([`super::cluster::Partition`]), near blocks dense, well-separated blocks in low rank
+//! by adaptive cross approximation, rebuilt at every frequency from the pair coherences
+//! (Eq. 43-47 with app. A). The coherence of two separated groups of nodes is a smooth
+//! function of their separations (low rank at low frequency) and vanishes at high frequency
+//! (the e^(−60) bound skips the block), so the work per frequency grows like N log N.
+//!
+//! The loads are gathered into the tree's order once per frequency, so that every block is a
+//! contiguous range of rows and is applied by matrix products, as
+//! Z = C [X_u | X_w | r_w X_w | r_u X_u] kernel by kernel (C_uu on the first group, C_ww on
+//! the second, C_uw on the last two), and then Y_u = Z_1 − r_u Z_3, Y_w = Z_2 − r_w Z_4:
+//! the operator [[C_uu, −K], [−Kᵀ, C_ww]] with K_ab = r_u,a C_uw,ab r_w,b.
+//!
+//! The entries come from the two nodes' data ([`ExpNodes`], exponential coherence), so nothing
+//! of size N² is stored. (ESDU 86010's constants depend on each pair's mean height, which has
+//! no such form: its pairs take the dense representation, one evaluation per distinct pair
+//! geometry.)
+//!
+//! Besides the well-separated blocks, neighbouring clusters of one smooth member are tried in
+//! low rank too (the exponential of the distance along a smooth curve is nearly separable:
+//! e^(−κ|Δ|) exactly on a straight line). Such a tentative block is accepted only if the
+//! residual of its approximation is below the tolerance on the row and the column through
+//! its closest pair of nodes (where the kernel's kink at zero separation would show), and is
+//! otherwise replaced by its partition into smaller blocks.
+
+use super::cluster::{aca_by_lines, Line, Partition};
+use super::kernel::ExpNodes;
+use crate::freq::strided::{gemm, View, ViewMut};
+
+/// Far blocks smaller than this on a side are computed densely (cheaper than the ACA).
+const ACA_MIN_SIZE: usize = 12;
+
+/// Relative Frobenius accuracy of every low-rank block.
+const ACA_TOLERANCE: f64 = 1e-11;
+
+/// Largest residual of a tentative block's low-rank form on its probe row and column,
+/// relative to their largest entry. (A guard against a missed kink, not a bound on the whole
+/// block: on the refined 12-mode deck the accepted blocks' largest entry errors were up to
+/// 2e-9 of their largest entry, and S_Q within 6e-11 of the dense product.)
+const PROBE_TOLERANCE: f64 = 1e-10;
+
+/// The cluster tree, its blocks and how their entries are evaluated.
+pub(crate) struct Hierarchical {
+    partition: Partition,
+    entries: ExpNodes,
+    /// Per block, the largest `omega_dead` of its pairs (rad/s): above it the block is zero.
+    block_dead: Vec<f64>,
+    /// Per block, the closest pair of nodes (tree positions; tentative blocks only).
+    probe: Vec<(usize, usize)>,
+}
+
+/// Per-thread scratch of the hierarchical representation.
+#[derive(Default)]
+pub(crate) struct HierScratch {
+    /// The sources and the results in the tree's order, N rows of 8M.
+    xp: Vec<f64>,
+    zp: Vec<f64>,
+    /// A dense block's three kernels (row-major, side by side).
+    blk: Vec<f64>,
+    line: Vec<f64>,
+    slot: Vec<u32>,
+    t: Vec<f64>,
+}
+
+impl Hierarchical {
+    /// The operator of the load nodes at `points` (m, any frame) with the entries that
+    /// `entries` makes for the tree's permutation (`perm[k]`: the node at position k).
+    pub(crate) fn new(
+        points: &[[f64; 3]],
+        member: &[usize],
+        entries: impl FnOnce(&[usize]) -> ExpNodes,
+    ) -> Self {
+        let partition = Partition::new(points, member);
+        let entries = entries(&partition.perm);
+        let perm = &partition.perm;
+        // Each pair once (the blocks that are not tentative cover them); a tentative block is
+        // dead above the largest bound of the blocks of its partition.
+        let blocks = &partition.blocks;
+        let mut block_dead: Vec<f64> = blocks
+            .iter()
+            .map(|b| {
+                let mut d = 0.0f64;
+                if !b.tentative {
+                    for x in b.rows.0..b.rows.1 {
+                        for y in b.cols.0..b.cols.1 {
+                            d = d.max(entries.dead_omega(x, y));
+                        }
+                    }
+                }
+                d
+            })
+            .collect();
+        for i in (0..blocks.len()).rev() {
+            if blocks[i].tentative {
+                let d = block_dead[i + 1..=i + blocks[i].descendants]
+                    .iter()
+                    .fold(0.0f64, |a, b| a.max(*b));
+                block_dead[i] = d;
+            }
+        }
+        let dist2 = |a: usize, b: usize| {
+            let (p, q) = (points[perm[a]], points[perm[b]]);
+            (0..3).map(|d| (p[d] - q[d]).powi(2)).sum::<f64>()
+        };
+        let probe = blocks
+            .iter()
+            .map(|b| {
+                let mut best = (f64::INFINITY, (b.rows.0, b.cols.0));
+                if b.tentative {
+                    for x in b.rows.0..b.rows.1 {
+                        for y in b.cols.0..b.cols.1 {
+                            let d = dist2(x, y);
+                            if d < best.0 {
+                                best = (d, (x, y));
+                            }
+                        }
+                    }
+                }
+                best.1
+            })
+            .collect();
+        Hierarchical {
+            partition,
+            entries,
+            block_dead,
+            probe,
+        }
+    }
+
+    /// Whether the low-rank `lr` of the block (rows `r0..r1`, columns `c0..c1` of the tree)
+    /// matches the three kernels to [`PROBE_TOLERANCE`] of their largest entry on row `i` and
+    /// column `j` of the block.
+    #[allow(clippy::too_many_arguments)]
+    fn residual_ok(
+        &self,
+        lr: &super::cluster::LowRank,
+        i: usize,
+        j: usize,
+        (r0, r1): (usize, usize),
+        (c0, c1): (usize, usize),
+        omega: f64,
+        s: &mut HierScratch,
+    ) -> bool {
+        let (mr, nc, k) = (r1 - r0, c1 - c0, lr.rank());
+        let mut worst = 0.0f64;
+        let mut top = 0.0f64;
+        s.blk.resize(3 * mr.max(nc), 0.0);
+        // Row i: entry (i, c·nc + q) ≈ Σ_l u[l·mr + i] v[l·3nc + c·nc + q].
+        self.entries
+            .line(r0 + i, c0..c1, omega, &mut s.blk[..3 * nc]);
+        for (q, e) in s.blk[..3 * nc].iter().enumerate() {
+            let a: f64 = (0..k)
+                .map(|l| lr.u[l * mr + i] * lr.v[l * 3 * nc + q])
+                .sum();
+            worst = worst.max((e - a).abs());
+            top = top.max(e.abs());
+        }
+        // Column j of each kernel: entry (p, c·nc + j).
+        self.entries
+            .line(c0 + j, r0..r1, omega, &mut s.blk[..3 * mr]);
+        for c in 0..3 {
+            for p in 0..mr {
+                let e = s.blk[c * mr + p];
+                let a: f64 = (0..k)
+                    .map(|l| lr.u[l * mr + p] * lr.v[l * 3 * nc + c * nc + j])
+                    .sum();
+                worst = worst.max((e - a).abs());
+                top = top.max(e.abs());
+            }
+        }
+        worst <= PROBE_TOLERANCE * top
+    }
+
+    /// Y = C X on the stacked loads: rows of [U | W] (2M values each, `m2` = 2M), the
+    /// operator [[C_uu, −K], [−Kᵀ, C_ww]] with K_ab = r_u,a C_uw,ab r_w,b. Overwrites Y.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn apply(
+        &self,
+        omega: f64,
+        x: &[f64],
+        ru: &[f64],
+        rw: &[f64],
+        y: &mut [f64],
+        m2: usize,
+        s: &mut HierScratch,
+    ) {
+        let perm = &self.partition.perm;
+        let nl = perm.len();
+        let (w4, w) = (2 * m2, 4 * m2);
+        s.xp.resize(nl * w, 0.0);
+        s.zp.clear();
+        s.zp.resize(nl * w, 0.0);
+        for (k, &a) in perm.iter().enumerate() {
+            let (xu, xw) = x[a * w4..(a + 1) * w4].split_at(m2);
+            let row = &mut s.xp[k * w..(k + 1) * w];
+            let (g0, rest) = row.split_at_mut(m2);
+            let (g1, rest) = rest.split_at_mut(m2);
+            let (g2, g3) = rest.split_at_mut(m2);
+            g0.copy_from_slice(xu);
+            g1.copy_from_slice(xw);
+            for i in 0..m2 {
+                g2[i] = rw[a] * xw[i];
+                g3[i] = ru[a] * xu[i];
+            }
+        }
+        // Kernel c acts on the column group (offset, width) of the sources.
+        let groups = [(0, m2), (m2, m2), (2 * m2, 2 * m2)];
+        let blocks = &self.partition.blocks;
+        let mut bi = 0;
+        while bi < blocks.len() {
+            let b = &blocks[bi];
+            if self.block_dead[bi] < omega {
+                bi += 1 + b.descendants;
+                continue;
+            }
+            let (r0, r1) = b.rows;
+            let (c0, c1) = b.cols;
+            let (mr, nc) = (r1 - r0, c1 - c0);
+            // A far block may take up to half its size in rank (beyond that dense is cheaper);
+            // a tentative one a quarter, else its partition is tried instead.
+            let max_rank = if b.tentative {
+                mr.min(nc) / 4
+            } else {
+                mr.min(nc) / 2
+            };
+            let low = if (b.far || b.tentative) && mr.min(nc) >= ACA_MIN_SIZE {
+                let entries = &self.entries;
+                // Columns of the three kernels of one node come from one pass: keep them
+                // (ACA's pivots often pick the same node in the three kernels).
+                let (cache, slot) = (&mut s.line, &mut s.slot);
+                cache.clear();
+                slot.clear();
+                slot.resize(nc, u32::MAX);
+                aca_by_lines(
+                    mr,
+                    3 * nc,
+                    |line, k, out| match line {
+                        Line::Row => entries.line(r0 + k, c0..c1, omega, out),
+                        Line::Column => {
+                            let (comp, j) = (k / nc, k % nc);
+                            if slot[j] == u32::MAX {
+                                slot[j] = (cache.len() / (3 * mr)) as u32;
+                                let at = cache.len();
+                                cache.resize(at + 3 * mr, 0.0);
+                                entries.line(c0 + j, r0..r1, omega, &mut cache[at..]);
+                            }
+                            let at = slot[j] as usize * 3 * mr + comp * mr;
+                            out.copy_from_slice(&cache[at..at + mr]);
+                        }
+                    },
+                    ACA_TOLERANCE,
+                    max_rank,
+                )
+            } else {
+                None
+            };
+            let low = match low {
+                Some(lr) if b.tentative => {
+                    let (pr, pc) = self.probe[bi];
+                    let ok = self.residual_ok(&lr, pr - r0, pc - c0, (r0, r1), (c0, c1), omega, s);
+                    ok.then_some(lr)
+                }
+                other => other,
+            };
+            if b.tentative {
+                if low.is_none() {
+                    bi += 1;
+                    continue;
+                }
+                bi += b.descendants;
+            }
+            bi += 1;
+            match low {
+                Some(lr) => {
+                    // C_c = U V_cᵀ with U (mr × k, column l at l·mr) and V_c (nc × k, column l
+                    // at l·3nc + c·nc).
+                    let k = lr.rank();
+                    if k == 0 {
+                        continue;
+                    }
+                    for (c, &(g, gw)) in groups.iter().enumerate() {
+                        let u = View::new(&lr.u, (mr, k), (1, mr));
+                        let vt = View::new(&lr.v[c * nc..], (k, nc), (3 * nc, 1));
+                        let ut = View::new(&lr.u, (k, mr), (mr, 1));
+                        let v = View::new(&lr.v[c * nc..], (nc, k), (1, 3 * nc));
+                        s.t.resize(k * gw, 0.0);
+                        // Z_t += U (V_cᵀ X_s), then Z_s += V_c (Uᵀ X_t).
+                        gemm(
+                            1.0,
+                            vt,
+                            View::new(&s.xp[c0 * w + g..], (nc, gw), (w, 1)),
+                            0.0,
+                            ViewMut::new(&mut s.t, (k, gw), (gw, 1)),
+                        );
+                        gemm(
+                            1.0,
+                            u,
+                            View::new(&s.t, (k, gw), (gw, 1)),
+                            1.0,
+                            ViewMut::new(&mut s.zp[r0 * w + g..], (mr, gw), (w, 1)),
+                        );
+                        gemm(
+                            1.0,
+                            ut,
+                            View::new(&s.xp[r0 * w + g..], (mr, gw), (w, 1)),
+                            0.0,
+                            ViewMut::new(&mut s.t, (k, gw), (gw, 1)),
+                        );
+                        gemm(
+                            1.0,
+                            v,
+                            View::new(&s.t, (k, gw), (gw, 1)),
+                            1.0,
+                            ViewMut::new(&mut s.zp[c0 * w + g..], (nc, gw), (w, 1)),
+                        );
+                    }
+                }
+                None => {
+                    // Dense: the three kernels of the block row by row, [C_u | C_w | C_uw]
+                    // (each mr × nc, row-major), applied both ways off the diagonal.
+                    s.blk.resize(3 * mr * nc, 0.0);
+                    s.line.resize(3 * nc, 0.0);
+                    for i in 0..mr {
+                        self.entries
+                            .line(r0 + i, c0..c1, omega, &mut s.line[..3 * nc]);
+                        for c in 0..3 {
+                            s.blk[c * mr * nc + i * nc..c * mr * nc + (i + 1) * nc]
+                                .copy_from_slice(&s.line[c * nc..(c + 1) * nc]);
+                        }
+                    }
+                    for (c, &(g, gw)) in groups.iter().enumerate() {
+                        let blk = &s.blk[c * mr * nc..(c + 1) * mr * nc];
+                        gemm(
+                            1.0,
+                            View::new(blk, (mr, nc), (nc, 1)),
+                            View::new(&s.xp[c0 * w + g..], (nc, gw), (w, 1)),
+                            1.0,
+                            ViewMut::new(&mut s.zp[r0 * w + g..], (mr, gw), (w, 1)),
+                        );
+                        if !b.diagonal {
+                            gemm(
+                                1.0,
+                                View::new(blk, (nc, mr), (1, nc)),
+                                View::new(&s.xp[r0 * w + g..], (mr, gw), (w, 1)),
+                                1.0,
+                                ViewMut::new(&mut s.zp[c0 * w + g..], (nc, gw), (w, 1)),
+                            );
+                        }
+                    }
+                }
+            }
+        }
+        for (k, &a) in perm.iter().enumerate() {
+            let z = &s.zp[k * w..(k + 1) * w];
+            let (yu, yw) = y[a * w4..(a + 1) * w4].split_at_mut(m2);
+            for i in 0..m2 {
+                yu[i] = z[i] - ru[a] * z[2 * m2 + i];
+                yw[i] = z[m2 + i] - rw[a] * z[3 * m2 + i];
+            }
+        }
+    }
+}
