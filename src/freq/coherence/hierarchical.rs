@@ -320,12 +320,25 @@ impl Hierarchical {
                     // (each mr × nc, row-major), applied both ways off the diagonal.
                     s.blk.resize(3 * mr * nc, 0.0);
                     s.line.resize(3 * nc, 0.0);
+                    // (A diagonal block is symmetric: its upper triangle row by row, mirrored.)
                     for i in 0..mr {
+                        let from = if b.diagonal { i } else { 0 };
+                        let w = nc - from;
                         self.entries
-                            .line(r0 + i, c0..c1, omega, &mut s.line[..3 * nc]);
+                            .line(r0 + i, c0 + from..c1, omega, &mut s.line[..3 * w]);
                         for c in 0..3 {
-                            s.blk[c * mr * nc + i * nc..c * mr * nc + (i + 1) * nc]
-                                .copy_from_slice(&s.line[c * nc..(c + 1) * nc]);
+                            let at = c * mr * nc + i * nc + from;
+                            s.blk[at..at + w].copy_from_slice(&s.line[c * w..(c + 1) * w]);
+                        }
+                    }
+                    if b.diagonal {
+                        for c in 0..3 {
+                            let blk = &mut s.blk[c * mr * nc..(c + 1) * mr * nc];
+                            for i in 0..mr {
+                                for j in 0..i {
+                                    blk[i * nc + j] = blk[j * nc + i];
+                                }
+                            }
                         }
                     }
                     for (c, &(g, gw)) in groups.iter().enumerate() {
