@@ -12,7 +12,8 @@
 //! the operator [[C_uu, −K], [−Kᵀ, C_ww]] with K_ab = r_u,a C_uw,ab r_w,b.
 //!
 //! The entries come from the two nodes' data ([`ExpNodes`], exponential coherence), so nothing
-//! of size N² is stored. (ESDU 86010's constants depend on each pair's mean height, which has
+//! of size N² is stored; the set-up visits every pair once, for the e^(−60) bounds of the
+//! blocks and the tentative blocks' probes (arithmetic only: 4 ms at 561 nodes). (ESDU 86010's constants depend on each pair's mean height, which has
 //! no such form: its pairs take the dense representation, one evaluation per distinct pair
 //! geometry.)
 //!
