@@ -286,34 +286,16 @@ impl Hierarchical {
                         let v = View::new(&lr.v[c * nc..], (nc, k), (1, 3 * nc));
                         s.t.resize(k * gw, 0.0);
                         // Z_t += U (V_cᵀ X_s), then Z_s += V_c (Uᵀ X_t).
-                        gemm(
-                            1.0,
-                            vt,
-                            View::new(&s.xp[c0 * w + g..], (nc, gw), (w, 1)),
-                            0.0,
-                            ViewMut::new(&mut s.t, (k, gw), (gw, 1)),
-                        );
-                        gemm(
-                            1.0,
-                            u,
-                            View::new(&s.t, (k, gw), (gw, 1)),
-                            1.0,
-                            ViewMut::new(&mut s.zp[r0 * w + g..], (mr, gw), (w, 1)),
-                        );
-                        gemm(
-                            1.0,
-                            ut,
-                            View::new(&s.xp[r0 * w + g..], (mr, gw), (w, 1)),
-                            0.0,
-                            ViewMut::new(&mut s.t, (k, gw), (gw, 1)),
-                        );
-                        gemm(
-                            1.0,
-                            v,
-                            View::new(&s.t, (k, gw), (gw, 1)),
-                            1.0,
-                            ViewMut::new(&mut s.zp[c0 * w + g..], (nc, gw), (w, 1)),
-                        );
+                        for (left, right, (src, ns), (dst, nd)) in
+                            [(u, vt, (c0, nc), (r0, mr)), (v, ut, (r0, mr), (c0, nc))]
+                        {
+                            let x_src = View::new(&s.xp[src * w + g..], (ns, gw), (w, 1));
+                            let t = ViewMut::new(&mut s.t, (k, gw), (gw, 1));
+                            gemm(1.0, right, x_src, 0.0, t);
+                            let t = View::new(&s.t, (k, gw), (gw, 1));
+                            let z_dst = ViewMut::new(&mut s.zp[dst * w + g..], (nd, gw), (w, 1));
+                            gemm(1.0, left, t, 1.0, z_dst);
+                        }
                     }
                 }
                 None => {
