@@ -356,3 +356,67 @@ impl Hierarchical {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::PairPart;
+    use crate::freq::loads::{CoherencePath, LoadState};
+    use crate::structure::lumping::LoadLumping;
+    use crate::wind::CoherenceModel;
+
+    #[test]
+    fn entries_from_the_nodes_equal_the_pair_kernel_on_every_pair() {
+        // Kärkinen (deck, pylons, stays) with exponential coherence in all three directions:
+        // every entry the hierarchical representation computes from the two nodes' data equals
+        // the pair kernel on the tabulated pair geometry of the dense oracle (the
+        // independent path: separations from the frame, gaps from the tributary intervals,
+        // libm exponentials), under both lumpings, from 0.001 to 2 Hz.
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/karkinen-bridge/case.toml");
+        let mut c = crate::case::load(&path).unwrap();
+        c.site.coherence = CoherenceModel::Exponential {
+            cu: [3.0, 10.0, 10.0],
+            cw: [3.0, 6.5, 3.0],
+        };
+        let zero = vec![0.0; c.model.nodes.len()];
+        for lumping in [LoadLumping::AppA, LoadLumping::Nodal] {
+            let build = |p| LoadState::with_lumping(&c.model, &c.site, 30.0, &zero, p, lumping);
+            let (hier, dense) = (
+                build(CoherencePath::Hierarchical),
+                build(CoherencePath::Dense),
+            );
+            let PairPart::Hierarchical(h) = &hier.coherence().pairs else {
+                panic!("not hierarchical");
+            };
+            let mut pos = vec![0; h.partition.perm.len()];
+            for (k, &a) in h.partition.perm.iter().enumerate() {
+                pos[a] = k;
+            }
+            let (op, pairs) = (dense.coherence(), dense.coherence().dense_pairs());
+            assert_eq!(pairs.len(), pos.len() * (pos.len() + 1) / 2);
+            let mut same_member = 0;
+            for n_hz in [0.001, 0.05, 0.3, 2.0] {
+                let omega = 2.0 * std::f64::consts::PI * n_hz;
+                let mut out = [0.0; 3];
+                for p in pairs {
+                    let want = op.kernel.pair(p, omega);
+                    let (a, b) = (pos[p.a], pos[p.b]);
+                    h.entries.line(a, b..b + 1, omega, &mut out);
+                    for (g, w) in out.iter().zip(want) {
+                        assert!(
+                            (g - w).abs() <= 1e-13 * w.abs() + 1e-300,
+                            "{lumping:?} {n_hz} Hz pair {} {}: {g} vs {w}",
+                            p.a,
+                            p.b
+                        );
+                    }
+                    same_member += usize::from(p.same_member && p.a != p.b && p.ds > 0.0);
+                }
+            }
+            assert!(
+                same_member > 1000,
+                "the app. A pairs along members are in play"
+            );
+        }
+    }
+}
