@@ -23,7 +23,7 @@ pub fn write(
         source: e,
     })?;
     super::begin_output(out, "spanwind verify")?;
-    let mut md = format!("# Time-domain cross-check: {}\n\nSeeds {:?}, records of {} s after a start-up of three decay times of the lightest-damped mode (at least 100 s; per speed in the table), Δt = {} s. Roger fits (3 lags, over each table's measured range), relative errors {:?}.\n\n", c.title, v.seeds, v.record_s, v.dt_s, v.rfa_errors.iter().map(|e| format!("{e:.4}")).collect::<Vec<_>>());
+    let mut md = format!("# Time-domain cross-check: {}\n\nSeeds {:?}, records of {} s after a start-up of three decay times of the lightest-damped mode (at least 100 s; per speed in the table), Δt = {} s. Roger fits ({} lags, over each table's measured range), relative errors {:?}.\n\n", c.title, v.seeds, v.record_s, v.dt_s, crate::time::verify::VERIFY_LAGS, v.rfa_errors.iter().map(|e| format!("{e:.4}")).collect::<Vec<_>>());
     if !buffeting_asked {
         md += "## (a) Buffeting RMS\n\nNot asked for (--checks).\n\n";
     } else {

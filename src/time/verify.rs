@@ -535,8 +535,15 @@ pub fn aerodynamics_differ(
         .collect()
 }
 
+/// Lags of the rational fits the time domain's self-excited forces use. Four, not three: on the
+/// 12-mode model at 60 m/s the vertical mode 3 (U/(nB) = 19, beyond the table's measured 17)
+/// differs between the state matrix and p-k by |δζ/ζ| + 3|δf/f| = 5.4 % with three lags and
+/// 3.4 % with four (6.7 % and 4.1 % with ESDU wind), so the lines it dominates are judged; the
+/// modes inside the range stay within 5.3 % (mode 9 at 60 m/s; 3.4 % with three lags).
+pub const VERIFY_LAGS: usize = 4;
+
 /// What every part of a verification shares: the rational fits of the self-excited forces
-/// (over the reduced frequencies up to 1.3 × the top speed, 3 lags), the case the frequency
+/// (over the reduced frequencies up to 1.3 × the top speed, [`VERIFY_LAGS`] lags), the case the frequency
 /// domain is evaluated on (whole band, fixed grid) and the speeds of check (c). Built once by
 /// [`setup`]; a distributed campaign builds it on every worker from the same case and plan,
 /// and gets the same numbers.
@@ -571,7 +578,7 @@ pub fn setup(case: &Case, plan: &VerifyPlan) -> VerifySetup {
     fc.analysis.frequency_max_hz = fc.analysis.frequency_max_hz.max(0.3 / plan.dt_s);
     fc.analysis.frequency_grid = crate::case::FrequencyGrid::Fixed;
     VerifySetup {
-        fits: Fits::new(&case.model, top, 3),
+        fits: Fits::new(&case.model, top, VERIFY_LAGS),
         frequency_case: fc,
         vortex_speeds,
         top_speed_m_s: top,
