@@ -1470,3 +1470,29 @@ fn the_interpolated_load_spectrum_matches_direct_evaluation() {
         }
     }
 }
+
+#[test]
+fn the_memory_estimate_follows_the_coherence_representation() {
+    // The 561-node deck: with exponential coherence it takes the hierarchical representation,
+    // which allocates no N × N matrices and no pair list, so `run`'s estimate drops them (and
+    // keeps them with --dense); with ESDU 86010 it is dense either way, and the estimate holds
+    // at least the pair list and one set of three N × N matrices.
+    use spanwind::freq::sweep::memory_estimate_bytes;
+    for (name, hier) in [("uniform.toml", true), ("case.toml", false)] {
+        let dir = tempfile::tempdir().unwrap();
+        let c = common::refined_12_mode(dir.path(), name, 8);
+        let n = c.model.nodes.len() as u64;
+        let fast = memory_estimate_bytes(&c, 1.0, CoherencePath::Fast);
+        let dense = memory_estimate_bytes(&c, 1.0, CoherencePath::Dense);
+        let zero = vec![0.0; c.model.nodes.len()];
+        let state = LoadState::new(&c.model, &c.site, 30.0, &zero, CoherencePath::Fast);
+        assert_eq!(state.hierarchical(), hier, "{name}");
+        let n2 = 3 * 8 * n * n + n * (n + 1) / 2 * 64;
+        assert!(dense >= n2, "{name}: {dense} < {n2}");
+        if hier {
+            assert!(dense - fast >= n2, "{name}: {dense} vs {fast}");
+        } else {
+            assert_eq!(fast, dense, "{name}");
+        }
+    }
+}

@@ -255,7 +255,12 @@ impl CaseHandle {
                 "grid_refine: {grid_refine} is out of range; expected a factor from 1 to 16"
             )));
         }
-        let need = spanwind::freq::sweep::memory_estimate_bytes(c, grid_refine);
+        let path = if dense {
+            spanwind::freq::loads::CoherencePath::Dense
+        } else {
+            spanwind::freq::loads::CoherencePath::Fast
+        };
+        let need = spanwind::freq::sweep::memory_estimate_bytes(c, grid_refine, path);
         let gib = (1u64 << 30) as f64;
         if !(max_memory_gib.is_finite() && max_memory_gib > 0.0)
             || need as f64 > max_memory_gib * gib

@@ -29,8 +29,9 @@ pub struct RunArgs {
     /// halves them); the adaptive grid's variance tolerance by its square.
     #[arg(long, default_value_t = 1.0)]
     grid_refine: f64,
-    /// Refuse a sweep that needs more memory than this, GiB (estimated before allocating:
-    /// the N × N coherence matrices of N loaded nodes, the kept spectra).
+    /// Refuse a sweep that needs more memory than this, GiB (estimated before allocating: on
+    /// the dense coherence representation the N(N + 1)/2 node pairs and three N × N matrices
+    /// per thread for N loaded nodes, none of it on the hierarchical one; the kept spectra).
     #[arg(long, default_value_t = 8.0)]
     max_memory: f64,
 }
@@ -50,7 +51,12 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
         )));
     }
     super::flag_range("max-memory", a.max_memory, 1e-3, 1e4, "GiB")?;
-    let need = spanwind::freq::sweep::memory_estimate_bytes(&c, a.grid_refine);
+    let path = if a.dense {
+        CoherencePath::Dense
+    } else {
+        CoherencePath::Fast
+    };
+    let need = spanwind::freq::sweep::memory_estimate_bytes(&c, a.grid_refine, path);
     let gib = (1u64 << 30) as f64;
     if need as f64 > a.max_memory * gib {
         return Err(CliError::Input(format!(

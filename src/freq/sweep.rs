@@ -369,12 +369,16 @@ pub fn static_twist(case: &Case, speed: f64) -> Vec<f64> {
     twist_of(case, x.as_ref())
 }
 
-/// Memory a sweep of `case` needs at most, bytes: the three N × N coherence matrices of the
-/// dense pairs (N loaded nodes), the node-major load layout (4 rows of padded modes per node,
-/// twice), the kept response spectra (speeds × grid points × output DOFs; the adaptive grid at
-/// its bound), the adaptive integration's per-frequency modal spectra and the p-k state
+/// Memory a sweep of `case` needs at most, bytes: on the dense representation of the coherence
+/// operator the list of the N(N + 1)/2 node pairs and, per worker thread, the three N × N
+/// coherence matrices (N loaded nodes; none of it where the case takes the hierarchical
+/// representation for certain: exponential coherence, at least
+/// [`super::loads::HMATRIX_MIN_NODES`] load nodes and no member that could be on the O(N)
+/// recursion, and `path` not [`CoherencePath::Dense`]), the node-major load layout (4 rows of padded modes per node, twice, per
+/// thread), the kept response spectra (speeds × grid points × output DOFs; the adaptive grid
+/// at its bound), the adaptive integration's per-frequency modal spectra and the p-k state
 /// matrices, with a margin of 25 %.
-pub fn memory_estimate_bytes(case: &Case, grid_refine: f64) -> u64 {
+pub fn memory_estimate_bytes(case: &Case, grid_refine: f64, path: CoherencePath) -> u64 {
     let n: f64 = case
         .model
         .members
@@ -396,8 +400,42 @@ pub fn memory_estimate_bytes(case: &Case, grid_refine: f64) -> u64 {
         }
     };
     let outputs = 3.0 * a.output_nodes.len() as f64;
-    let bytes = 3.0 * 8.0 * n * n
-        + 2.0 * 4.0 * mp * n * 8.0
+    #[cfg(feature = "parallel")]
+    let threads = rayon::current_num_threads() as f64;
+    #[cfg(not(feature = "parallel"))]
+    let threads = 1.0;
+    // A member could be on the O(N) recursion (then the other pairs are dense) if it is a
+    // level deck or pylon line of several nodes with app. A lumping (`LoadState`).
+    let model = &case.model;
+    let could_be_line = |m: &crate::structure::Member| {
+        let Some(first) = m.nodes.first() else {
+            return false;
+        };
+        let p0 = model.nodes[*first].position;
+        let ax = model.frame.along_axis;
+        m.kind != crate::structure::MemberKind::Cable
+            && a.load_lumping == crate::structure::lumping::LoadLumping::AppA
+            && m.nodes.len() > 1
+            && m.nodes.iter().all(|k| {
+                let p = model.nodes[*k].position;
+                (p[2] - p0[2]).abs() < 1e-6 && (p[ax] - p0[ax]).abs() < 1e-6
+            })
+    };
+    let fast = path != CoherencePath::Dense;
+    let hierarchical =
+        fast && matches!(
+            case.site.coherence,
+            crate::wind::CoherenceModel::Exponential { .. }
+        ) && n >= super::loads::HMATRIX_MIN_NODES as f64
+            && !model.members.iter().any(could_be_line);
+    let pair = std::mem::size_of::<super::coherence::pairs::Pair>() as f64;
+    let dense = if hierarchical {
+        0.0
+    } else {
+        0.5 * n * (n + 1.0) * pair + threads * 3.0 * 8.0 * n * n
+    };
+    let bytes = dense
+        + threads * 2.0 * 4.0 * mp * n * 8.0
         + a.wind_speeds_m_s.len() as f64 * grid * outputs * 8.0
         + 4.0 * (2.0 * m) * (2.0 * m) * 16.0
         + store;
