@@ -107,6 +107,31 @@ pub struct LoadState<'a> {
     unique_turb: Vec<PointTurbulence>,
 }
 
+/// Whether member `m` may take the semiseparable representation (the O(N) recursion): a deck
+/// or pylon of several nodes on one level straight line normal to the wind, with exponential
+/// coherence and app. A lumping. (It then does if its nodes' loaded intervals do not overlap,
+/// which [`LoadState`] checks.)
+pub fn may_take_line(
+    model: &Model,
+    m: &crate::structure::Member,
+    lumping: LoadLumping,
+    coherence: &CoherenceModel,
+) -> bool {
+    let Some(first) = m.nodes.first() else {
+        return false;
+    };
+    let ax = model.frame.along_axis;
+    let p0 = model.nodes[*first].position;
+    lumping == LoadLumping::AppA
+        && m.kind != MemberKind::Cable
+        && matches!(coherence, CoherenceModel::Exponential { .. })
+        && m.nodes.len() > 1
+        && m.nodes.iter().all(|k| {
+            let p = model.nodes[*k].position;
+            (p[2] - p0[2]).abs() < 1e-6 && (p[ax] - p0[ax]).abs() < 1e-6
+        })
+}
+
 /// At least this many load nodes, none of them on the semiseparable representation, take the
 /// hierarchical representation of the coherence operator (fewer: dense, which is faster
 /// there: measured on the refined 12-mode deck, dense 0.7-1.0 ms per load spectrum at 211
@@ -235,16 +260,8 @@ impl<'a> LoadState<'a> {
             let mut idx: Vec<usize> = (0..m.nodes.len()).collect();
             let pts: Vec<[f64; 3]> = m.nodes.iter().map(|k| model.nodes[*k].position).collect();
             let lat = 1 - frame.along_axis;
-            let level = pts.iter().all(|p| {
-                (p[2] - pts[0][2]).abs() < 1e-6
-                    && (p[frame.along_axis] - pts[0][frame.along_axis]).abs() < 1e-6
-            });
-            let qualifies = path == CoherencePath::Fast
-                && lumping == LoadLumping::AppA
-                && level
-                && m.kind != MemberKind::Cable
-                && matches!(site.coherence, CoherenceModel::Exponential { .. })
-                && pts.len() > 1;
+            let qualifies =
+                path == CoherencePath::Fast && may_take_line(model, m, lumping, &site.coherence);
             let seg: Vec<f64> = pts
                 .windows(2)
                 .map(|w| frame.projected_length(&w[0], &w[1]))

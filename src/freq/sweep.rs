@@ -404,23 +404,10 @@ pub fn memory_estimate_bytes(case: &Case, grid_refine: f64, path: CoherencePath)
     let threads = rayon::current_num_threads() as f64;
     #[cfg(not(feature = "parallel"))]
     let threads = 1.0;
-    // A member could be on the O(N) recursion (then the other pairs are dense) if it is a
-    // level deck or pylon line of several nodes with app. A lumping (`LoadState`).
+    // A member that may take the O(N) recursion leaves the other pairs dense.
     let model = &case.model;
-    let could_be_line = |m: &crate::structure::Member| {
-        let Some(first) = m.nodes.first() else {
-            return false;
-        };
-        let p0 = model.nodes[*first].position;
-        let ax = model.frame.along_axis;
-        m.kind != crate::structure::MemberKind::Cable
-            && a.load_lumping == crate::structure::lumping::LoadLumping::AppA
-            && m.nodes.len() > 1
-            && m.nodes.iter().all(|k| {
-                let p = model.nodes[*k].position;
-                (p[2] - p0[2]).abs() < 1e-6 && (p[ax] - p0[ax]).abs() < 1e-6
-            })
-    };
+    let could_be_line =
+        |m| super::loads::may_take_line(model, m, a.load_lumping, &case.site.coherence);
     let fast = path != CoherencePath::Dense;
     let hierarchical =
         fast && matches!(

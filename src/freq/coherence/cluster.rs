@@ -19,6 +19,8 @@ struct Cluster {
     lo: [f64; 3],
     hi: [f64; 3],
     children: Option<(usize, usize)>,
+    /// The group (member) of all its nodes, if they share one.
+    group: Option<usize>,
 }
 
 impl Cluster {
@@ -105,14 +107,15 @@ fn split(
         }
     }
     let id = out.len();
+    let (first, last) = (group[perm[start]], group[perm[end - 1]]);
     out.push(Cluster {
         start,
         end,
         lo,
         hi,
         children: None,
+        group: (first == last).then_some(first),
     });
-    let (first, last) = (group[perm[start]], group[perm[end - 1]]);
     if first != last {
         // Several groups (sorted by group): split at the group boundary nearest the middle.
         let half = start + (end - start) / 2;
@@ -156,8 +159,11 @@ fn partition(c: &[Cluster], t: usize, s: usize, out: &mut Vec<BlockRef>) {
         out.push(block(false, false));
         return;
     }
+    // Neighbouring clusters of one member (a smooth line) are tried in low rank first; across
+    // members (a junction, where the kernel has its kink) only their partition is used.
+    let tentative = t != s && ct.group.is_some() && ct.group == cs.group;
     let me = out.len();
-    if t != s {
+    if tentative {
         out.push(block(false, true));
     }
     match (ct.children, cs.children) {
@@ -183,7 +189,7 @@ fn partition(c: &[Cluster], t: usize, s: usize, out: &mut Vec<BlockRef>) {
         }
         (None, None) => unreachable!("leaf pairs are handled above"),
     }
-    if t != s {
+    if tentative {
         out[me].descendants = out.len() - me - 1;
     }
 }

@@ -9,10 +9,10 @@
 //! - [`ExpNodes`], the exponential model from the two nodes' own data, for a whole row of a
 //!   block at once, with nothing stored per pair (the hierarchical representation).
 
-use super::pairs::{EsduPair, Pair, DEAD_LN};
+use super::pairs::{exp_dead_omega, EsduPair, Pair};
 use crate::freq::loads::LoadNode;
 use crate::numeric::fastexp::{exp_neg, one_minus_exp_neg_over as g};
-use crate::structure::lumping::{corrected_pair_correlation, j_self, LoadLumping};
+use crate::structure::lumping::{corrected_pair_correlation, j_self, tributary_gap, LoadLumping};
 use crate::wind::{CoherenceModel, Separation};
 use std::f64::consts::PI;
 
@@ -312,6 +312,7 @@ impl ExpNodes {
             let ta = if bk[j] > ka { h1a } else { h0a };
             let tb = if ka > bk[j] { b1[j] } else { b0[j] };
             let inv = 1.0 / ds.max(1e-300);
+            // (`structure::lumping::tributary_gap`, written out so that the loop vectorises.)
             let gap = if same {
                 (ds - ta - tb).max(0.0) * inv
             } else {
@@ -337,17 +338,18 @@ impl ExpNodes {
     }
 
     /// The circular frequency (rad/s) above which the coherences of the nodes at positions
-    /// `a` and `b` are provably below e^(−60) (the bound of [`super::pairs::dead_omega`]).
+    /// `a` and `b` are provably below e^(−60) ([`super::pairs::exp_dead_omega`] on the pair's
+    /// geometry, as the dense pairs take it).
     pub(crate) fn dead_omega(&self, a: usize, b: usize) -> f64 {
         if a == b {
             return f64::INFINITY;
         }
-        let (dx, dy, dz) = (
-            self.x[b] - self.x[a],
-            self.y[b] - self.y[a],
-            self.z[b] - self.z[a],
-        );
-        let ds = (dy * dy + dz * dz).sqrt();
+        let sep = Separation {
+            dx: (self.x[b] - self.x[a]).abs(),
+            dy: (self.y[b] - self.y[a]).abs(),
+            dz: (self.z[b] - self.z[a]).abs(),
+        };
+        let ds = (sep.dy * sep.dy + sep.dz * sep.dz).sqrt();
         if ds <= 0.0 {
             return f64::INFINITY;
         }
@@ -363,20 +365,10 @@ impl ExpNodes {
             } else {
                 self.half0[b]
             };
-            (ds - ta - tb).max(0.0) / ds
+            tributary_gap(ds, ta, tb) / ds
         } else {
             1.0
         };
-        if ratio <= 0.0 || !ratio.is_finite() {
-            return f64::INFINITY;
-        }
-        let d =
-            |c: [f64; 3]| ((c[0] * dx).powi(2) + (c[1] * dy).powi(2) + (c[2] * dz).powi(2)).sqrt();
-        let dmin = d(self.cu).min(d(self.cw));
-        if dmin > 0.0 {
-            DEAD_LN / ratio * PI * (self.speed[a] + self.speed[b]) / dmin
-        } else {
-            f64::INFINITY
-        }
+        exp_dead_omega(&sep, self.speed[a] + self.speed[b], self.cu, self.cw, ratio)
     }
 }

@@ -51,16 +51,7 @@ pub(crate) fn dead_omega(p: &Pair, coherence: &CoherenceModel, gap_ratio: f64) -
     let need = DEAD_LN / gap_ratio; // −ln χ that makes the pair negligible
     match coherence {
         CoherenceModel::Exponential { cu, cw } => {
-            let d = |c: &[f64; 3]| {
-                ((c[0] * p.sep.dx).powi(2) + (c[1] * p.sep.dy).powi(2) + (c[2] * p.sep.dz).powi(2))
-                    .sqrt()
-            };
-            let dmin = d(cu).min(d(cw));
-            if dmin > 0.0 {
-                need * PI * p.sum_speed / dmin
-            } else {
-                f64::INFINITY
-            }
+            exp_dead_omega(&p.sep, p.sum_speed, *cu, *cw, gap_ratio)
         }
         CoherenceModel::Esdu86010 => {
             let d2 = p.sep.dy * p.sep.dy + p.sep.dz * p.sep.dz;
@@ -72,6 +63,29 @@ pub(crate) fn dead_omega(p: &Pair, coherence: &CoherenceModel, gap_ratio: f64) -
             let w2_dead = w2(&p.esdu_u, 1.15, 0.75).max(w2(&p.esdu_w, 0.65, 0.65));
             (w2_dead / d2).sqrt() * p.u_mid
         }
+    }
+}
+
+/// [`dead_omega`] of the exponential model (Eq. 43-44) for a pair `sep` apart whose mean
+/// speeds sum to `sum_speed` (m/s), with decay coefficients `cu`, `cw` and the gap ratio g/Δs.
+pub(crate) fn exp_dead_omega(
+    sep: &crate::wind::Separation,
+    sum_speed: f64,
+    cu: [f64; 3],
+    cw: [f64; 3],
+    gap_ratio: f64,
+) -> f64 {
+    if gap_ratio <= 0.0 || !gap_ratio.is_finite() {
+        return f64::INFINITY;
+    }
+    let d = |c: [f64; 3]| {
+        ((c[0] * sep.dx).powi(2) + (c[1] * sep.dy).powi(2) + (c[2] * sep.dz).powi(2)).sqrt()
+    };
+    let dmin = d(cu).min(d(cw));
+    if dmin > 0.0 {
+        DEAD_LN / gap_ratio * PI * sum_speed / dmin
+    } else {
+        f64::INFINITY
     }
 }
 
