@@ -297,7 +297,7 @@ fn a_verification_assembled_from_records_in_any_order_is_the_serial_one() {
         let sp = speed_setup(&case, u).expect("stable");
         for &s in &[2u64, 3, 1] {
             // Through JSON, as the records travel between processes.
-            let r = buffeting_record(&case, &vs, &sp, s, &plan);
+            let r = buffeting_record(&case, &sp, s, &plan);
             let text = serde_json::to_string(&r).unwrap();
             records.push(serde_json::from_str(&text).unwrap());
         }
@@ -312,22 +312,23 @@ fn a_verification_assembled_from_records_in_any_order_is_the_serial_one() {
     assert!(merged.buffeting.iter().all(|r| r.records.len() == 3));
 }
 
-/// The n/a rule of `verify` compares the two domains' in-wind modes: the 12-mode benchmark's
-/// lateral mode 1 lies beyond the table's measured range at 30 and 60 m/s, but its damping is
-/// the quasi-steady P1*, which the rational fit holds exactly, so the time-domain model's mode
-/// equals the p-k mode and its lines are judged. With the table's end values held
-/// (`extrapolate = "hold"`) the frequency domain freezes that damping while the fit does not:
-/// the same mode is then flagged.
+/// The time-domain model carries the frequency domain's aerodynamics: the σ of its own
+/// transfer function (the state matrix with the rational forces, driven by the frequency
+/// domain's load spectra) against the frequency-domain σ, on the 12-mode benchmark with the
+/// table cut where its measurements end (U/(nB) = 17, so that the extrapolation rule decides
+/// beyond: the vertical modes 2-3 reach U/(nB) = 23 at 60 m/s) under both rules, and on the
+/// ESDU-profile case with its several speed groups. The section fit (one 3 × 3 fit over the
+/// measured range, the time domain's model until session 16) misses the mid-span vertical at
+/// 60 m/s by more than 3 %, so the comparison can fail; the modal fit of each speed stays
+/// within 2 % on every DOF.
 #[test]
-fn lines_are_judged_where_the_domains_share_the_in_wind_mode() {
-    use spanwind::time::verify::{
-        aerodynamics_differ, modes_outside_tables, setup, speed_setup, VerifyPlan,
-    };
-    // The table cut where its measurements end (U/(nB) = 17), so that the extrapolation rule
-    // decides what the frequency domain uses beyond.
+fn the_time_domain_model_carries_the_frequency_domain_aerodynamics() {
+    use spanwind::freq::sweep::{buffeting_at, SweepOptions};
+    use spanwind::time::statespace::Fits;
+    use spanwind::time::verify::{speed_setup, time_domain_model_covariance, VERIFY_LAGS};
     let dir = tempfile::tempdir().unwrap();
     let src = Path::new("data/suspension-12-modes");
-    for f in ["uniform.toml", "mode_shapes.csv", "modes.csv"] {
+    for f in ["uniform.toml", "case.toml", "mode_shapes.csv", "modes.csv"] {
         std::fs::copy(src.join(f), dir.path().join(f)).unwrap();
     }
     let table = std::fs::read_to_string(src.join("flutter_derivatives.csv")).unwrap();
@@ -341,29 +342,52 @@ fn lines_are_judged_where_the_domains_share_the_in_wind_mode() {
         })
         .collect();
     std::fs::write(dir.path().join("flutter_derivatives.csv"), cut.join("\n")).unwrap();
-    let p = dir.path().join("uniform.toml");
-    let text = std::fs::read_to_string(&p).unwrap();
-    let plan = VerifyPlan {
-        buffeting_speeds: vec![60.0],
-        flutter: false,
-        vortex: false,
-        vortex_speeds: None,
-        seeds: vec![1, 2],
-        record_s: 600.0,
-        dt_s: 0.1,
-        vortex_record_s: 600.0,
-    };
-    for (extrapolate, flagged) in [("quasi_steady", false), ("hold", true)] {
-        let t = text.replace(
-            "extrapolate = \"quasi_steady\"",
-            &format!("extrapolate = \"{extrapolate}\""),
-        );
-        let c = spanwind::case::load_str(&t, &p).unwrap();
-        let vs = setup(&c, &plan);
-        let sp = speed_setup(&c, 60.0).unwrap();
-        let outside = modes_outside_tables(&c, 60.0);
-        assert!(outside.contains(&1), "{outside:?}");
-        let differ = aerodynamics_differ(&c, &vs, &sp, &outside);
-        assert_eq!(differ.contains(&1), flagged, "{extrapolate}: {differ:?}");
+    let uniform = dir.path().join("uniform.toml");
+    let text = std::fs::read_to_string(&uniform).unwrap();
+    let hold = text.replace("extrapolate = \"quasi_steady\"", "extrapolate = \"hold\"");
+    let esdu = dir.path().join("case.toml");
+    let cases = [
+        (
+            spanwind::case::load_str(&text, &uniform).unwrap(),
+            vec![30.0, 45.0, 60.0],
+        ),
+        (
+            spanwind::case::load_str(&hold, &uniform).unwrap(),
+            vec![60.0],
+        ),
+        (spanwind::case::load(&esdu).unwrap(), vec![60.0]),
+    ];
+    let mut section_worst = 0.0f64;
+    for (mut case, speeds) in cases {
+        case.analysis.frequency_grid = spanwind::case::FrequencyGrid::Fixed;
+        let model = &case.model;
+        let twist = vec![0.0; model.nodes.len()];
+        for u in speeds {
+            let sp = speed_setup(&case, u).expect("below flutter");
+            let (g, b) = buffeting_at(&case, u, &twist, &sp.inwind, &SweepOptions::default());
+            let modal = time_domain_model_covariance(&case, u, &twist, &sp.fits, &g);
+            let section = Fits::new(model, u, VERIFY_LAGS);
+            let section = time_domain_model_covariance(&case, u, &twist, &section, &g);
+            for &node in &case.analysis.output_nodes {
+                for d in 0..3 {
+                    let phi = model.modes.shapes.row(3 * node + d).transpose();
+                    let s =
+                        |c: &nalgebra::DMatrix<f64>| (phi.transpose() * c * &phi)[(0, 0)].sqrt();
+                    let (fd, tm, ts) = (s(&b.cov[0]), s(&modal), s(&section));
+                    let e = tm / fd - 1.0;
+                    assert!(
+                        e.abs() <= 0.02,
+                        "{}: {u} m/s DOF {d}: model {tm:.5e} vs frequency domain {fd:.5e} ({:+.2} %)",
+                        case.title,
+                        100.0 * e
+                    );
+                    section_worst = section_worst.max((ts / fd - 1.0).abs());
+                }
+            }
+        }
     }
+    assert!(
+        section_worst > 0.03,
+        "the section fit's worst {section_worst}"
+    );
 }

@@ -564,7 +564,7 @@ impl SetupHandle {
             seeds
                 .iter()
                 .map(|&s| {
-                    let r = buffeting_record(&self.case, &self.vs, &sp, s, &self.plan);
+                    let r = buffeting_record(&self.case, &sp, s, &self.plan);
                     serde_json::to_string(&r).unwrap_or_default()
                 })
                 .collect()

@@ -212,7 +212,7 @@ fn verify_plan(
 
 fn verification_checks(v: &crate::time::verify::Verification) -> Vec<Check> {
     let mut out = Vec::new();
-    for r in v.buffeting.iter().filter(|r| r.outside_table.is_empty()) {
+    for r in &v.buffeting {
         out.push(Check {
             quantity: format!(
                 "buffeting σ {} at node {}, {} m/s",
@@ -320,16 +320,11 @@ fn twelve_modes_campaign(
         &verify_plan(vec![30.0, 45.0, 60.0], flutter, false, 8, 600.0, dt_s),
         |_, _| (),
     );
-    let na = v
-        .buffeting
-        .iter()
-        .filter(|r| !r.outside_table.is_empty())
-        .count();
     Ok(Campaign {
         name,
         title,
         checks: verification_checks(&v),
-        notes: vec![format!("{na} lines left out: a mode carrying > 10 % of the DOF's variance is outside the measured range of the derivative table there (validation/{name}/README.md)")],
+        notes: vec![format!("every line judged; the time-domain model's own σ beside each (validation/{name}/README.md)")],
     })
 }
 

@@ -138,21 +138,46 @@ impl<'a> Aeroelastic<'a> {
         }
     }
 
+    /// The number of node groups (one member, one band of [`SPEED_BUCKET`] in mean speed).
+    pub fn group_count(&self) -> usize {
+        self.groups.len()
+    }
+
+    /// Group `g`'s member (index into the model's members) and mean speed (m/s; zero for a
+    /// group that adds no forces).
+    pub fn group(&self, g: usize) -> (usize, f64) {
+        (self.groups[g].member, self.groups[g].speed)
+    }
+
+    /// Group `g`'s share of [`Aeroelastic::matrices`] at `omega` (rad/s), into `c` and `k`.
+    pub fn group_matrices(&self, g: usize, omega: f64, c: &mut DMatrix<f64>, k: &mut DMatrix<f64>) {
+        c.as_mut_slice().fill(0.0);
+        k.as_mut_slice().fill(0.0);
+        self.add_group(&self.groups[g], omega, c, k);
+    }
+
+    fn add_group(&self, g: &AeroGroup, omega: f64, c: &mut DMatrix<f64>, k: &mut DMatrix<f64>) {
+        if g.speed <= 0.0 {
+            return;
+        }
+        let sec = &self.model.members[g.member].aero;
+        let kred = sec.width_m * omega.abs().max(1e-12) / g.speed;
+        let d = sec.derivatives.at(kred);
+        let (cm, km) = d.matrices(self.rho, sec.width_m, g.speed, kred);
+        let cf: [f64; 9] = std::array::from_fn(|rs| cm[rs / 3][rs % 3]);
+        let kf: [f64; 9] = std::array::from_fn(|rs| km[rs / 3][rs % 3]);
+        let gm: [&[f64]; 9] = std::array::from_fn(|rs| g.g[rs].as_slice());
+        accumulate(c.as_mut_slice(), &cf, &gm);
+        accumulate(k.as_mut_slice(), &kf, &gm);
+    }
+
     /// Modal aeroelastic damping and stiffness Φᵀ C_Ae Φ and Φᵀ K_Ae Φ (Eq. 18-20, 52) at the
     /// circular frequency `omega` (rad/s), into `c` and `k` (M × M).
     pub fn matrices(&self, omega: f64, c: &mut DMatrix<f64>, k: &mut DMatrix<f64>) {
         c.as_mut_slice().fill(0.0);
         k.as_mut_slice().fill(0.0);
-        for g in self.groups.iter().filter(|g| g.speed > 0.0) {
-            let sec = &self.model.members[g.member].aero;
-            let kred = sec.width_m * omega.abs().max(1e-12) / g.speed;
-            let d = sec.derivatives.at(kred);
-            let (cm, km) = d.matrices(self.rho, sec.width_m, g.speed, kred);
-            let cf: [f64; 9] = std::array::from_fn(|rs| cm[rs / 3][rs % 3]);
-            let kf: [f64; 9] = std::array::from_fn(|rs| km[rs / 3][rs % 3]);
-            let gm: [&[f64]; 9] = std::array::from_fn(|rs| g.g[rs].as_slice());
-            accumulate(c.as_mut_slice(), &cf, &gm);
-            accumulate(k.as_mut_slice(), &kf, &gm);
+        for g in &self.groups {
+            self.add_group(g, omega, c, k);
         }
     }
 

@@ -32,6 +32,24 @@ pub fn buffeting(
     rows: &[usize],
 ) -> Buffeting {
     let m = shapes.ncols();
+    let impedance = || {
+        let (mut c, mut k) = (DMatrix::zeros(m, m), DMatrix::zeros(m, m));
+        move |omega: f64, b: &mut DMatrix<Complex64>| aero.impedance(omega, b, &mut c, &mut k)
+    };
+    buffeting_with(loads, &impedance, shapes, grid, rows)
+}
+
+/// [`buffeting`] with another modal impedance: `impedance()` makes, once per worker, the
+/// function that writes B̃(ω) (M × M, ω in rad/s) into its second argument. The time-domain
+/// model's own transfer function ([`crate::time::statespace::Impedance`]) goes through here.
+pub fn buffeting_with<F: FnMut(f64, &mut DMatrix<Complex64>)>(
+    loads: &LoadState,
+    impedance: &(impl Fn() -> F + Sync),
+    shapes: &DMatrix<f64>,
+    grid: &Grid,
+    rows: &[usize],
+) -> Buffeting {
+    let m = shapes.ncols();
     let nf = grid.n_hz.len();
     let chunk = 32;
     let chunks: Vec<usize> = (0..nf.div_ceil(chunk)).collect();
@@ -39,7 +57,7 @@ pub fn buffeting(
         let mut ws = loads.workspace();
         let mut sq = DMatrix::<Complex64>::zeros(m, m);
         let mut b = DMatrix::<Complex64>::zeros(m, m);
-        let (mut c, mut k) = (DMatrix::zeros(m, m), DMatrix::zeros(m, m));
+        let mut imp = impedance();
         let mut rt = Transfer::new(m);
         let mut cov: [DMatrix<f64>; 4] = std::array::from_fn(|_| DMatrix::zeros(m, m));
         let range = ci * chunk..((ci + 1) * chunk).min(nf);
@@ -48,7 +66,7 @@ pub fn buffeting(
             let n = grid.n_hz[f];
             let omega = 2.0 * PI * n;
             loads.modal_spectrum(n, &mut ws, &mut sq);
-            aero.impedance(omega, &mut b, &mut c, &mut k);
+            imp(omega, &mut b);
             let s = rt.apply(&b, &sq);
             let w = grid.weight_hz[f];
             let mut p = w;

@@ -23,44 +23,29 @@ pub fn write(
         source: e,
     })?;
     super::begin_output(out, "spanwind verify")?;
-    let mut md = format!("# Time-domain cross-check: {}\n\nSeeds {:?}, records of {} s after a start-up of three decay times of the lightest-damped mode (at least 100 s; per speed in the table), Δt = {} s. Roger fits ({} lags, over each table's measured range), relative errors {:?}.\n\n", c.title, v.seeds, v.record_s, v.dt_s, crate::time::verify::VERIFY_LAGS, v.rfa_errors.iter().map(|e| format!("{e:.4}")).collect::<Vec<_>>());
+    let mut md = format!("# Time-domain cross-check: {}\n\nSeeds {:?}, records of {} s after a start-up of three decay times of the lightest-damped mode (at least 100 s; per speed in the table), Δt = {} s. Self-excited forces by Roger's form with {} lags, fitted at every speed to the frequency domain's modal forces (Eq. 17-20, 52) and weighted by the relative error of the modal impedance{}.\n\n", c.title, v.seeds, v.record_s, v.dt_s, crate::time::verify::VERIFY_LAGS, if v.rfa_errors.is_empty() { String::new() } else { format!(" (weighted relative error by buffeting speed: {})", v.rfa_errors.iter().map(|e| format!("{e:.4}")).collect::<Vec<_>>().join(", ")) });
     if !buffeting_asked {
         md += "## (a) Buffeting RMS\n\nNot asked for (--checks).\n\n";
     } else {
-        let judged = v
-            .buffeting
-            .iter()
-            .filter(|r| r.outside_table.is_empty())
-            .count();
-        md += &format!("## (a) Buffeting RMS\n\nσ is the frequency domain's RMS. A record of length T measures its RMS about its own mean, which for a mode whose decay time 1/(ζω) is not small against T is below σ: the expected record RMS E σ̂ and its spread follow from the spectrum (finite-record statistics of a Gaussian process: the variance of the record mean and of the sample variance from R(τ) = ∫S cos 2πnτ dn). The time-domain mean of the {} records' RMS must lie within ± z·sd/√records of E σ̂, with z = {:.3} the Šidák quantile for {judged} judged lines, so that the whole report fails by chance in at most one run in twenty. Peak factors (informative): Eq. 63 over one record and the records' mean max|x − x̄|/σ.\n\n| U (m/s) | node | DOF | start-up (s) | decay time (s) | σ frequency domain | E σ̂ (record of T) | ± | time domain (mean) | g freq. | g time | verdict |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n", v.seeds.len(), crate::time::verify::sidak_z(crate::time::verify::FAMILY_ALPHA, judged));
+        let judged = v.buffeting.len();
+        md += &format!("## (a) Buffeting RMS\n\nσ is the frequency domain's RMS. A record of length T measures its RMS about its own mean, which for a mode whose decay time 1/(ζω) is not small against T is below σ: the expected record RMS E σ̂ and its spread follow from the spectrum (finite-record statistics of a Gaussian process: the variance of the record mean and of the sample variance from R(τ) = ∫S cos 2πnτ dn). The time-domain mean of the {} records' RMS must lie within ± z·sd/√records of E σ̂, with z = {:.3} the Šidák quantile for {judged} judged lines, so that the whole report fails by chance in at most one run in twenty. \"Model\" is the σ of the time-domain model itself (the state matrix's transfer function with the frequency domain's load spectra), relative to σ: the rational fit's share of any difference, before synthesis and sampling. Peak factors (informative): Eq. 63 over one record and the records' mean max|x − x̄|/σ.\n\n| U (m/s) | node | DOF | start-up (s) | decay time (s) | σ frequency domain | model | E σ̂ (record of T) | ± | time domain (mean) | g freq. | g time | verdict |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n", v.seeds.len(), crate::time::verify::sidak_z(crate::time::verify::FAMILY_ALPHA, judged));
         for r in &v.buffeting {
             md += &format!(
-                "| {:.2} | {} | {} | {:.0} | {:.0} | {:.5e} | {:.5e} | {:.2e} | {:.5e} | {:.2} | {:.2} | {} |\n",
+                "| {:.2} | {} | {} | {:.0} | {:.0} | {:.5e} | {:+.2} % | {:.5e} | {:.2e} | {:.5e} | {:.2} | {:.2} | {} |\n",
                 r.speed_m_s,
                 r.node,
                 r.dof,
                 r.start_up_s,
                 r.decay_time_s,
                 r.frequency_domain,
+                100.0 * (r.time_domain_model / r.frequency_domain - 1.0),
                 r.expected_record_rms,
                 r.interval,
                 r.time_domain_mean,
                 r.peak_factor_frequency_domain,
                 r.peak_factor_time_domain,
-                if !r.outside_table.is_empty() {
-                    format!(
-                        "n/a: modes {:?} outside the derivative table",
-                        r.outside_table
-                    )
-                } else if r.pass {
-                    "pass".into()
-                } else {
-                    "FAIL".into()
-                }
+                if r.pass { "pass" } else { "FAIL" }
             );
-        }
-        if v.buffeting.iter().any(|r| !r.outside_table.is_empty()) {
-            md += "\nn/a: at that speed a mode carrying more than 10 % of the DOF's variance has a reduced velocity U/(nB) outside the measured range of a member's derivative table, and the two domains do not give it the same in-wind mode: the frequency domain extrapolates the table (quasi-steadily by default), the rational fit of the time domain covers the measured range and extrapolates its own way, and the time-domain model's mode differs from the p-k mode by more than |δζ/ζ| + 3|δf/f| = 5 % (the first-order change of its resonant variance). The two domains then solve different aerodynamics and the line is informative only. Modes outside the measured range whose in-wind modes agree are judged.\n";
         }
         md += "\n![RMS](rms_check.png)\n\nResponse spectra of the first output node at the highest speed: the records' Welch estimate over the frequency-domain S_x(n).\n\n![spectra](spectra_overlay.png)\n\n";
     }

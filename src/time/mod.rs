@@ -4,6 +4,7 @@
 pub mod buffeting;
 pub mod check;
 pub mod integrator;
+pub mod modal_fit;
 pub mod rfa;
 pub mod statespace;
 pub mod stats;

@@ -163,7 +163,12 @@ pub fn fit(src: &DerivativeSource, k_lo: f64, k_hi: f64, n_lags: usize) -> Rfa {
 }
 
 /// A plain Nelder-Mead minimiser (initial simplex step `step`, at most `iters` iterations).
-fn nelder_mead(f: &dyn Fn(&[f64]) -> f64, x0: &[f64], step: f64, iters: usize) -> Vec<f64> {
+pub(crate) fn nelder_mead(
+    f: &dyn Fn(&[f64]) -> f64,
+    x0: &[f64],
+    step: f64,
+    iters: usize,
+) -> Vec<f64> {
     let n = x0.len();
     let mut pts: Vec<Vec<f64>> = vec![x0.to_vec()];
     for i in 0..n {

@@ -2,18 +2,24 @@
 //! states z = [q, q̇, ψ_1 … ψ_L per member], mass-normalised modes, all 18 derivatives:
 //! (I − Σ_g (B/U_g)² Ã2,g) q̈ = (Ã0 − Ω²) q + (Σ_g (B/U_g) Ã1,g − 2ζΩ) q̇ + Σ_g,l Ã_{l+2},g ψ_l,g + Q,
 //! ψ_l,g' = −(d_l U_g/B_g) ψ_l,g + q̇, with Ã_k,g = q̄_g Σ_a l_a Φ_aᵀ R A_k R Φ_a over the
-//! member's nodes (R = diag(1, 1, B)). Independent of `freq/`: the frequency-domain flutter speed
-//! is only its check.
+//! member's nodes (R = diag(1, 1, B)) from the section fits, or Ã_k,g straight from the modal
+//! fit of one speed ([`super::modal_fit`], which takes the frequency domain's modal forces as
+//! its target). [`Impedance`] is the same model in the frequency domain: its transfer function.
 
 use super::rfa::{fit, Rfa};
 use crate::aero::DerivativeSource;
 use crate::structure::Model;
 use crate::wind::Site;
 use nalgebra::DMatrix;
+use num_complex::Complex64;
 
-/// Fits of the members that carry self-excited forces (index = member).
+/// Fits of the members that carry self-excited forces (index = member), and optionally the
+/// modal fit of one speed ([`super::modal_fit`]), which the state matrix at that speed uses in
+/// place of the projected section fits.
+#[derive(Clone, Debug)]
 pub struct Fits {
     pub rfa: Vec<Option<Rfa>>,
+    pub modal: Option<super::modal_fit::ModalFit>,
 }
 
 impl Fits {
@@ -53,7 +59,24 @@ impl Fits {
                 Some(fit(&m.aero.derivatives, lo, hi, n_lags))
             })
             .collect();
-        Fits { rfa }
+        Fits { rfa, modal: None }
+    }
+
+    /// These fits with the modal fit at reference speed `speed` (m/s) added, weighted by the
+    /// in-wind modes `inwind` (frequency Hz, damping ratio) at that speed, `n_lags` lags
+    /// started from the section fit's over the same reduced frequencies.
+    pub fn with_modal(
+        mut self,
+        model: &Model,
+        site: &Site,
+        speed: f64,
+        inwind: &[(f64, f64)],
+        n_lags: usize,
+    ) -> Self {
+        self.modal = super::modal_fit::fit(model, site, speed, inwind, n_lags, |member, lo, hi| {
+            fit(&model.members[member].aero.derivatives, lo, hi, n_lags).lags
+        });
+        self
     }
 }
 
@@ -62,23 +85,30 @@ pub fn state_matrix(model: &Model, site: &Site, speed: f64, fits: &Fits) -> DMat
     state_matrix_with_mass(model, site, speed, fits).0
 }
 
-/// The state matrix and the inverse of the effective mass (I − Σ (B/U)² Ã2), which maps modal
-/// loads into the accelerations.
-pub fn state_matrix_with_mass(
-    model: &Model,
-    site: &Site,
-    speed: f64,
-    fits: &Fits,
-) -> (DMatrix<f64>, DMatrix<f64>) {
+/// The modal state equations' parts at reference speed `speed`: M q̈ = K0 q + C1 q̇ + Σ A_l φ_l
+/// with the effective mass M = I − Σ (B/U)² Ã2, the stiffness K0 = −Ω² + Σ Ã0 and damping
+/// C1 = −2ζΩ + Σ (B/U) Ã1, and the lag groups.
+struct Parts {
+    mass: DMatrix<f64>,
+    k0: DMatrix<f64>,
+    c1: DMatrix<f64>,
+    groups: Vec<G>,
+}
+
+/// One group's self-excited forces: its speed U and width B, lags and modal Ã_k.
+struct G {
+    u: f64,
+    b: f64,
+    lags: Vec<f64>,
+    a: Vec<DMatrix<f64>>,
+}
+
+/// The groups of the section fits projected on the modes: one per member and band of 1 % in
+/// mean speed, Ã_k = Σ_nodes q̄ l φᵀ R A_k R φ.
+fn section_groups(model: &Model, site: &Site, speed: f64, fits: &Fits) -> Vec<G> {
+    let m = model.modes.len();
     let modes = &model.modes;
-    let m = modes.len();
     // Per member: mean speed, q̄ and the projected Ã_k.
-    struct G {
-        u: f64,
-        b: f64,
-        lags: Vec<f64>,
-        a: Vec<DMatrix<f64>>,
-    }
     // Groups: one per member and band of 1 % in mean speed. Within a group one speed sets
     // the reduced frequency (B/U in the A1, A2 terms, the lag rates d U/B); across groups
     // each keeps its own, as the frequency domain evaluates K = Bω/U at every node. (One
@@ -143,9 +173,25 @@ pub fn state_matrix_with_mass(
             kept.push(g);
         }
     }
-    let groups = kept;
-    let n_lag: usize = groups.iter().map(|g| g.lags.len()).sum();
-    let n = m * (2 + n_lag);
+    kept
+}
+
+fn parts(model: &Model, site: &Site, speed: f64, fits: &Fits) -> Parts {
+    let modes = &model.modes;
+    let m = modes.len();
+    let groups = match fits.modal.as_ref().filter(|f| f.speed_m_s == speed) {
+        Some(mf) => mf
+            .groups
+            .iter()
+            .map(|g| G {
+                u: g.speed_m_s,
+                b: g.width_m,
+                lags: g.lags.clone(),
+                a: g.a.clone(),
+            })
+            .collect(),
+        None => section_groups(model, site, speed, fits),
+    };
     let mut mass = DMatrix::<f64>::identity(m, m);
     let mut k0 = DMatrix::<f64>::zeros(m, m);
     let mut c1 = DMatrix::<f64>::zeros(m, m);
@@ -160,6 +206,31 @@ pub fn state_matrix_with_mass(
         c1 += &g.a[1] * s;
         mass -= &g.a[2] * (s * s);
     }
+    Parts {
+        mass,
+        k0,
+        c1,
+        groups,
+    }
+}
+
+/// The state matrix and the inverse of the effective mass (I − Σ (B/U)² Ã2), which maps modal
+/// loads into the accelerations.
+pub fn state_matrix_with_mass(
+    model: &Model,
+    site: &Site,
+    speed: f64,
+    fits: &Fits,
+) -> (DMatrix<f64>, DMatrix<f64>) {
+    let m = model.modes.len();
+    let Parts {
+        mass,
+        k0,
+        c1,
+        groups,
+    } = parts(model, site, speed, fits);
+    let n_lag: usize = groups.iter().map(|g| g.lags.len()).sum();
+    let n = m * (2 + n_lag);
     let minv = mass
         .try_inverse()
         .unwrap_or_else(|| DMatrix::from_element(m, m, f64::NAN));
@@ -182,6 +253,44 @@ pub fn state_matrix_with_mass(
         }
     }
     (a, minv)
+}
+
+/// The time-domain model's modal impedance at one speed: B̃_ss(ω) = −ω² M − K0 − iω C1 −
+/// Σ_g Σ_l Ã_l iω/(iω + d_l U_g/B_g), the inverse of its transfer function from modal loads to
+/// modal displacements — the counterpart of the frequency domain's B̃(ω) of Eq. 52 with the
+/// rational forces in place of Eq. 17-20. With the frequency domain's load spectra it gives the
+/// variance the time-domain records estimate, before any synthesis or sampling error.
+pub struct Impedance {
+    p: Parts,
+}
+
+impl Impedance {
+    /// The impedance of the model of `fits` at reference speed `speed` (m/s).
+    pub fn new(model: &Model, site: &Site, speed: f64, fits: &Fits) -> Self {
+        Impedance {
+            p: parts(model, site, speed, fits),
+        }
+    }
+
+    /// B̃_ss at `omega` (rad/s) into `out` (M × M).
+    pub fn at(&self, omega: f64, out: &mut DMatrix<Complex64>) {
+        let p = &self.p;
+        let m = p.mass.nrows();
+        let iw = Complex64::new(0.0, omega);
+        for i in 0..m {
+            for j in 0..m {
+                out[(i, j)] = -p.mass[(i, j)] * omega * omega - p.k0[(i, j)] - iw * p.c1[(i, j)];
+            }
+        }
+        for g in &p.groups {
+            for (l, d) in g.lags.iter().enumerate() {
+                let f = iw / (iw + d * g.u / g.b);
+                for (o, a) in out.iter_mut().zip(g.a[3 + l].iter()) {
+                    *o -= f * a;
+                }
+            }
+        }
+    }
 }
 
 /// The largest real part of the structural eigenvalues (rad/s) at `speed`: positive means

@@ -53,13 +53,11 @@ pub struct RmsCheck {
     /// records of max|x − x̄|/σ (informative; no verdict).
     pub peak_factor_frequency_domain: f64,
     pub peak_factor_time_domain: f64,
-    /// Modes (1-based) that carry more than 10 % of this DOF's variance, whose reduced
-    /// velocity U/(nB) at this speed lies outside a member's measured derivative table, and
-    /// whose in-wind mode differs between the domains ([`aerodynamics_differ`]): there the
-    /// frequency domain extrapolates the table while the rational fit extrapolates its own way,
-    /// so the two domains solve different aerodynamics: such a line is shown but does not enter
-    /// the verdict.
-    pub outside_table: Vec<usize>,
+    /// σ of the time-domain model itself: its transfer function (the state matrix with the
+    /// rational forces, [`crate::time::statespace::Impedance`]) with the frequency domain's load
+    /// spectra — what the records estimate before any synthesis or sampling error. Its
+    /// difference from `frequency_domain` is the rational fit's share of any disagreement.
+    pub time_domain_model: f64,
     pub pass: bool,
 }
 
@@ -92,6 +90,8 @@ pub struct Verification {
     pub seeds: Vec<u64>,
     pub record_s: f64,
     pub dt_s: f64,
+    /// The weighted relative error of the modal fit ([`crate::time::modal_fit::ModalFit`])
+    /// at every buffeting speed.
     pub rfa_errors: Vec<f64>,
     pub buffeting: Vec<RmsCheck>,
     pub spectra: Vec<SpectrumOverlay>,
@@ -468,78 +468,8 @@ pub fn free_decay_damping(case: &Case, fits: &Fits, speed: f64, mode: usize, per
     -slope / wd
 }
 
-/// Modes (1-based) whose reduced velocity U/(n B) at reference speed `u` lies outside the
-/// measured range of some member's derivative table (the member's mean deck speed).
-pub fn modes_outside_tables(case: &Case, u: f64) -> Vec<usize> {
-    let model = &case.model;
-    let mut out = Vec::new();
-    for m in &model.members {
-        // The rational fit covers the table's measured range (`statespace::Fits`); beyond it
-        // the two domains solve different aerodynamics.
-        let Some(t) = m.aero.derivatives.table() else {
-            continue;
-        };
-        let [vr_lo, vr_hi] = t.measured_range();
-        let z = m
-            .nodes
-            .iter()
-            .map(|&n| model.frame.height(&model.nodes[n].position))
-            .sum::<f64>()
-            / m.nodes.len().max(1) as f64;
-        let um = case.site.point(z, u).mean_speed;
-        for i in 0..model.modes.len() {
-            let vr = um / (model.modes.frequencies_hz[i] * m.aero.width_m);
-            if !(vr_lo..=vr_hi).contains(&vr) && !out.contains(&(i + 1)) {
-                out.push(i + 1);
-            }
-        }
-    }
-    out.sort();
-    out
-}
-
-/// Of the modes `outside` a table's measured range (1-based), those whose in-wind mode the two
-/// domains do not share: the time-domain model's mode (the state matrix with the rational
-/// fits, [`crate::time::statespace::inwind_modes`]) nearest in frequency to the p-k mode
-/// (Eq. 17-20) of `sp` must have the damping within |δζ/ζ| + 3|δf/f| ≤ 5 % — the first-order
-/// change of a resonant variance σ² ∝ S/(ζω³). Beyond the measured range the frequency domain
-/// extrapolates the table and the rational fit its own way; where they still give the same
-/// mode (the quasi-steady lateral mode of a long span, typically), the line is judged.
-pub fn aerodynamics_differ(
-    case: &Case,
-    vs: &VerifySetup,
-    sp: &SpeedSetup,
-    outside: &[usize],
-) -> Vec<usize> {
-    if outside.is_empty() {
-        return Vec::new();
-    }
-    let Some(ss) =
-        crate::time::statespace::inwind_modes(&case.model, &case.site, sp.speed_m_s, &vs.fits)
-    else {
-        return outside.to_vec();
-    };
-    outside
-        .iter()
-        .copied()
-        .filter(|&i| {
-            let (f, z) = sp.inwind[i - 1];
-            let Some(&(fs, zs)) = ss
-                .iter()
-                .min_by(|a, b| (a.0 - f).abs().total_cmp(&(b.0 - f).abs()))
-            else {
-                return true;
-            };
-            !((zs / z - 1.0).abs() + 3.0 * (fs / f - 1.0).abs() <= 0.05)
-        })
-        .collect()
-}
-
-/// Lags of the rational fits the time domain's self-excited forces use. Four, not three: on the
-/// 12-mode model at 60 m/s the vertical mode 3 (U/(nB) = 19, beyond the table's measured 17)
-/// differs between the state matrix and p-k by |δζ/ζ| + 3|δf/f| = 5.4 % with three lags and
-/// 3.4 % with four (6.7 % and 4.1 % with ESDU wind), so the lines it dominates are judged; the
-/// modes inside the range stay within 5.3 % (mode 9 at 60 m/s; 3.4 % with three lags).
+/// Lags of the rational fits the time domain's self-excited forces use (per node group; the
+/// state carries M states per lag).
 pub const VERIFY_LAGS: usize = 4;
 
 /// What every part of a verification shares: the rational fits of the self-excited forces
@@ -595,6 +525,9 @@ pub struct SpeedSetup {
     pub inwind: Vec<(f64, f64)>,
     pub decay_time_s: f64,
     pub start_up_s: f64,
+    /// The rational fits the records at this speed use: the modal fit of this speed
+    /// ([`crate::time::modal_fit`], weighted by `inwind`), the section fits beside it.
+    pub fits: Fits,
 }
 
 /// [`SpeedSetup`] at speed `u`, m/s.
@@ -618,11 +551,19 @@ pub fn speed_setup(case: &Case, u: f64) -> Option<SpeedSetup> {
         .map(|(f, z)| 1.0 / (z * 2.0 * PI * f))
         .filter(|t| t.is_finite())
         .fold(0.0, f64::max);
+    let fits = Fits::new(&case.model, u, VERIFY_LAGS).with_modal(
+        &case.model,
+        &case.site,
+        u,
+        &inwind,
+        VERIFY_LAGS,
+    );
     Some(SpeedSetup {
         speed_m_s: u,
         inwind,
         decay_time_s: tau,
         start_up_s: (3.0 * tau).max(100.0),
+        fits,
     })
 }
 
@@ -645,13 +586,7 @@ pub struct RecordStats {
 /// (Eq. 42-48; at sub-points of the loaded lengths where the case lumps by App. A), the loads of
 /// Eq. 24-25 with Roger's self-excited forces, exact integration, the start-up dropped.
 /// Independent of every other record: the unit of work of a distributed campaign.
-pub fn buffeting_record(
-    case: &Case,
-    vs: &VerifySetup,
-    sp: &SpeedSetup,
-    seed: u64,
-    plan: &VerifyPlan,
-) -> RecordStats {
+pub fn buffeting_record(case: &Case, sp: &SpeedSetup, seed: u64, plan: &VerifyPlan) -> RecordStats {
     let model = &case.model;
     let m = model.modes.len();
     let (u, record_s, dt_s) = (sp.speed_m_s, plan.record_s, plan.dt_s);
@@ -713,7 +648,7 @@ pub fn buffeting_record(
         return out;
     };
     out.ok = true;
-    let q = simulate(model, &case.site, u, &vs.fits, &field);
+    let q = simulate(model, &case.site, u, &sp.fits, &field);
     let skip = (drop_s / dt_s) as usize;
     for (k, &node) in case.analysis.output_nodes.iter().enumerate() {
         for d in 0..3 {
@@ -739,6 +674,32 @@ pub fn buffeting_record(
     out
 }
 
+/// The modal displacement covariance (M × M) of the time-domain model at speed `u`: its
+/// transfer function ([`crate::time::statespace::Impedance`] of `fits`) with the load spectra
+/// of `case` (Eq. 24-25, 42-48, App. A as the case lumps) on the grid `g` (Eq. 57).
+pub fn time_domain_model_covariance(
+    case: &Case,
+    u: f64,
+    twist: &[f64],
+    fits: &Fits,
+    g: &crate::freq::grid::Grid,
+) -> DMatrix<f64> {
+    let model = &case.model;
+    let loads = crate::freq::loads::LoadState::with_lumping(
+        model,
+        &case.site,
+        u,
+        twist,
+        crate::freq::loads::CoherencePath::Fast,
+        case.analysis.load_lumping,
+    );
+    let imp = crate::time::statespace::Impedance::new(model, &case.site, u, fits);
+    let make = || |w: f64, out: &mut DMatrix<num_complex::Complex64>| imp.at(w, out);
+    let b = crate::freq::response::buffeting_with(&loads, &make, &model.modes.shapes, g, &[]);
+    let [c, ..] = b.cov;
+    c
+}
+
 /// Check (a) from its records: at every speed of the plan, the frequency-domain σ, the
 /// expected record RMS and its spread (finite-record statistics), the records' mean and the
 /// verdict at the Šidák level of the whole family of judged lines. `records` may come in any
@@ -749,7 +710,7 @@ pub fn buffeting_check(
     vs: &VerifySetup,
     plan: &VerifyPlan,
     records: &[RecordStats],
-) -> (Vec<RmsCheck>, Vec<SpectrumOverlay>) {
+) -> (Vec<RmsCheck>, Vec<SpectrumOverlay>, Vec<f64>) {
     let model = &case.model;
     let m = model.modes.len();
     let seeds = &plan.seeds[..];
@@ -757,11 +718,11 @@ pub fn buffeting_check(
     let mut pending: Vec<(usize, f64)> = Vec::new();
     let mut buffeting = Vec::new();
     let mut spectra = Vec::new();
+    let mut fit_errors = Vec::new();
     for &u in &plan.buffeting_speeds {
         let Some(sp) = speed_setup(case, u) else {
             continue; // at or past flutter: no stationary buffeting
         };
-        let outside = aerodynamics_differ(case, vs, &sp, &modes_outside_tables(case, u));
         let twist = vec![0.0; model.nodes.len()];
         let (g, b) = buffeting_at(
             &vs.frequency_case,
@@ -770,6 +731,10 @@ pub fn buffeting_check(
             &sp.inwind,
             &SweepOptions::default(),
         );
+        let model_cov = time_domain_model_covariance(&vs.frequency_case, u, &twist, &sp.fits, &g);
+        if let Some(mf) = &sp.fits.modal {
+            fit_errors.push(mf.error);
+        }
         let no = case.analysis.output_nodes.len();
         let mut td: Vec<Vec<f64>> = vec![Vec::new(); 3 * no];
         let mut pf: Vec<Vec<f64>> = vec![Vec::new(); 3 * no];
@@ -812,15 +777,11 @@ pub fn buffeting_check(
                 if sf <= 0.0 {
                     continue;
                 }
-                // Modes outside a derivative table that carry more than 10 % of this DOF's
-                // variance (diagonal shares φ_i² C_ii / Σ φ_j² C_jj).
-                let share = |i: usize| phi[i] * phi[i] * b.cov[0][(i, i)];
-                let total: f64 = (0..m).map(share).sum();
-                let dominant_outside: Vec<usize> = outside
-                    .iter()
-                    .copied()
-                    .filter(|&i| share(i - 1) > 0.1 * total)
-                    .collect();
+                let sm = (phi.iter().enumerate())
+                    .map(|(i, pi)| (0..m).map(|j| pi * model_cov[(i, j)] * phi[j]).sum::<f64>())
+                    .sum::<f64>()
+                    .max(0.0)
+                    .sqrt();
                 // What one record of length T gives: the mean and the spread of its RMS about
                 // its own mean, from the spectrum (finite-record statistics, exact for a
                 // Gaussian process at any T against the correlation time).
@@ -829,9 +790,7 @@ pub fn buffeting_check(
                 let se = fr.sd / (seeds.len() as f64).sqrt();
                 let rec = td[3 * k + d].clone();
                 let mean = rec.iter().sum::<f64>() / rec.len().max(1) as f64;
-                if dominant_outside.is_empty() {
-                    pending.push((buffeting.len(), se));
-                }
+                pending.push((buffeting.len(), se));
                 buffeting.push(RmsCheck {
                     speed_m_s: u,
                     node: model.nodes[node].id,
@@ -846,8 +805,8 @@ pub fn buffeting_check(
                     peak_factor_frequency_domain: st.peak_factor[0],
                     peak_factor_time_domain: pf[3 * k + d].iter().sum::<f64>()
                         / pf[3 * k + d].len().max(1) as f64,
-                    outside_table: dominant_outside.clone(),
-                    pass: !dominant_outside.is_empty(),
+                    time_domain_model: sm,
+                    pass: false,
                 });
                 if k == 0 {
                     spectra.push(SpectrumOverlay {
@@ -875,7 +834,7 @@ pub fn buffeting_check(
         r.interval = z * se;
         r.pass = (r.time_domain_mean - r.expected_record_rms).abs() <= r.interval;
     }
-    (buffeting, spectra)
+    (buffeting, spectra, fit_errors)
 }
 
 /// Check (b): the frequency-domain onset (p-k to 1.3 × the top speed), then the damping of
@@ -906,9 +865,25 @@ pub fn flutter_check(case: &Case, vs: &VerifySetup, plan: &VerifyPlan) -> Flutte
     if !plan.flutter {
         flutter.pass = true;
     } else if let Some(o) = onset {
+        // The time-domain model of every speed is fitted at that speed (as the buffeting
+        // records' are), weighted by its p-k modes.
         for k in 0..=8 {
             let u = o.speed_m_s * (0.9 + 0.025 * k as f64);
-            let z = free_decay_damping(case, &vs.fits, u, o.mode, 60.0);
+            let (pk, _) = pk_sweep(
+                &case.model,
+                &case.site,
+                &[u],
+                crate::freq::sweep::PK_STEP_M_S,
+                |_| (),
+            );
+            let inwind: Vec<(f64, f64)> = (0..case.model.modes.len())
+                .map(|i| (pk.frequency_hz[0][i], pk.damping[0][i]))
+                .collect();
+            let fits = vs
+                .fits
+                .clone()
+                .with_modal(&case.model, &case.site, u, &inwind, VERIFY_LAGS);
+            let z = free_decay_damping(case, &fits, u, o.mode, 60.0);
             flutter.decays.push((u, z));
         }
         for w in flutter.decays.windows(2) {
@@ -937,12 +912,12 @@ pub fn assemble(
     flutter: FlutterCheck,
     vortex: Option<VortexVerification>,
 ) -> Verification {
-    let (buffeting, spectra) = buffeting_check(case, vs, plan, records);
+    let (buffeting, spectra, rfa_errors) = buffeting_check(case, vs, plan, records);
     Verification {
         seeds: plan.seeds.clone(),
         record_s: plan.record_s,
         dt_s: plan.dt_s,
-        rfa_errors: vs.fits.rfa.iter().flatten().map(|r| r.error).collect(),
+        rfa_errors,
         buffeting,
         spectra,
         flutter,
@@ -967,7 +942,7 @@ pub fn verify(
             continue;
         };
         for &s in seeds {
-            records.push(buffeting_record(case, &vs, &sp, s, plan));
+            records.push(buffeting_record(case, &sp, s, plan));
             done += 1;
             progress(done, total);
         }
