@@ -2,8 +2,9 @@
 //! cambered deck, uniform wind, exponential coherence in y and z) — flutter by both methods
 //! and by p-k alone, buffeting at one speed, the whole `run` sweep — the README's main job
 //! (Kärkinen, 27 speeds), and the scaling of one buffeting evaluation with the mesh: the
-//! 12-mode deck refined to 141, 281 and 561 nodes, and a cambered deck with 48 sine modes on the
-//! same meshes.
+//! 12-mode deck refined to 141, 281 and 561 nodes (with its exponential coherence and with the
+//! bundled case's ESDU 86010 wind on a log profile), and a cambered deck with 48 sine modes on
+//! the same meshes.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use spanwind::case::{self, Case};
@@ -87,6 +88,18 @@ fn bench(cr: &mut Criterion) {
         g.bench_function(
             format!(
                 "scaling: 12-mode deck refined to {} nodes, buffeting at 30 m/s",
+                c.model.nodes.len()
+            ),
+            |b| b.iter(|| buffeting_once(&c, 30.0, &iw)),
+        );
+    }
+    for r in [1usize, 2, 4, 8] {
+        let dir = tempfile::tempdir().unwrap();
+        let c = common::refined_12_mode(dir.path(), "case.toml", r);
+        let iw = inwind(&c, 30.0);
+        g.bench_function(
+            format!(
+                "scaling: 12-mode deck with ESDU 86010 wind refined to {} nodes, buffeting at 30 m/s",
                 c.model.nodes.len()
             ),
             |b| b.iter(|| buffeting_once(&c, 30.0, &iw)),

@@ -2,7 +2,8 @@
 //! refined R times (coordinates and mode shapes interpolated linearly; R = 4: 281 nodes) into
 //! DIR, as a user's case: the mesh check of `validation/timedomain-12-modes-uniform`.
 //!
-//! `cargo run --release --example refine_12_mode -- DIR [R]`, then
+//! `cargo run --release --example refine_12_mode -- DIR [R] [CASE]` (CASE `uniform.toml`, the
+//! default, or `case.toml`: the ESDU 86010 wind of the bundled case), then
 //! `spanwind verify DIR/uniform.toml --speeds 30 --seeds 4 --checks buffeting --out OUT`.
 
 #[path = "../benches/common/mod.rs"]
@@ -11,7 +12,7 @@ mod common;
 fn main() {
     let mut args = std::env::args().skip(1);
     let Some(dir) = args.next().map(std::path::PathBuf::from) else {
-        eprintln!("usage: refine_12_mode DIR [R]");
+        eprintln!("usage: refine_12_mode DIR [R] [CASE]");
         std::process::exit(2);
     };
     let r: usize = match args.next().map(|s| s.parse()) {
@@ -22,10 +23,15 @@ fn main() {
             std::process::exit(2);
         }
     };
+    let name = args.next().unwrap_or_else(|| "uniform.toml".into());
+    if name != "uniform.toml" && name != "case.toml" {
+        eprintln!("CASE: {name}; expected uniform.toml or case.toml");
+        std::process::exit(2);
+    }
     if let Err(e) = std::fs::create_dir_all(&dir) {
         eprintln!("{}: cannot create the folder ({e})", dir.display());
         std::process::exit(2);
     }
-    common::refined_12_mode(&dir, "uniform.toml", r);
-    println!("{}", dir.join("uniform.toml").display());
+    common::refined_12_mode(&dir, &name, r);
+    println!("{}", dir.join(&name).display());
 }

@@ -1101,16 +1101,20 @@ fn assert_same_load_spectra(what: &str, fast: &LoadState, dense: &LoadState, m: 
 fn hierarchical_coherence_matches_dense_on_refined_cambered_decks() {
     // The 12-mode deck (cambered: 2-D separations) as given (71 nodes: the dense pairs with
     // the batch exponential coherences) and refined 4× and 8× (281 and 561 nodes:
-    // hierarchical), with exponential coherence (uniform.toml) under both lumpings, and with
-    // ESDU 86010 on a log profile (case.toml, which stays dense at every size): S_Q equals
-    // the plain dense product to 1e-8.
+    // hierarchical), with exponential coherence (uniform.toml) and with ESDU 86010 on a log
+    // profile (case.toml: the pair constants at each pair's mean height from the verified
+    // interpolant of the profile) under both lumpings: S_Q equals the plain dense product to
+    // 1e-8.
     use spanwind::structure::lumping::LoadLumping;
     for (name, r, lumping, hier) in [
         ("uniform.toml", 1, LoadLumping::AppA, false),
         ("uniform.toml", 4, LoadLumping::AppA, true),
         ("uniform.toml", 8, LoadLumping::AppA, true),
         ("uniform.toml", 8, LoadLumping::Nodal, true),
-        ("case.toml", 8, LoadLumping::AppA, false),
+        ("case.toml", 1, LoadLumping::AppA, false),
+        ("case.toml", 4, LoadLumping::AppA, true),
+        ("case.toml", 8, LoadLumping::AppA, true),
+        ("case.toml", 8, LoadLumping::Nodal, true),
     ] {
         let dir = tempfile::tempdir().unwrap();
         let c = common::refined_12_mode(dir.path(), name, r);
@@ -1475,10 +1479,11 @@ fn the_interpolated_load_spectrum_matches_direct_evaluation() {
 fn the_memory_estimate_follows_the_coherence_representation() {
     // The 561-node deck: with exponential coherence it takes the hierarchical representation,
     // which allocates no N × N matrices and no pair list, so `run`'s estimate drops them (and
-    // keeps them with --dense); with ESDU 86010 it is dense either way, and the estimate holds
-    // at least the pair list and one set of three N × N matrices.
+    // keeps them with --dense); so with ESDU 86010 on its log profile (the pair constants
+    // from the profile's interpolant). The dense estimate holds at least the pair list and one
+    // set of three N × N matrices.
     use spanwind::freq::sweep::memory_estimate_bytes;
-    for (name, hier) in [("uniform.toml", true), ("case.toml", false)] {
+    for (name, hier) in [("uniform.toml", true), ("case.toml", true)] {
         let dir = tempfile::tempdir().unwrap();
         let c = common::refined_12_mode(dir.path(), name, 8);
         let n = c.model.nodes.len() as u64;

@@ -13,7 +13,7 @@
 
 use super::coherence::dense::Dense;
 use super::coherence::hierarchical::Hierarchical;
-use super::coherence::kernel::{ExpNodes, PairKernel};
+use super::coherence::kernel::{HeightProfile, NodeEntries, PairKernel};
 use super::coherence::pairs::{self, live_prefix, EsduPair};
 use super::coherence::semiseparable::LineGeometry;
 use super::coherence::{CoherenceOperator, LineMember, PairPart, Representation, Scratch};
@@ -35,8 +35,8 @@ pub enum CoherencePath {
     /// Dense everywhere, every pair computed (the test oracle).
     Dense,
     /// The hierarchical representation for every pair wherever the coherence model allows it
-    /// (exponential coherence; ESDU 86010 stays dense), no member on the O(N) recursion: to
-    /// test the representation on any model.
+    /// (exponential coherence; ESDU 86010 where the site's profile has the verified
+    /// interpolant), no member on the O(N) recursion: to test the representation on any model.
     Hierarchical,
 }
 
@@ -135,7 +135,8 @@ pub fn may_take_line(
 /// At least this many load nodes, none of them on the semiseparable representation, take the
 /// hierarchical representation of the coherence operator (fewer: dense, which is faster
 /// there: measured on the refined 12-mode deck, dense 0.7-1.0 ms per load spectrum at 211
-/// nodes against 1.5-1.7 ms, hierarchical 1.5 ms at 281 against 1.7-1.9 ms).
+/// nodes against 1.5-1.7 ms, hierarchical 1.5 ms at 281 against 1.7-1.9 ms; with ESDU 86010,
+/// `spanwind run` at one speed 2.3 s hierarchical against 2.9 s dense at 281 nodes).
 pub const HMATRIX_MIN_NODES: usize = 256;
 
 /// Per-thread scratch for one frequency.
@@ -406,16 +407,33 @@ impl<'a> LoadState<'a> {
             CoherencePath::Dense => false,
         };
         let points: Vec<[f64; 3]> = nodes.iter().map(|n| model.nodes[n.node].position).collect();
-        let pair_part = match (hierarchical, site.coherence) {
-            (true, CoherenceModel::Exponential { cu, cw }) => {
-                let lat = 1 - frame.along_axis;
-                let wind: Vec<[f64; 3]> = points
+        let lat = 1 - frame.along_axis;
+        let wind: Vec<[f64; 3]> = points
+            .iter()
+            .map(|p| [p[frame.along_axis], p[lat], p[2]])
+            .collect();
+        let member: Vec<usize> = nodes.iter().map(|n| n.member).collect();
+        // ESDU 86010 takes its pair constants at each pair's mean height: from a verified
+        // interpolant of the site's profile, or (where none is found) the dense pairs.
+        let profile = (hierarchical && site.coherence == CoherenceModel::Esdu86010)
+            .then(|| {
+                let (lo, hi) = heights
                     .iter()
-                    .map(|p| [p[frame.along_axis], p[lat], p[2]])
-                    .collect();
-                let member: Vec<usize> = nodes.iter().map(|n| n.member).collect();
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), z| {
+                        (a.min(*z), b.max(*z))
+                    });
+                HeightProfile::new(site, speed, lo, hi)
+            })
+            .flatten();
+        let pair_part = match (hierarchical, site.coherence, profile) {
+            (true, CoherenceModel::Exponential { cu, cw }, _) => {
                 PairPart::Hierarchical(Box::new(Hierarchical::new(&points, &member, |perm| {
-                    ExpNodes::new(&nodes, &wind, &kernel, cu, cw, perm)
+                    NodeEntries::new(&nodes, &wind, &kernel, cu, cw, perm)
+                })))
+            }
+            (true, CoherenceModel::Esdu86010, Some(profile)) => {
+                PairPart::Hierarchical(Box::new(Hierarchical::new(&points, &member, |perm| {
+                    NodeEntries::esdu(&nodes, &wind, &kernel, &heights, profile, perm)
                 })))
             }
             _ => {

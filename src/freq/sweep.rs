@@ -372,7 +372,8 @@ pub fn static_twist(case: &Case, speed: f64) -> Vec<f64> {
 /// Memory a sweep of `case` needs at most, bytes: on the dense representation of the coherence
 /// operator the list of the N(N + 1)/2 node pairs and, per worker thread, the three N × N
 /// coherence matrices (N loaded nodes; none of it where the case takes the hierarchical
-/// representation for certain: exponential coherence, at least
+/// representation for certain: exponential coherence or ESDU 86010 on a profile with the
+/// verified interpolant over the nodes' heights, at least
 /// [`super::loads::HMATRIX_MIN_NODES`] load nodes and no member that could be on the O(N)
 /// recursion, and `path` not [`CoherencePath::Dense`]), the node-major load layout (4 rows of padded modes per node, twice, per
 /// thread), the kept response spectra (speeds × grid points × output DOFs; the adaptive grid
@@ -409,12 +410,28 @@ pub fn memory_estimate_bytes(case: &Case, grid_refine: f64, path: CoherencePath)
     let could_be_line =
         |m| super::loads::may_take_line(model, m, a.load_lumping, &case.site.coherence);
     let fast = path != CoherencePath::Dense;
-    let hierarchical =
-        fast && matches!(
-            case.site.coherence,
-            crate::wind::CoherenceModel::Exponential { .. }
-        ) && n >= super::loads::HMATRIX_MIN_NODES as f64
-            && !model.members.iter().any(could_be_line);
+    // ESDU 86010 takes the hierarchical representation where the site's profile has the
+    // verified interpolant over the nodes' heights (its relative accuracy does not depend on the
+    // reference speed: the profile scales with it).
+    let coherence_from_nodes = match case.site.coherence {
+        crate::wind::CoherenceModel::Exponential { .. } => true,
+        crate::wind::CoherenceModel::Esdu86010 => {
+            let (lo, hi) = model
+                .members
+                .iter()
+                .flat_map(|m| m.nodes.iter())
+                .map(|&k| model.frame.height(&model.nodes[k].position))
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), z| {
+                    (a.min(z), b.max(z))
+                });
+            let top = a.wind_speeds_m_s.last().copied().unwrap_or(10.0).max(1.0);
+            super::coherence::kernel::HeightProfile::new(&case.site, top, lo, hi).is_some()
+        }
+    };
+    let hierarchical = fast
+        && n >= super::loads::HMATRIX_MIN_NODES as f64
+        && !model.members.iter().any(could_be_line)
+        && coherence_from_nodes;
     let pair = std::mem::size_of::<super::coherence::pairs::Pair>() as f64;
     let dense = if hierarchical {
         0.0

@@ -8,6 +8,10 @@
 //! two-part ln 2), e^(−r) by its Taylor polynomial to degree 13 (remainder below 1e-17); below
 //! e^(−700) the result is 0. (1 − e^(−x))/x by its alternating series to degree 16 below
 //! x = 0.5 (no cancellation), by the exponential above.
+//!
+//! For ESDU 86010's powers (Eq. 45: four per component and pair), [`exp`] for either sign and
+//! [`ln_pos`]: x = 2^e m with m in [√½, √2), ln m = 2 atanh s, s = (m − 1)/(m + 1), |s| ≤ 0.172,
+//! by its series to s^23 (remainder below 1e-19); [`pow_pos`] = e^(p ln x).
 
 const LN2_HI: f64 = 6.931_471_803_691_238_2e-1;
 const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
@@ -68,6 +72,56 @@ pub fn one_minus_exp_neg_over(x: f64) -> f64 {
     }
 }
 
+/// e^y for |y| ≤ 700 (the argument is clamped there; NaN stays NaN), branch-free.
+#[inline(always)]
+pub fn exp(y: f64) -> f64 {
+    let yc = y.clamp(-700.0, 700.0);
+    let shifted = yc * std::f64::consts::LOG2_E + ROUNDER;
+    let k = shifted - ROUNDER;
+    // k as a signed integer from the low bits (two's complement for k < 0).
+    let ki = shifted.to_bits().wrapping_sub(ROUNDER.to_bits()) as i64;
+    let r = (yc - k * LN2_HI) - k * LN2_LO;
+    let mut p = INV_FACTORIAL[13];
+    for c in INV_FACTORIAL[..13].iter().rev() {
+        p = p * r + c;
+    }
+    // 2^k from the exponent bits (|k| ≤ 1010 here, so the result is normal).
+    let scale = f64::from_bits(((1023 + ki) as u64) << 52);
+    let v = p * scale;
+    if y.is_nan() {
+        y
+    } else {
+        v
+    }
+}
+
+/// ln x for x > 0 (arguments below 1e-300 are taken as 1e-300), branch-free.
+#[inline(always)]
+pub fn ln_pos(x: f64) -> f64 {
+    let xc = x.max(1e-300);
+    let bits = xc.to_bits();
+    let e = ((bits >> 52) & 0x7ff) as i64 - 1023;
+    let m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | (1023u64 << 52)); // [1, 2)
+    let big = m > std::f64::consts::SQRT_2;
+    let m = if big { 0.5 * m } else { m };
+    let e = (e + big as i64) as f64;
+    let s = (m - 1.0) / (m + 1.0);
+    let s2 = s * s;
+    // 2 atanh s = 2 Σ s^(2n+1)/(2n+1), n = 0…11.
+    let mut t = 1.0 / 23.0;
+    for n in (0..11).rev() {
+        t = t * s2 + 1.0 / (2 * n + 1) as f64;
+    }
+    let ln_m = 2.0 * s * t;
+    e * LN2_HI + (e * LN2_LO + ln_m)
+}
+
+/// x^p for x > 0 as e^(p ln x) ([`exp`], [`ln_pos`]).
+#[inline(always)]
+pub fn pow_pos(x: f64, p: f64) -> f64 {
+    exp(p * ln_pos(x))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -85,6 +139,38 @@ mod tests {
         assert_eq!(exp_neg(800.0), 0.0);
         assert_eq!(exp_neg(f64::INFINITY), 0.0);
         assert!(exp_neg(f64::NAN).is_nan());
+    }
+
+    #[test]
+    fn exp_ln_and_pow_agree_with_libm() {
+        let (mut we, mut wl, mut wp) = (0.0f64, 0.0f64, 0.0f64);
+        for k in 0..200_000 {
+            let t = k as f64 / 200_000.0;
+            let y = -700.0 + 1400.0 * t;
+            let (a, b) = (exp(y), y.exp());
+            we = we.max((a - b).abs() / b);
+            let x = 10f64.powf(-250.0 + 500.0 * t);
+            let (a, b) = (ln_pos(x), x.ln());
+            wl = wl.max((a - b).abs() / b.abs().max(1.0));
+            let x = 1e-12 * (1e20f64).powf(t);
+            for p in [0.13, 0.2, 0.65, 0.75, -0.3] {
+                let (a, b) = (pow_pos(x, p), x.powf(p));
+                wp = wp.max((a - b).abs() / b);
+            }
+        }
+        // Near 1 the absolute error is what a power e^(p ln x) feels.
+        let mut near = 0.0f64;
+        for k in 0..10_000 {
+            let x = 1.0 + (k as f64 - 5000.0) * 1e-7;
+            near = near.max((ln_pos(x) - x.ln()).abs());
+        }
+        assert!(near < 1e-16, "ln near 1 {near:e}");
+        assert!(we < 2e-15, "exp {we:e}");
+        assert!(wl < 2e-15, "ln {wl:e}");
+        assert!(wp < 1e-14, "pow {wp:e}");
+        assert_eq!(exp(0.0), 1.0);
+        assert!(exp(f64::NAN).is_nan());
+        assert_eq!(ln_pos(1.0), 0.0);
     }
 
     #[test]

@@ -11,11 +11,12 @@
 //! the second, C_uw on the last two), and then Y_u = Z_1 − r_u Z_3, Y_w = Z_2 − r_w Z_4:
 //! the operator [[C_uu, −K], [−Kᵀ, C_ww]] with K_ab = r_u,a C_uw,ab r_w,b.
 //!
-//! The entries come from the two nodes' data ([`ExpNodes`], exponential coherence), so nothing
-//! of size N² is stored; the set-up visits every pair once, for the e^(−60) bounds of the
-//! blocks and the tentative blocks' probes (arithmetic only: 4 ms at 561 nodes). (ESDU 86010's constants depend on each pair's mean height, which has
-//! no such form: its pairs take the dense representation, one evaluation per distinct pair
-//! geometry.)
+//! The entries come from the two nodes' data ([`NodeEntries`]: exponential coherence, or ESDU
+//! 86010 with each pair's mean-height turbulence from a verified interpolant of the site's
+//! profile), so nothing of size N² is stored; the set-up visits every pair once, for the
+//! e^(−60) bounds of the blocks and the tentative blocks' probes (arithmetic only: 4 ms at 561
+//! nodes). A site whose profile has no such interpolant over the nodes' heights (a kink) leaves
+//! the pairs to the dense representation.
 //!
 //! Besides the well-separated blocks, neighbouring clusters of one smooth member are tried in
 //! low rank too (the exponential of the distance along a smooth curve is nearly separable:
@@ -25,7 +26,7 @@
 //! otherwise replaced by its partition into smaller blocks.
 
 use super::cluster::{aca_by_lines, Line, Partition};
-use super::kernel::ExpNodes;
+use super::kernel::NodeEntries;
 use crate::freq::strided::{gemm, View, ViewMut};
 
 /// Far blocks smaller than this on a side are computed densely (cheaper than the ACA).
@@ -43,7 +44,7 @@ const PROBE_TOLERANCE: f64 = 1e-10;
 /// The cluster tree, its blocks and how their entries are evaluated.
 pub(crate) struct Hierarchical {
     partition: Partition,
-    entries: ExpNodes,
+    entries: NodeEntries,
     /// Per block, the largest `omega_dead` of its pairs (rad/s): above it the block is zero.
     block_dead: Vec<f64>,
     /// Per block, the closest pair of nodes (tree positions; tentative blocks only).
@@ -69,7 +70,7 @@ impl Hierarchical {
     pub(crate) fn new(
         points: &[[f64; 3]],
         member: &[usize],
-        entries: impl FnOnce(&[usize]) -> ExpNodes,
+        entries: impl FnOnce(&[usize]) -> NodeEntries,
     ) -> Self {
         let partition = Partition::new(points, member);
         let entries = entries(&partition.perm);

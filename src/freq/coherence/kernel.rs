@@ -6,12 +6,14 @@
 //! - [`PairKernel::pair`] for one [`Pair`] of precomputed geometry (any coherence model; the
 //!   dense oracle and the ESDU 86010 model use it);
 //! - [`ExpClasses`], the exponential model for many pair classes at once (vectorised);
-//! - [`ExpNodes`], the exponential model from the two nodes' own data, for a whole row of a
-//!   block at once, with nothing stored per pair (the hierarchical representation).
+//! - [`NodeEntries`], the exponential or ESDU 86010 model from the two nodes' own data (ESDU's
+//!   mean-height turbulence from a verified interpolant of the site's profile,
+//!   [`HeightProfile`]), for a whole row of a block at once, with nothing stored per pair (the
+//!   hierarchical representation).
 
-use super::pairs::{exp_dead_omega, EsduPair, Pair};
+use super::pairs::{esdu_dead_omega, exp_dead_omega, EsduPair, Pair};
 use crate::freq::loads::LoadNode;
-use crate::numeric::fastexp::{exp_neg, one_minus_exp_neg_over as g};
+use crate::numeric::fastexp::{exp, exp_neg, ln_pos, one_minus_exp_neg_over as g, pow_pos};
 use crate::structure::lumping::{corrected_pair_correlation, j_self, tributary_gap, LoadLumping};
 use crate::wind::{CoherenceModel, Separation};
 use std::f64::consts::PI;
@@ -84,6 +86,27 @@ impl PairKernel {
                 (-eu.ln_chi(w2, 1.15, 0.75), -ew.ln_chi(w2, 0.65, 0.65))
             }
         }
+    }
+}
+
+/// −ln χ of ESDU 86010 (Eq. 45) for a pair with squared separation `d2` = `dy2` + `dz2` (m²),
+/// length scales `yl`, `zl` (m) at its mean height, w² = ω²Δ²/Ū_m² = `w2` and the component's
+/// (k, p): [`EsduPair::new`] and [`EsduPair::ln_chi`] with the powers as e^(p ln x)
+/// ([`pow_pos`]), branch-free so that a row vectorises; 0 at zero separation.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn esdu_decay(d2: f64, dy2: f64, dz2: f64, yl: f64, zl: f64, w2: f64, k: f64, p: f64) -> f64 {
+    let r = d2 / (2.0 * (yl * yl * dy2 + zl * zl * dz2).sqrt()).max(1e-300);
+    let ln_r = ln_pos(r);
+    let base = (0.747 * r) * (0.747 * r);
+    let b = 0.175 * exp(0.2 * ln_r);
+    let c0 = 1.6 * exp(0.13 * ln_r);
+    let c = (c0 * exp(-b * ln_pos(base + w2))).max(1.0);
+    let v = k * pow_pos(base + c * c * w2, p);
+    if d2 > 0.0 {
+        v
+    } else {
+        0.0
     }
 }
 
@@ -187,13 +210,14 @@ fn lumped_exp(kappa: f64, gap: f64, sa: f64, sb: f64) -> f64 {
     exp_neg(kappa * gap) * g(kappa * sa) * g(kappa * sb)
 }
 
-/// The exponential coherences (Eq. 43-44, 47, with app. A or nodal lumping) of any pair of
-/// load nodes computed from the two nodes' data, nothing stored per pair: what lets the
+/// The exponential (Eq. 43-44) or ESDU 86010 (Eq. 45-46) coherences, with Eq. 47 and app. A or
+/// nodal lumping, of any pair of load nodes computed from the two nodes' data, nothing stored
+/// per pair: what lets the
 /// hierarchical representation grow like N log N in memory and set-up as well as in work.
 /// The same numbers as [`PairKernel::pair`] on the pair's geometry (to rounding). The nodes
 /// are stored in the order of a permutation (the cluster tree's), so that a block's columns
 /// are a contiguous range and a row is one vectorised pass.
-pub(crate) struct ExpNodes {
+pub(crate) struct NodeEntries {
     /// Wind-frame coordinates of each node (along-wind, lateral, vertical), m.
     x: Vec<f64>,
     y: Vec<f64>,
@@ -208,14 +232,223 @@ pub(crate) struct ExpNodes {
     order: Vec<u32>,
     half0: Vec<f64>,
     half1: Vec<f64>,
-    /// The decays per rad/s of each node's own u and w lumping (J_ii), 1/m.
+    /// The decays per rad/s of each node's own u and w lumping (J_ii), 1/m (exponential).
     unit: Vec<(f64, f64)>,
-    cu: [f64; 3],
-    cw: [f64; 3],
+    decay: Decay,
     app_a: bool,
 }
 
-impl ExpNodes {
+/// How a pair's decay follows from the two nodes' data.
+enum Decay {
+    /// Eq. 43-44: ωD/(π(Ū_a + Ū_b)) with the decay coefficients of u and w.
+    Exponential { cu: [f64; 3], cw: [f64; 3] },
+    /// Eq. 45-46 at the pair's mean height.
+    Esdu(EsduNodes),
+}
+
+/// What ESDU 86010 needs per node (in the stored order): its height, the constants of its unit
+/// separation along its member (J_ii), and the site's profile.
+struct EsduNodes {
+    h: Vec<f64>,
+    unit_esdu: Vec<[EsduPair; 2]>,
+    profile: HeightProfile,
+}
+
+/// The mean speed and the ESDU 86010 length scales (Ū, ʸL_u, ᶻL_u, ʸL_w, ᶻL_w; Eq. 46) of the
+/// site against height over the mean heights of the load nodes' pairs, equal to the site's own
+/// values to [`HeightProfile::TOLERANCE`]: a Chebyshev interpolant of degree 7, 15, 31 or 63
+/// where one gets there (checked at 257 heights), else a four-point Lagrange interpolant on a
+/// uniform grid, built by halving the spacing until it is within the tolerance at the quarter
+/// points of every cell (where the error of a cubic interpolant peaks); refused (`None`) when
+/// neither gets there, e.g. across a kink of the profile, and the pairs then take the dense
+/// representation.
+pub(crate) struct HeightProfile {
+    z0: f64,
+    dz: f64,
+    values: Vec<[f64; 5]>,
+    /// Where a Chebyshev interpolant of degree ≤ 64 reaches the tolerance (a smooth profile
+    /// over the heights, as a deck's): evaluated for a whole chunk of pairs at once, without
+    /// the table's lookups.
+    cheb: Option<Chebyshev>,
+}
+
+/// Σ c_k T_k((z − centre)/half) for the five values of [`HeightProfile`].
+struct Chebyshev {
+    centre: f64,
+    half: f64,
+    coef: Vec<[f64; 5]>,
+}
+
+impl Chebyshev {
+    /// The interpolant of `f` at the `n` Chebyshev points of [lo, hi].
+    fn new(f: &dyn Fn(f64) -> [f64; 5], lo: f64, hi: f64, n: usize) -> Self {
+        let (centre, half) = (0.5 * (lo + hi), 0.5 * (hi - lo));
+        let x: Vec<f64> = (0..n)
+            .map(|i| (PI * (i as f64 + 0.5) / n as f64).cos())
+            .collect();
+        let fx: Vec<[f64; 5]> = x.iter().map(|x| f(centre + half * x)).collect();
+        let coef = (0..n)
+            .map(|k| {
+                let scale = if k == 0 { 1.0 } else { 2.0 } / n as f64;
+                std::array::from_fn(|v| {
+                    scale
+                        * (0..n)
+                            .map(|i| fx[i][v] * (PI * k as f64 * (i as f64 + 0.5) / n as f64).cos())
+                            .sum::<f64>()
+                })
+            })
+            .collect();
+        Chebyshev { centre, half, coef }
+    }
+
+    fn at(&self, z: f64) -> [f64; 5] {
+        let t = (z - self.centre) / self.half;
+        std::array::from_fn(|v| {
+            let (mut b1, mut b2) = (0.0, 0.0);
+            for c in self.coef[1..].iter().rev() {
+                let b0 = 2.0 * t * b1 - b2 + c[v];
+                b2 = b1;
+                b1 = b0;
+            }
+            t * b1 - b2 + self.coef[0][v]
+        })
+    }
+
+    /// The five values at every height of `z` (at most [`CHUNK`]) into `out[v][j]`, by
+    /// Clenshaw's recurrence with the pairs innermost (so that it vectorises).
+    #[inline(always)]
+    fn chunk(&self, z: &[f64], out: &mut [[f64; CHUNK]; 5]) {
+        let m = z.len().min(CHUNK);
+        let mut t = [0.0f64; CHUNK];
+        let inv = 1.0 / self.half;
+        for (t, z) in t[..m].iter_mut().zip(&z[..m]) {
+            *t = (z - self.centre) * inv;
+        }
+        let t = &t[..m];
+        for (v, o) in out.iter_mut().enumerate() {
+            let (mut b1, mut b2) = ([0.0f64; CHUNK], [0.0f64; CHUNK]);
+            let (b1, b2) = (&mut b1[..m], &mut b2[..m]);
+            for c in self.coef[1..].iter().rev() {
+                let c = c[v];
+                for j in 0..m {
+                    let b0 = 2.0 * t[j] * b1[j] - b2[j] + c;
+                    b2[j] = b1[j];
+                    b1[j] = b0;
+                }
+            }
+            let c0 = self.coef[0][v];
+            let o = &mut o[..m];
+            for j in 0..m {
+                o[j] = t[j] * b1[j] - b2[j] + c0;
+            }
+        }
+    }
+}
+
+/// Pairs per chunk of the ESDU 86010 rows.
+const CHUNK: usize = 64;
+
+impl HeightProfile {
+    /// Relative accuracy of every interpolated value.
+    pub(crate) const TOLERANCE: f64 = 1e-12;
+
+    /// The profile of `site` at reference speed `speed` (m/s) over heights `z_lo..=z_hi` (m).
+    pub(crate) fn new(site: &crate::wind::Site, speed: f64, z_lo: f64, z_hi: f64) -> Option<Self> {
+        let exact = |z: f64| {
+            let t = site.point(z, speed);
+            [t.mean_speed, t.ylu, t.zlu, t.ylw, t.zlw]
+        };
+        if !(z_lo.is_finite() && z_hi.is_finite() && z_hi >= z_lo) {
+            return None;
+        }
+        if z_hi - z_lo <= 1e-9 * z_hi.abs().max(1.0) {
+            let v = exact(0.5 * (z_lo + z_hi));
+            return v.iter().all(|x| x.is_finite()).then_some(HeightProfile {
+                z0: z_lo,
+                dz: 0.0,
+                values: vec![v],
+                cheb: None,
+            });
+        }
+        let close = |a: [f64; 5], b: [f64; 5]| {
+            a.iter()
+                .zip(&b)
+                .all(|(x, y)| (x - y).abs() <= Self::TOLERANCE * y.abs())
+        };
+        for n in [8usize, 16, 32, 64] {
+            let ch = Chebyshev::new(&exact, z_lo, z_hi, n);
+            let ok = (0..=256).all(|i| {
+                let z = z_lo + (z_hi - z_lo) * i as f64 / 256.0;
+                close(ch.at(z), exact(z))
+            });
+            if ok && ch.coef.iter().flatten().all(|c| c.is_finite()) {
+                return Some(HeightProfile {
+                    z0: z_lo,
+                    dz: 0.0,
+                    values: Vec::new(),
+                    cheb: Some(ch),
+                });
+            }
+        }
+        let mut cells = 16usize;
+        while cells <= 1 << 15 {
+            let dz = (z_hi - z_lo) / cells as f64;
+            // One extra node below and two above, so that every cell has its four-point stencil.
+            let z0 = z_lo - dz;
+            let values: Vec<[f64; 5]> = (0..cells + 4).map(|i| exact(z0 + i as f64 * dz)).collect();
+            if values.iter().flatten().any(|x| !x.is_finite()) {
+                return None;
+            }
+            let p = HeightProfile {
+                z0,
+                dz,
+                values,
+                cheb: None,
+            };
+            let ok = (0..cells).all(|c| {
+                [0.25, 0.5, 0.75].iter().all(|f| {
+                    let z = z_lo + (c as f64 + f) * dz;
+                    let (a, b) = (p.at(z), exact(z));
+                    a.iter()
+                        .zip(&b)
+                        .all(|(x, y)| (x - y).abs() <= Self::TOLERANCE * y.abs())
+                })
+            });
+            if ok {
+                return Some(p);
+            }
+            cells *= 2;
+        }
+        None
+    }
+
+    /// The interpolated values at height `z` (m), inside the built range.
+    #[inline(always)]
+    pub(crate) fn at(&self, z: f64) -> [f64; 5] {
+        if let Some(c) = &self.cheb {
+            return c.at(z);
+        }
+        if self.dz == 0.0 {
+            return self.values[0];
+        }
+        let t = (z - self.z0) / self.dz;
+        let i = (t.floor() as usize).clamp(1, self.values.len() - 3);
+        let x = t - i as f64; // in [0, 1] within cell i
+                              // Lagrange weights on the nodes i−1, i, i+1, i+2 (at −1, 0, 1, 2).
+        let w = [
+            -x * (x - 1.0) * (x - 2.0) / 6.0,
+            (x + 1.0) * (x - 1.0) * (x - 2.0) / 2.0,
+            -(x + 1.0) * x * (x - 2.0) / 2.0,
+            (x + 1.0) * x * (x - 1.0) / 6.0,
+        ];
+        let v = &self.values;
+        std::array::from_fn(|k| {
+            w[0] * v[i - 1][k] + w[1] * v[i][k] + w[2] * v[i + 1][k] + w[3] * v[i + 2][k]
+        })
+    }
+}
+
+impl NodeEntries {
     /// `pos`: wind-frame coordinates of the load nodes (along-wind, lateral, vertical), m;
     /// `perm[k]`: the load node stored at position k.
     pub(crate) fn new(
@@ -226,8 +459,37 @@ impl ExpNodes {
         cw: [f64; 3],
         perm: &[usize],
     ) -> Self {
+        Self::with_decay(nodes, pos, kernel, Decay::Exponential { cu, cw }, perm)
+    }
+
+    /// The ESDU 86010 entries (Eq. 45-46) of the load nodes at heights `heights` (m, load-node
+    /// order) with the site's `profile` over their range.
+    pub(crate) fn esdu(
+        nodes: &[LoadNode],
+        pos: &[[f64; 3]],
+        kernel: &PairKernel,
+        heights: &[f64],
+        profile: HeightProfile,
+        perm: &[usize],
+    ) -> Self {
+        let e = EsduNodes {
+            h: perm.iter().map(|&a| heights[a]).collect(),
+            unit_esdu: perm.iter().map(|&a| kernel.unit_esdu[a]).collect(),
+            profile,
+        };
+        Self::with_decay(nodes, pos, kernel, Decay::Esdu(e), perm)
+    }
+
+    fn with_decay(
+        nodes: &[LoadNode],
+        pos: &[[f64; 3]],
+        kernel: &PairKernel,
+        decay: Decay,
+        perm: &[usize],
+    ) -> Self {
         let take = |f: &dyn Fn(usize) -> f64| perm.iter().map(|&a| f(a)).collect::<Vec<f64>>();
-        ExpNodes {
+        let exponential = matches!(decay, Decay::Exponential { .. });
+        NodeEntries {
             x: take(&|a| pos[a][0]),
             y: take(&|a| pos[a][1]),
             z: take(&|a| pos[a][2]),
@@ -237,9 +499,12 @@ impl ExpNodes {
             order: perm.iter().map(|&a| nodes[a].pos as u32).collect(),
             half0: take(&|a| nodes[a].half[0]),
             half1: take(&|a| nodes[a].half[1]),
-            unit: perm.iter().map(|&a| kernel.unit_decay(a, 1.0)).collect(),
-            cu,
-            cw,
+            unit: if exponential {
+                perm.iter().map(|&a| kernel.unit_decay(a, 1.0)).collect()
+            } else {
+                Vec::new()
+            },
+            decay,
             app_a: kernel.lumping == LoadLumping::AppA,
         }
     }
@@ -276,17 +541,134 @@ impl ExpNodes {
         self.line_impl(a, cols, omega, out);
     }
 
-    /// One branch-free pass over the columns (selects only, so that it vectorises), then the
-    /// diagonal entry if `a` is among them.
+    /// One pass over the columns, then the diagonal entry if `a` is among them.
     #[inline(always)]
     fn line_impl(&self, a: usize, cols: std::ops::Range<usize>, omega: f64, out: &mut [f64]) {
+        match &self.decay {
+            Decay::Exponential { cu, cw } => self.exp_line(a, cols.clone(), omega, *cu, *cw, out),
+            Decay::Esdu(e) => self.esdu_line(e, a, cols.clone(), omega, out),
+        }
+        if cols.contains(&a) {
+            let (c0, n) = (cols.start, cols.len());
+            let j = a - c0;
+            let la = self.l[a];
+            let v = if !self.app_a {
+                [1.0; 3]
+            } else {
+                let (du, dw) = match &self.decay {
+                    Decay::Exponential { .. } => {
+                        let (du, dw) = self.unit[a];
+                        (omega * du, omega * dw)
+                    }
+                    Decay::Esdu(e) => {
+                        let [eu, ew] = &e.unit_esdu[a];
+                        let w2 = omega * omega / (self.speed[a] * self.speed[a]);
+                        (-eu.ln_chi(w2, 1.15, 0.75), -ew.ln_chi(w2, 0.65, 0.65))
+                    }
+                };
+                [j_self(du, la), j_self(dw, la), j_self(0.5 * (du + dw), la)]
+            };
+            (out[j], out[n + j], out[2 * n + j]) = (v[0], v[1], v[2]);
+        }
+    }
+
+    /// The ESDU 86010 coherences (Eq. 45-47, app. A along one member) of node `a` with `cols`:
+    /// the pair constants of [`EsduPair::new`] at the pair's mean height, from the profile.
+    #[inline(always)]
+    fn esdu_line(
+        &self,
+        e: &EsduNodes,
+        a: usize,
+        cols: std::ops::Range<usize>,
+        omega: f64,
+        out: &mut [f64],
+    ) {
+        let (c0, n) = (cols.start, cols.len());
+        let (ou, rest) = out[..3 * n].split_at_mut(n);
+        let (ow, ouw) = rest.split_at_mut(n);
+        let (ya, za, ha) = (self.y[a], self.z[a], e.h[a]);
+        let (la, ma, ka) = (self.l[a], self.member[a], self.order[a]);
+        let (h0a, h1a) = (self.half0[a], self.half1[a]);
+        let w_sq = omega * omega;
+        // In chunks: the profile's values at the pairs' mean heights first (a table lookup),
+        // then one branch-free pass over slices of the chunk's length, which vectorises.
+        let mut prof = [[0.0f64; CHUNK]; 5];
+        let mut zm = [0.0f64; CHUNK];
+        let mut start = 0;
+        while start < n {
+            let m = (n - start).min(CHUNK);
+            let (b0, b1) = (c0 + start, c0 + start + m);
+            for (z, &hb) in zm[..m].iter_mut().zip(&e.h[b0..b1]) {
+                *z = 0.5 * (ha + hb);
+            }
+            match &e.profile.cheb {
+                Some(ch) => ch.chunk(&zm[..m], &mut prof),
+                None => {
+                    for (j, &z) in zm[..m].iter().enumerate() {
+                        let v = e.profile.at(z);
+                        for (p, x) in prof.iter_mut().zip(v) {
+                            p[j] = x;
+                        }
+                    }
+                }
+            }
+            let [um, ylu, zlu, ylw, zlw] = &prof;
+            let (um, ylu, zlu, ylw, zlw) = (&um[..m], &ylu[..m], &zlu[..m], &ylw[..m], &zlw[..m]);
+            let (by, bz, bl) = (&self.y[b0..b1], &self.z[b0..b1], &self.l[b0..b1]);
+            let (bm, bk) = (&self.member[b0..b1], &self.order[b0..b1]);
+            let (bh0, bh1) = (&self.half0[b0..b1], &self.half1[b0..b1]);
+            let (ou, ow, ouw) = (
+                &mut ou[start..start + m],
+                &mut ow[start..start + m],
+                &mut ouw[start..start + m],
+            );
+            for j in 0..m {
+                let (dy, dz) = (by[j] - ya, bz[j] - za);
+                let (dy2, dz2) = (dy * dy, dz * dz);
+                let d2 = dy2 + dz2;
+                let w2 = w_sq / (um[j] * um[j]) * d2;
+                let ku = esdu_decay(d2, dy2, dz2, ylu[j], zlu[j], w2, 1.15, 0.75);
+                let kw = esdu_decay(d2, dy2, dz2, ylw[j], zlw[j], w2, 0.65, 0.65);
+                let kuw = 0.5 * (ku + kw);
+                let ds = d2.sqrt();
+                let same = self.app_a & (bm[j] == ma) & (ds > 0.0);
+                let ta = if bk[j] > ka { h1a } else { h0a };
+                let tb = if ka > bk[j] { bh1[j] } else { bh0[j] };
+                let inv = 1.0 / ds.max(1e-300);
+                // (`structure::lumping::tributary_gap`, written out as in the exponential pass.)
+                let gap = if same {
+                    (ds - ta - tb).max(0.0) * inv
+                } else {
+                    1.0
+                };
+                let sa = if same { la * inv } else { 0.0 };
+                let sb = if same { bl[j] * inv } else { 0.0 };
+                ou[j] = lumped_exp(ku, gap, sa, sb);
+                ow[j] = lumped_exp(kw, gap, sa, sb);
+                ouw[j] = lumped_exp(kuw, gap, sa, sb);
+            }
+            start += m;
+        }
+    }
+
+    /// The exponential coherences of node `a` with `cols`: one branch-free pass (selects only,
+    /// so that it vectorises).
+    #[inline(always)]
+    fn exp_line(
+        &self,
+        a: usize,
+        cols: std::ops::Range<usize>,
+        omega: f64,
+        cu: [f64; 3],
+        cw: [f64; 3],
+        out: &mut [f64],
+    ) {
         let (c0, n) = (cols.start, cols.len());
         let (ou, rest) = out[..3 * n].split_at_mut(n);
         let (ow, ouw) = rest.split_at_mut(n);
         let (xa, ya, za) = (self.x[a], self.y[a], self.z[a]);
         let (ua, la, ma, ka) = (self.speed[a], self.l[a], self.member[a], self.order[a]);
         let (h0a, h1a) = (self.half0[a], self.half1[a]);
-        let (cu, cw) = (self.cu, self.cw);
         let sq = |c: f64| c * c;
         let (cu0, cu1, cu2) = (sq(cu[0]), sq(cu[1]), sq(cu[2]));
         let (cw0, cw1, cw2) = (sq(cw[0]), sq(cw[1]), sq(cw[2]));
@@ -324,17 +706,6 @@ impl ExpNodes {
             ow[j] = lumped_exp(kw, gap, sa, sb);
             ouw[j] = lumped_exp(kuw, gap, sa, sb);
         }
-        if cols.contains(&a) {
-            let j = a - c0;
-            let v = if self.app_a {
-                let (du, dw) = self.unit[a];
-                let (du, dw) = (omega * du, omega * dw);
-                [j_self(du, la), j_self(dw, la), j_self(0.5 * (du + dw), la)]
-            } else {
-                [1.0; 3]
-            };
-            (ou[j], ow[j], ouw[j]) = (v[0], v[1], v[2]);
-        }
     }
 
     /// The circular frequency (rad/s) above which the coherences of the nodes at positions
@@ -369,6 +740,16 @@ impl ExpNodes {
         } else {
             1.0
         };
-        exp_dead_omega(&sep, self.speed[a] + self.speed[b], self.cu, self.cw, ratio)
+        match &self.decay {
+            Decay::Exponential { cu, cw } => {
+                exp_dead_omega(&sep, self.speed[a] + self.speed[b], *cu, *cw, ratio)
+            }
+            Decay::Esdu(e) => {
+                let [um, ylu, zlu, ylw, zlw] = e.profile.at(0.5 * (e.h[a] + e.h[b]));
+                let (eu, ew) = (EsduPair::new(ylu, zlu, &sep), EsduPair::new(ylw, zlw, &sep));
+                let d2 = sep.dy * sep.dy + sep.dz * sep.dz;
+                esdu_dead_omega(&eu, &ew, d2, um, ratio)
+            }
+        }
     }
 }

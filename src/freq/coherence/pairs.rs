@@ -48,22 +48,34 @@ pub(crate) fn dead_omega(p: &Pair, coherence: &CoherenceModel, gap_ratio: f64) -
     if gap_ratio <= 0.0 || !gap_ratio.is_finite() {
         return f64::INFINITY;
     }
-    let need = DEAD_LN / gap_ratio; // −ln χ that makes the pair negligible
     match coherence {
         CoherenceModel::Exponential { cu, cw } => {
             exp_dead_omega(&p.sep, p.sum_speed, *cu, *cw, gap_ratio)
         }
         CoherenceModel::Esdu86010 => {
             let d2 = p.sep.dy * p.sep.dy + p.sep.dz * p.sep.dz;
-            if d2 <= 0.0 || p.esdu_u.c0 == 0.0 || p.esdu_w.c0 == 0.0 {
-                return f64::INFINITY;
-            }
-            // k (base + w²)^p ≥ need  ⇔  w² ≥ (need/k)^(1/p) − base, with w² = ω²Δ²/Ū_m².
-            let w2 = |e: &EsduPair, k: f64, pw: f64| ((need / k).powf(1.0 / pw) - e.base).max(0.0);
-            let w2_dead = w2(&p.esdu_u, 1.15, 0.75).max(w2(&p.esdu_w, 0.65, 0.65));
-            (w2_dead / d2).sqrt() * p.u_mid
+            esdu_dead_omega(&p.esdu_u, &p.esdu_w, d2, p.u_mid, gap_ratio)
         }
     }
+}
+
+/// [`dead_omega`] of ESDU 86010 (Eq. 45) for a pair of constants `eu`, `ew` (u, w), squared
+/// separation `d2` (m²), mean speed `u_mid` at the pair's mean height (m/s) and gap ratio g/Δs.
+pub(crate) fn esdu_dead_omega(
+    eu: &EsduPair,
+    ew: &EsduPair,
+    d2: f64,
+    u_mid: f64,
+    gap_ratio: f64,
+) -> f64 {
+    if gap_ratio <= 0.0 || !gap_ratio.is_finite() || d2 <= 0.0 || eu.c0 == 0.0 || ew.c0 == 0.0 {
+        return f64::INFINITY;
+    }
+    let need = DEAD_LN / gap_ratio;
+    // k (base + w²)^p ≥ need  ⇔  w² ≥ (need/k)^(1/p) − base, with w² = ω²Δ²/Ū_m².
+    let w2 = |e: &EsduPair, k: f64, pw: f64| ((need / k).powf(1.0 / pw) - e.base).max(0.0);
+    let w2_dead = w2(eu, 1.15, 0.75).max(w2(ew, 0.65, 0.65));
+    (w2_dead / d2).sqrt() * u_mid
 }
 
 /// [`dead_omega`] of the exponential model (Eq. 43-44) for a pair `sep` apart whose mean
