@@ -26,7 +26,7 @@
 //!
 //! The fit belongs to one speed: the time domain at another speed fits again.
 
-use super::rfa::nelder_mead;
+use super::rfa::{lags_and_penalty, nelder_mead};
 use crate::freq::impedance::Aeroelastic;
 use crate::structure::Model;
 use crate::wind::Site;
@@ -135,16 +135,7 @@ pub fn fit(
         let (lo, hi) = (k_lo.ln(), k_hi.ln());
         let clamp = |x: f64| x.clamp(lo, hi);
         let cost = |lnd: &[f64]| {
-            let d: Vec<f64> = lnd.iter().map(|x| clamp(*x).exp()).collect();
-            let mut pen: f64 = lnd.iter().map(|x| (x - clamp(*x)).powi(2)).sum();
-            for i in 0..d.len() {
-                for j in 0..i {
-                    let gap = (d[i] / d[j]).ln().abs();
-                    if gap < 1.5f64.ln() {
-                        pen += (1.5f64.ln() - gap).powi(2) * 100.0;
-                    }
-                }
-            }
+            let (d, pen) = lags_and_penalty(lnd, lo, hi);
             let (r, t) = problem.solve(&d).1;
             r / t.max(1e-300) * (1.0 + pen)
         };

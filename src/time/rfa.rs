@@ -121,17 +121,7 @@ pub fn fit(src: &DerivativeSource, k_lo: f64, k_hi: f64, n_lags: usize) -> Rfa {
     let (lo, hi) = (k_lo.ln(), k_hi.ln());
     let clamp = |x: f64| x.clamp(lo, hi);
     let cost = |lnd: &[f64]| {
-        let d: Vec<f64> = lnd.iter().map(|x| clamp(*x).exp()).collect();
-        let mut pen: f64 = lnd.iter().map(|x| (x - clamp(*x)).powi(2)).sum();
-        // Lags closer than a factor 1.5 duplicate each other: penalise.
-        for i in 0..d.len() {
-            for j in 0..i {
-                let gap = (d[i] / d[j]).ln().abs();
-                if gap < 1.5f64.ln() {
-                    pen += (1.5f64.ln() - gap).powi(2) * 100.0;
-                }
-            }
-        }
+        let (d, pen) = lags_and_penalty(lnd, lo, hi);
         solve(&ks, &q, &d).1 * (1.0 + pen)
     };
     // Start: lags spread over the range; Nelder-Mead on ln d.
@@ -160,6 +150,24 @@ pub fn fit(src: &DerivativeSource, k_lo: f64, k_hi: f64, n_lags: usize) -> Rfa {
     }
     rfa.error = if den > 0.0 { (num / den).sqrt() } else { 0.0 };
     rfa
+}
+
+/// The lags e^x of the search variables `lnd`, clamped to [e^lo, e^hi], and the penalty the
+/// search adds: the squared distance of each variable outside the range, and lags closer than
+/// a factor 1.5, which duplicate each other.
+pub(crate) fn lags_and_penalty(lnd: &[f64], lo: f64, hi: f64) -> (Vec<f64>, f64) {
+    let clamp = |x: f64| x.clamp(lo, hi);
+    let d: Vec<f64> = lnd.iter().map(|x| clamp(*x).exp()).collect();
+    let mut pen: f64 = lnd.iter().map(|x| (x - clamp(*x)).powi(2)).sum();
+    for i in 0..d.len() {
+        for j in 0..i {
+            let gap = (d[i] / d[j]).ln().abs();
+            if gap < 1.5f64.ln() {
+                pen += (1.5f64.ln() - gap).powi(2) * 100.0;
+            }
+        }
+    }
+    (d, pen)
 }
 
 /// A plain Nelder-Mead minimiser (initial simplex step `step`, at most `iters` iterations).

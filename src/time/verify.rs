@@ -530,9 +530,9 @@ pub struct SpeedSetup {
     pub fits: Fits,
 }
 
-/// [`SpeedSetup`] at speed `u`, m/s.
-pub fn speed_setup(case: &Case, u: f64) -> Option<SpeedSetup> {
-    let m = case.model.modes.len();
+/// The in-wind modes (frequency Hz, damping ratio) of `case` at speed `u` (m/s) by p-k
+/// (Eq. 17-20).
+pub fn inwind_at(case: &Case, u: f64) -> Vec<(f64, f64)> {
     let (pk, _) = pk_sweep(
         &case.model,
         &case.site,
@@ -540,9 +540,14 @@ pub fn speed_setup(case: &Case, u: f64) -> Option<SpeedSetup> {
         crate::freq::sweep::PK_STEP_M_S,
         |_| (),
     );
-    let inwind: Vec<(f64, f64)> = (0..m)
+    (0..case.model.modes.len())
         .map(|i| (pk.frequency_hz[0][i], pk.damping[0][i]))
-        .collect();
+        .collect()
+}
+
+/// [`SpeedSetup`] at speed `u`, m/s.
+pub fn speed_setup(case: &Case, u: f64) -> Option<SpeedSetup> {
+    let inwind = inwind_at(case, u);
     if inwind.iter().any(|x| x.1 <= 0.0) {
         return None;
     }
@@ -869,16 +874,7 @@ pub fn flutter_check(case: &Case, vs: &VerifySetup, plan: &VerifyPlan) -> Flutte
         // records' are), weighted by its p-k modes.
         for k in 0..=8 {
             let u = o.speed_m_s * (0.9 + 0.025 * k as f64);
-            let (pk, _) = pk_sweep(
-                &case.model,
-                &case.site,
-                &[u],
-                crate::freq::sweep::PK_STEP_M_S,
-                |_| (),
-            );
-            let inwind: Vec<(f64, f64)> = (0..case.model.modes.len())
-                .map(|i| (pk.frequency_hz[0][i], pk.damping[0][i]))
-                .collect();
+            let inwind = inwind_at(case, u);
             let fits = vs
                 .fits
                 .clone()

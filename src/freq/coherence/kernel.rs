@@ -210,6 +210,33 @@ fn lumped_exp(kappa: f64, gap: f64, sa: f64, sb: f64) -> f64 {
     exp_neg(kappa * gap) * g(kappa * sa) * g(kappa * sb)
 }
 
+/// The u, w and u-w coherences of a pair from their decays `k` (−ln χ at the pair's distance
+/// `ds`, m): with app. A along one member (`same`) the average of e^(−k|Δ|/Δs) over the two
+/// loaded lengths `la`, `lb` (m) whose tributary ends `ta`, `tb` (m) face each other
+/// ([`lumped_exp`], the gap of `structure::lumping::tributary_gap` written out), else e^(−k).
+/// Selects only, so that a row vectorises.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn lumped_triplet(
+    k: [f64; 3],
+    ds: f64,
+    same: bool,
+    ta: f64,
+    tb: f64,
+    la: f64,
+    lb: f64,
+) -> [f64; 3] {
+    let inv = 1.0 / ds.max(1e-300);
+    let gap = if same {
+        (ds - ta - tb).max(0.0) * inv
+    } else {
+        1.0
+    };
+    let sa = if same { la * inv } else { 0.0 };
+    let sb = if same { lb * inv } else { 0.0 };
+    k.map(|k| lumped_exp(k, gap, sa, sb))
+}
+
 /// The exponential (Eq. 43-44) or ESDU 86010 (Eq. 45-46) coherences, with Eq. 47 and app. A or
 /// nodal lumping, of any pair of load nodes computed from the two nodes' data, nothing stored
 /// per pair: what lets the
@@ -634,18 +661,7 @@ impl NodeEntries {
                 let same = self.app_a & (bm[j] == ma) & (ds > 0.0);
                 let ta = if bk[j] > ka { h1a } else { h0a };
                 let tb = if ka > bk[j] { bh1[j] } else { bh0[j] };
-                let inv = 1.0 / ds.max(1e-300);
-                // (`structure::lumping::tributary_gap`, written out as in the exponential pass.)
-                let gap = if same {
-                    (ds - ta - tb).max(0.0) * inv
-                } else {
-                    1.0
-                };
-                let sa = if same { la * inv } else { 0.0 };
-                let sb = if same { bl[j] * inv } else { 0.0 };
-                ou[j] = lumped_exp(ku, gap, sa, sb);
-                ow[j] = lumped_exp(kw, gap, sa, sb);
-                ouw[j] = lumped_exp(kuw, gap, sa, sb);
+                [ou[j], ow[j], ouw[j]] = lumped_triplet([ku, kw, kuw], ds, same, ta, tb, la, bl[j]);
             }
             start += m;
         }
@@ -693,18 +709,7 @@ impl NodeEntries {
             let same = self.app_a & (bm[j] == ma) & (ds > 0.0);
             let ta = if bk[j] > ka { h1a } else { h0a };
             let tb = if ka > bk[j] { b1[j] } else { b0[j] };
-            let inv = 1.0 / ds.max(1e-300);
-            // (`structure::lumping::tributary_gap`, written out so that the loop vectorises.)
-            let gap = if same {
-                (ds - ta - tb).max(0.0) * inv
-            } else {
-                1.0
-            };
-            let sa = if same { la * inv } else { 0.0 };
-            let sb = if same { bl[j] * inv } else { 0.0 };
-            ou[j] = lumped_exp(ku, gap, sa, sb);
-            ow[j] = lumped_exp(kw, gap, sa, sb);
-            ouw[j] = lumped_exp(kuw, gap, sa, sb);
+            [ou[j], ow[j], ouw[j]] = lumped_triplet([ku, kw, kuw], ds, same, ta, tb, la, bl[j]);
         }
     }
 
