@@ -81,41 +81,33 @@ fn bench(cr: &mut Criterion) {
             })
         },
     );
-    for r in [1usize, 2, 4, 8] {
-        let dir = tempfile::tempdir().unwrap();
-        let c = common::refined_12_mode(dir.path(), "uniform.toml", r);
-        let iw = inwind(&c, 30.0);
-        g.bench_function(
-            format!(
-                "scaling: 12-mode deck refined to {} nodes, buffeting at 30 m/s",
-                c.model.nodes.len()
-            ),
-            |b| b.iter(|| buffeting_once(&c, 30.0, &iw)),
-        );
-    }
-    for r in [1usize, 2, 4, 8] {
-        let dir = tempfile::tempdir().unwrap();
-        let c = common::refined_12_mode(dir.path(), "case.toml", r);
-        let iw = inwind(&c, 30.0);
-        g.bench_function(
-            format!(
-                "scaling: 12-mode deck with ESDU 86010 wind refined to {} nodes, buffeting at 30 m/s",
-                c.model.nodes.len()
-            ),
-            |b| b.iter(|| buffeting_once(&c, 30.0, &iw)),
-        );
-    }
-    for r in [1usize, 2, 4, 8] {
-        let dir = tempfile::tempdir().unwrap();
-        let c = common::synthetic_modes(dir.path(), 48, r);
-        let iw = inwind(&c, 30.0);
-        g.bench_function(
-            format!(
-                "scaling: cambered deck, 48 modes, {} nodes, buffeting at 30 m/s",
-                c.model.nodes.len()
-            ),
-            |b| b.iter(|| buffeting_once(&c, 30.0, &iw)),
-        );
+    // The scaling cases: the 12-mode deck with its exponential coherence and with the bundled
+    // case's ESDU wind, and the 48-mode cambered deck, each on four meshes.
+    type Build = fn(&Path, usize) -> Case;
+    let cases: [(&str, Build); 3] = [
+        ("12-mode deck refined to", |d, r| {
+            common::refined_12_mode(d, "uniform.toml", r)
+        }),
+        ("12-mode deck with ESDU 86010 wind refined to", |d, r| {
+            common::refined_12_mode(d, "case.toml", r)
+        }),
+        ("cambered deck, 48 modes,", |d, r| {
+            common::synthetic_modes(d, 48, r)
+        }),
+    ];
+    for (label, build) in cases {
+        for r in [1usize, 2, 4, 8] {
+            let dir = tempfile::tempdir().unwrap();
+            let c = build(dir.path(), r);
+            let iw = inwind(&c, 30.0);
+            g.bench_function(
+                format!(
+                    "scaling: {label} {} nodes, buffeting at 30 m/s",
+                    c.model.nodes.len()
+                ),
+                |b| b.iter(|| buffeting_once(&c, 30.0, &iw)),
+            );
+        }
     }
     g.finish();
 }

@@ -62,6 +62,22 @@ impl Fits {
         Fits { rfa, modal: None }
     }
 
+    /// The modal fit alone at reference speed `speed` (m/s) (see [`Fits::with_modal`]; no
+    /// section fits: the state matrix at that speed does not use them).
+    pub fn at_speed(
+        model: &Model,
+        site: &Site,
+        speed: f64,
+        inwind: &[(f64, f64)],
+        n_lags: usize,
+    ) -> Self {
+        Fits {
+            rfa: vec![None; model.members.len()],
+            modal: None,
+        }
+        .with_modal(model, site, speed, inwind, n_lags)
+    }
+
     /// These fits with the modal fit at reference speed `speed` (m/s) added, weighted by the
     /// in-wind modes `inwind` (frequency Hz, damping ratio) at that speed, `n_lags` lags
     /// started from the section fit's over the same reduced frequencies.

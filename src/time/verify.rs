@@ -472,13 +472,12 @@ pub fn free_decay_damping(case: &Case, fits: &Fits, speed: f64, mode: usize, per
 /// state carries M states per lag).
 pub const VERIFY_LAGS: usize = 4;
 
-/// What every part of a verification shares: the rational fits of the self-excited forces
-/// (over the reduced frequencies up to 1.3 × the top speed, [`VERIFY_LAGS`] lags), the case the frequency
-/// domain is evaluated on (whole band, fixed grid) and the speeds of check (c). Built once by
+/// What every part of a verification shares: the case the frequency domain is evaluated on
+/// (whole band, fixed grid) and the speeds of check (c); the rational fits belong to each speed
+/// ([`SpeedSetup::fits`]). Built once by
 /// [`setup`]; a distributed campaign builds it on every worker from the same case and plan,
 /// and gets the same numbers.
 pub struct VerifySetup {
-    pub fits: Fits,
     /// The frequency-domain case: the band widened to what a record resolves, the fixed grid
     /// (the finite-record statistics sum R(τ) over it up to τ = T, which needs spacings below
     /// 1/T everywhere).
@@ -508,7 +507,6 @@ pub fn setup(case: &Case, plan: &VerifyPlan) -> VerifySetup {
     fc.analysis.frequency_max_hz = fc.analysis.frequency_max_hz.max(0.3 / plan.dt_s);
     fc.analysis.frequency_grid = crate::case::FrequencyGrid::Fixed;
     VerifySetup {
-        fits: Fits::new(&case.model, top, VERIFY_LAGS),
         frequency_case: fc,
         vortex_speeds,
         top_speed_m_s: top,
@@ -556,13 +554,7 @@ pub fn speed_setup(case: &Case, u: f64) -> Option<SpeedSetup> {
         .map(|(f, z)| 1.0 / (z * 2.0 * PI * f))
         .filter(|t| t.is_finite())
         .fold(0.0, f64::max);
-    let fits = Fits::new(&case.model, u, VERIFY_LAGS).with_modal(
-        &case.model,
-        &case.site,
-        u,
-        &inwind,
-        VERIFY_LAGS,
-    );
+    let fits = Fits::at_speed(&case.model, &case.site, u, &inwind, VERIFY_LAGS);
     Some(SpeedSetup {
         speed_m_s: u,
         inwind,
@@ -875,10 +867,7 @@ pub fn flutter_check(case: &Case, vs: &VerifySetup, plan: &VerifyPlan) -> Flutte
         for k in 0..=8 {
             let u = o.speed_m_s * (0.9 + 0.025 * k as f64);
             let inwind = inwind_at(case, u);
-            let fits = vs
-                .fits
-                .clone()
-                .with_modal(&case.model, &case.site, u, &inwind, VERIFY_LAGS);
+            let fits = Fits::at_speed(&case.model, &case.site, u, &inwind, VERIFY_LAGS);
             let z = free_decay_damping(case, &fits, u, o.mode, 60.0);
             flutter.decays.push((u, z));
         }
