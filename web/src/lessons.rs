@@ -200,7 +200,7 @@ pub fn record(p: &RecordParams) -> Result<Value, String> {
     };
     let field = spanwind::time::synth::synthesize(&case.model, &case.site, u, &opt, |_, _| ())
         .map_err(|e| e.to_string())?;
-    let q = spanwind::time::buffeting::simulate(&case.model, &case.site, u, &vs.fits, &field);
+    let q = spanwind::time::buffeting::simulate(&case.model, &case.site, u, &sp.fits, &field);
     let node = case.analysis.output_nodes[0];
     let skip = (sp.start_up_s / dt) as usize;
     let m = case.model.modes.len();
