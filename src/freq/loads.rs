@@ -12,7 +12,7 @@
 //! [`super::project::hermitian_products`] forms S_Q = Xᵀ Y.
 
 use super::coherence::dense::Dense;
-use super::coherence::hierarchical::Hierarchical;
+use super::coherence::hierarchical::{Hierarchical, Tuning};
 use super::coherence::kernel::{HeightProfile, NodeEntries, PairKernel};
 use super::coherence::pairs::{self, live_prefix, EsduPair};
 use super::coherence::semiseparable::LineGeometry;
@@ -426,16 +426,16 @@ impl<'a> LoadState<'a> {
             })
             .flatten();
         let pair_part = match (hierarchical, site.coherence, profile) {
-            (true, CoherenceModel::Exponential { cu, cw }, _) => {
-                PairPart::Hierarchical(Box::new(Hierarchical::new(&points, &member, |perm| {
+            (true, CoherenceModel::Exponential { cu, cw }, _) => PairPart::Hierarchical(Box::new(
+                Hierarchical::new(&points, &member, Tuning::EXPONENTIAL, |perm| {
                     NodeEntries::new(&nodes, &wind, &kernel, cu, cw, perm)
-                })))
-            }
-            (true, CoherenceModel::Esdu86010, Some(profile)) => {
-                PairPart::Hierarchical(Box::new(Hierarchical::new(&points, &member, |perm| {
+                }),
+            )),
+            (true, CoherenceModel::Esdu86010, Some(profile)) => PairPart::Hierarchical(Box::new(
+                Hierarchical::new(&points, &member, Tuning::ESDU, |perm| {
                     NodeEntries::esdu(&nodes, &wind, &kernel, &heights, profile, perm)
-                })))
-            }
+                }),
+            )),
             _ => {
                 let pairs = pairs::enumerate(
                     model, site, speed, &nodes, &heights, &speed_a, &in_line, fast,

@@ -42,7 +42,9 @@ impl Cluster {
 }
 
 /// A block (rows of cluster `t`, columns of cluster `s`, `t` ≤ `s` in the upper triangle of
-/// the symmetric operator).
+/// the symmetric operator). A far or tentative block that is not a pair of leaves is followed
+/// in the list by its `descendants`: its partition into smaller blocks, used where the block
+/// is not of low rank at that frequency. The blocks without descendants cover every pair once.
 #[derive(Clone, Copy, Debug)]
 pub struct BlockRef {
     pub rows: (usize, usize),
@@ -53,9 +55,9 @@ pub struct BlockRef {
     pub diagonal: bool,
     /// A block of two distinct clusters that are not well separated but may still be of low
     /// rank (neighbouring stretches of one smooth member): tried in low rank first, and only
-    /// if that fails replaced by the `descendants` blocks that follow it in the list (its
-    /// partition into smaller clusters).
+    /// if that fails replaced by its descendants.
     pub tentative: bool,
+    /// How many blocks follow as this block's partition (0: a block of two leaves, or near).
     pub descendants: usize,
 }
 
@@ -73,7 +75,13 @@ impl Partition {
     /// clusters. (A block whose clusters mix members is a patchwork of kernels — app. A's
     /// corrected form along a member, the point coherence across — on which ACA's partial
     /// pivoting can converge on one piece and miss another.)
-    pub fn new(points: &[[f64; 3]], group: &[usize]) -> Self {
+    ///
+    /// With `neighbours` true, neighbouring clusters of one member are tentative blocks (for
+    /// a kernel that is smooth along a member up to zero separation's kink, as the
+    /// exponential, which is exactly separable on a straight line); false leaves them to
+    /// their partition (a kernel like ESDU 86010's |Δ|^1.5, whose neighbouring blocks are
+    /// not of low rank: trying them costs more than it saves).
+    pub fn new(points: &[[f64; 3]], group: &[usize], neighbours: bool) -> Self {
         assert_eq!(points.len(), group.len());
         let mut perm: Vec<usize> = (0..points.len()).collect();
         perm.sort_by_key(|k| group[*k]);
@@ -83,7 +91,7 @@ impl Partition {
         }
         let mut blocks = Vec::new();
         if !clusters.is_empty() {
-            partition(&clusters, 0, 0, &mut blocks);
+            partition(&clusters, 0, 0, neighbours, &mut blocks);
         }
         Partition { perm, blocks }
     }
@@ -140,8 +148,9 @@ fn split(
 }
 
 /// The blocks of clusters (t, s), upper triangle only (t's range before s's, or t = s), in
-/// pre-order: a tentative block is followed by its partition.
-fn partition(c: &[Cluster], t: usize, s: usize, out: &mut Vec<BlockRef>) {
+/// pre-order: a far or tentative block is followed by its partition (a far block's children
+/// are far again: their diameters are smaller and their distance larger).
+fn partition(c: &[Cluster], t: usize, s: usize, neighbours: bool, out: &mut Vec<BlockRef>) {
     let (ct, cs) = (&c[t], &c[s]);
     let block = |far, tentative| BlockRef {
         rows: (ct.start, ct.end),
@@ -151,45 +160,43 @@ fn partition(c: &[Cluster], t: usize, s: usize, out: &mut Vec<BlockRef>) {
         tentative,
         descendants: 0,
     };
-    if t != s && ct.diameter().max(cs.diameter()) <= ct.distance(cs) {
-        out.push(block(true, false));
-        return;
-    }
-    if ct.children.is_none() && cs.children.is_none() {
-        out.push(block(false, false));
+    let leaves = ct.children.is_none() && cs.children.is_none();
+    let far = t != s && ct.diameter().max(cs.diameter()) <= ct.distance(cs);
+    if leaves {
+        out.push(block(far, false));
         return;
     }
     // Neighbouring clusters of one member (a smooth line) are tried in low rank first; across
     // members (a junction, where the kernel has its kink) only their partition is used.
-    let tentative = t != s && ct.group.is_some() && ct.group == cs.group;
+    let tentative = !far && neighbours && t != s && ct.group.is_some() && ct.group == cs.group;
     let me = out.len();
-    if tentative {
-        out.push(block(false, true));
+    if far || tentative {
+        out.push(block(far, tentative));
     }
     match (ct.children, cs.children) {
         (Some((t1, t2)), Some(_)) if t == s => {
-            partition(c, t1, t1, out);
-            partition(c, t1, t2, out);
-            partition(c, t2, t2, out);
+            partition(c, t1, t1, neighbours, out);
+            partition(c, t1, t2, neighbours, out);
+            partition(c, t2, t2, neighbours, out);
         }
         (Some((t1, t2)), Some((s1, s2))) => {
             for a in [t1, t2] {
                 for b in [s1, s2] {
-                    partition(c, a, b, out);
+                    partition(c, a, b, neighbours, out);
                 }
             }
         }
         (Some((t1, t2)), None) => {
-            partition(c, t1, s, out);
-            partition(c, t2, s, out);
+            partition(c, t1, s, neighbours, out);
+            partition(c, t2, s, neighbours, out);
         }
         (None, Some((s1, s2))) => {
-            partition(c, t, s1, out);
-            partition(c, t, s2, out);
+            partition(c, t, s1, neighbours, out);
+            partition(c, t, s2, neighbours, out);
         }
         (None, None) => unreachable!("leaf pairs are handled above"),
     }
-    if tentative {
+    if far || tentative {
         out[me].descendants = out.len() - me - 1;
     }
 }
@@ -274,6 +281,7 @@ pub fn aca_by_lines(
     let mut row = vec![0.0; n];
     let mut col = vec![0.0; m];
     let mut tries = 0;
+    let mut step: Vec<f64> = Vec::new();
     loop {
         let k = out.rank();
         used_row[i] = true;
@@ -349,6 +357,23 @@ pub fn aca_by_lines(
         if nu2 * nv2 <= tol * tol * norm2.max(0.0) {
             return Some(out);
         }
+        // Give up early where the terms' decay so far says the tolerance needs more than
+        // `max_rank` terms (a block that is not of low rank costs a few lines, not max_rank):
+        // the rate over the last three terms, extrapolated.
+        step.push((nu2 * nv2).sqrt());
+        let k1 = step.len();
+        if k1 >= 5 {
+            let rate = (step[k1 - 1] / step[k1 - 4]).powf(1.0 / 3.0);
+            let need = (tol * norm2.max(0.0).sqrt() / step[k1 - 1]).ln();
+            let more = if rate < 1.0 {
+                need / rate.ln()
+            } else {
+                f64::INFINITY
+            };
+            if (k1 as f64 + more) > 1.25 * max_rank as f64 + 2.0 {
+                return None;
+            }
+        }
         match (0..m)
             .filter(|r| !used_row[*r])
             .max_by(|a, b| col[*a].abs().total_cmp(&col[*b].abs()))
@@ -378,25 +403,43 @@ mod tests {
         for (n, sag) in [(1, 0.0), (17, 0.0), (100, 40.0), (333, 100.0)] {
             let pts = chain(n, sag);
             let group: Vec<usize> = (0..n).map(|k| usize::from(k >= n / 3)).collect();
-            let p = Partition::new(&pts, &group);
-            let mut seen = vec![0u8; n * n];
-            // The blocks without the tentative ones cover every pair once, and so does each
-            // tentative block with what follows its partition.
-            for b in p.blocks.iter().filter(|b| !b.tentative) {
-                for i in b.rows.0..b.rows.1 {
-                    for j in b.cols.0..b.cols.1 {
-                        let (a, c) = (p.perm[i], p.perm[j]);
-                        seen[a * n + c] += 1;
-                        if !b.diagonal {
-                            seen[c * n + a] += 1;
+            for neighbours in [true, false] {
+                let p = Partition::new(&pts, &group, neighbours);
+                let mut seen = vec![0u8; n * n];
+                // The blocks without descendants cover every pair once, and each block with
+                // descendants is the union of those of its descendants that have none.
+                for (k, b) in p.blocks.iter().enumerate() {
+                    if b.descendants > 0 {
+                        let area: usize = p.blocks[k + 1..=k + b.descendants]
+                            .iter()
+                            .filter(|d| d.descendants == 0)
+                            .map(|d| (d.rows.1 - d.rows.0) * (d.cols.1 - d.cols.0))
+                            .sum();
+                        assert_eq!(area, (b.rows.1 - b.rows.0) * (b.cols.1 - b.cols.0));
+                        for d in &p.blocks[k + 1..=k + b.descendants] {
+                            assert!(d.rows.0 >= b.rows.0 && d.rows.1 <= b.rows.1);
+                            assert!(d.cols.0 >= b.cols.0 && d.cols.1 <= b.cols.1);
+                            assert!(!b.far || d.far, "a far block's partition is far");
+                        }
+                    }
+                    assert!(neighbours || !b.tentative);
+                }
+                for b in p.blocks.iter().filter(|b| b.descendants == 0) {
+                    for i in b.rows.0..b.rows.1 {
+                        for j in b.cols.0..b.cols.1 {
+                            let (a, c) = (p.perm[i], p.perm[j]);
+                            seen[a * n + c] += 1;
+                            if !b.diagonal {
+                                seen[c * n + a] += 1;
+                            }
                         }
                     }
                 }
+                assert!(seen.iter().all(|s| *s == 1), "n = {n}");
+                let mut sorted = p.perm.clone();
+                sorted.sort();
+                assert_eq!(sorted, (0..n).collect::<Vec<_>>());
             }
-            assert!(seen.iter().all(|s| *s == 1), "n = {n}");
-            let mut sorted = p.perm.clone();
-            sorted.sort();
-            assert_eq!(sorted, (0..n).collect::<Vec<_>>());
         }
     }
 

@@ -24,13 +24,45 @@
 //! residual of its approximation is below the tolerance on the row and the column through
 //! its closest pair of nodes (where the kernel's kink at zero separation would show), and is
 //! otherwise replaced by its partition into smaller blocks.
+//!
+//! A far block is refined the same way: where its ACA does not converge within a quarter of
+//! its size (at most 32 terms, and given up early where the terms' decay says so), its
+//! partition into smaller far blocks is tried instead. A kernel with a ridge along a
+//! separation (ESDU 86010's switch to c = 1, Eq. 46) is then of low rank away from the ridge
+//! and resolved near it by small blocks, instead of a large block computed densely.
 
 use super::cluster::{aca_by_lines, Line, Partition};
 use super::kernel::NodeEntries;
 use crate::freq::strided::{gemm, View, ViewMut};
 
-/// Far blocks smaller than this on a side are computed densely (cheaper than the ACA).
-const ACA_MIN_SIZE: usize = 12;
+/// How the blocks are tried, by the kernel's form.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Tuning {
+    /// Neighbouring clusters of one member tried in low rank ([`Partition::new`]).
+    pub neighbours: bool,
+    /// Far blocks smaller than this on a side are computed densely (cheaper than the ACA).
+    pub aca_min_size: usize,
+}
+
+impl Tuning {
+    /// The exponential coherence (Eq. 43-44): exactly separable along a straight member, of
+    /// rank 1-3 in a far block of two leaves, so that even those are worth the ACA.
+    pub(crate) const EXPONENTIAL: Tuning = Tuning {
+        neighbours: true,
+        aca_min_size: 12,
+    };
+    /// ESDU 86010 (Eq. 45-46): |Δ|^1.5 at zero separation and the c = 1 switch make its far
+    /// blocks of rank 7-12 at the ACA's tolerance, so that a block of two leaves (≤ 24 on a
+    /// side) saves little when it converges and costs twice its dense entries when it does
+    /// not (measured on the refined 12-mode deck: 55 % of the entries went into failed tries).
+    pub(crate) const ESDU: Tuning = Tuning {
+        neighbours: false,
+        aca_min_size: 32,
+    };
+}
+
+/// Largest rank tried on a block that has a partition to fall back on.
+const REFINED_MAX_RANK: usize = 32;
 
 /// Relative Frobenius accuracy of every low-rank block.
 const ACA_TOLERANCE: f64 = 1e-11;
@@ -49,6 +81,7 @@ pub(crate) struct Hierarchical {
     block_dead: Vec<f64>,
     /// Per block, the closest pair of nodes (tree positions; tentative blocks only).
     probe: Vec<(usize, usize)>,
+    aca_min_size: usize,
 }
 
 /// Per-thread scratch of the hierarchical representation.
@@ -67,22 +100,24 @@ pub(crate) struct HierScratch {
 impl Hierarchical {
     /// The operator of the load nodes at `points` (m, any frame) with the entries that
     /// `entries` makes for the tree's permutation (`perm[k]`: the node at position k).
+    /// `tuning`: how the blocks are tried, by the kernel's form.
     pub(crate) fn new(
         points: &[[f64; 3]],
         member: &[usize],
+        tuning: Tuning,
         entries: impl FnOnce(&[usize]) -> NodeEntries,
     ) -> Self {
-        let partition = Partition::new(points, member);
+        let partition = Partition::new(points, member, tuning.neighbours);
         let entries = entries(&partition.perm);
         let perm = &partition.perm;
-        // Each pair once (the blocks that are not tentative cover them); a tentative block is
-        // dead above the largest bound of the blocks of its partition.
+        // Each pair once (the blocks without descendants cover them); a block with
+        // descendants is dead above the largest bound of the blocks of its partition.
         let blocks = &partition.blocks;
         let mut block_dead: Vec<f64> = blocks
             .iter()
             .map(|b| {
                 let mut d = 0.0f64;
-                if !b.tentative {
+                if b.descendants == 0 {
                     for x in b.rows.0..b.rows.1 {
                         for y in b.cols.0..b.cols.1 {
                             d = d.max(entries.dead_omega(x, y));
@@ -93,7 +128,7 @@ impl Hierarchical {
             })
             .collect();
         for i in (0..blocks.len()).rev() {
-            if blocks[i].tentative {
+            if blocks[i].descendants > 0 {
                 let d = block_dead[i + 1..=i + blocks[i].descendants]
                     .iter()
                     .fold(0.0f64, |a, b| a.max(*b));
@@ -126,6 +161,7 @@ impl Hierarchical {
             entries,
             block_dead,
             probe,
+            aca_min_size: tuning.aca_min_size,
         }
     }
 
@@ -218,14 +254,18 @@ impl Hierarchical {
             let (r0, r1) = b.rows;
             let (c0, c1) = b.cols;
             let (mr, nc) = (r1 - r0, c1 - c0);
-            // A far block may take up to half its size in rank (beyond that dense is cheaper);
-            // a tentative one a quarter, else its partition is tried instead.
-            let max_rank = if b.tentative {
-                mr.min(nc) / 4
+            // A block of two leaves may take up to half its size in rank (beyond that dense is
+            // cheaper); one with a partition a quarter, at most REFINED_MAX_RANK, else its
+            // partition is tried instead (a ridge of the kernel, as ESDU's c = 1 switch,
+            // is then resolved by smaller blocks; a failed try costs O(rank (m + n))).
+            let parts = b.descendants > 0;
+            let max_rank = if parts {
+                (mr.min(nc) / 4).min(REFINED_MAX_RANK)
             } else {
                 mr.min(nc) / 2
             };
-            let low = if (b.far || b.tentative) && mr.min(nc) >= ACA_MIN_SIZE {
+            let try_low = (b.far || b.tentative) && mr.min(nc) >= self.aca_min_size;
+            let low = if try_low {
                 let entries = &self.entries;
                 // Columns of the three kernels of one node come from one pass: keep them
                 // (ACA's pivots often pick the same node in the three kernels).
@@ -264,14 +304,13 @@ impl Hierarchical {
                 }
                 other => other,
             };
-            if b.tentative {
-                if low.is_none() {
-                    bi += 1;
-                    continue;
-                }
-                bi += b.descendants;
+            if parts && try_low && low.is_none() {
+                // Not of low rank here: its partition instead.
+                bi += 1;
+                continue;
             }
-            bi += 1;
+            // Low rank, or dense (a block too small to try, or two leaves), whole.
+            bi += 1 + b.descendants;
             match low {
                 Some(lr) => {
                     // C_c = U V_cᵀ with U (mr × k, column l at l·mr) and V_c (nc × k, column l

@@ -234,7 +234,12 @@ fn lumped_triplet(
     };
     let sa = if same { la * inv } else { 0.0 };
     let sb = if same { lb * inv } else { 0.0 };
-    k.map(|k| lumped_exp(k, gap, sa, sb))
+    // Written out: `k.map(..)` is not inlined into the row's loop, which then stays scalar.
+    [
+        lumped_exp(k[0], gap, sa, sb),
+        lumped_exp(k[1], gap, sa, sb),
+        lumped_exp(k[2], gap, sa, sb),
+    ]
 }
 
 /// The exponential (Eq. 43-44) or ESDU 86010 (Eq. 45-46) coherences, with Eq. 47 and app. A or
@@ -351,22 +356,27 @@ impl Chebyshev {
         for (t, z) in t[..m].iter_mut().zip(&z[..m]) {
             *t = (z - self.centre) * inv;
         }
-        let t = &t[..m];
-        for (v, o) in out.iter_mut().enumerate() {
-            let (mut b1, mut b2) = ([0.0f64; CHUNK], [0.0f64; CHUNK]);
-            let (b1, b2) = (&mut b1[..m], &mut b2[..m]);
+        // Eight pairs at a time with the five recurrences' states in registers (the
+        // coefficients outermost would send every state through memory at every degree).
+        const L: usize = 8;
+        for j0 in (0..m).step_by(L) {
+            let tj: [f64; L] = std::array::from_fn(|l| t[(j0 + l).min(m - 1)]);
+            let mut b1 = [[0.0f64; L]; 5];
+            let mut b2 = [[0.0f64; L]; 5];
             for c in self.coef[1..].iter().rev() {
-                let c = c[v];
-                for j in 0..m {
-                    let b0 = 2.0 * t[j] * b1[j] - b2[j] + c;
-                    b2[j] = b1[j];
-                    b1[j] = b0;
+                for v in 0..5 {
+                    for l in 0..L {
+                        let b0 = 2.0 * tj[l] * b1[v][l] - b2[v][l] + c[v];
+                        b2[v][l] = b1[v][l];
+                        b1[v][l] = b0;
+                    }
                 }
             }
-            let c0 = self.coef[0][v];
-            let o = &mut o[..m];
-            for j in 0..m {
-                o[j] = t[j] * b1[j] - b2[j] + c0;
+            for (v, o) in out.iter_mut().enumerate() {
+                let c0 = self.coef[0][v];
+                for l in 0..L.min(m - j0) {
+                    o[j0 + l] = tj[l] * b1[v][l] - b2[v][l] + c0;
+                }
             }
         }
     }
