@@ -376,6 +376,13 @@ fn semantic_problems_are_errors() {
         &shapes_csv(1.0),
     );
     assert_has(&e, "members[0].nodes: node 2 is listed twice");
+    // One speed written as a range's string: the message names it and both accepted forms.
+    let e = errors_of(
+        &good().replace("wind_speeds_m_s = [10.0, 20.0]", "wind_speeds = \"30\""),
+        &shapes_csv(1.0),
+    );
+    assert_has(&e, "analysis.wind_speeds: '30'; expected FROM:TO:STEP");
+    assert_has(&e, "wind_speeds_m_s = [30.0, 45.0]");
     // Modal masses from the members without the inertia the torsion mode needs.
     let e = errors_of(
         &CASE

@@ -1259,7 +1259,10 @@ impl Ctx<'_> {
                     pr.push(
                         f,
                         "analysis.wind_speeds",
-                        format!("'{s}'; expected FROM:TO:STEP in m/s, e.g. \"10:80:2\""),
+                        format!(
+                            "'{s}'; expected FROM:TO:STEP in m/s, e.g. \"10:80:2\" \
+                             (or a list: wind_speeds_m_s = [30.0, 45.0])"
+                        ),
                     );
                     vec![]
                 }
