@@ -702,10 +702,13 @@ pub fn time_domain_model_covariance(
 /// verdict at the Šidák level of the whole family of judged lines. `records` may come in any
 /// order and from anywhere (a distributed campaign); they are taken in the plan's seed order,
 /// so the result is the serial run's to the last bit.
+///
+/// `setups`: [`speed_setups`] of the plan (one per buffeting speed, in the plan's order).
 pub fn buffeting_check(
     case: &Case,
     vs: &VerifySetup,
     plan: &VerifyPlan,
+    setups: &[Option<SpeedSetup>],
     records: &[RecordStats],
 ) -> (Vec<RmsCheck>, Vec<SpectrumOverlay>, Vec<f64>) {
     let model = &case.model;
@@ -716,8 +719,13 @@ pub fn buffeting_check(
     let mut buffeting = Vec::new();
     let mut spectra = Vec::new();
     let mut fit_errors = Vec::new();
-    for &u in &plan.buffeting_speeds {
-        let Some(sp) = speed_setup(case, u) else {
+    assert_eq!(
+        setups.len(),
+        plan.buffeting_speeds.len(),
+        "one setup per speed"
+    );
+    for (&u, sp) in plan.buffeting_speeds.iter().zip(setups) {
+        let Some(sp) = sp else {
             continue; // at or past flutter: no stationary buffeting
         };
         let twist = vec![0.0; model.nodes.len()];
@@ -887,8 +895,18 @@ pub fn flutter_check(case: &Case, vs: &VerifySetup, plan: &VerifyPlan) -> Flutte
     flutter
 }
 
+/// [`speed_setup`] at every buffeting speed of `plan`, in its order (the p-k modes and the
+/// modal fit of each: 1-5 s per speed on the 12-mode model), in parallel.
+pub fn speed_setups(case: &Case, plan: &VerifyPlan) -> Vec<Option<SpeedSetup>> {
+    use rayon::prelude::*;
+    plan.buffeting_speeds
+        .par_iter()
+        .map(|&u| speed_setup(case, u))
+        .collect()
+}
+
 /// The whole verification from its parts: check (a) from `records` ([`buffeting_check`]),
-/// check (b) and (c) as run.
+/// check (b) and (c) as run. Computes the speeds' setups again ([`assemble_with`] takes them).
 pub fn assemble(
     case: &Case,
     vs: &VerifySetup,
@@ -897,7 +915,21 @@ pub fn assemble(
     flutter: FlutterCheck,
     vortex: Option<VortexVerification>,
 ) -> Verification {
-    let (buffeting, spectra, rfa_errors) = buffeting_check(case, vs, plan, records);
+    let setups = speed_setups(case, plan);
+    assemble_with(case, vs, plan, &setups, records, flutter, vortex)
+}
+
+/// [`assemble`] with the speeds' setups the records were made with ([`speed_setups`]).
+pub fn assemble_with(
+    case: &Case,
+    vs: &VerifySetup,
+    plan: &VerifyPlan,
+    setups: &[Option<SpeedSetup>],
+    records: &[RecordStats],
+    flutter: FlutterCheck,
+    vortex: Option<VortexVerification>,
+) -> Verification {
+    let (buffeting, spectra, rfa_errors) = buffeting_check(case, vs, plan, setups, records);
     Verification {
         seeds: plan.seeds.clone(),
         record_s: plan.record_s,
@@ -922,12 +954,10 @@ pub fn verify(
     let total = (plan.buffeting_speeds.len() + vs.vortex_speeds.len()) * seeds.len() + 1;
     let mut done = 0;
     let mut records = Vec::new();
-    for &u in &plan.buffeting_speeds {
-        let Some(sp) = speed_setup(case, u) else {
-            continue;
-        };
+    let setups = speed_setups(case, plan);
+    for sp in setups.iter().flatten() {
         for &s in seeds {
-            records.push(buffeting_record(case, &sp, s, plan));
+            records.push(buffeting_record(case, sp, s, plan));
             done += 1;
             progress(done, total);
         }
@@ -942,7 +972,7 @@ pub fn verify(
         })
     };
     progress(total, total);
-    assemble(case, &vs, plan, &records, flutter, vortex)
+    assemble_with(case, &vs, plan, &setups, &records, flutter, vortex)
 }
 
 #[cfg(test)]
