@@ -119,9 +119,7 @@ impl Hierarchical {
                 let mut d = 0.0f64;
                 if b.descendants == 0 {
                     for x in b.rows.0..b.rows.1 {
-                        for y in b.cols.0..b.cols.1 {
-                            d = d.max(entries.dead_omega(x, y));
-                        }
+                        d = d.max(entries.dead_max(x, b.cols.0..b.cols.1));
                     }
                 }
                 d
@@ -403,6 +401,58 @@ mod tests {
     use crate::freq::loads::{CoherencePath, LoadState};
     use crate::structure::lumping::LoadLumping;
     use crate::wind::CoherenceModel;
+
+    #[test]
+    fn the_vectorised_dead_bounds_equal_the_pair_bounds() {
+        // ESDU 86010 on the 12-mode deck (cambered, one member) and on Kärkinen (deck, pylons
+        // and stays: pairs across members, heights over some 100 m): the set-up's row
+        // maxima equal the largest per-pair bound (libm powers) to 1e-12, app. A and nodal.
+        for file in [
+            "data/suspension-12-modes/case.toml",
+            "data/karkinen-bridge/case.toml",
+        ] {
+            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(file);
+            let mut c = crate::case::load(&path).unwrap();
+            assert_eq!(c.site.coherence, CoherenceModel::Esdu86010);
+            if file.contains("karkinen") {
+                // Lifted 50 m: the pylons' feet below ESDU 85020's lowest height put a kink
+                // into the profile, which leaves the case to the dense pairs.
+                c.model.nodes.iter_mut().for_each(|n| n.position[2] += 50.0);
+            }
+            let zero = vec![0.0; c.model.nodes.len()];
+            for lumping in [LoadLumping::AppA, LoadLumping::Nodal] {
+                let s = LoadState::with_lumping(
+                    &c.model,
+                    &c.site,
+                    30.0,
+                    &zero,
+                    CoherencePath::Hierarchical,
+                    lumping,
+                );
+                let PairPart::Hierarchical(h) = &s.coherence().pairs else {
+                    panic!("{file}: not hierarchical");
+                };
+                let n = h.partition.perm.len();
+                let mut finite = 0;
+                for a in 0..n {
+                    let singles = (a % 5..n).step_by(5).map(|b| (b, b + 1));
+                    let rows = [(0, n), (0, a.saturating_sub(1)), ((a + 2).min(n), n)];
+                    for (lo, hi) in rows.into_iter().chain(singles) {
+                        let want = (lo..hi)
+                            .map(|b| h.entries.dead_omega(a, b))
+                            .fold(0.0, f64::max);
+                        let got = h.entries.dead_max(a, lo..hi);
+                        assert!(
+                            got == want || (got - want).abs() <= 1e-12 * want,
+                            "{file} {lumping:?} node {a} cols {lo}..{hi}: {got} vs {want}"
+                        );
+                        finite += usize::from(want.is_finite() && want > 0.0);
+                    }
+                }
+                assert!(finite > n, "{file}: finite bounds are in play");
+            }
+        }
+    }
 
     #[test]
     fn entries_from_the_nodes_equal_the_pair_kernel_on_every_pair() {

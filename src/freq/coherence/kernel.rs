@@ -726,6 +726,72 @@ impl NodeEntries {
     /// The circular frequency (rad/s) above which the coherences of the nodes at positions
     /// `a` and `b` are provably below e^(−60) ([`super::pairs::exp_dead_omega`] on the pair's
     /// geometry, as the dense pairs take it).
+    /// The largest [`Self::dead_omega`] of node `a` with the nodes `cols` (rad/s): for ESDU
+    /// 86010 in chunks with the profile's values for the whole chunk and the powers as
+    /// e^(p ln x) ([`pow_pos`]), so that the set-up's one pass over the pairs vectorises.
+    pub(crate) fn dead_max(&self, a: usize, cols: std::ops::Range<usize>) -> f64 {
+        let Decay::Esdu(e) = &self.decay else {
+            return cols.map(|b| self.dead_omega(a, b)).fold(0.0, f64::max);
+        };
+        let (ya, za, ha) = (self.y[a], self.z[a], e.h[a]);
+        let (ma, ka, h0a, h1a) = (self.member[a], self.order[a], self.half0[a], self.half1[a]);
+        let mut prof = [[0.0f64; CHUNK]; 5];
+        let mut zm = [0.0f64; CHUNK];
+        let mut worst = 0.0f64;
+        let (c0, n) = (cols.start, cols.len());
+        let mut start = 0;
+        while start < n {
+            let m = (n - start).min(CHUNK);
+            let (b0, b1) = (c0 + start, c0 + start + m);
+            for (z, &hb) in zm[..m].iter_mut().zip(&e.h[b0..b1]) {
+                *z = 0.5 * (ha + hb);
+            }
+            match &e.profile.cheb {
+                Some(ch) => ch.chunk(&zm[..m], &mut prof),
+                None => {
+                    for (j, &z) in zm[..m].iter().enumerate() {
+                        for (p, x) in prof.iter_mut().zip(e.profile.at(z)) {
+                            p[j] = x;
+                        }
+                    }
+                }
+            }
+            for j in 0..m {
+                let b = b0 + j;
+                let (dy, dz) = (self.y[b] - ya, self.z[b] - za);
+                let (dy2, dz2) = (dy * dy, dz * dz);
+                let d2 = dy2 + dz2;
+                let ds = d2.sqrt();
+                let same = self.member[b] == ma;
+                let ta = if self.order[b] > ka { h1a } else { h0a };
+                let tb = if ka > self.order[b] {
+                    self.half1[b]
+                } else {
+                    self.half0[b]
+                };
+                let ratio = if same {
+                    (ds - ta - tb).max(0.0) / ds.max(1e-300)
+                } else {
+                    1.0
+                };
+                let need = super::pairs::DEAD_LN / ratio.max(1e-300);
+                // EsduPair::new's base and esdu_dead_omega's threshold, branch-free.
+                let w2 = |yl: f64, zl: f64, k: f64, pw: f64| {
+                    let r = d2 / (2.0 * (yl * yl * dy2 + zl * zl * dz2).sqrt()).max(1e-300);
+                    let base = (0.747 * r) * (0.747 * r);
+                    (pow_pos(need / k, 1.0 / pw) - base).max(0.0)
+                };
+                let w2_dead = w2(prof[1][j], prof[2][j], 1.15, 0.75)
+                    .max(w2(prof[3][j], prof[4][j], 0.65, 0.65));
+                let dead = (w2_dead / d2.max(1e-300)).sqrt() * prof[0][j];
+                let never = b == a || !(ds > 0.0) || !(ratio > 0.0);
+                worst = worst.max(if never { f64::INFINITY } else { dead });
+            }
+            start += m;
+        }
+        worst
+    }
+
     pub(crate) fn dead_omega(&self, a: usize, b: usize) -> f64 {
         if a == b {
             return f64::INFINITY;
