@@ -898,11 +898,13 @@ pub fn flutter_check(case: &Case, vs: &VerifySetup, plan: &VerifyPlan) -> Flutte
 /// [`speed_setup`] at every buffeting speed of `plan`, in its order (the p-k modes and the
 /// modal fit of each: 1-5 s per speed on the 12-mode model), in parallel.
 pub fn speed_setups(case: &Case, plan: &VerifyPlan) -> Vec<Option<SpeedSetup>> {
+    #[cfg(feature = "parallel")]
     use rayon::prelude::*;
-    plan.buffeting_speeds
-        .par_iter()
-        .map(|&u| speed_setup(case, u))
-        .collect()
+    #[cfg(feature = "parallel")]
+    let speeds = plan.buffeting_speeds.par_iter();
+    #[cfg(not(feature = "parallel"))]
+    let speeds = plan.buffeting_speeds.iter();
+    speeds.map(|&u| speed_setup(case, u)).collect()
 }
 
 /// The whole verification from its parts: check (a) from `records` ([`buffeting_check`]),

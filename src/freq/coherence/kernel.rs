@@ -286,6 +286,30 @@ struct EsduNodes {
     profile: HeightProfile,
 }
 
+impl EsduNodes {
+    /// The profile's five values at the mean heights of node height `ha` (m) with the nodes
+    /// `cols` (at most [`CHUNK`]) into `out[v][j]`: the whole chunk at once (Chebyshev) or
+    /// per pair (the table).
+    #[inline(always)]
+    fn profile_chunk(&self, ha: f64, cols: std::ops::Range<usize>, out: &mut [[f64; CHUNK]; 5]) {
+        let mut zm = [0.0f64; CHUNK];
+        let m = cols.len().min(CHUNK);
+        for (z, &hb) in zm[..m].iter_mut().zip(&self.h[cols]) {
+            *z = 0.5 * (ha + hb);
+        }
+        match &self.profile.cheb {
+            Some(ch) => ch.chunk(&zm[..m], out),
+            None => {
+                for (j, &z) in zm[..m].iter().enumerate() {
+                    for (p, x) in out.iter_mut().zip(self.profile.at(z)) {
+                        p[j] = x;
+                    }
+                }
+            }
+        }
+    }
+}
+
 /// The mean speed and the ESDU 86010 length scales (Ū, ʸL_u, ᶻL_u, ʸL_w, ᶻL_w; Eq. 46) of the
 /// site against height over the mean heights of the load nodes' pairs, equal to the site's own
 /// values to [`HeightProfile::TOLERANCE`]: a Chebyshev interpolant of degree 7, 15, 31 or 63
@@ -630,25 +654,11 @@ impl NodeEntries {
         // In chunks: the profile's values at the pairs' mean heights first (a table lookup),
         // then one branch-free pass over slices of the chunk's length, which vectorises.
         let mut prof = [[0.0f64; CHUNK]; 5];
-        let mut zm = [0.0f64; CHUNK];
         let mut start = 0;
         while start < n {
             let m = (n - start).min(CHUNK);
             let (b0, b1) = (c0 + start, c0 + start + m);
-            for (z, &hb) in zm[..m].iter_mut().zip(&e.h[b0..b1]) {
-                *z = 0.5 * (ha + hb);
-            }
-            match &e.profile.cheb {
-                Some(ch) => ch.chunk(&zm[..m], &mut prof),
-                None => {
-                    for (j, &z) in zm[..m].iter().enumerate() {
-                        let v = e.profile.at(z);
-                        for (p, x) in prof.iter_mut().zip(v) {
-                            p[j] = x;
-                        }
-                    }
-                }
-            }
+            e.profile_chunk(ha, b0..b1, &mut prof);
             let [um, ylu, zlu, ylw, zlw] = &prof;
             let (um, ylu, zlu, ylw, zlw) = (&um[..m], &ylu[..m], &zlu[..m], &ylw[..m], &zlw[..m]);
             let (by, bz, bl) = (&self.y[b0..b1], &self.z[b0..b1], &self.l[b0..b1]);
@@ -736,26 +746,13 @@ impl NodeEntries {
         let (ya, za, ha) = (self.y[a], self.z[a], e.h[a]);
         let (ma, ka, h0a, h1a) = (self.member[a], self.order[a], self.half0[a], self.half1[a]);
         let mut prof = [[0.0f64; CHUNK]; 5];
-        let mut zm = [0.0f64; CHUNK];
         let mut worst = 0.0f64;
         let (c0, n) = (cols.start, cols.len());
         let mut start = 0;
         while start < n {
             let m = (n - start).min(CHUNK);
             let (b0, b1) = (c0 + start, c0 + start + m);
-            for (z, &hb) in zm[..m].iter_mut().zip(&e.h[b0..b1]) {
-                *z = 0.5 * (ha + hb);
-            }
-            match &e.profile.cheb {
-                Some(ch) => ch.chunk(&zm[..m], &mut prof),
-                None => {
-                    for (j, &z) in zm[..m].iter().enumerate() {
-                        for (p, x) in prof.iter_mut().zip(e.profile.at(z)) {
-                            p[j] = x;
-                        }
-                    }
-                }
-            }
+            e.profile_chunk(ha, b0..b1, &mut prof);
             for j in 0..m {
                 let b = b0 + j;
                 let (dy, dz) = (self.y[b] - ya, self.z[b] - za);
