@@ -281,7 +281,9 @@ pub fn aca_by_lines(
     let mut row = vec![0.0; n];
     let mut col = vec![0.0; m];
     let mut tries = 0;
-    let mut step: Vec<f64> = Vec::new();
+    // The sizes ‖u‖‖v‖ of the last four terms (a ring; `terms` counts them all).
+    let mut last = [0.0f64; 4];
+    let mut terms = 0usize;
     loop {
         let k = out.rank();
         used_row[i] = true;
@@ -360,17 +362,18 @@ pub fn aca_by_lines(
         // Give up early where the terms' decay so far says the tolerance needs more than
         // `max_rank` terms (a block that is not of low rank costs a few lines, not max_rank):
         // the rate over the last three terms, extrapolated.
-        step.push((nu2 * nv2).sqrt());
-        let k1 = step.len();
-        if k1 >= 5 {
-            let rate = (step[k1 - 1] / step[k1 - 4]).powf(1.0 / 3.0);
-            let need = (tol * norm2.max(0.0).sqrt() / step[k1 - 1]).ln();
+        let size = (nu2 * nv2).sqrt();
+        last[terms % 4] = size;
+        terms += 1;
+        if terms >= 5 {
+            let rate = (size / last[terms % 4]).powf(1.0 / 3.0);
+            let need = (tol * norm2.max(0.0).sqrt() / size).ln();
             let more = if rate < 1.0 {
                 need / rate.ln()
             } else {
                 f64::INFINITY
             };
-            if (k1 as f64 + more) > 1.25 * max_rank as f64 + 2.0 {
+            if (terms as f64 + more) > 1.25 * max_rank as f64 + 2.0 {
                 return None;
             }
         }

@@ -736,7 +736,8 @@ impl NodeEntries {
     /// The circular frequency (rad/s) above which the coherences of the nodes at positions
     /// `a` and `b` are provably below e^(−60) ([`super::pairs::exp_dead_omega`] on the pair's
     /// geometry, as the dense pairs take it).
-    /// The largest [`Self::dead_omega`] of node `a` with the nodes `cols` (rad/s): for ESDU
+    /// The largest [`Self::dead_omega`] of node `a` with the nodes `cols` (rad/s; Eq. 45 with
+    /// app. A's gap, as [`esdu_dead_omega`]): for ESDU
     /// 86010 in chunks with the profile's values for the whole chunk and the powers as
     /// e^(p ln x) ([`pow_pos`]), so that the set-up's one pass over the pairs vectorises.
     pub(crate) fn dead_max(&self, a: usize, cols: std::ops::Range<usize>) -> f64 {
