@@ -17,9 +17,9 @@ fn main() {
     };
     let r: usize = match args.next().map(|s| s.parse()) {
         None => 4,
-        Some(Ok(r)) if (1..=32).contains(&r) => r,
+        Some(Ok(r)) if (1..=64).contains(&r) => r,
         Some(_) => {
-            eprintln!("R: expected an integer 1 to 32");
+            eprintln!("R: expected an integer 1 to 64");
             std::process::exit(2);
         }
     };

@@ -13,10 +13,11 @@
 //!
 //! The entries come from the two nodes' data ([`NodeEntries`]: exponential coherence, or ESDU
 //! 86010 with each pair's mean-height turbulence from a verified interpolant of the site's
-//! profile), so nothing of size N² is stored; the set-up visits every pair once, for the
-//! e^(−60) bounds of the blocks and the tentative blocks' probes (arithmetic only: 4 ms at 561
-//! nodes). A site whose profile has no such interpolant over the nodes' heights (a kink) leaves
-//! the pairs to the dense representation.
+//! profile), so nothing of size N² is stored. The set-up bounds every block's e^(−60)
+//! frequency from its two clusters' bounding boxes ([`NodeEntries::block_dead_bound`], O(size)
+//! per block) and finds the tentative blocks' probes (the exponential model's neighbouring
+//! clusters only). A site whose profile has no such interpolant over the nodes' heights (a
+//! kink) leaves the pairs to the dense representation.
 //!
 //! Besides the well-separated blocks, neighbouring clusters of one smooth member are tried in
 //! low rank too (the exponential of the distance along a smooth curve is nearly separable:
@@ -110,19 +111,18 @@ impl Hierarchical {
         let partition = Partition::new(points, member, tuning.neighbours);
         let entries = entries(&partition.perm);
         let perm = &partition.perm;
-        // Each pair once (the blocks without descendants cover them); a block with
-        // descendants is dead above the largest bound of the blocks of its partition.
+        // The blocks without descendants cover every pair once: each bounded from its two
+        // ranges' boxes (O(size) per block); a block with descendants is dead above the
+        // largest bound of the blocks of its partition.
         let blocks = &partition.blocks;
         let mut block_dead: Vec<f64> = blocks
             .iter()
             .map(|b| {
-                let mut d = 0.0f64;
                 if b.descendants == 0 {
-                    for x in b.rows.0..b.rows.1 {
-                        d = d.max(entries.dead_max(x, b.cols.0..b.cols.1));
-                    }
+                    entries.block_dead_bound(b.rows.0..b.rows.1, b.cols.0..b.cols.1)
+                } else {
+                    0.0
                 }
-                d
             })
             .collect();
         for i in (0..blocks.len()).rev() {
@@ -403,18 +403,30 @@ mod tests {
     use crate::wind::CoherenceModel;
 
     #[test]
-    fn the_vectorised_dead_bounds_equal_the_pair_bounds() {
+    fn the_block_dead_bounds_hold_for_every_pair_of_their_block() {
         // ESDU 86010 on the 12-mode deck (cambered, one member) and on Kärkinen (deck, pylons
-        // and stays: pairs across members, heights over some 100 m): the set-up's row
-        // maxima equal the largest per-pair bound (libm powers) to 1e-12, app. A and nodal.
-        for file in [
-            "data/suspension-12-modes/case.toml",
-            "data/karkinen-bridge/case.toml",
+        // and stays: pairs across members, heights over some 100 m), and Kärkinen with 3-D
+        // exponential coherence: every block's bound from its boxes is at least the largest
+        // per-pair bound of its pairs (the pairs' own geometry, libm powers), app. A and nodal;
+        // and it is not vacuous: on the far blocks it is within a factor of 1.5 of that largest
+        // pair bound (the boxes' distance is nearly the closest pair's).
+        let exponential = CoherenceModel::Exponential {
+            cu: [3.0, 10.0, 10.0],
+            cw: [3.0, 6.5, 3.0],
+        };
+        for (file, exp) in [
+            ("data/suspension-12-modes/case.toml", false),
+            ("data/karkinen-bridge/case.toml", false),
+            ("data/karkinen-bridge/case.toml", true),
         ] {
             let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(file);
             let mut c = crate::case::load(&path).unwrap();
-            assert_eq!(c.site.coherence, CoherenceModel::Esdu86010);
-            if file.contains("karkinen") {
+            if exp {
+                c.site.coherence = exponential;
+            } else {
+                assert_eq!(c.site.coherence, CoherenceModel::Esdu86010);
+            }
+            if file.contains("karkinen") && !exp {
                 // Lifted 50 m: the pylons' feet below ESDU 85020's lowest height put a kink
                 // into the profile, which leaves the case to the dense pairs.
                 c.model.nodes.iter_mut().for_each(|n| n.position[2] += 50.0);
@@ -432,24 +444,26 @@ mod tests {
                 let PairPart::Hierarchical(h) = &s.coherence().pairs else {
                     panic!("{file}: not hierarchical");
                 };
-                let n = h.partition.perm.len();
-                let mut finite = 0;
-                for a in 0..n {
-                    let singles = (a % 5..n).step_by(5).map(|b| (b, b + 1));
-                    let rows = [(0, n), (0, a.saturating_sub(1)), ((a + 2).min(n), n)];
-                    for (lo, hi) in rows.into_iter().chain(singles) {
-                        let want = (lo..hi)
-                            .map(|b| h.entries.dead_omega(a, b))
-                            .fold(0.0, f64::max);
-                        let got = h.entries.dead_max(a, lo..hi);
-                        assert!(
-                            got == want || (got - want).abs() <= 1e-12 * want,
-                            "{file} {lumping:?} node {a} cols {lo}..{hi}: {got} vs {want}"
-                        );
-                        finite += usize::from(want.is_finite() && want > 0.0);
+                let (mut finite, mut worst) = (0, 1.0f64);
+                for b in h.partition.blocks.iter().filter(|b| b.descendants == 0) {
+                    let want = (b.rows.0..b.rows.1)
+                        .flat_map(|x| (b.cols.0..b.cols.1).map(move |y| (x, y)))
+                        .map(|(x, y)| h.entries.dead_omega(x, y))
+                        .fold(0.0, f64::max);
+                    let got = h.entries.block_dead_bound(b.rows.0..b.rows.1, b.cols.0..b.cols.1);
+                    assert!(
+                        got >= want * (1.0 - 1e-12),
+                        "{file} {lumping:?} block {:?}×{:?}: {got} below {want}",
+                        b.rows,
+                        b.cols
+                    );
+                    if b.far && want.is_finite() {
+                        finite += 1;
+                        worst = worst.max(got / want);
                     }
                 }
-                assert!(finite > n, "{file}: finite bounds are in play");
+                assert!(finite > 0, "{file}: far blocks with finite bounds are in play");
+                assert!(worst <= 1.5, "{file} {lumping:?}: a bound {worst}× the pairs'");
             }
         }
     }

@@ -11,10 +11,14 @@
 //!   [`HeightProfile`]), for a whole row of a block at once, with nothing stored per pair (the
 //!   hierarchical representation).
 
-use super::pairs::{esdu_dead_omega, exp_dead_omega, EsduPair, Pair};
+use super::pairs::{EsduPair, Pair};
+#[cfg(test)]
+use super::pairs::{esdu_dead_omega, exp_dead_omega};
 use crate::freq::loads::LoadNode;
 use crate::numeric::fastexp::{exp, exp_neg, ln_pos, one_minus_exp_neg_over as g, pow_pos};
-use crate::structure::lumping::{corrected_pair_correlation, j_self, tributary_gap, LoadLumping};
+use crate::structure::lumping::{corrected_pair_correlation, j_self, LoadLumping};
+#[cfg(test)]
+use crate::structure::lumping::tributary_gap;
 use crate::wind::{CoherenceModel, Separation};
 use std::f64::consts::PI;
 
@@ -268,6 +272,16 @@ pub(crate) struct NodeEntries {
     unit: Vec<(f64, f64)>,
     decay: Decay,
     app_a: bool,
+}
+
+/// What [`NodeEntries::block_dead_bound`] needs of a range of nodes.
+struct RangeBox {
+    lo: [f64; 3],
+    hi: [f64; 3],
+    speed: f64,
+    half: f64,
+    h: (f64, f64),
+    member: Option<u32>,
 }
 
 /// How a pair's decay follows from the two nodes' data.
@@ -733,63 +747,102 @@ impl NodeEntries {
         }
     }
 
-    /// The circular frequency (rad/s) above which the coherences of the nodes at positions
-    /// `a` and `b` are provably below e^(−60) ([`super::pairs::exp_dead_omega`] on the pair's
-    /// geometry, as the dense pairs take it).
-    /// The largest [`Self::dead_omega`] of node `a` with the nodes `cols` (rad/s; Eq. 45 with
-    /// app. A's gap, as [`esdu_dead_omega`]): for ESDU
-    /// 86010 in chunks with the profile's values for the whole chunk and the powers as
-    /// e^(p ln x) ([`pow_pos`]), so that the set-up's one pass over the pairs vectorises.
-    pub(crate) fn dead_max(&self, a: usize, cols: std::ops::Range<usize>) -> f64 {
-        let Decay::Esdu(e) = &self.decay else {
-            return cols.map(|b| self.dead_omega(a, b)).fold(0.0, f64::max);
+    /// An upper bound (rad/s) of the dead frequencies ([`super::pairs::esdu_dead_omega`],
+    /// [`super::pairs::exp_dead_omega`]) of every pair of the block `rows` × `cols` (positions
+    /// in the stored order), from the two ranges' bounding boxes, so that the set-up costs
+    /// O(size) per block instead of O(size²). Every pair's separation is at least the boxes'
+    /// distance Δ_min; its app. A gap ratio g/Δs at least (Δ_min − t_a − t_b)/Δ_min with the
+    /// largest tributary halves of either range (the ratio grows with Δs); its mean speed at
+    /// most the larger range's (exponential: Ū_a + Ū_b, Eq. 43-44). ESDU 86010 (Eq. 45-46):
+    /// the profile's speed and length scales at most their largest at the ends and the middle
+    /// of the block's mean heights, with a relative margin of 1e-6 (the log law's speed and
+    /// ESDU 85020's scales grow with height; the uniform profile's are constant), so that the
+    /// base term is at least (0.747 Δ_min/(2 L_max))², and c ≥ 1. A block with a pair at zero
+    /// gap is never dead.
+    pub(crate) fn block_dead_bound(
+        &self,
+        rows: std::ops::Range<usize>,
+        cols: std::ops::Range<usize>,
+    ) -> f64 {
+        let (a, b) = (self.range_box(rows), self.range_box(cols));
+        let gap = |d: usize| (b.lo[d] - a.hi[d]).max(a.lo[d] - b.hi[d]).max(0.0);
+        let (gx, gy, gz) = (gap(0), gap(1), gap(2));
+        let ds = (gy * gy + gz * gz).sqrt();
+        let other_members = matches!((a.member, b.member), (Some(p), Some(q)) if p != q);
+        let ratio = if other_members {
+            1.0
+        } else {
+            (ds - a.half - b.half).max(0.0) / ds.max(1e-300)
         };
-        let (ya, za, ha) = (self.y[a], self.z[a], e.h[a]);
-        let (ma, ka, h0a, h1a) = (self.member[a], self.order[a], self.half0[a], self.half1[a]);
-        let mut prof = [[0.0f64; CHUNK]; 5];
-        let mut worst = 0.0f64;
-        let (c0, n) = (cols.start, cols.len());
-        let mut start = 0;
-        while start < n {
-            let m = (n - start).min(CHUNK);
-            let (b0, b1) = (c0 + start, c0 + start + m);
-            e.profile_chunk(ha, b0..b1, &mut prof);
-            for j in 0..m {
-                let b = b0 + j;
-                let (dy, dz) = (self.y[b] - ya, self.z[b] - za);
-                let (dy2, dz2) = (dy * dy, dz * dz);
-                let d2 = dy2 + dz2;
-                let ds = d2.sqrt();
-                let same = self.member[b] == ma;
-                let ta = if self.order[b] > ka { h1a } else { h0a };
-                let tb = if ka > self.order[b] {
-                    self.half1[b]
-                } else {
-                    self.half0[b]
-                };
-                let ratio = if same {
-                    (ds - ta - tb).max(0.0) / ds.max(1e-300)
-                } else {
-                    1.0
-                };
-                let need = super::pairs::DEAD_LN / ratio.max(1e-300);
-                // EsduPair::new's base and esdu_dead_omega's threshold, branch-free.
-                let w2 = |yl: f64, zl: f64, k: f64, pw: f64| {
-                    let r = d2 / (2.0 * (yl * yl * dy2 + zl * zl * dz2).sqrt()).max(1e-300);
-                    let base = (0.747 * r) * (0.747 * r);
-                    (pow_pos(need / k, 1.0 / pw) - base).max(0.0)
-                };
-                let w2_dead = w2(prof[1][j], prof[2][j], 1.15, 0.75)
-                    .max(w2(prof[3][j], prof[4][j], 0.65, 0.65));
-                let dead = (w2_dead / d2.max(1e-300)).sqrt() * prof[0][j];
-                let never = b == a || !(ds > 0.0) || !(ratio > 0.0);
-                worst = worst.max(if never { f64::INFINITY } else { dead });
-            }
-            start += m;
+        if !(ratio > 0.0 && ds > 0.0) {
+            return f64::INFINITY;
         }
-        worst
+        let need = super::pairs::DEAD_LN / ratio;
+        match &self.decay {
+            Decay::Exponential { cu, cw } => {
+                let d = |c: &[f64; 3]| {
+                    ((c[0] * gx).powi(2) + (c[1] * gy).powi(2) + (c[2] * gz).powi(2)).sqrt()
+                };
+                let dmin = d(cu).min(d(cw));
+                if dmin > 0.0 {
+                    need * PI * (a.speed + b.speed) / dmin
+                } else {
+                    f64::INFINITY
+                }
+            }
+            Decay::Esdu(e) => {
+                // The profile's largest values over the block's mean heights (its ends and
+                // middle: the speed and ESDU 85020's scales grow with height), with a margin.
+                let (z_lo, z_hi) = (0.5 * (a.h.0 + b.h.0), 0.5 * (a.h.1 + b.h.1));
+                let top = [z_lo, 0.5 * (z_lo + z_hi), z_hi]
+                    .map(|z| e.profile.at(z))
+                    .into_iter()
+                    .fold([0.0f64; 5], |m, v| std::array::from_fn(|k| m[k].max(v[k])))
+                    .map(|v| v * (1.0 + 1e-6));
+                // r = Δ²/(2 √(ʸL² Δy² + ᶻL² Δz²)) ≥ Δ_min/(2 max(ʸL, ᶻL)), base = (0.747 r)².
+                let w2 = |yl: f64, zl: f64, k: f64, p: f64| {
+                    let base = (0.747 * ds / (2.0 * yl.max(zl))).powi(2);
+                    ((need / k).powf(1.0 / p) - base).max(0.0)
+                };
+                let w2 = w2(top[1], top[2], 1.15, 0.75).max(w2(top[3], top[4], 0.65, 0.65));
+                w2.sqrt() / ds * top[0]
+            }
+        }
     }
 
+    /// The wind-frame bounding box of the stored nodes `r`, their largest mean speed (m/s),
+    /// largest tributary half (m), height range (m, ESDU) and member if they share one.
+    fn range_box(&self, r: std::ops::Range<usize>) -> RangeBox {
+        let mut out = RangeBox {
+            lo: [f64::INFINITY; 3],
+            hi: [f64::NEG_INFINITY; 3],
+            speed: 0.0,
+            half: 0.0,
+            h: (f64::INFINITY, f64::NEG_INFINITY),
+            member: self.member.get(r.start).copied(),
+        };
+        for k in r {
+            for (d, c) in [&self.x, &self.y, &self.z].into_iter().enumerate() {
+                out.lo[d] = out.lo[d].min(c[k]);
+                out.hi[d] = out.hi[d].max(c[k]);
+            }
+            out.speed = out.speed.max(self.speed[k]);
+            out.half = out.half.max(self.half0[k]).max(self.half1[k]);
+            if let Decay::Esdu(e) = &self.decay {
+                out.h = (out.h.0.min(e.h[k]), out.h.1.max(e.h[k]));
+            }
+            if out.member != Some(self.member[k]) {
+                out.member = None;
+            }
+        }
+        out
+    }
+
+    /// The circular frequency (rad/s) above which the coherences of the nodes at positions
+    /// `a` and `b` are provably below e^(−60) ([`super::pairs::exp_dead_omega`] or
+    /// [`esdu_dead_omega`] on the pair's geometry, as the dense pairs take it): the per-pair
+    /// reference of [`Self::block_dead_bound`].
+    #[cfg(test)]
     pub(crate) fn dead_omega(&self, a: usize, b: usize) -> f64 {
         if a == b {
             return f64::INFINITY;
