@@ -26,8 +26,9 @@
 //! its closest pair of nodes (where the kernel's kink at zero separation would show), and is
 //! otherwise replaced by its partition into smaller blocks.
 //!
-//! A far block is refined the same way: where its ACA does not converge within a quarter of
-//! its size (at most 32 terms, and given up early where the terms' decay says so), its
+//! A far block is refined the same way: where its ACA does not converge within a fraction of
+//! its size ([`Tuning::refined_rank`]: a quarter for the exponential model, 2/5 for ESDU; at
+//! most 32 terms, and given up early where the terms' decay says so), its
 //! partition into smaller far blocks is tried instead. A kernel with a ridge along a
 //! separation (ESDU 86010's switch to c = 1, Eq. 46) is then of low rank away from the ridge
 //! and resolved near it by small blocks, instead of a large block computed densely.
@@ -43,6 +44,10 @@ pub(crate) struct Tuning {
     pub neighbours: bool,
     /// Far blocks smaller than this on a side are computed densely (cheaper than the ACA).
     pub aca_min_size: usize,
+    /// The largest rank tried on a block with a partition, as a fraction (numerator,
+    /// denominator) of its smaller side (at most [`REFINED_MAX_RANK`]); beyond it the partition
+    /// is used.
+    pub refined_rank: (usize, usize),
 }
 
 impl Tuning {
@@ -51,14 +56,20 @@ impl Tuning {
     pub(crate) const EXPONENTIAL: Tuning = Tuning {
         neighbours: true,
         aca_min_size: 12,
+        refined_rank: (1, 4),
     };
     /// ESDU 86010 (Eq. 45-46): |Δ|^1.5 at zero separation and the c = 1 switch make its far
     /// blocks of rank 7-12 at the ACA's tolerance, so that a block of two leaves (≤ 24 on a
     /// side) saves little when it converges and costs twice its dense entries when it does
     /// not (measured on the refined 12-mode deck: 55 % of the entries went into failed tries).
+    /// A far block of two clusters of ~35 (whose partition is four dense leaf blocks) takes
+    /// ranks up to 2/5 of its side: its ESDU rank at η = 1 is 9-14 (the |Δ|^1.5 of Eq. 45 seen
+    /// from a distance equal to the diameter), and a quarter of the side sent 83 % of those
+    /// tries to their partition at 2241 nodes (measured; 2/5: 43 %, and 27 % less time).
     pub(crate) const ESDU: Tuning = Tuning {
         neighbours: false,
         aca_min_size: 32,
+        refined_rank: (2, 5),
     };
 }
 
@@ -83,6 +94,7 @@ pub(crate) struct Hierarchical {
     /// Per block, the closest pair of nodes (tree positions; tentative blocks only).
     probe: Vec<(usize, usize)>,
     aca_min_size: usize,
+    refined_rank: (usize, usize),
 }
 
 /// Per-thread scratch of the hierarchical representation.
@@ -160,6 +172,7 @@ impl Hierarchical {
             block_dead,
             probe,
             aca_min_size: tuning.aca_min_size,
+            refined_rank: tuning.refined_rank,
         }
     }
 
@@ -253,12 +266,12 @@ impl Hierarchical {
             let (c0, c1) = b.cols;
             let (mr, nc) = (r1 - r0, c1 - c0);
             // A block of two leaves may take up to half its size in rank (beyond that dense is
-            // cheaper); one with a partition a quarter, at most REFINED_MAX_RANK, else its
-            // partition is tried instead (a ridge of the kernel, as ESDU's c = 1 switch,
+            // cheaper); one with a partition the tuning's fraction, at most REFINED_MAX_RANK,
+            // else its partition is tried instead (a ridge of the kernel, as ESDU's c = 1 switch,
             // is then resolved by smaller blocks; a failed try costs O(rank (m + n))).
             let parts = b.descendants > 0;
             let max_rank = if parts {
-                (mr.min(nc) / 4).min(REFINED_MAX_RANK)
+                (mr.min(nc) * self.refined_rank.0 / self.refined_rank.1).min(REFINED_MAX_RANK)
             } else {
                 mr.min(nc) / 2
             };
@@ -450,7 +463,9 @@ mod tests {
                         .flat_map(|x| (b.cols.0..b.cols.1).map(move |y| (x, y)))
                         .map(|(x, y)| h.entries.dead_omega(x, y))
                         .fold(0.0, f64::max);
-                    let got = h.entries.block_dead_bound(b.rows.0..b.rows.1, b.cols.0..b.cols.1);
+                    let got = h
+                        .entries
+                        .block_dead_bound(b.rows.0..b.rows.1, b.cols.0..b.cols.1);
                     assert!(
                         got >= want * (1.0 - 1e-12),
                         "{file} {lumping:?} block {:?}×{:?}: {got} below {want}",
@@ -462,8 +477,14 @@ mod tests {
                         worst = worst.max(got / want);
                     }
                 }
-                assert!(finite > 0, "{file}: far blocks with finite bounds are in play");
-                assert!(worst <= 1.5, "{file} {lumping:?}: a bound {worst}× the pairs'");
+                assert!(
+                    finite > 0,
+                    "{file}: far blocks with finite bounds are in play"
+                );
+                assert!(
+                    worst <= 1.5,
+                    "{file} {lumping:?}: a bound {worst}× the pairs'"
+                );
             }
         }
     }
