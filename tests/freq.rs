@@ -1501,3 +1501,57 @@ fn the_memory_estimate_follows_the_coherence_representation() {
         }
     }
 }
+
+#[test]
+fn the_hierarchical_work_grows_like_n_log_n_on_refined_decks() {
+    // The 12-mode deck refined 4×, 8×, 16× and 32× (281 to 2241 nodes) with exponential
+    // coherence and with ESDU 86010: the node pairs whose coherences a load spectrum evaluates
+    // (counted, so the measure is deterministic), per node, at 16 log-spaced frequencies from
+    // 0.003 to 1.5 Hz. N log N work adds about a constant per node per doubling of the mesh;
+    // the dense product (N²) doubles the count per node, and adds twice as much each time.
+    // - Exponential (nearly separable along the deck): each doubling adds under a quarter.
+    // - ESDU at the lowest frequency (every block live, far blocks of rank 9-14): the
+    //   additions per doubling stay within 1.5× of each other (N²: 2×).
+    // - ESDU over all frequencies: each doubling multiplies the count by at most 1.75 (the
+    //   live pairs at high frequency lie in a band of fixed width in metres, which holds too
+    //   few nodes for low-rank blocks on these meshes, so that band is still dense), and the
+    //   share of all pairs falls to under 30 % at 2241 nodes.
+    for name in ["uniform.toml", "case.toml"] {
+        let (mut all, mut low, mut share) = (Vec::new(), Vec::new(), 0.0);
+        for r in [4usize, 8, 16, 32] {
+            let dir = tempfile::tempdir().unwrap();
+            let c = common::refined_12_mode(dir.path(), name, r);
+            let zero = vec![0.0; c.model.nodes.len()];
+            let s = LoadState::new(&c.model, &c.site, 30.0, &zero, CoherencePath::Fast);
+            assert!(s.hierarchical(), "{name} ×{r}");
+            let m = c.model.modes.len();
+            let (mut ws, mut out) = (s.workspace(), DMatrix::zeros(m, m));
+            let n = s.len() as f64;
+            let freqs: Vec<f64> = (0..16)
+                .map(|k| 0.003 * 500f64.powf(k as f64 / 15.0))
+                .collect();
+            for (k, &f) in freqs.iter().enumerate() {
+                s.modal_spectrum(f, &mut ws, &mut out);
+                if k == 0 {
+                    low.push(ws.coherence_pairs_evaluated() as f64 / n);
+                }
+            }
+            let p = ws.coherence_pairs_evaluated() as f64 / (n * freqs.len() as f64);
+            eprintln!("{name}, {n} nodes: {p:.1} pairs per node and frequency");
+            all.push(p);
+            share = p / (0.5 * (n + 1.0));
+        }
+        let growth: Vec<f64> = all.windows(2).map(|w| w[1] / w[0]).collect();
+        let added: Vec<f64> = low.windows(2).map(|w| w[1] - w[0]).collect();
+        if name == "uniform.toml" {
+            assert!(growth.iter().all(|g| *g < 1.25), "{name}: {growth:?}");
+        } else {
+            assert!(growth.iter().all(|g| *g <= 1.75), "{name}: {growth:?}");
+            assert!(
+                added.windows(2).all(|w| w[1] <= 1.5 * w[0]),
+                "{name} at 0.003 Hz: {low:?}"
+            );
+            assert!(share < 0.3, "{name}: {share} of all pairs at 2241 nodes");
+        }
+    }
+}

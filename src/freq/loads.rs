@@ -159,6 +159,15 @@ pub struct Workspace {
     kcoef: Vec<[[f64; 3]; 4]>,
 }
 
+impl Workspace {
+    /// Node pairs whose coherences the hierarchical representation evaluated through this
+    /// workspace so far ([`super::coherence::Scratch::pairs_evaluated`]; 0 on the other
+    /// representations).
+    pub fn coherence_pairs_evaluated(&self) -> u64 {
+        self.coherence.pairs_evaluated()
+    }
+}
+
 /// x_a = [Re U | Im U | Re W | Im W]_a over the modes: each a row of `k_a` (the load
 /// coefficients times the root spectra) applied to the mode shapes ξ, η, θ of node a.
 fn project_loads(phi_t: &[f64], kcoef: &[[[f64; 3]; 4]], x: &mut [f64], m: usize) {

@@ -108,6 +108,9 @@ pub(crate) struct HierScratch {
     line: Vec<f64>,
     slot: Vec<u32>,
     t: Vec<f64>,
+    /// Node pairs whose three coherences were evaluated through this scratch (a measure of
+    /// the work, for the tests of its growth with the mesh).
+    pub(crate) pairs_evaluated: u64,
 }
 
 impl Hierarchical {
@@ -197,6 +200,7 @@ impl Hierarchical {
         // Row i: entry (i, c·nc + q) ≈ Σ_l u[l·mr + i] v[l·3nc + c·nc + q].
         self.entries
             .line(r0 + i, c0..c1, omega, &mut s.blk[..3 * nc]);
+        s.pairs_evaluated += (nc + mr) as u64;
         for (q, e) in s.blk[..3 * nc].iter().enumerate() {
             let a: f64 = (0..k)
                 .map(|l| lr.u[l * mr + i] * lr.v[l * 3 * nc + q])
@@ -280,7 +284,7 @@ impl Hierarchical {
                 let entries = &self.entries;
                 // Columns of the three kernels of one node come from one pass: keep them
                 // (ACA's pivots often pick the same node in the three kernels).
-                let (cache, slot) = (&mut s.line, &mut s.slot);
+                let (cache, slot, count) = (&mut s.line, &mut s.slot, &mut s.pairs_evaluated);
                 cache.clear();
                 slot.clear();
                 slot.resize(nc, u32::MAX);
@@ -288,13 +292,17 @@ impl Hierarchical {
                     mr,
                     3 * nc,
                     |line, k, out| match line {
-                        Line::Row => entries.line(r0 + k, c0..c1, omega, out),
+                        Line::Row => {
+                            *count += nc as u64;
+                            entries.line(r0 + k, c0..c1, omega, out)
+                        }
                         Line::Column => {
                             let (comp, j) = (k / nc, k % nc);
                             if slot[j] == u32::MAX {
                                 slot[j] = (cache.len() / (3 * mr)) as u32;
                                 let at = cache.len();
                                 cache.resize(at + 3 * mr, 0.0);
+                                *count += mr as u64;
                                 entries.line(c0 + j, r0..r1, omega, &mut cache[at..]);
                             }
                             let at = slot[j] as usize * 3 * mr + comp * mr;
@@ -360,6 +368,7 @@ impl Hierarchical {
                         let w = nc - from;
                         self.entries
                             .line(r0 + i, c0 + from..c1, omega, &mut s.line[..3 * w]);
+                        s.pairs_evaluated += w as u64;
                         for c in 0..3 {
                             let at = c * mr * nc + i * nc + from;
                             s.blk[at..at + w].copy_from_slice(&s.line[c * w..(c + 1) * w]);

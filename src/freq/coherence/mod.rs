@@ -72,6 +72,16 @@ pub struct Scratch {
     line: Vec<f64>,
 }
 
+impl Scratch {
+    /// Node pairs whose coherences the hierarchical representation evaluated through this
+    /// scratch so far (each pair's u, w and u-w coherences counted once; 0 on the other
+    /// representations): the work of [`CoherenceOperator::apply`], deterministic, for measuring
+    /// its growth with the mesh.
+    pub fn pairs_evaluated(&self) -> u64 {
+        self.hier.pairs_evaluated
+    }
+}
+
 impl CoherenceOperator {
     /// The representation of the pairs outside the semiseparable members.
     pub fn representation(&self) -> Representation {
