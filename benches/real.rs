@@ -2,9 +2,9 @@
 //! cambered deck, uniform wind, exponential coherence in y and z) — flutter by both methods
 //! and by p-k alone, buffeting at one speed, the whole `run` sweep — the README's main job
 //! (Kärkinen, 27 speeds), and the scaling of one buffeting evaluation with the mesh: the
-//! 12-mode deck refined to 141, 281 and 561 nodes (with its exponential coherence and with the
-//! bundled case's ESDU 86010 wind on a log profile), and a cambered deck with 48 sine modes on
-//! the same meshes.
+//! 12-mode deck refined to 141, 281, 561, 1121 and 2241 nodes (with its exponential coherence
+//! and with the bundled case's ESDU 86010 wind on a log profile), and a cambered deck with 48
+//! sine modes on the meshes to 561 nodes.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use spanwind::case::{self, Case};
@@ -82,21 +82,27 @@ fn bench(cr: &mut Criterion) {
         },
     );
     // The scaling cases: the 12-mode deck with its exponential coherence and with the bundled
-    // case's ESDU wind, and the 48-mode cambered deck, each on four meshes.
+    // case's ESDU wind on six meshes, and the 48-mode cambered deck on four.
     type Build = fn(&Path, usize) -> Case;
-    let cases: [(&str, Build); 3] = [
-        ("12-mode deck refined to", |d, r| {
-            common::refined_12_mode(d, "uniform.toml", r)
-        }),
-        ("12-mode deck with ESDU 86010 wind refined to", |d, r| {
-            common::refined_12_mode(d, "case.toml", r)
-        }),
-        ("cambered deck, 48 modes,", |d, r| {
-            common::synthetic_modes(d, 48, r)
-        }),
+    let cases: [(&str, Build, &[usize]); 3] = [
+        (
+            "12-mode deck refined to",
+            |d, r| common::refined_12_mode(d, "uniform.toml", r),
+            &[1, 2, 4, 8, 16, 32],
+        ),
+        (
+            "12-mode deck with ESDU 86010 wind refined to",
+            |d, r| common::refined_12_mode(d, "case.toml", r),
+            &[1, 2, 4, 8, 16, 32],
+        ),
+        (
+            "cambered deck, 48 modes,",
+            |d, r| common::synthetic_modes(d, 48, r),
+            &[1, 2, 4, 8],
+        ),
     ];
-    for (label, build) in cases {
-        for r in [1usize, 2, 4, 8] {
+    for (label, build, refinements) in cases {
+        for &r in refinements {
             let dir = tempfile::tempdir().unwrap();
             let c = build(dir.path(), r);
             let iw = inwind(&c, 30.0);
