@@ -155,18 +155,11 @@ impl Hierarchical {
         let probe = blocks
             .iter()
             .map(|b| {
-                let mut best = (f64::INFINITY, (b.rows.0, b.cols.0));
                 if b.tentative {
-                    for x in b.rows.0..b.rows.1 {
-                        for y in b.cols.0..b.cols.1 {
-                            let d = dist2(x, y);
-                            if d < best.0 {
-                                best = (d, (x, y));
-                            }
-                        }
-                    }
+                    closest_pair(b.rows, b.cols, dist2)
+                } else {
+                    (b.rows.0, b.cols.0)
                 }
-                best.1
             })
             .collect();
         Hierarchical {
@@ -417,6 +410,35 @@ impl Hierarchical {
     }
 }
 
+/// The closest pair of nodes (positions `rows.0..rows.1` × `cols.0..cols.1`, squared distance
+/// `dist2`) of a tentative block, in O(rows + columns): nearest neighbours in turn, from the
+/// column nearest the rows' first node, until the pair repeats. Two neighbouring stretches of
+/// one member meet at one place, where this lands on the closest pair (the test compares it
+/// with every pair); elsewhere it gives a pair of locally closest nodes, which serves the
+/// probe as well.
+fn closest_pair(
+    rows: (usize, usize),
+    cols: (usize, usize),
+    dist2: impl Fn(usize, usize) -> f64,
+) -> (usize, usize) {
+    let nearest = |from: usize, range: (usize, usize)| {
+        (range.0..range.1)
+            .min_by(|a, b| dist2(from, *a).total_cmp(&dist2(from, *b)))
+            .unwrap_or(range.0)
+    };
+    let mut y = nearest(rows.0, cols);
+    let mut x = nearest(y, rows);
+    for _ in 0..16 {
+        let y2 = nearest(x, cols);
+        let x2 = nearest(y2, rows);
+        if (x2, y2) == (x, y) {
+            break;
+        }
+        (x, y) = (x2, y2);
+    }
+    (x, y)
+}
+
 #[cfg(test)]
 mod tests {
     use super::super::PairPart;
@@ -496,6 +518,68 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn the_probes_are_the_closest_pairs_of_their_blocks() {
+        // Decks of 1500 nodes (10 m spacing): straight, cambered and hung in a 150 m sag, with
+        // the nodes moved along and across by up to 40 % of the spacing, and a deck with a
+        // pylon beside it (two members): every tentative block's probe, found in O(size), is as
+        // close as the closest of all its pairs.
+        use super::super::cluster::Partition;
+        let mut tentative = 0;
+        for variant in 0..4 {
+            let n = 1500;
+            let mut pts: Vec<[f64; 3]> = (0..n)
+                .map(|i| {
+                    let s = i as f64 / (n - 1) as f64 - 0.5;
+                    let t = (i * 7919 % 13) as f64 / 6.0 - 1.0;
+                    let y = 10.0 * i as f64;
+                    match variant {
+                        0 => [0.0, y, 60.0],
+                        1 => [0.0, y, 60.0 + 20.0 * (1.0 - 4.0 * s * s)],
+                        2 => [
+                            4.0 * t,
+                            y + 4.0 * t * t,
+                            200.0 + 150.0 * (4.0 * s * s - 1.0),
+                        ],
+                        _ => [0.0, y, 60.0],
+                    }
+                })
+                .collect();
+            let mut member = vec![0usize; n];
+            if variant == 3 {
+                // The last 300 nodes stand as a pylon beside the deck's middle.
+                for (k, p) in pts.iter_mut().enumerate().skip(n - 300) {
+                    *p = [15.0, 7500.0, 2.0 * (k - (n - 300)) as f64];
+                    member[k] = 1;
+                }
+            }
+            let part = Partition::new(&pts, &member, true);
+            let d2 = |a: usize, b: usize| -> f64 {
+                let (p, q) = (pts[part.perm[a]], pts[part.perm[b]]);
+                (0..3).map(|d| (p[d] - q[d]).powi(2)).sum()
+            };
+            for b in part.blocks.iter().filter(|b| b.tentative) {
+                tentative += 1;
+                let (x, y) = super::closest_pair(b.rows, b.cols, d2);
+                let best = (b.rows.0..b.rows.1)
+                    .flat_map(|i| (b.cols.0..b.cols.1).map(move |j| (i, j)))
+                    .map(|(i, j)| d2(i, j))
+                    .fold(f64::INFINITY, f64::min);
+                assert!(
+                    d2(x, y) <= best,
+                    "variant {variant}, block {:?}×{:?}: probe {} m², closest {best} m²",
+                    b.rows,
+                    b.cols,
+                    d2(x, y)
+                );
+            }
+        }
+        assert!(
+            tentative >= 100,
+            "tentative blocks are in play: {tentative}"
+        );
     }
 
     #[test]
