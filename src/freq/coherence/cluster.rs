@@ -244,6 +244,7 @@ pub fn aca(
                 .for_each(|(i, o)| *o = entry(i, k)),
         },
         tol,
+        0.0,
         max_rank,
     )
 }
@@ -257,14 +258,20 @@ pub enum Line {
 
 /// [`aca`] with the block given by whole lines: `line(Row, i, out)` writes row i (n values),
 /// `line(Column, j, out)` column j (m values), so that a row of several stacked kernels can
-/// share the work of its entries.
+/// share the work of its entries. The tolerance `tol` is relative to the larger of the
+/// approximation's Frobenius norm and `floor` √(mn) (0: purely relative; a bound on the
+/// entries' size makes a block of small entries stop at the absolute accuracy of a block of
+/// large ones).
 pub fn aca_by_lines(
     m: usize,
     n: usize,
     mut line: impl FnMut(Line, usize, &mut [f64]),
     tol: f64,
+    floor: f64,
     max_rank: usize,
 ) -> Option<LowRank> {
+    // The tolerance is relative to max(‖S_k‖_F, floor √(mn)).
+    let floor2 = floor * floor * (m * n) as f64;
     let mut out = LowRank {
         m,
         n,
@@ -356,7 +363,8 @@ pub fn aca_by_lines(
         norm2 += 2.0 * cross + nu2 * nv2;
         out.u.extend_from_slice(&col);
         out.v.extend_from_slice(&row);
-        if nu2 * nv2 <= tol * tol * norm2.max(0.0) {
+        let scale2 = norm2.max(floor2);
+        if nu2 * nv2 <= tol * tol * scale2 {
             return Some(out);
         }
         // Give up early where the terms' decay so far says the tolerance needs more than
@@ -367,7 +375,7 @@ pub fn aca_by_lines(
         terms += 1;
         if terms >= 5 {
             let rate = (size / last[terms % 4]).powf(1.0 / 3.0);
-            let need = (tol * norm2.max(0.0).sqrt() / size).ln();
+            let need = (tol * scale2.sqrt() / size).ln();
             let more = if rate < 1.0 {
                 need / rate.ln()
             } else {

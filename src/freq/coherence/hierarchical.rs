@@ -48,6 +48,10 @@ pub(crate) struct Tuning {
     /// denominator) of its smaller side (at most [`REFINED_MAX_RANK`]); beyond it the partition
     /// is used.
     pub refined_rank: (usize, usize),
+    /// The ACA's tolerance applies to the larger of a block's Frobenius norm and this times
+    /// √(entries) ([`aca_by_lines`]; coherences are at most 1): a block of weak coherences
+    /// stops at the absolute accuracy of a block of strong ones. 0: relative to each block.
+    pub aca_floor: f64,
 }
 
 impl Tuning {
@@ -57,6 +61,7 @@ impl Tuning {
         neighbours: true,
         aca_min_size: 12,
         refined_rank: (1, 4),
+        aca_floor: 1.0,
     };
     /// ESDU 86010 (Eq. 45-46): |Δ|^1.5 at zero separation and the c = 1 switch make its far
     /// blocks of rank 7-12 at the ACA's tolerance, so that a block of two leaves (≤ 24 on a
@@ -70,6 +75,7 @@ impl Tuning {
         neighbours: false,
         aca_min_size: 32,
         refined_rank: (2, 5),
+        aca_floor: 0.0,
     };
 }
 
@@ -95,6 +101,7 @@ pub(crate) struct Hierarchical {
     probe: Vec<(usize, usize)>,
     aca_min_size: usize,
     refined_rank: (usize, usize),
+    aca_floor: f64,
 }
 
 /// Per-thread scratch of the hierarchical representation.
@@ -169,6 +176,7 @@ impl Hierarchical {
             probe,
             aca_min_size: tuning.aca_min_size,
             refined_rank: tuning.refined_rank,
+            aca_floor: tuning.aca_floor,
         }
     }
 
@@ -303,6 +311,7 @@ impl Hierarchical {
                         }
                     },
                     ACA_TOLERANCE,
+                    self.aca_floor,
                     max_rank,
                 )
             } else {
