@@ -70,7 +70,8 @@ impl Tuning {
     /// A far block of two clusters of ~35 (whose partition is four dense leaf blocks) takes
     /// ranks up to 2/5 of its side: its ESDU rank at η = 1 is 9-14 (the |Δ|^1.5 of Eq. 45 seen
     /// from a distance equal to the diameter), and a quarter of the side sent 83 % of those
-    /// tries to their partition at 2241 nodes (measured; 2/5: 43 %, and 27 % less time).
+    /// tries to their partition at 2241 nodes (counted; 2/5: 43 %, and 13 % fewer pairs evaluated
+    /// over a run).
     pub(crate) const ESDU: Tuning = Tuning {
         neighbours: false,
         aca_min_size: 32,
@@ -432,8 +433,12 @@ fn closest_pair(
 ) -> (usize, usize) {
     let nearest = |from: usize, range: (usize, usize)| {
         (range.0..range.1)
-            .min_by(|a, b| dist2(from, *a).total_cmp(&dist2(from, *b)))
-            .unwrap_or(range.0)
+            .map(|k| (dist2(from, k), k))
+            .fold(
+                (f64::INFINITY, range.0),
+                |m, v| if v.0 < m.0 { v } else { m },
+            )
+            .1
     };
     let mut y = nearest(rows.0, cols);
     let mut x = nearest(y, rows);
