@@ -1073,7 +1073,13 @@ mod common;
 /// S_Q of `fast` against the plain dense product of `dense` at frequencies from 0.0005 to
 /// 1 Hz: every entry within 1e-8 of the largest, every diagonal entry within 1e-8 of itself.
 fn assert_same_load_spectra(what: &str, fast: &LoadState, dense: &LoadState, m: usize) {
+    assert_load_spectra_within(what, fast, dense, m, 1e-8);
+}
+
+/// [`assert_same_load_spectra`] to the relative tolerance `tol`.
+fn assert_load_spectra_within(what: &str, fast: &LoadState, dense: &LoadState, m: usize, tol: f64) {
     let (mut wf, mut wd) = (fast.workspace(), dense.workspace());
+    let (mut worst_top, mut worst_diag) = (0.0f64, 0.0f64);
     for n_hz in [0.0005, 0.003, 0.02, 0.08, 0.25, 0.6, 1.0] {
         let (mut a, mut b) = (DMatrix::zeros(m, m), DMatrix::zeros(m, m));
         fast.modal_spectrum(n_hz, &mut wf, &mut a);
@@ -1083,18 +1089,21 @@ fn assert_same_load_spectra(what: &str, fast: &LoadState, dense: &LoadState, m: 
         for i in 0..m {
             for j in 0..m {
                 let d = (a[(i, j)] - b[(i, j)]).norm();
+                worst_top = worst_top.max(d / top);
                 assert!(
-                    d <= 1e-8 * top,
+                    d <= tol * top,
                     "{what} at {n_hz} Hz ({i}, {j}): {d:e} of {top:e}"
                 );
             }
             let (x, y) = (a[(i, i)].re, b[(i, i)].re);
+            worst_diag = worst_diag.max((x - y).abs() / y.abs());
             assert!(
-                (x - y).abs() <= 1e-8 * y.abs(),
+                (x - y).abs() <= tol * y.abs(),
                 "{what} at {n_hz} Hz: S_Q,{i}{i} {x} vs {y}"
             );
         }
     }
+    eprintln!("{what}: {worst_top:.1e} of the largest entry, {worst_diag:.1e} of a diagonal");
 }
 
 #[test]
@@ -1104,17 +1113,21 @@ fn hierarchical_coherence_matches_dense_on_refined_cambered_decks() {
     // hierarchical), with exponential coherence (uniform.toml) and with ESDU 86010 on a log
     // profile (case.toml: the pair constants at each pair's mean height from the verified
     // interpolant of the profile) under both lumpings: S_Q equals the plain dense product to
-    // 1e-8.
+    // 1e-8. ESDU also refined 16× (1121 nodes), and to 1e-10: its far blocks across the
+    // switch to c = 1 (Eq. 45) go to their partition, where a cross approximation across
+    // that kink used to stop early on a wrong approximation (4.9e-10 of a diagonal entry at
+    // 561 nodes, 1.3e-9 at 1121).
     use spanwind::structure::lumping::LoadLumping;
-    for (name, r, lumping, hier) in [
-        ("uniform.toml", 1, LoadLumping::AppA, false),
-        ("uniform.toml", 4, LoadLumping::AppA, true),
-        ("uniform.toml", 8, LoadLumping::AppA, true),
-        ("uniform.toml", 8, LoadLumping::Nodal, true),
-        ("case.toml", 1, LoadLumping::AppA, false),
-        ("case.toml", 4, LoadLumping::AppA, true),
-        ("case.toml", 8, LoadLumping::AppA, true),
-        ("case.toml", 8, LoadLumping::Nodal, true),
+    for (name, r, lumping, hier, tol) in [
+        ("uniform.toml", 1, LoadLumping::AppA, false, 1e-8),
+        ("uniform.toml", 4, LoadLumping::AppA, true, 1e-8),
+        ("uniform.toml", 8, LoadLumping::AppA, true, 1e-8),
+        ("uniform.toml", 8, LoadLumping::Nodal, true, 1e-8),
+        ("case.toml", 1, LoadLumping::AppA, false, 1e-10),
+        ("case.toml", 4, LoadLumping::AppA, true, 1e-10),
+        ("case.toml", 8, LoadLumping::AppA, true, 1e-10),
+        ("case.toml", 8, LoadLumping::Nodal, true, 1e-10),
+        ("case.toml", 16, LoadLumping::AppA, true, 1e-10),
     ] {
         let dir = tempfile::tempdir().unwrap();
         let c = common::refined_12_mode(dir.path(), name, r);
@@ -1124,7 +1137,7 @@ fn hierarchical_coherence_matches_dense_on_refined_cambered_decks() {
         assert_eq!(fast.hierarchical(), hier, "{name} ×{r}");
         assert!(!dense.hierarchical());
         let what = format!("{name} ×{r} {lumping:?}");
-        assert_same_load_spectra(&what, &fast, &dense, c.model.modes.len());
+        assert_load_spectra_within(&what, &fast, &dense, c.model.modes.len(), tol);
     }
 }
 
@@ -1134,7 +1147,8 @@ fn hierarchical_coherence_matches_dense_on_pylons_stays_and_a_non_uniform_deck()
     // interference lengths that change along the members) with exponential coherence in all
     // three directions, every pair through the hierarchical representation (neighbouring
     // clusters of different members meet at the pylon-deck and stay anchorages, where the
-    // kernel has its kink), and the 12-mode deck with its nodes moved off the uniform spacing.
+    // kernel has its kink), the same with ESDU 86010, and the 12-mode deck with its nodes
+    // moved off the uniform spacing.
     use spanwind::wind::CoherenceModel;
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut k = case::load(&root.join("data/karkinen-bridge/case.toml")).unwrap();
@@ -1147,6 +1161,14 @@ fn hierarchical_coherence_matches_dense_on_pylons_stays_and_a_non_uniform_deck()
     let dense = LoadState::new(&k.model, &k.site, 30.0, &zero, CoherencePath::Dense);
     assert!(hier.hierarchical() && hier.len() > 100);
     assert_same_load_spectra("Kärkinen, exponential", &hier, &dense, k.model.modes.len());
+    // ESDU 86010 across members (lifted 50 m: the pylons' feet below ESDU 85020's lowest
+    // height would put a kink into the profile, which leaves the case to the dense pairs).
+    let mut e = case::load(&root.join("data/karkinen-bridge/case.toml")).unwrap();
+    e.model.nodes.iter_mut().for_each(|n| n.position[2] += 50.0);
+    let hier = LoadState::new(&e.model, &e.site, 30.0, &zero, CoherencePath::Hierarchical);
+    let dense = LoadState::new(&e.model, &e.site, 30.0, &zero, CoherencePath::Dense);
+    assert!(hier.hierarchical());
+    assert_load_spectra_within("Kärkinen, ESDU", &hier, &dense, e.model.modes.len(), 1e-10);
 
     let dir = tempfile::tempdir().unwrap();
     let mut c = common::refined_12_mode(dir.path(), "uniform.toml", 4);
@@ -1512,10 +1534,13 @@ fn the_hierarchical_work_grows_like_n_log_n_on_refined_decks() {
     // - Exponential (nearly separable along the deck): each doubling adds under a quarter.
     // - ESDU at the lowest frequency (every block live, far blocks of rank 9-14): the
     //   additions per doubling stay within 1.5× of each other (N²: 2×).
-    // - ESDU over all frequencies: each doubling multiplies the count by at most 1.75 (the
-    //   live pairs at high frequency lie in a band of fixed width in metres, which holds too
-    //   few nodes for low-rank blocks on these meshes, so that band is still dense), and the
-    //   share of all pairs falls to under 30 % at 2241 nodes.
+    // - ESDU over all frequencies: each doubling multiplies the count by at most 1.5, by less
+    //   at each doubling than at the one before (N log₂(N/24) gives 1.28, 1.22, 1.18 here; the
+    //   excess is the approach to it: the live pairs at high frequency lie in a band of fixed
+    //   width in metres, which takes several clusters before its blocks are of low rank, and
+    //   the switch to c = 1 of Eq. 45, a kink along a separation resolved by leaf blocks,
+    //   moves out of the near blocks into the far ones as the mesh is refined), and the share
+    //   of all pairs falls under 20 % at 2241 nodes.
     for name in ["uniform.toml", "case.toml"] {
         let (mut all, mut low, mut share) = (Vec::new(), Vec::new(), 0.0);
         for r in [4usize, 8, 16, 32] {
@@ -1546,12 +1571,16 @@ fn the_hierarchical_work_grows_like_n_log_n_on_refined_decks() {
         if name == "uniform.toml" {
             assert!(growth.iter().all(|g| *g < 1.25), "{name}: {growth:?}");
         } else {
-            assert!(growth.iter().all(|g| *g <= 1.75), "{name}: {growth:?}");
+            assert!(growth.iter().all(|g| *g <= 1.5), "{name}: {growth:?}");
+            assert!(
+                growth.windows(2).all(|w| w[1] <= w[0]),
+                "{name}: {growth:?}"
+            );
             assert!(
                 added.windows(2).all(|w| w[1] <= 1.5 * w[0]),
                 "{name} at 0.003 Hz: {low:?}"
             );
-            assert!(share < 0.3, "{name}: {share} of all pairs at 2241 nodes");
+            assert!(share < 0.2, "{name}: {share} of all pairs at 2241 nodes");
         }
     }
 }

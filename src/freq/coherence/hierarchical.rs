@@ -30,8 +30,14 @@
 //! its size ([`Tuning::refined_rank`]: a quarter for the exponential model, 2/5 for ESDU; at
 //! most 32 terms, and given up early where the terms' decay says so), its
 //! partition into smaller far blocks is tried instead. A kernel with a ridge along a
-//! separation (ESDU 86010's switch to c = 1, Eq. 46) is then of low rank away from the ridge
-//! and resolved near it by small blocks, instead of a large block computed densely.
+//! separation (ESDU 86010's switch to c = 1, Eq. 45) is then of low rank away from the ridge
+//! and resolved near it by small blocks, instead of a large block computed densely. A block
+//! that the switch crosses ([`NodeEntries::esdu_switch_inside`], from nine of its pairs) goes
+//! to its partition without a try: across the kink it is of nearly full rank (two clusters of
+//! 560 nodes at η = 1: rank 495 at the ACA's tolerance, 7 without the switch), its failed tries
+//! were 22 % of the pairs evaluated over a run at 4481 nodes (counted), and a try that stopped
+//! early across it was the whole of ESDU's difference from `--dense` (1.8e-9 of a diagonal
+//! S_Q entry at 2241 nodes; 5e-14 without those tries).
 
 use super::cluster::{aca_by_lines, Line, Partition};
 use super::kernel::NodeEntries;
@@ -71,12 +77,16 @@ impl Tuning {
     /// ranks up to 2/5 of its side: its ESDU rank at η = 1 is 9-14 (the |Δ|^1.5 of Eq. 45 seen
     /// from a distance equal to the diameter), and a quarter of the side sent 83 % of those
     /// tries to their partition at 2241 nodes (counted; 2/5: 43 %, and 13 % fewer pairs evaluated
-    /// over a run).
+    /// over a run). The ACA's tolerance has the exponential model's floor since the blocks
+    /// across the switch to c = 1 are no longer tried (before, a try across that kink could
+    /// stop on a wrong approximation, and the floor let it stop earlier): 20 % fewer pairs
+    /// evaluated, S_Q within 3e-11 of `--dense` (561 nodes) against 1.2e-10 without the
+    /// switch test.
     pub(crate) const ESDU: Tuning = Tuning {
         neighbours: false,
         aca_min_size: 32,
         refined_rank: (2, 5),
-        aca_floor: 0.0,
+        aca_floor: 1.0,
     };
 }
 
@@ -281,7 +291,10 @@ impl Hierarchical {
             } else {
                 mr.min(nc) / 2
             };
-            let try_low = (b.far || b.tentative) && mr.min(nc) >= self.aca_min_size;
+            let candidate = (b.far || b.tentative) && mr.min(nc) >= self.aca_min_size;
+            // ESDU 86010's switch to c = 1 inside the block: nearly of full rank there, so no
+            // try (its partition, or dense for two leaves).
+            let try_low = candidate && !self.entries.esdu_switch_inside(r0..r1, c0..c1, omega);
             let low = if try_low {
                 let entries = &self.entries;
                 // Columns of the three kernels of one node come from one pass: keep them
@@ -326,7 +339,7 @@ impl Hierarchical {
                 }
                 other => other,
             };
-            if parts && try_low && low.is_none() {
+            if parts && candidate && low.is_none() {
                 // Not of low rank here: its partition instead.
                 bi += 1;
                 continue;
@@ -530,6 +543,92 @@ mod tests {
                     worst <= 1.5,
                     "{file} {lumping:?}: a bound {worst}× the pairs'"
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn the_esdu_switch_is_found_in_every_block_it_crosses() {
+        // ESDU 86010 on the 12-mode deck (one cambered member) and on Kärkinen lifted 50 m
+        // (deck, pylons, stays), both lumpings, at 60 frequencies from 0.0005 to 1 Hz: for every far block, the
+        // switch to c = 1 of Eq. 45 lies inside it when the sign of c₀ (base + w²)^(−b) − 1
+        // differs between two of its pairs — each pair's own constants from the dense oracle
+        // (`EsduPair::new` at the pair's mean height from the site, libm powers). On the deck
+        // the nine-pair test finds every such block (53), and never one without it; across
+        // members, where a block's corners need not hold its extreme separations, it finds at
+        // least 99 in 100 (measured: 25 017 of 25 036), never one without it.
+        use std::collections::HashMap;
+        for (file, lift) in [
+            ("data/suspension-12-modes/case.toml", 0.0),
+            ("data/karkinen-bridge/case.toml", 50.0),
+        ] {
+            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(file);
+            let mut c = crate::case::load(&path).unwrap();
+            assert_eq!(c.site.coherence, CoherenceModel::Esdu86010);
+            c.model.nodes.iter_mut().for_each(|n| n.position[2] += lift);
+            let zero = vec![0.0; c.model.nodes.len()];
+            for lumping in [LoadLumping::AppA, LoadLumping::Nodal] {
+                let build = |p| LoadState::with_lumping(&c.model, &c.site, 30.0, &zero, p, lumping);
+                let (hier, dense) = (
+                    build(CoherencePath::Hierarchical),
+                    build(CoherencePath::Dense),
+                );
+                let PairPart::Hierarchical(h) = &hier.coherence().pairs else {
+                    panic!("{file}: not hierarchical");
+                };
+                let pairs: HashMap<(usize, usize), &super::super::pairs::Pair> = dense
+                    .coherence()
+                    .dense_pairs()
+                    .iter()
+                    .map(|p| ((p.a.min(p.b), p.a.max(p.b)), p))
+                    .collect();
+                let perm = &h.partition.perm;
+                let (mut crossed, mut found, mut false_alarms) = (0, 0, 0);
+                for k in 0..60 {
+                    let n_hz = 0.0005 * 2000f64.powf(k as f64 / 59.0);
+                    let omega = 2.0 * std::f64::consts::PI * n_hz;
+                    for b in h.partition.blocks.iter().filter(|b| b.far) {
+                        let (mut above, mut below) = ([false; 2], [false; 2]);
+                        for x in b.rows.0..b.rows.1 {
+                            for y in b.cols.0..b.cols.1 {
+                                let (na, nb) = (perm[x], perm[y]);
+                                let p = pairs[&(na.min(nb), na.max(nb))];
+                                let d2 = p.sep.dy * p.sep.dy + p.sep.dz * p.sep.dz;
+                                let w2 = omega * omega * d2 / (p.u_mid * p.u_mid);
+                                for (k, e) in [p.esdu_u, p.esdu_w].iter().enumerate() {
+                                    if e.c0 == 0.0 {
+                                        continue;
+                                    }
+                                    let g = e.c0 / (e.base + w2).powf(e.b);
+                                    above[k] |= g > 1.0;
+                                    below[k] |= g <= 1.0;
+                                }
+                            }
+                        }
+                        let inside = (above[0] && below[0]) || (above[1] && below[1]);
+                        let flagged = h.entries.esdu_switch_inside(
+                            b.rows.0..b.rows.1,
+                            b.cols.0..b.cols.1,
+                            omega,
+                        );
+                        crossed += usize::from(inside);
+                        found += usize::from(inside && flagged);
+                        false_alarms += usize::from(flagged && !inside);
+                    }
+                }
+                assert!(
+                    crossed >= 20,
+                    "{file}: blocks across the switch are in play"
+                );
+                assert_eq!(false_alarms, 0, "{file} {lumping:?}");
+                if lift == 0.0 {
+                    assert_eq!(found, crossed, "{file} {lumping:?}");
+                } else {
+                    assert!(
+                        100 * found >= 99 * crossed,
+                        "{file} {lumping:?}: {found} of {crossed}"
+                    );
+                }
             }
         }
     }

@@ -810,6 +810,52 @@ impl NodeEntries {
         }
     }
 
+    /// Whether ESDU 86010's switch to c = 1 (Eq. 45: c = max(c₀ (base + w²)^(−b), 1)) falls
+    /// inside the block `rows` × `cols` (positions in the stored order) at `omega` (rad/s),
+    /// for u or w: the sign of c₀ (base + w²)^(−b) − 1 differs between two of the block's
+    /// corner, edge-middle and middle pairs. The switch is a kink of the kernel along a
+    /// separation, and a block across it is of nearly full rank (u, two clusters of 560 nodes
+    /// 0.72 m apart on a line, η = 1, ʸL_u = 70 m, 30 m/s, 0.003 Hz: rank 495 at the ACA's
+    /// tolerance by SVD, 7 without the switch): a try costs its work and can stop early on a
+    /// wrong approximation. On a member ordered along its length the corners hold the block's
+    /// smallest and largest separations, so that a switch between them shows (the test
+    /// compares every block with all its pairs). False for the exponential coherence (no
+    /// switch). It only chooses the path: the entries do not depend on it.
+    pub(crate) fn esdu_switch_inside(
+        &self,
+        rows: std::ops::Range<usize>,
+        cols: std::ops::Range<usize>,
+        omega: f64,
+    ) -> bool {
+        let Decay::Esdu(e) = &self.decay else {
+            return false;
+        };
+        let pick = |r: &std::ops::Range<usize>| [r.start, (r.start + r.end) / 2, r.end - 1];
+        let (mut above, mut below) = ([false; 2], [false; 2]);
+        for a in pick(&rows) {
+            for b in pick(&cols) {
+                let (dy, dz) = (self.y[b] - self.y[a], self.z[b] - self.z[a]);
+                let d2 = dy * dy + dz * dz;
+                if d2 <= 0.0 {
+                    continue;
+                }
+                let [um, ylu, zlu, ylw, zlw] = e.profile.at(0.5 * (e.h[a] + e.h[b]));
+                let w2 = omega * omega * d2 / (um * um);
+                for (k, (yl, zl)) in [(ylu, zlu), (ylw, zlw)].into_iter().enumerate() {
+                    // ln g = ln 1.6 + 0.13 ln r − 0.175 r^0.2 ln(base + w²), as in esdu_decay.
+                    let r = d2 / (2.0 * ((yl * dy).powi(2) + (zl * dz).powi(2)).sqrt());
+                    let ln_r = ln_pos(r);
+                    let base = (0.747 * r) * (0.747 * r);
+                    let ln_g =
+                        1.6f64.ln() + 0.13 * ln_r - 0.175 * exp(0.2 * ln_r) * ln_pos(base + w2);
+                    above[k] |= ln_g > 0.0;
+                    below[k] |= ln_g <= 0.0;
+                }
+            }
+        }
+        (above[0] && below[0]) || (above[1] && below[1])
+    }
+
     /// The wind-frame bounding box of the stored nodes `r`, their largest mean speed (m/s),
     /// largest tributary half (m), height range (m, ESDU) and member if they share one.
     fn range_box(&self, r: std::ops::Range<usize>) -> RangeBox {
