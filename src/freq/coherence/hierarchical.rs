@@ -473,6 +473,20 @@ mod tests {
     use crate::structure::lumping::LoadLumping;
     use crate::wind::CoherenceModel;
 
+    /// The load state of `c` at 30 m/s without static twist on the hierarchical and on the
+    /// plain dense representation.
+    fn hierarchical_and_dense(
+        c: &crate::case::Case,
+        lumping: LoadLumping,
+    ) -> (LoadState, LoadState) {
+        let zero = vec![0.0; c.model.nodes.len()];
+        let build = |p| LoadState::with_lumping(&c.model, &c.site, 30.0, &zero, p, lumping);
+        (
+            build(CoherencePath::Hierarchical),
+            build(CoherencePath::Dense),
+        )
+    }
+
     #[test]
     fn the_block_dead_bounds_hold_for_every_pair_of_their_block() {
         // ESDU 86010 on the 12-mode deck (cambered, one member) and on Kärkinen (deck, pylons
@@ -550,10 +564,11 @@ mod tests {
     #[test]
     fn the_esdu_switch_is_found_in_every_block_it_crosses() {
         // ESDU 86010 on the 12-mode deck (one cambered member) and on Kärkinen lifted 50 m
-        // (deck, pylons, stays), both lumpings, at 60 frequencies from 0.0005 to 1 Hz: for every far block, the
-        // switch to c = 1 of Eq. 45 lies inside it when the sign of c₀ (base + w²)^(−b) − 1
-        // differs between two of its pairs — each pair's own constants from the dense oracle
-        // (`EsduPair::new` at the pair's mean height from the site, libm powers). On the deck
+        // (deck, pylons, stays), both lumpings, at 60 frequencies from 0.0005 to 1 Hz: for
+        // every far block, the switch to c = 1 of Eq. 45 lies inside it when the sign of
+        // c₀ (base + w²)^(−b) − 1 differs between two of its pairs — each pair's own constants
+        // from the dense oracle (`EsduPair::new` at the pair's mean height from the site, libm
+        // powers). On the deck
         // the nine-pair test finds every such block (53), and never one without it; across
         // members, where a block's corners need not hold its extreme separations, it finds at
         // least 99 in 100 (measured: 25 017 of 25 036), never one without it.
@@ -566,13 +581,8 @@ mod tests {
             let mut c = crate::case::load(&path).unwrap();
             assert_eq!(c.site.coherence, CoherenceModel::Esdu86010);
             c.model.nodes.iter_mut().for_each(|n| n.position[2] += lift);
-            let zero = vec![0.0; c.model.nodes.len()];
             for lumping in [LoadLumping::AppA, LoadLumping::Nodal] {
-                let build = |p| LoadState::with_lumping(&c.model, &c.site, 30.0, &zero, p, lumping);
-                let (hier, dense) = (
-                    build(CoherencePath::Hierarchical),
-                    build(CoherencePath::Dense),
-                );
+                let (hier, dense) = hierarchical_and_dense(&c, lumping);
                 let PairPart::Hierarchical(h) = &hier.coherence().pairs else {
                     panic!("{file}: not hierarchical");
                 };
@@ -709,13 +719,8 @@ mod tests {
             cu: [3.0, 10.0, 10.0],
             cw: [3.0, 6.5, 3.0],
         };
-        let zero = vec![0.0; c.model.nodes.len()];
         for lumping in [LoadLumping::AppA, LoadLumping::Nodal] {
-            let build = |p| LoadState::with_lumping(&c.model, &c.site, 30.0, &zero, p, lumping);
-            let (hier, dense) = (
-                build(CoherencePath::Hierarchical),
-                build(CoherencePath::Dense),
-            );
+            let (hier, dense) = hierarchical_and_dense(&c, lumping);
             let PairPart::Hierarchical(h) = &hier.coherence().pairs else {
                 panic!("not hierarchical");
             };
