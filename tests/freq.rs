@@ -1584,3 +1584,78 @@ fn the_hierarchical_work_grows_like_n_log_n_on_refined_decks() {
         }
     }
 }
+
+#[test]
+fn one_component_turbulence_with_esdu_coherence_superposes() {
+    // Von Kármán turbulence with ESDU 86010 coherence on the 12-mode model, uniform wind and on
+    // the log profile (Eq. 46 with h_B), u and w uncorrelated: the load spectra of u and of w
+    // add, so S_Q with both components is the sum of S_Q with u alone (iw = 0) and with w
+    // alone (iu = 0), to rounding, at every frequency; and every output variance is the sum
+    // within the adaptive grid's 0.1 %. The given xL_w is 0.5 (σ_w/σ_u)³ xL_u, so the w
+    // scales that one component takes (2 xL_w) are those that two take ((σ_w/σ_u)³ xL_u).
+    // Before, one component sent (σ_w/σ_u)³ to 0 or ∞ and every output to NaN.
+    use spanwind::wind::{CoherenceModel, TurbulenceModel, UwModel};
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for file in ["uniform.toml", "case.toml"] {
+        let mut c = case::load(&root.join("data/suspension-12-modes").join(file)).unwrap();
+        c.site.coherence = CoherenceModel::Esdu86010;
+        c.site.uw = UwModel::None;
+        let iw_modes = inwind(&c, 30.0);
+        let with = |iu: f64, iw: f64| {
+            let mut k = c.clone();
+            k.site.turbulence = TurbulenceModel::VonKarman {
+                iu,
+                iw,
+                xlu_m: 200.0,
+                xlw_m: 0.5 * (0.05f64 / 0.1).powi(3) * 200.0,
+            };
+            k
+        };
+        let cases = [with(0.1, 0.05), with(0.1, 0.0), with(0.0, 0.05)];
+        let m = c.model.modes.len();
+        let twist = vec![0.0; c.model.nodes.len()];
+        for n_hz in [0.002, 0.02, 0.1, 0.3, 1.0] {
+            let s: Vec<DMatrix<Complex64>> = cases
+                .iter()
+                .map(|k| {
+                    let st = LoadState::new(&k.model, &k.site, 30.0, &twist, CoherencePath::Fast);
+                    let (mut ws, mut out) = (st.workspace(), DMatrix::zeros(m, m));
+                    st.modal_spectrum(n_hz, &mut ws, &mut out);
+                    out
+                })
+                .collect();
+            let top = s[0].iter().map(|x| x.norm()).fold(0.0, f64::max);
+            assert!(s
+                .iter()
+                .flatten()
+                .all(|x| x.re.is_finite() && x.im.is_finite()));
+            for (i, b) in s[0].iter().enumerate() {
+                let d = (b - s[1][i] - s[2][i]).norm();
+                assert!(
+                    d <= 1e-12 * top,
+                    "{file} {n_hz} Hz entry {i}: {d:e} of {top:e}"
+                );
+            }
+            for i in 0..m {
+                assert!(
+                    s[1][(i, i)].re > 0.0 && s[2][(i, i)].re > 0.0,
+                    "{file} {n_hz} Hz"
+                );
+            }
+        }
+        let rms: Vec<Vec<f64>> = cases
+            .iter()
+            .map(|k| output_rms(k, 30.0, &iw_modes, 1.0).0)
+            .collect();
+        for (k, ((b, u), w)) in rms[0].iter().zip(&rms[1]).zip(&rms[2]).enumerate() {
+            assert!(
+                u.is_finite() && w.is_finite() && *u > 0.0 && *w > 0.0,
+                "{file} {k}"
+            );
+            assert!(
+                (b * b - (u * u + w * w)).abs() <= 1e-3 * b * b,
+                "{file} output {k}: {b}² against {u}² + {w}²"
+            );
+        }
+    }
+}

@@ -162,11 +162,21 @@ impl Site {
                     _ => SpectrumShape::VonKarman,
                 };
                 let h = ustar.map(|us| profile::boundary_layer_height(us, f));
+                // Eq. 46 scales the w lengths by (σ_w/σ_u)³ xL_u. With one component of
+                // turbulence that is 0/0-like (iu = 0: infinite, iw = 0: zero, where ESDU
+                // 86010's r = Δ²/(2√(…)) is then undefined), so it takes 2 xL_w, its equal in
+                // ESDU 85020 (xL_w = 0.5 (σ_w/σ_u)³ xL_u): the given w scale for w alone, and
+                // finite lengths for the absent w, whose coherence then multiplies nothing.
+                let ratio = if iu > 0.0 && iw > 0.0 {
+                    iw / iu
+                } else {
+                    (2.0 * xlw_m / xlu_m).cbrt()
+                };
                 // Eq. 46 needs h_B; without it take its upper limit (c_B → ∞, far from ground).
                 let [ylu, zlu, ylw, zlw] = match h {
-                    Some(h) => esdu85020::lateral_vertical_scales(xlu_m, iw / iu, height_m, h),
+                    Some(h) => esdu85020::lateral_vertical_scales(xlu_m, ratio, height_m, h),
                     None => {
-                        let r3 = (iw / iu).powi(3);
+                        let r3 = ratio.powi(3);
                         [0.5 * xlu_m, 0.5 * xlu_m, 0.5 * r3 * xlu_m, r3 * xlu_m]
                     }
                 };
