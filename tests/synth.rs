@@ -324,3 +324,44 @@ fn lumped_synthesis_has_the_app_a_spectra_in_closed_form() {
         }
     }
 }
+
+#[test]
+fn one_component_turbulence_synthesises_nothing_of_the_other_with_the_uw_term() {
+    // Von Kármán with iu = 0 or iw = 0 and Kaimal's co-spectrum on (a friction velocity given):
+    // a component without variance correlates with nothing (|S_uw|² ≤ S_uu S_ww), so the
+    // absent component is zero to rounding (1e-12 of the other's σ) on both factors, and the
+    // present one keeps its variance (within 25 % of σ² on a 1200 s record). Before, the
+    // co-spectrum leaked into the absent component (about 1 m/s of u with iu = 0 on the
+    // 12-mode deck), and the dense factor's eigenvalue floor gave it some 1e-5 m/s.
+    for path in [SynthPath::Auto, SynthPath::Dense] {
+        for (iu, iw) in [(0.0, 0.05), (0.1, 0.0)] {
+            let (m, mut s) = line(12, 15.0, UwModel::Kaimal);
+            s.turbulence = TurbulenceModel::VonKarman {
+                iu,
+                iw,
+                xlu_m: 150.0,
+                xlw_m: 15.0,
+            };
+            s.ustar_override = Some(1.5);
+            let f = run(&m, &s, 5, path, 1200.0, 0.5);
+            let (absent, present, target) = if iu == 0.0 {
+                (&f.u, &f.w, iw * 30.0)
+            } else {
+                (&f.w, &f.u, iu * 30.0)
+            };
+            for k in 0..12 {
+                let worst = absent[k].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+                assert!(
+                    worst <= 1e-12 * target,
+                    "{path:?} ({iu}, {iw}) node {k}: {worst}"
+                );
+                let var = moments(&present[k])[1];
+                assert!(
+                    (var / (target * target) - 1.0).abs() < 0.25,
+                    "{path:?} ({iu}, {iw}) node {k}: variance {var} against {}",
+                    target * target
+                );
+            }
+        }
+    }
+}

@@ -143,10 +143,13 @@ impl PointTurbulence {
 
     /// One-sided u-w co-spectrum S_uw(n) in m²/s (Kaimal, Eq. 41):
     /// n S_uw/u*² = −14 f/(1 + 9.6 f)^2.4 with f = n z/Ū. Zero when it is switched off or u* is
-    /// unknown. The quadrature spectrum is ignored, as in the thesis (§2.3.2).
+    /// unknown, and with one component of turbulence (σ_u or σ_w = 0: a component without
+    /// variance correlates with nothing, |S_uw|² ≤ S_uu S_ww). The quadrature spectrum is
+    /// ignored, as in the thesis (§2.3.2).
     pub fn s_uw(&self, n_hz: f64) -> f64 {
+        let both = self.sigma_u > 0.0 && self.sigma_w > 0.0;
         match (self.uw_cospectrum, self.ustar) {
-            (true, Some(us)) if n_hz > 0.0 => {
+            (true, Some(us)) if n_hz > 0.0 && both => {
                 let f = n_hz * self.height_m / self.mean_speed;
                 -us * us * 14.0 * f / (1.0 + 9.6 * f).powf(2.4) / n_hz
             }

@@ -121,7 +121,25 @@ impl<'a> DenseTarget<'a> {
 
 /// Cholesky of a symmetric matrix; if it fails, eigenvalue clipping (negative eigenvalues to a
 /// tiny positive floor) and Cholesky of the repaired matrix. Returns (L, ‖G' − G‖_F/‖G‖_F).
+/// Rows with a zero diagonal (a component without variance: one-component turbulence) are
+/// left out and their rows of L are zero, so that the floor does not give them a variance
+/// (a positive semi-definite G has nothing else in those rows).
 pub fn factor_repaired(g: DMatrix<f64>) -> (DMatrix<f64>, f64) {
+    let live: Vec<usize> = (0..g.nrows()).filter(|&i| g[(i, i)] > 0.0).collect();
+    if live.len() < g.nrows() {
+        let sub = DMatrix::from_fn(live.len(), live.len(), |i, j| g[(live[i], live[j])]);
+        let (ls, change) = factor_repaired(sub.clone());
+        let mut l = DMatrix::zeros(g.nrows(), g.ncols());
+        for (i, &a) in live.iter().enumerate() {
+            for (j, &b) in live.iter().enumerate() {
+                l[(a, b)] = ls[(i, j)];
+            }
+        }
+        // What was left out (the dead rows' entries) and the live block's own repair.
+        let dropped2 = g.norm_squared() - sub.norm_squared();
+        let change2 = dropped2.max(0.0) + (change * sub.norm()).powi(2);
+        return (l, change2.sqrt() / g.norm().max(f64::MIN_POSITIVE));
+    }
     if let Some(c) = g.clone().cholesky() {
         return (c.l(), 0.0);
     }
