@@ -330,7 +330,8 @@ fn one_component_turbulence_synthesises_nothing_of_the_other_with_the_uw_term() 
     // Von Kármán with iu = 0 or iw = 0 and Kaimal's co-spectrum on (a friction velocity given):
     // a component without variance correlates with nothing (|S_uw|² ≤ S_uu S_ww), so the
     // absent component is zero to rounding (1e-12 of the other's σ) on both factors, and the
-    // present one keeps its variance (within 25 % of σ² on a 1200 s record). Before, the
+    // present one keeps its variance (within 25 % of σ² on a 1200 s record); `synth --check`
+    // checks the absent one's variance only, and passes. Before, the
     // co-spectrum leaked into the absent component (about 1 m/s of u with iu = 0 on the
     // 12-mode deck), and the dense factor's eigenvalue floor gave it some 1e-5 m/s.
     for path in [SynthPath::Auto, SynthPath::Dense] {
@@ -344,6 +345,25 @@ fn one_component_turbulence_synthesises_nothing_of_the_other_with_the_uw_term() 
             };
             s.ustar_override = Some(1.5);
             let f = run(&m, &s, 5, path, 1200.0, 0.5);
+            // `synth --check`: every line finite and passing; the absent component has its
+            // variance line (zero) only.
+            let lines = spanwind::time::check::verify(&f, &s.coherence);
+            let gone = if iu == 0.0 { "u" } else { "w" };
+            for l in &lines {
+                assert!(
+                    l.pass && l.estimate.is_finite(),
+                    "{path:?} ({iu}, {iw}): {l:?}"
+                );
+            }
+            let mention = |l: &&spanwind::time::check::Line| {
+                l.what.contains(&format!(" of {gone}"))
+                    || l.what.contains(&format!("S_{gone}{gone}"))
+            };
+            assert_eq!(
+                lines.iter().filter(mention).count(),
+                1,
+                "{path:?} ({iu}, {iw})"
+            );
             let (absent, present, target) = if iu == 0.0 {
                 (&f.u, &f.w, iw * 30.0)
             } else {

@@ -30,7 +30,8 @@ fn line(what: String, estimate: f64, target: f64, tolerance: f64) -> Line {
 
 /// Checks of the record: variance, skewness, kurtosis (point in the middle), spectra in octave
 /// bands, co-coherence at up to three separations along the first member (exponential
-/// coherence only), and the u-w co-spectrum.
+/// coherence only), and the u-w co-spectrum. A component without variance (one-component
+/// turbulence) is checked for its variance, zero, only.
 pub fn verify(f: &Field, coherence: &CoherenceModel) -> Vec<Line> {
     let mut out = Vec::new();
     let n = f.points.len();
@@ -53,8 +54,18 @@ pub fn verify(f: &Field, coherence: &CoherenceModel) -> Vec<Line> {
             format!("variance of {name} at point {k} (m²/s²)"),
             m[1],
             var,
-            4.0 * (s2 / t).sqrt(),
+            // A component without variance: zero to rounding (1e-20 m²/s²).
+            if var > 0.0 {
+                4.0 * (s2 / t).sqrt()
+            } else {
+                1e-20
+            },
         ));
+        if var <= 0.0 {
+            // A component without variance (one-component turbulence): its record is checked
+            // to be zero by the line above; its moments and spectra have no target.
+            continue;
+        }
         let xl = if c == 0 { pt.xlu } else { pt.xlw };
         let n_eff = t / (2.0 * xl / pt.mean_speed);
         out.push(line(
@@ -93,7 +104,8 @@ pub fn verify(f: &Field, coherence: &CoherenceModel) -> Vec<Line> {
             ));
         }
     }
-    if let (CoherenceModel::Exponential { cu, .. }, true) = (coherence, n >= 4) {
+    if let (CoherenceModel::Exponential { cu, .. }, true) = (coherence, n >= 4 && pt.sigma_u > 0.0)
+    {
         let a = 0;
         for b in [1, n / 4, n / 2].into_iter().filter(|b| *b > 0 && *b < n) {
             let dy = (f.points[b].lateral_m - f.points[a].lateral_m).abs();

@@ -478,7 +478,7 @@ mod tests {
     fn hierarchical_and_dense(
         c: &crate::case::Case,
         lumping: LoadLumping,
-    ) -> (LoadState, LoadState) {
+    ) -> (LoadState<'_>, LoadState<'_>) {
         let zero = vec![0.0; c.model.nodes.len()];
         let build = |p| LoadState::with_lumping(&c.model, &c.site, 30.0, &zero, p, lumping);
         (
