@@ -609,7 +609,7 @@ mod tests {
                                     if e.c0 == 0.0 {
                                         continue;
                                     }
-                                    let g = e.c0 / (e.base + w2).powf(e.b);
+                                    let g = e.c_free(w2);
                                     above[k] |= g > 1.0;
                                     below[k] |= g <= 1.0;
                                 }

@@ -841,15 +841,11 @@ impl NodeEntries {
                 }
                 let [um, ylu, zlu, ylw, zlw] = e.profile.at(0.5 * (e.h[a] + e.h[b]));
                 let w2 = omega * omega * d2 / (um * um);
+                let sep = Separation { dx: 0.0, dy, dz };
                 for (k, (yl, zl)) in [(ylu, zlu), (ylw, zlw)].into_iter().enumerate() {
-                    // ln g = ln 1.6 + 0.13 ln r − 0.175 r^0.2 ln(base + w²), as in esdu_decay.
-                    let r = d2 / (2.0 * ((yl * dy).powi(2) + (zl * dz).powi(2)).sqrt());
-                    let ln_r = ln_pos(r);
-                    let base = (0.747 * r) * (0.747 * r);
-                    let ln_g =
-                        1.6f64.ln() + 0.13 * ln_r - 0.175 * exp(0.2 * ln_r) * ln_pos(base + w2);
-                    above[k] |= ln_g > 0.0;
-                    below[k] |= ln_g <= 0.0;
+                    let c = EsduPair::new(yl, zl, &sep).c_free(w2);
+                    above[k] |= c > 1.0;
+                    below[k] |= c <= 1.0;
                 }
             }
         }

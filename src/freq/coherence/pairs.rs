@@ -122,12 +122,18 @@ impl EsduPair {
         }
     }
 
+    /// c₀ (base + w²)^(−b) of Eq. 45 for ω²Δ²/Ū_m² = `w2`, before the "or c = 1, whichever is
+    /// greater" (where it passes 1 the kernel has a kink along the separation).
+    pub(crate) fn c_free(&self, w2: f64) -> f64 {
+        self.c0 / (self.base + w2).powf(self.b)
+    }
+
     /// ln χ of Eq. 45 for ω²Δ²/Ū_m² = `w2`; (k, p) = (1.15, 0.75) for u, (0.65, 0.65) for w.
     pub(crate) fn ln_chi(&self, w2: f64, k: f64, p: f64) -> f64 {
         if self.c0 == 0.0 {
             return 0.0;
         }
-        let c = (self.c0 / (self.base + w2).powf(self.b)).max(1.0);
+        let c = self.c_free(w2).max(1.0);
         -k * (self.base + c * c * w2).powf(p)
     }
 }

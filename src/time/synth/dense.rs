@@ -128,7 +128,8 @@ pub fn factor_repaired(g: DMatrix<f64>) -> (DMatrix<f64>, f64) {
     let live: Vec<usize> = (0..g.nrows()).filter(|&i| g[(i, i)] > 0.0).collect();
     if live.len() < g.nrows() {
         let sub = DMatrix::from_fn(live.len(), live.len(), |i, j| g[(live[i], live[j])]);
-        let (ls, change) = factor_repaired(sub.clone());
+        let sub_norm2 = sub.norm_squared();
+        let (ls, change) = factor_repaired(sub);
         let mut l = DMatrix::zeros(g.nrows(), g.ncols());
         for (i, &a) in live.iter().enumerate() {
             for (j, &b) in live.iter().enumerate() {
@@ -136,8 +137,8 @@ pub fn factor_repaired(g: DMatrix<f64>) -> (DMatrix<f64>, f64) {
             }
         }
         // What was left out (the dead rows' entries) and the live block's own repair.
-        let dropped2 = g.norm_squared() - sub.norm_squared();
-        let change2 = dropped2.max(0.0) + (change * sub.norm()).powi(2);
+        let dropped2 = g.norm_squared() - sub_norm2;
+        let change2 = dropped2.max(0.0) + change * change * sub_norm2;
         return (l, change2.sqrt() / g.norm().max(f64::MIN_POSITIVE));
     }
     if let Some(c) = g.clone().cholesky() {
