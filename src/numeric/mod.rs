@@ -4,5 +4,7 @@
 
 pub mod eigen;
 pub mod fastexp;
+pub mod fftlen;
 
 pub use eigen::eigenvalues;
+pub use fftlen::smooth_len;

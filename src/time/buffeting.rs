@@ -35,16 +35,16 @@ fn admittance_bins(
 }
 
 /// Filters a record by the admittance `bins[k][i][j]` of [`admittance_bins`] (real output),
-/// zero-padded to the FFT length `2 n`.
+/// zero-padded to the FFT length `m` (≥ 2 × the record).
 fn filter(
     x: &[f64],
     planner: &mut FftPlanner<f64>,
+    m: usize,
     bins: &[[[Complex64; 2]; 3]],
     i: usize,
     j: usize,
 ) -> Vec<f64> {
     let n = x.len();
-    let m = 2 * n;
     let fwd = planner.plan_fft_forward(m);
     let inv = planner.plan_fft_inverse(m);
     let mut buf: Vec<Complex64> = x.iter().map(|v| Complex64::new(*v, 0.0)).collect();
@@ -61,17 +61,32 @@ fn filter(
     buf[..n].iter().map(|v| v.re / m as f64).collect()
 }
 
-/// Modal buffeting loads Q_i(t) (N or N m per unit modal mass, mass-normalised modes) from the
-/// field (at the nodes, or at sub-points that share a node's loaded length l): f_a = (q̄Bl/Ū)_a [Θ_Hu 2C_H u + Θ_Hw C_H' w, Θ_Vu 2C_V u + Θ_Vw C_V' w,
-/// B(Θ_Mu 2C_M u + Θ_Mw C_M' w)] (Eq. 24-25) plus the mean load q̄Bl [C_H, C_V, B C_M];
-/// pylons and cables carry drag only (thesis §5.1).
-pub fn modal_loads(model: &Model, site: &Site, field: &Field) -> Vec<Vec<f64>> {
-    let m = model.modes.len();
-    let steps = field.u.first().map_or(0, |r| r.len());
-    let mut q = vec![vec![0.0; steps]; m];
-    let mut planner = FftPlanner::<f64>::new();
-    let mut cache: std::collections::HashMap<(usize, u64), Vec<[[Complex64; 2]; 3]>> =
-        std::collections::HashMap::new();
+/// The FFT length of the admittance filters of a record of `steps` samples: at least twice the
+/// record (the zero padding keeps the circular convolution from wrapping the record onto
+/// itself), rounded up to a 7-smooth length ([`crate::numeric::smooth_len`]).
+pub fn filter_len(steps: usize) -> usize {
+    crate::numeric::smooth_len(2 * steps.max(1))
+}
+
+/// One loading of a point by a member (Eq. 24-25): the point's index in the field, the member,
+/// the point's node, q̄Bl/Ū scaled (`s`, with the loaded length l of the point's share), the
+/// member's admittance bins and its global coefficients.
+struct Contribution {
+    point: usize,
+    node: usize,
+    s: f64,
+    ubar: f64,
+    width: f64,
+    deck: bool,
+    coef: crate::aero::GlobalCoefficients,
+    bins: usize,
+}
+
+/// Every (point, member) pair that loads the structure, with the admittance key of each (the
+/// member and the point's mean speed: one set of bins per key).
+fn contributions(model: &Model, site: &Site, field: &Field) -> (Vec<Contribution>, Vec<(usize, f64)>) {
+    let mut keys: Vec<(usize, f64)> = Vec::new();
+    let mut out = Vec::new();
     for (k, p) in field.points.iter().enumerate() {
         // Every member the node belongs to loads it with its own section (usually one); a
         // sub-point of one member's loaded length (app. A in time) loads that member's share.
@@ -85,33 +100,216 @@ pub fn modal_loads(model: &Model, site: &Site, field: &Field) -> Vec<Vec<f64>> {
             let l = mem.interference_m[pos] * p.share;
             let b = mem.aero.width_m;
             let ubar = p.turbulence.mean_speed;
-            let g = mem.aero.coefficients.global();
-            let deck = mem.kind == MemberKind::Deck;
-            let s = 0.5 * site.air_density * ubar * b * l;
-            let bins = cache.entry((mi, ubar.to_bits())).or_insert_with(|| {
-                admittance_bins(&mem.aero.admittance, 2 * steps, field.dt_s, b, ubar)
+            let key = (mi, ubar);
+            let bins = match keys
+                .iter()
+                .position(|x| x.0 == mi && x.1.to_bits() == ubar.to_bits())
+            {
+                Some(i) => i,
+                None => {
+                    keys.push(key);
+                    keys.len() - 1
+                }
+            };
+            out.push(Contribution {
+                point: k,
+                node: p.node,
+                s: 0.5 * site.air_density * ubar * b * l,
+                ubar,
+                width: b,
+                deck: mem.kind == MemberKind::Deck,
+                coef: mem.aero.coefficients.global(),
+                bins,
             });
-            let dof_coef = [
-                (2.0 * g.ch, g.dch, 1.0, true),
-                (2.0 * g.cv, g.dcv, 1.0, deck),
-                (2.0 * g.cm, g.dcm, b, deck),
-            ];
-            let mean = [g.ch, g.cv, b * g.cm];
-            for (d, (cu, cw, scale, on)) in dof_coef.iter().enumerate() {
+        }
+    }
+    (out, keys)
+}
+
+/// The per-DOF factors of Eq. 24-25 of one contribution: (2C, C', scale, loaded) for ξ, η, θ
+/// (pylons and cables carry drag only), and the mean load's coefficients.
+fn dof_factors(c: &Contribution) -> ([(f64, f64, f64, bool); 3], [f64; 3]) {
+    let g = &c.coef;
+    (
+        [
+            (2.0 * g.ch, g.dch, 1.0, true),
+            (2.0 * g.cv, g.dcv, 1.0, c.deck),
+            (2.0 * g.cm, g.dcm, c.width, c.deck),
+        ],
+        [g.ch, g.cv, c.width * g.cm],
+    )
+}
+
+/// Contributions per parallel task: a fixed split (not one that follows the thread count), and
+/// the partial spectra are added in task order, so the loads are bit-identical on any number of
+/// threads.
+const LOAD_TASKS: usize = 8;
+
+/// Modal buffeting loads Q_i(t) (N or N m per unit modal mass, mass-normalised modes) from the
+/// field (at the nodes, or at sub-points that share a node's loaded length l):
+/// f_a = (q̄Bl/Ū)_a [Θ_Hu 2C_H u + Θ_Hw C_H' w, Θ_Vu 2C_V u + Θ_Vw C_V' w,
+/// B(Θ_Mu 2C_M u + Θ_Mw C_M' w)] (Eq. 24-25) plus the mean load q̄Bl [C_H, C_V, B C_M];
+/// pylons and cables carry drag only (thesis §5.1).
+///
+/// The admittances are linear filters, so they are applied after the projection on the modes:
+/// each point's u and w take one FFT together (as the real and imaginary parts of one complex
+/// record, zero-padded to [`filter_len`]), the six admittances weight its spectrum bin by bin,
+/// the loads are projected on the modes in the frequency domain, and each pair of modes takes
+/// one inverse FFT: one forward FFT per point and one inverse per two modes, where filtering each
+/// load record separately ([`modal_loads_per_point`], the tests' oracle) took twelve per point.
+pub fn modal_loads(model: &Model, site: &Site, field: &Field) -> Vec<Vec<f64>> {
+    let nm = model.modes.len();
+    let steps = field.u.first().map_or(0, |r| r.len());
+    if nm == 0 || steps == 0 {
+        return vec![vec![0.0; steps]; nm];
+    }
+    let mfft = filter_len(steps);
+    let half = mfft / 2;
+    let (contrib, keys) = contributions(model, site, field);
+    let adm: Vec<Vec<[[Complex64; 2]; 3]>> = keys
+        .iter()
+        .map(|&(mi, ubar)| {
+            let mem = &model.members[mi];
+            admittance_bins(&mem.aero.admittance, mfft, field.dt_s, mem.aero.width_m, ubar)
+        })
+        .collect();
+    let shapes = &model.modes.shapes;
+    let zero = Complex64::new(0.0, 0.0);
+    // One task's share: the modal spectra Q̂_i(k), k = 0..=m/2, of its contributions, and their
+    // mean modal loads.
+    let task = |range: std::ops::Range<usize>| -> (Vec<Vec<Complex64>>, Vec<f64>) {
+        let mut qhat = vec![vec![zero; half + 1]; nm];
+        let mut mean = vec![0.0; nm];
+        if range.is_empty() {
+            return (qhat, mean);
+        }
+        let mut planner = FftPlanner::<f64>::new();
+        let fwd = planner.plan_fft_forward(mfft);
+        let mut buf = vec![zero; mfft];
+        let mut scratch = vec![zero; fwd.get_inplace_scratch_len()];
+        let mut load = vec![zero; half + 1];
+        for c in &contrib[range] {
+            for (b, (u, w)) in buf.iter_mut().zip(field.u[c.point].iter().zip(&field.w[c.point])) {
+                *b = Complex64::new(*u, *w);
+            }
+            buf[steps..].fill(zero);
+            fwd.process_with_scratch(&mut buf, &mut scratch);
+            let bins = &adm[c.bins];
+            let (dofs, mean_coef) = dof_factors(c);
+            for (d, (cu, cw, scale, on)) in dofs.iter().enumerate() {
                 if !on {
                     continue;
                 }
-                let fu = filter(&field.u[k], &mut planner, bins, d, 0);
-                let fw = filter(&field.w[k], &mut planner, bins, d, 1);
-                let mean_load = s * ubar * mean[d];
-                for (i, qi) in q.iter_mut().enumerate() {
-                    let phi = model.modes.shapes[(3 * p.node + d, i)];
-                    if phi == 0.0 {
-                        continue;
+                let phis: Vec<(usize, f64)> = (0..nm)
+                    .map(|i| (i, shapes[(3 * c.node + d, i)]))
+                    .filter(|(_, p)| *p != 0.0)
+                    .collect();
+                if phis.is_empty() {
+                    continue;
+                }
+                let (fu, fw) = (c.s * scale * cu, c.s * scale * cw);
+                for k in 0..=half {
+                    // û, ŵ from the packed transform Z = FFT(u + i w).
+                    let z = buf[k];
+                    let zc = buf[(mfft - k) % mfft].conj();
+                    let uh = (z + zc) * 0.5;
+                    let wh = (z - zc) * Complex64::new(0.0, -0.5);
+                    let th = &bins[k][d];
+                    load[k] = th[0] * uh * fu + th[1] * wh * fw;
+                }
+                // The real parts at k = 0 and m/2 (a real record's filtered spectrum is real
+                // there; filtering and taking the real part of the record does the same).
+                load[0] = Complex64::new(load[0].re, 0.0);
+                load[half] = Complex64::new(load[half].re, 0.0);
+                let mean_load = c.s * c.ubar * mean_coef[d];
+                for &(i, phi) in &phis {
+                    for (q, l) in qhat[i].iter_mut().zip(&load) {
+                        *q += l * phi;
                     }
-                    for ((qt, a), b) in qi.iter_mut().zip(&fu).zip(&fw) {
-                        *qt += phi * (s * scale * (cu * a + cw * b) + mean_load);
-                    }
+                    mean[i] += phi * mean_load;
+                }
+            }
+        }
+        (qhat, mean)
+    };
+    let per = contrib.len().div_ceil(LOAD_TASKS);
+    let ranges: Vec<std::ops::Range<usize>> = (0..LOAD_TASKS)
+        .map(|t| (t * per).min(contrib.len())..((t + 1) * per).min(contrib.len()))
+        .collect();
+    #[cfg(feature = "parallel")]
+    let parts: Vec<(Vec<Vec<Complex64>>, Vec<f64>)> = {
+        use rayon::prelude::*;
+        ranges.into_par_iter().map(task).collect()
+    };
+    #[cfg(not(feature = "parallel"))]
+    let parts: Vec<(Vec<Vec<Complex64>>, Vec<f64>)> = ranges.into_iter().map(task).collect();
+    let mut it = parts.into_iter();
+    let (mut qhat, mut mean) = it.next().expect("LOAD_TASKS > 0");
+    for (q, m) in it {
+        for (a, b) in qhat.iter_mut().zip(&q) {
+            for (x, y) in a.iter_mut().zip(b) {
+                *x += y;
+            }
+        }
+        for (a, b) in mean.iter_mut().zip(&m) {
+            *a += b;
+        }
+    }
+    // Two modes per inverse FFT: IFFT(Q̂_a + i Q̂_b) = q_a + i q_b for Hermitian Q̂_a, Q̂_b.
+    let inv = FftPlanner::<f64>::new().plan_fft_inverse(mfft);
+    let mut out = vec![Vec::new(); nm];
+    let mut buf = vec![zero; mfft];
+    for a in (0..nm).step_by(2) {
+        let b = (a + 1 < nm).then_some(a + 1);
+        let im = Complex64::new(0.0, 1.0);
+        for k in 0..mfft {
+            let (kk, conj) = if k <= half { (k, false) } else { (mfft - k, true) };
+            let qa = if conj { qhat[a][kk].conj() } else { qhat[a][kk] };
+            let qb = b.map_or(zero, |b| if conj { qhat[b][kk].conj() } else { qhat[b][kk] });
+            buf[k] = qa + im * qb;
+        }
+        inv.process(&mut buf);
+        let scale = 1.0 / mfft as f64;
+        out[a] = buf[..steps].iter().map(|v| v.re * scale + mean[a]).collect();
+        if let Some(b) = b {
+            out[b] = buf[..steps].iter().map(|v| v.im * scale + mean[b]).collect();
+        }
+    }
+    out
+}
+
+/// [`modal_loads`] the slow way, each nodal load record filtered by its own admittance before
+/// the projection (twelve FFTs per point): the independent path the tests hold the fast one to.
+pub fn modal_loads_per_point(model: &Model, site: &Site, field: &Field) -> Vec<Vec<f64>> {
+    let nm = model.modes.len();
+    let steps = field.u.first().map_or(0, |r| r.len());
+    let mfft = filter_len(steps);
+    let mut q = vec![vec![0.0; steps]; nm];
+    let mut planner = FftPlanner::<f64>::new();
+    let (contrib, keys) = contributions(model, site, field);
+    let adm: Vec<Vec<[[Complex64; 2]; 3]>> = keys
+        .iter()
+        .map(|&(mi, ubar)| {
+            let mem = &model.members[mi];
+            admittance_bins(&mem.aero.admittance, mfft, field.dt_s, mem.aero.width_m, ubar)
+        })
+        .collect();
+    for c in &contrib {
+        let (dofs, mean_coef) = dof_factors(c);
+        for (d, (cu, cw, scale, on)) in dofs.iter().enumerate() {
+            if !on {
+                continue;
+            }
+            let fu = filter(&field.u[c.point], &mut planner, mfft, &adm[c.bins], d, 0);
+            let fw = filter(&field.w[c.point], &mut planner, mfft, &adm[c.bins], d, 1);
+            let mean_load = c.s * c.ubar * mean_coef[d];
+            for (i, qi) in q.iter_mut().enumerate() {
+                let phi = model.modes.shapes[(3 * c.node + d, i)];
+                if phi == 0.0 {
+                    continue;
+                }
+                for ((qt, a), b) in qi.iter_mut().zip(&fu).zip(&fw) {
+                    *qt += phi * (c.s * scale * (cu * a + cw * b) + mean_load);
                 }
             }
         }

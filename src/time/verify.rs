@@ -564,6 +564,20 @@ pub fn speed_setup(case: &Case, u: f64) -> Option<SpeedSetup> {
     })
 }
 
+/// The start-up a record drops (s): at least `start_up_s`, lengthened by at most a few steps'
+/// worth of per cent so that the whole record, start-up and `record_s`, has a 7-smooth number of
+/// steps of `dt_s` ([`crate::numeric::smooth_len`]): its synthesis and admittance filters then
+/// take mixed-radix FFTs instead of Bluestein's (2-3× faster for a step count with a large prime
+/// factor). Only the dropped part grows; the judged record keeps its length.
+pub fn smooth_start_up(start_up_s: f64, record_s: f64, dt_s: f64) -> f64 {
+    let steps = ((start_up_s + record_s) / dt_s).round();
+    if !(steps.is_finite() && steps >= 1.0 && steps < 1e12) {
+        return start_up_s;
+    }
+    let smooth = crate::numeric::smooth_len(steps as usize) as f64;
+    start_up_s + (smooth - steps) * dt_s
+}
+
 /// What one buffeting record gives: per output DOF (node-major ξ, η, θ) its RMS about its own
 /// mean and its peak factor max|x − x̄|/σ, and the Welch spectra of the first output node's
 /// three DOFs. `ok` is false when the field could not be synthesised (the record is left out,
@@ -587,7 +601,7 @@ pub fn buffeting_record(case: &Case, sp: &SpeedSetup, seed: u64, plan: &VerifyPl
     let model = &case.model;
     let m = model.modes.len();
     let (u, record_s, dt_s) = (sp.speed_m_s, plan.record_s, plan.dt_s);
-    let drop_s = sp.start_up_s;
+    let drop_s = smooth_start_up(sp.start_up_s, record_s, dt_s);
     let no = case.analysis.output_nodes.len();
     let seg = ((record_s / dt_s) as usize / 8).max(64);
     let mut out = RecordStats {
@@ -803,7 +817,7 @@ pub fn buffeting_check(
                     frequency_domain: sf,
                     expected_record_rms: fr.mean,
                     interval: 0.0,
-                    start_up_s: sp.start_up_s,
+                    start_up_s: smooth_start_up(sp.start_up_s, record_s, plan.dt_s),
                     decay_time_s: sp.decay_time_s,
                     time_domain_mean: mean,
                     records: rec,
