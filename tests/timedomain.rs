@@ -226,6 +226,7 @@ fn time_domain_loads_follow_the_case_lumping_on_long_elements() {
         record_s: 600.0,
         dt_s: 0.1,
         vortex_record_s: 600.0,
+        judged_dofs: [true; 3],
     };
     let d = tempfile::tempdir().unwrap();
     let app_a = level_deck(d.path(), 11, "app_a");
@@ -289,6 +290,7 @@ fn a_verification_assembled_from_records_in_any_order_is_the_serial_one() {
         record_s: 200.0,
         dt_s: 0.2,
         vortex_record_s: 600.0,
+        judged_dofs: [true; 3],
     };
     let serial = verify(&case, &plan, |_, _| ());
     let vs = setup(&case, &plan);

@@ -540,6 +540,7 @@ fn make_plan(
         record_s,
         dt_s,
         vortex_record_s,
+        judged_dofs: [true; 3],
     };
     Ok(plan)
 }

@@ -207,6 +207,7 @@ fn verify_plan(
         record_s,
         dt_s,
         vortex_record_s: 3600.0,
+        judged_dofs: [true; 3],
     }
 }
 

@@ -4,7 +4,9 @@ use super::progress::Progress;
 use super::say;
 use super::CliError;
 use clap::Args;
-use spanwind::time::verify::{verify, VerifyPlan};
+use spanwind::time::verify::{
+    record_seconds_per_step, resolve, setup, speed_setups, verify, ResolveLimits, VerifyPlan,
+};
 use std::path::PathBuf;
 
 /// Cross-check the frequency-domain solver with the independent time-domain one: (a) buffeting
@@ -45,10 +47,29 @@ pub struct VerifyArgs {
     /// Refuse records that need more memory than this, GiB (estimated before allocating).
     #[arg(long, default_value_t = 8.0)]
     max_memory: f64,
-    /// Records per speed (seeds 1..N).
-    #[arg(long, default_value_t = 8)]
-    seeds: u64,
-    /// Record length after a 100 s start-up that is dropped, s.
+    /// The resolution every judged buffeting line must reach: the smallest relative difference
+    /// between the time domain and the frequency domain it detects (with 80 % probability, at
+    /// the report's Šidák level), e.g. "2%" or "0.02". The seeds and, where the lightest-damped
+    /// mode needs it, the record length (--record × 2^k) are chosen for it from the frequency
+    /// domain's finite-record statistics before any record is made; what was chosen and the
+    /// estimated time are printed first. Refused, with the numbers, when the memory limit or
+    /// --max-minutes would be passed.
+    #[arg(long, default_value = "2%", conflicts_with = "seeds")]
+    resolve: String,
+    /// A fixed number of records per speed (seeds 1..N) instead of --resolve; every line then
+    /// states the resolution it reached.
+    #[arg(long)]
+    seeds: Option<u64>,
+    /// The DOFs whose buffeting lines are judged, comma-separated (xi, eta, theta); the others are
+    /// reported with their resolution but take no verdict.
+    #[arg(long, value_delimiter = ',', default_value = "xi,eta,theta")]
+    dofs: Vec<Dof>,
+    /// Refuse a verification whose buffeting records are estimated (from a short calibration
+    /// record) to take longer than this, minutes.
+    #[arg(long, default_value_t = 120.0)]
+    max_minutes: f64,
+    /// Record length after the start-up that is dropped (three decay times of the
+    /// lightest-damped mode, at least 100 s), s; with --resolve the shortest record tried.
     #[arg(long, default_value_t = 600.0)]
     record: f64,
     /// Time step, s.
@@ -57,6 +78,24 @@ pub struct VerifyArgs {
     /// Output folder.
     #[arg(long)]
     out: PathBuf,
+}
+
+/// A DOF of the deck's buffeting lines.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Dof {
+    Xi,
+    Eta,
+    Theta,
+}
+
+/// "2%" or "0.02" as a relative resolution.
+fn parse_resolution(s: &str) -> Option<f64> {
+    let t = s.trim();
+    let v = match t.strip_suffix('%') {
+        Some(p) => p.trim().parse::<f64>().ok()? / 100.0,
+        None => t.parse::<f64>().ok()?,
+    };
+    (v.is_finite() && (1e-4..=1.0).contains(&v)).then_some(v)
 }
 
 /// A check of `spanwind verify`.
@@ -126,13 +165,25 @@ pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
             a.case.display()
         )));
     }
-    super::flag_range(
-        "seeds",
-        a.seeds as f64,
-        2.0,
-        1000.0,
-        "records per speed (the sampling interval needs at least two)",
-    )?;
+    if let Some(n) = a.seeds {
+        super::flag_range(
+            "seeds",
+            n as f64,
+            2.0,
+            1000.0,
+            "records per speed (the sampling interval needs at least two)",
+        )?;
+    }
+    let target = match a.seeds {
+        Some(_) => None,
+        None => Some(parse_resolution(&a.resolve).ok_or_else(|| {
+            CliError::Input(format!(
+                "--resolve: '{}'; expected a resolution such as \"2%\" or 0.02, from 0.01 % to 100 %",
+                a.resolve
+            ))
+        })?),
+    };
+    super::flag_range("max-minutes", a.max_minutes, 0.01, 1e6, "minutes")?;
     super::flag_range("dt", a.dt, 1e-3, 10.0, "s")?;
     if !(a.record.is_finite() && a.record >= 20.0 * a.dt && a.record <= 1e6) {
         return Err(CliError::Input(format!(
@@ -166,7 +217,7 @@ pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
             a.out.display()
         ))
     })?;
-    let seeds: Vec<u64> = (1..=a.seeds).collect();
+    let seeds: Vec<u64> = (1..=a.seeds.unwrap_or(8)).collect();
     let mut bar = Progress::new();
     let plan = VerifyPlan {
         buffeting_speeds: speeds,
@@ -177,8 +228,57 @@ pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
         record_s: a.record,
         dt_s: a.dt,
         vortex_record_s: a.vortex_record,
+        judged_dofs: [Dof::Xi, Dof::Eta, Dof::Theta].map(|d| a.dofs.contains(&d)),
     };
-    let v = verify(&c, &plan, |i, n| bar.set("records", i, n));
+    let (plan, choice) = match target {
+        Some(t) if !plan.buffeting_speeds.is_empty() => {
+            say!("verify: sizing the records for a resolution of {:.2} % (frequency domain at every speed)", 100.0 * t);
+            let vs = setup(&c, &plan);
+            let setups = speed_setups(&c, &plan);
+            let limits = ResolveLimits {
+                max_seeds: 1000,
+                max_record_s: 1e6,
+                max_memory_bytes: limit,
+            };
+            let (p, ch) = resolve(&c, &vs, &plan, &setups, t, &limits)
+                .map_err(|e| CliError::Input(format!("--resolve: {e}")))?;
+            // The time per step from a short record at the first stationary speed.
+            let est_s = setups
+                .iter()
+                .flatten()
+                .next()
+                .map(|sp| record_seconds_per_step(&c, sp, &p) * ch.total_steps as f64)
+                .unwrap_or(0.0);
+            say!(
+                "verify: {} seeds × records of {:.0} s at {} speeds ({} judged lines, worst {} at {:.2} %); about {} steps of {} points, estimated {:.1} min",
+                ch.seeds,
+                ch.record_s,
+                setups.iter().flatten().count(),
+                ch.judged_lines,
+                ch.worst_line,
+                100.0 * ch.worst_resolution,
+                ch.total_steps,
+                ch.points,
+                est_s / 60.0
+            );
+            for (t, n, steps, mem) in &ch.considered {
+                say!(
+                    "  record {t:.0} s: {n} seeds, {steps} steps, {:.2} GiB a record",
+                    *mem as f64 / (1u64 << 30) as f64
+                );
+            }
+            if est_s > 60.0 * a.max_minutes {
+                return Err(CliError::Input(format!(
+                    "--resolve: {:.2} % needs {} records of {:.0} s ({} steps of {} points), estimated {:.1} min, above --max-minutes {}; expected a coarser --resolve, fewer --dofs, or a larger --max-minutes",
+                    100.0 * t, ch.seeds * setups.iter().flatten().count(), ch.record_s, ch.total_steps, ch.points, est_s / 60.0, a.max_minutes
+                )));
+            }
+            (p, Some(ch))
+        }
+        _ => (plan, None),
+    };
+    let mut v = verify(&c, &plan, |i, n| bar.set("records", i, n));
+    v.resolve = choice;
     bar.finish();
     spanwind::report::verify::write(&c, &v, !plan.buffeting_speeds.is_empty(), &a.out)
         .map_err(|e| CliError::Input(e.to_string()))?;

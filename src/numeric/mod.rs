@@ -5,6 +5,7 @@
 pub mod eigen;
 pub mod fastexp;
 pub mod fftlen;
+pub mod fftplan;
 
 pub use eigen::eigenvalues;
 pub use fftlen::smooth_len;

@@ -27,11 +27,11 @@ pub fn write(
     if !buffeting_asked {
         md += "## (a) Buffeting RMS\n\nNot asked for (--checks).\n\n";
     } else {
-        let judged = v.buffeting.len();
-        md += &format!("## (a) Buffeting RMS\n\nσ is the frequency domain's RMS. A record of length T measures its RMS about its own mean, which for a mode whose decay time 1/(ζω) is not small against T is below σ: the expected record RMS E σ̂ and its spread follow from the spectrum (finite-record statistics of a Gaussian process: the variance of the record mean and of the sample variance from R(τ) = ∫S cos 2πnτ dn). The time-domain mean of the {} records' RMS must lie within ± z·sd/√records of E σ̂, with z = {:.3} the Šidák quantile for {judged} judged lines, so that the whole report fails by chance in at most one run in twenty. \"Model\" is the σ of the time-domain model itself (the state matrix's transfer function with the frequency domain's load spectra), relative to σ: the rational fit's share of any difference, before synthesis and sampling. Peak factors (informative): Eq. 63 over one record and the records' mean max|x − x̄|/σ.\n\n| U (m/s) | node | DOF | start-up (s) | decay time (s) | σ frequency domain | model | E σ̂ (record of T) | ± | time domain (mean) | g freq. | g time | verdict |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n", v.seeds.len(), crate::time::verify::sidak_z(crate::time::verify::FAMILY_ALPHA, judged));
+        let judged = v.buffeting.iter().filter(|r| r.judged).count();
+        md += &format!("## (a) Buffeting RMS\n\nσ is the frequency domain's RMS. A record of length T measures its RMS about its own mean, which for a mode whose decay time 1/(ζω) is not small against T is below σ: the expected record RMS E σ̂ and its spread follow from the spectrum (finite-record statistics of a Gaussian process: the variance of the record mean and of the sample variance from R(τ) = ∫S cos 2πnτ dn). The time-domain mean of the {} records' RMS must lie within ± z·sd/√records of E σ̂, with z = {:.3} the Šidák quantile for {judged} judged lines, so that the whole report fails by chance in at most one run in twenty. \"Model\" is the σ of the time-domain model itself (the state matrix's transfer function with the frequency domain's load spectra), relative to σ: the rational fit's share of any difference, before synthesis and sampling. \"Resolution\" is the smallest relative difference between the records and E σ̂ that the line detects with probability {:.0} % at that level, (z + Φ⁻¹({:.1})) · sd/√records / E σ̂: a pass says the two agree to about that, and no closer{}. Peak factors (informative): Eq. 63 over one record and the records' mean max|x − x̄|/σ.\n\n| U (m/s) | node | DOF | start-up (s) | decay time (s) | σ frequency domain | model | E σ̂ (record of T) | ± | time domain (mean) | difference | resolution | g freq. | g time | verdict |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n", v.seeds.len(), crate::time::verify::sidak_z(crate::time::verify::FAMILY_ALPHA, judged.max(1)), 100.0 * crate::time::verify::RESOLUTION_POWER, crate::time::verify::RESOLUTION_POWER, match &v.resolve { Some(r) => format!(". The seeds and the record length were chosen for a resolution of {:.2} % on every judged line (`--resolve`); the worst, {}, reaches {:.2} %", 100.0 * r.target, r.worst_line, 100.0 * r.worst_resolution), None => String::new() });
         for r in &v.buffeting {
             md += &format!(
-                "| {:.2} | {} | {} | {:.0} | {:.0} | {:.5e} | {:+.2} % | {:.5e} | {:.2e} | {:.5e} | {:.2} | {:.2} | {} |\n",
+                "| {:.2} | {} | {} | {:.0} | {:.0} | {:.5e} | {:+.2} % | {:.5e} | {:.2e} | {:.5e} | {:+.2} % | {:.2} % | {:.2} | {:.2} | {} |\n",
                 r.speed_m_s,
                 r.node,
                 r.dof,
@@ -42,9 +42,11 @@ pub fn write(
                 r.expected_record_rms,
                 r.interval,
                 r.time_domain_mean,
+                100.0 * (r.time_domain_mean / r.expected_record_rms - 1.0),
+                100.0 * r.resolution,
                 r.peak_factor_frequency_domain,
                 r.peak_factor_time_domain,
-                if r.pass { "pass" } else { "FAIL" }
+                if !r.judged { "not judged" } else if r.pass { "pass" } else { "FAIL" }
             );
         }
         md += "\n![RMS](rms_check.png)\n\nResponse spectra of the first output node at the highest speed: the records' Welch estimate over the frequency-domain S_x(n).\n\n![spectra](spectra_overlay.png)\n\n";

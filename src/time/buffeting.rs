@@ -140,6 +140,55 @@ fn dof_factors(c: &Contribution) -> ([(f64, f64, f64, bool); 3], [f64; 3]) {
     )
 }
 
+/// The admittance bins of a field's loads ([`admittance_bins`] of every member and mean speed
+/// on the filter grid of [`filter_len`]): the same for every record of one speed, record
+/// length and time step, so a verification builds them once per speed
+/// ([`LoadFilters::matches`] tells whether a set fits a field).
+#[derive(Debug)]
+pub struct LoadFilters {
+    mfft: usize,
+    dt_bits: u64,
+    keys: Vec<(usize, u64)>,
+    bins: Vec<Vec<[[Complex64; 2]; 3]>>,
+}
+
+impl LoadFilters {
+    /// The filters of `field`'s loads.
+    pub fn new(model: &Model, site: &Site, field: &Field) -> Self {
+        let steps = field.u.first().map_or(0, |r| r.len());
+        let mfft = filter_len(steps);
+        let (_, keys) = contributions(model, site, field);
+        let bins = keys
+            .iter()
+            .map(|&(mi, ubar)| {
+                let mem = &model.members[mi];
+                admittance_bins(&mem.aero.admittance, mfft, field.dt_s, mem.aero.width_m, ubar)
+            })
+            .collect();
+        LoadFilters {
+            mfft,
+            dt_bits: field.dt_s.to_bits(),
+            keys: keys.iter().map(|&(m, u)| (m, u.to_bits())).collect(),
+            bins,
+        }
+    }
+
+    /// Whether these filters are `field`'s: the same filter length, time step and (member,
+    /// mean speed) keys.
+    pub fn matches(&self, model: &Model, site: &Site, field: &Field) -> bool {
+        let steps = field.u.first().map_or(0, |r| r.len());
+        let (_, keys) = contributions(model, site, field);
+        self.mfft == filter_len(steps)
+            && self.dt_bits == field.dt_s.to_bits()
+            && self.keys.len() == keys.len()
+            && self
+                .keys
+                .iter()
+                .zip(&keys)
+                .all(|(a, b)| a.0 == b.0 && a.1 == b.1.to_bits())
+    }
+}
+
 /// Contributions per parallel task: a fixed split (not one that follows the thread count), and
 /// the partial spectra are added in task order, so the loads are bit-identical on any number of
 /// threads.
@@ -158,21 +207,29 @@ const LOAD_TASKS: usize = 8;
 /// one inverse FFT: one forward FFT per point and one inverse per two modes, where filtering each
 /// load record separately ([`modal_loads_per_point`], the tests' oracle) took twelve per point.
 pub fn modal_loads(model: &Model, site: &Site, field: &Field) -> Vec<Vec<f64>> {
+    modal_loads_filtered(model, site, field, &LoadFilters::new(model, site, field))
+}
+
+/// [`modal_loads`] with the filters built beforehand (they must be `field`'s:
+/// [`LoadFilters::matches`]; other filters are replaced by the field's own).
+pub fn modal_loads_filtered(
+    model: &Model,
+    site: &Site,
+    field: &Field,
+    filters: &LoadFilters,
+) -> Vec<Vec<f64>> {
     let nm = model.modes.len();
     let steps = field.u.first().map_or(0, |r| r.len());
     if nm == 0 || steps == 0 {
         return vec![vec![0.0; steps]; nm];
     }
-    let mfft = filter_len(steps);
+    if !filters.matches(model, site, field) {
+        return modal_loads(model, site, field);
+    }
+    let mfft = filters.mfft;
     let half = mfft / 2;
-    let (contrib, keys) = contributions(model, site, field);
-    let adm: Vec<Vec<[[Complex64; 2]; 3]>> = keys
-        .iter()
-        .map(|&(mi, ubar)| {
-            let mem = &model.members[mi];
-            admittance_bins(&mem.aero.admittance, mfft, field.dt_s, mem.aero.width_m, ubar)
-        })
-        .collect();
+    let (contrib, _) = contributions(model, site, field);
+    let adm = &filters.bins;
     let shapes = &model.modes.shapes;
     let zero = Complex64::new(0.0, 0.0);
     // One task's share: the modal spectra Q̂_i(k), k = 0..=m/2, of its contributions, and their
@@ -183,8 +240,7 @@ pub fn modal_loads(model: &Model, site: &Site, field: &Field) -> Vec<Vec<f64>> {
         if range.is_empty() {
             return (qhat, mean);
         }
-        let mut planner = FftPlanner::<f64>::new();
-        let fwd = planner.plan_fft_forward(mfft);
+        let fwd = crate::numeric::fftplan::forward(mfft);
         let mut buf = vec![zero; mfft];
         let mut scratch = vec![zero; fwd.get_inplace_scratch_len()];
         let mut load = vec![zero; half + 1];
@@ -256,7 +312,7 @@ pub fn modal_loads(model: &Model, site: &Site, field: &Field) -> Vec<Vec<f64>> {
         }
     }
     // Two modes per inverse FFT: IFFT(Q̂_a + i Q̂_b) = q_a + i q_b for Hermitian Q̂_a, Q̂_b.
-    let inv = FftPlanner::<f64>::new().plan_fft_inverse(mfft);
+    let inv = crate::numeric::fftplan::inverse(mfft);
     let mut out = vec![Vec::new(); nm];
     let mut buf = vec![zero; mfft];
     for a in (0..nm).step_by(2) {
@@ -326,7 +382,19 @@ pub fn simulate(
     fits: &Fits,
     field: &Field,
 ) -> Vec<Vec<f64>> {
-    let loads = modal_loads(model, site, field);
+    simulate_filtered(model, site, speed, fits, field, &LoadFilters::new(model, site, field))
+}
+
+/// [`simulate`] with the load filters built beforehand ([`modal_loads_filtered`]).
+pub fn simulate_filtered(
+    model: &Model,
+    site: &Site,
+    speed: f64,
+    fits: &Fits,
+    field: &Field,
+    filters: &LoadFilters,
+) -> Vec<Vec<f64>> {
+    let loads = modal_loads_filtered(model, site, field, filters);
     let (a, minv) = state_matrix_with_mass(model, site, speed, fits);
     let m = model.modes.len();
     let n = a.nrows();

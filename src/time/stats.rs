@@ -2,7 +2,6 @@
 //! overlap), co-coherence, octave-band averages — the checks of a synthesised field.
 
 use num_complex::Complex64;
-use rustfft::FftPlanner;
 use std::f64::consts::PI;
 
 /// Mean, variance (1/n), skewness and excess-free kurtosis (3 for a Gaussian).
@@ -24,7 +23,7 @@ pub fn moments(x: &[f64]) -> [f64; 4] {
 /// at `dt_s`, with segments of `seg` samples (Hann window, 50 % overlap). Returns the
 /// frequencies (Hz, bins 1..seg/2) and the complex cross-spectrum; S_xx is real.
 pub fn welch_cross(x: &[f64], y: &[f64], dt_s: f64, seg: usize) -> (Vec<f64>, Vec<Complex64>) {
-    let fft = FftPlanner::<f64>::new().plan_fft_forward(seg);
+    let fft = crate::numeric::fftplan::forward(seg);
     let win: Vec<f64> = (0..seg)
         .map(|k| 0.5 - 0.5 * (2.0 * PI * k as f64 / seg as f64).cos())
         .collect();

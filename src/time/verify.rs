@@ -6,7 +6,7 @@
 //! section data of `viv::section`); the frequency-domain values come from `freq/` and
 //! `viv::bridge` for the comparison.
 
-use super::buffeting::simulate;
+use super::buffeting::{simulate_filtered, LoadFilters};
 use super::integrator::Discrete;
 use super::statespace::{state_matrix, Fits};
 use super::stats::{moments, welch_cross};
@@ -58,7 +58,32 @@ pub struct RmsCheck {
     /// spectra — what the records estimate before any synthesis or sampling error. Its
     /// difference from `frequency_domain` is the rational fit's share of any disagreement.
     pub time_domain_model: f64,
+    /// Whether the line is judged (its DOF is among the plan's `judged_dofs`): a line left out
+    /// is reported with its numbers, passes, and does not count in the Šidák level.
+    pub judged: bool,
+    /// The line's resolution: the smallest relative difference between the records' expected
+    /// RMS and E σ̂ that it detects with probability [`RESOLUTION_POWER`] at the report's
+    /// Šidák level ([`resolution`]); for a line left out, what it would resolve if judged.
+    pub resolution: f64,
     pub pass: bool,
+}
+
+/// The probability with which a line detects a relative difference of its resolution.
+pub const RESOLUTION_POWER: f64 = 0.8;
+
+/// Φ⁻¹(0.8), the one-sided normal quantile of [`RESOLUTION_POWER`].
+const Z_POWER: f64 = 0.841_621_233_572_914_3;
+
+/// The resolution of a line (a relative difference): with the mean of the records' RMS normal
+/// about E σ̂ (1 + δ) with standard error `se`, the two-sided test at the Šidák quantile `z`
+/// finds δ with probability Φ(|δ| E σ̂/se − z) (the far tail left out); that is 0.8 at
+/// |δ| = (z + Φ⁻¹(0.8)) se/E σ̂.
+pub fn resolution(z: f64, se: f64, expected_record_rms: f64) -> f64 {
+    if expected_record_rms > 0.0 {
+        (z + Z_POWER) * se / expected_record_rms
+    } else {
+        f64::INFINITY
+    }
 }
 
 /// Response spectra of one DOF at one speed: the Welch estimate averaged over the records and the
@@ -98,6 +123,8 @@ pub struct Verification {
     pub flutter: FlutterCheck,
     /// Vortex lock-in (none when the case has no vortex data or the check was not asked for).
     pub vortex: Option<VortexVerification>,
+    /// How the seeds and record length were chosen, when they were sized by [`resolve`].
+    pub resolve: Option<ResolveChoice>,
 }
 
 impl Verification {
@@ -166,6 +193,13 @@ pub struct VerifyPlan {
     pub dt_s: f64,
     /// Vortex record length, s (after the warm-up of [`VortexOptions`]).
     pub vortex_record_s: f64,
+    /// The DOFs (ξ, η, θ) whose buffeting lines are judged; the others are reported only.
+    #[serde(default = "all_dofs")]
+    pub judged_dofs: [bool; 3],
+}
+
+fn all_dofs() -> [bool; 3] {
+    [true; 3]
 }
 
 /// The speeds of check (c): per mode, the case's wind speeds where the frequency-domain
@@ -344,40 +378,89 @@ pub struct FiniteRecord {
 /// Var x̄ = (1/T)∫₀ᵀ g, E s² = σ² − Var x̄,
 /// Var s² = (4/T)∫₀ᵀ (1 − τ/T) R² dτ + 2 (Var x̄)² − (4/T)∫₀ᵀ g² dt
 /// (the Isserlis expansion of the three terms). For T ≫ the correlation time these tend to
-/// σ² and (1/T)∫S² dn, the long-record form. τ is sampled at 8 points per period of the
-/// highest frequency that holds spectral energy.
+/// σ² and (1/T)∫S² dn, the long-record form.
+///
+/// R(τ) is not summed over the spectrum's own grid: a uniform background spacing δ makes that
+/// sum periodic in τ with period 1/δ (1/0.002 Hz = 500 s, shorter than a 600 s record), and
+/// its recurrence would count as correlation at lags the record holds. The spectrum is taken
+/// as piecewise linear between its points (what the trapezoidal weights integrate), its energy
+/// integrated exactly over cells of 1/(16 T) and R found by one FFT, at 8 points per period of
+/// the highest frequency that holds energy (at most 2²³/16 lags).
 pub fn finite_record_rms(n_hz: &[f64], w_hz: &[f64], s: &[f64], t_s: f64) -> FiniteRecord {
     let var: f64 = s.iter().zip(w_hz).map(|(a, w)| a * w).sum();
-    if !(var > 0.0 && t_s > 0.0) {
+    if !(var > 0.0 && t_s > 0.0 && var.is_finite() && t_s.is_finite()) {
         return FiniteRecord { mean: 0.0, sd: 0.0 };
     }
-    // The grid points that carry the energy (the rest changes nothing at 1e-9).
-    let pts: Vec<(f64, f64)> = n_hz
+    let mut pts: Vec<(f64, f64)> = n_hz
+        .iter()
+        .copied()
+        .zip(s.iter().copied())
+        .filter(|(n, a)| n.is_finite() && a.is_finite())
+        .map(|(n, a)| (n, a.max(0.0)))
+        .collect();
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // The highest frequency that carries energy (the rest changes nothing at 1e-9).
+    let f_top = n_hz
         .iter()
         .zip(s.iter().zip(w_hz))
-        .map(|(n, (a, w))| (*n, a * w))
-        .filter(|(_, e)| *e > 1e-10 * var)
-        .collect();
-    let f_top = pts.iter().map(|p| p.0).fold(0.0, f64::max);
-    let nt = ((8.0 * t_s * f_top).ceil() as usize).clamp(1024, 400_000);
-    let h = t_s / nt as f64;
-    // R(kh) = Σ e_j cos(2π n_j k h): each frequency's phasor turned by its step, re-anchored
-    // on exact values every 512 steps (round-off stays near 1e-13 of σ², at a tenth of the
-    // cost of a cosine per term).
-    let mut r = vec![0.0; nt + 1];
-    const ANCHOR: usize = 512;
-    for (n, e) in &pts {
-        let w = 2.0 * PI * n * h;
-        let step = Complex64::new(w.cos(), w.sin());
-        for (b, chunk) in r.chunks_mut(ANCHOR).enumerate() {
-            let k0 = (b * ANCHOR) as f64;
-            let mut z = Complex64::new((w * k0).cos(), (w * k0).sin());
-            for rk in chunk.iter_mut() {
-                *rk += e * z.re;
-                z *= step;
+        .filter(|(_, (a, w))| *a * *w > 1e-10 * var)
+        .map(|(n, _)| *n)
+        .fold(0.0, f64::max)
+        .max(1e-9);
+    let delta = 1.0 / (16.0 * t_s);
+    // A multiple of 16, so that the lag step 1/(Lδ) = 16 T/L puts a lag on T.
+    let len = 16
+        * crate::numeric::smooth_len(
+            ((8.0 * f_top / delta).ceil().min(8.4e6) as usize)
+                .max(2 * ((f_top / delta).ceil().min(4.2e6) as usize) + 2)
+                .max(16 * 1024)
+                .div_ceil(16),
+        );
+    let kmax = ((f_top / delta).ceil() as usize + 1).min(len / 2);
+    // F(n) = ∫ S_lin from the first point to n, at the cell edges (k ± ½)δ, by one walk.
+    let mut energy = vec![Complex64::new(0.0, 0.0); len];
+    {
+        let mut seg = 0usize; // the segment [pts[seg], pts[seg + 1]] holding the walk
+        let mut acc = 0.0; // ∫ up to pts[seg]
+        let integral_to = |x: f64, seg: &mut usize, acc: &mut f64| -> f64 {
+            if pts.len() < 2 || x <= pts[0].0 {
+                return 0.0;
+            }
+            while *seg + 1 < pts.len() && pts[*seg + 1].0 <= x {
+                let (a, b) = (pts[*seg], pts[*seg + 1]);
+                *acc += 0.5 * (a.1 + b.1) * (b.0 - a.0);
+                *seg += 1;
+            }
+            if *seg + 1 >= pts.len() {
+                return *acc;
+            }
+            let (a, b) = (pts[*seg], pts[*seg + 1]);
+            let h = x - a.0;
+            let slope = if b.0 > a.0 { (b.1 - a.1) / (b.0 - a.0) } else { 0.0 };
+            *acc + h * (a.1 + 0.5 * slope * h)
+        };
+        let mut prev = 0.0;
+        for (k, e) in energy.iter_mut().enumerate().take(kmax + 1) {
+            let edge = (k as f64 + 0.5) * delta;
+            let f = integral_to(edge, &mut seg, &mut acc);
+            *e = Complex64::new(f - prev, 0.0);
+            prev = f;
+        }
+        // Whatever lies above the last cell (below 1e-10 of σ² a point) goes into it, so that
+        // R(0) is the spectrum's σ².
+        let total: f64 = energy.iter().map(|e| e.re).sum();
+        if total > 0.0 {
+            let scale = var / total;
+            for e in energy.iter_mut().take(kmax + 1) {
+                e.re *= scale;
             }
         }
     }
+    crate::numeric::fftplan::forward(len).process(&mut energy);
+    // R(jh) = Σ_k E_k cos(2π k δ j h), h = 1/(L δ): the real part of the forward transform.
+    let nt = len / 16;
+    let h = t_s / nt as f64; // = 1/(L δ)
+    let r: Vec<f64> = energy[..=nt].iter().map(|e| e.re).collect();
     // C(t) by the trapezoidal rule.
     let mut c = vec![0.0; nt + 1];
     for k in 1..=nt {
@@ -526,6 +609,24 @@ pub struct SpeedSetup {
     /// The rational fits the records at this speed use: the modal fit of this speed
     /// ([`crate::time::modal_fit`], weighted by `inwind`), the section fits beside it.
     pub fits: Fits,
+    /// The load filters of this speed's records, built by the first record and shared by the
+    /// others (a memo: every record gets the filters it would build itself).
+    pub load_filters: std::sync::Arc<std::sync::Mutex<Option<std::sync::Arc<LoadFilters>>>>,
+}
+
+impl SpeedSetup {
+    /// The load filters of `field` (a record at this speed), built once and shared.
+    pub fn filters_for(&self, case: &Case, field: &super::synth::Field) -> std::sync::Arc<LoadFilters> {
+        let mut memo = self.load_filters.lock().unwrap_or_else(|e| e.into_inner());
+        match memo.as_ref() {
+            Some(f) if f.matches(&case.model, &case.site, field) => f.clone(),
+            _ => {
+                let f = std::sync::Arc::new(LoadFilters::new(&case.model, &case.site, field));
+                *memo = Some(f.clone());
+                f
+            }
+        }
+    }
 }
 
 /// The in-wind modes (frequency Hz, damping ratio) of `case` at speed `u` (m/s) by p-k
@@ -561,6 +662,7 @@ pub fn speed_setup(case: &Case, u: f64) -> Option<SpeedSetup> {
         decay_time_s: tau,
         start_up_s: (3.0 * tau).max(100.0),
         fits,
+        load_filters: Default::default(),
     })
 }
 
@@ -659,7 +761,8 @@ pub fn buffeting_record(case: &Case, sp: &SpeedSetup, seed: u64, plan: &VerifyPl
         return out;
     };
     out.ok = true;
-    let q = simulate(model, &case.site, u, &sp.fits, &field);
+    let filters = sp.filters_for(case, &field);
+    let q = simulate_filtered(model, &case.site, u, &sp.fits, &field, &filters);
     let skip = (drop_s / dt_s) as usize;
     for (k, &node) in case.analysis.output_nodes.iter().enumerate() {
         for d in 0..3 {
@@ -711,34 +814,64 @@ pub fn time_domain_model_covariance(
     c
 }
 
-/// Check (a) from its records: at every speed of the plan, the frequency-domain σ, the
-/// expected record RMS and its spread (finite-record statistics), the records' mean and the
-/// verdict at the Šidák level of the whole family of judged lines. `records` may come in any
-/// order and from anywhere (a distributed campaign); they are taken in the plan's seed order,
-/// so the result is the serial run's to the last bit.
-///
-/// `setups`: [`speed_setups`] of the plan (one per buffeting speed, in the plan's order).
-pub fn buffeting_check(
+/// One buffeting line as the frequency domain predicts it, before any record: the speed, the
+/// output node (index into `analysis.output_nodes`) and DOF, σ and the peak factor (Eq. 57-63),
+/// and the response spectrum on its grid (for the finite-record statistics of any record
+/// length, [`finite_record_rms`]).
+#[derive(Clone, Debug)]
+pub struct LinePrediction {
+    pub speed_m_s: f64,
+    /// Index of the speed in the plan's `buffeting_speeds`.
+    pub speed_index: usize,
+    pub output: usize,
+    pub dof: usize,
+    pub sigma: f64,
+    pub peak_factor: f64,
+    /// σ of the time-domain model (its transfer function with the frequency domain's load
+    /// spectra); 0 when not asked for.
+    pub model_sigma: f64,
+    pub n_hz: std::sync::Arc<Vec<f64>>,
+    pub w_hz: std::sync::Arc<Vec<f64>>,
+    pub spectrum: Vec<f64>,
+    pub judged: bool,
+}
+
+impl LinePrediction {
+    /// "eta at node 36, 60 m/s".
+    pub fn label(&self, case: &Case) -> String {
+        format!(
+            "{} at node {}, {} m/s",
+            ["xi", "eta", "theta"][self.dof],
+            case.model.nodes[case.analysis.output_nodes[self.output]].id,
+            self.speed_m_s
+        )
+    }
+
+    /// The finite-record statistics of one record of `record_s` seconds (after its start-up).
+    pub fn record(&self, record_s: f64) -> FiniteRecord {
+        finite_record_rms(&self.n_hz, &self.w_hz, &self.spectrum, record_s)
+    }
+}
+
+/// Every buffeting line of `plan` as the frequency domain predicts it (speeds at or past
+/// flutter, `None` in `setups`, and DOFs with σ = 0 have none), in the report's order: speed,
+/// output node, ξ η θ. `with_model`: also the σ of the time-domain model of each speed.
+pub fn predict_lines(
     case: &Case,
     vs: &VerifySetup,
     plan: &VerifyPlan,
     setups: &[Option<SpeedSetup>],
-    records: &[RecordStats],
-) -> (Vec<RmsCheck>, Vec<SpectrumOverlay>, Vec<f64>) {
+    with_model: bool,
+) -> Vec<LinePrediction> {
     let model = &case.model;
     let m = model.modes.len();
-    let seeds = &plan.seeds[..];
-    let record_s = plan.record_s;
-    let mut pending: Vec<(usize, f64)> = Vec::new();
-    let mut buffeting = Vec::new();
-    let mut spectra = Vec::new();
-    let mut fit_errors = Vec::new();
     assert_eq!(
         setups.len(),
         plan.buffeting_speeds.len(),
         "one setup per speed"
     );
-    for (&u, sp) in plan.buffeting_speeds.iter().zip(setups) {
+    let mut out = Vec::new();
+    for (si, (&u, sp)) in plan.buffeting_speeds.iter().zip(setups).enumerate() {
         let Some(sp) = sp else {
             continue; // at or past flutter: no stationary buffeting
         };
@@ -750,38 +883,10 @@ pub fn buffeting_check(
             &sp.inwind,
             &SweepOptions::default(),
         );
-        let model_cov = time_domain_model_covariance(&vs.frequency_case, u, &twist, &sp.fits, &g);
-        if let Some(mf) = &sp.fits.modal {
-            fit_errors.push(mf.error);
-        }
-        let no = case.analysis.output_nodes.len();
-        let mut td: Vec<Vec<f64>> = vec![Vec::new(); 3 * no];
-        let mut pf: Vec<Vec<f64>> = vec![Vec::new(); 3 * no];
-        let mut welch: Vec<Vec<(f64, f64)>> = vec![Vec::new(); 3 * no];
-        for &s in seeds {
-            let Some(r) = records
-                .iter()
-                .find(|r| r.seed == s && r.speed_m_s.to_bits() == u.to_bits())
-            else {
-                continue;
-            };
-            if !r.ok {
-                continue;
-            }
-            for j in 0..3 * no {
-                td[j].push(r.rms[j]);
-                pf[j].push(r.peak_factor[j]);
-            }
-            for (d, sx) in r.welch.iter().enumerate() {
-                let w = &mut welch[d];
-                if w.is_empty() {
-                    *w = sx.iter().map(|(f, _)| (*f, 0.0)).collect();
-                }
-                for (a, b) in w.iter_mut().zip(sx) {
-                    a.1 += b.1 / seeds.len() as f64;
-                }
-            }
-        }
+        let model_cov = with_model
+            .then(|| time_domain_model_covariance(&vs.frequency_case, u, &twist, &sp.fits, &g));
+        let n_hz = std::sync::Arc::new(g.n_hz.clone());
+        let w_hz = std::sync::Arc::new(g.weight_hz.clone());
         for (k, &node) in case.analysis.output_nodes.iter().enumerate() {
             for d in 0..3 {
                 let phi: Vec<f64> = model
@@ -791,69 +896,435 @@ pub fn buffeting_check(
                     .iter()
                     .copied()
                     .collect();
-                let st = dof_stats(&phi, &b.cov, record_s);
+                let st = dof_stats(&phi, &b.cov, plan.record_s);
                 let sf = st.rms[0];
                 if sf <= 0.0 {
                     continue;
                 }
-                let sm = (phi.iter().enumerate())
-                    .map(|(i, pi)| (0..m).map(|j| pi * model_cov[(i, j)] * phi[j]).sum::<f64>())
-                    .sum::<f64>()
-                    .max(0.0)
-                    .sqrt();
-                // What one record of length T gives: the mean and the spread of its RMS about
-                // its own mean, from the spectrum (finite-record statistics, exact for a
-                // Gaussian process at any T against the correlation time).
-                let spec = &b.spectra[3 * k + d];
-                let fr = finite_record_rms(&g.n_hz, &g.weight_hz, spec, record_s);
-                let se = fr.sd / (seeds.len() as f64).sqrt();
-                let rec = td[3 * k + d].clone();
-                let mean = rec.iter().sum::<f64>() / rec.len().max(1) as f64;
-                pending.push((buffeting.len(), se));
-                buffeting.push(RmsCheck {
-                    speed_m_s: u,
-                    node: model.nodes[node].id,
-                    dof: ["xi", "eta", "theta"][d],
-                    frequency_domain: sf,
-                    expected_record_rms: fr.mean,
-                    interval: 0.0,
-                    start_up_s: smooth_start_up(sp.start_up_s, record_s, plan.dt_s),
-                    decay_time_s: sp.decay_time_s,
-                    time_domain_mean: mean,
-                    records: rec,
-                    peak_factor_frequency_domain: st.peak_factor[0],
-                    peak_factor_time_domain: pf[3 * k + d].iter().sum::<f64>()
-                        / pf[3 * k + d].len().max(1) as f64,
-                    time_domain_model: sm,
-                    pass: false,
+                let model_sigma = model_cov.as_ref().map_or(0.0, |mc| {
+                    (phi.iter().enumerate())
+                        .map(|(i, pi)| (0..m).map(|j| pi * mc[(i, j)] * phi[j]).sum::<f64>())
+                        .sum::<f64>()
+                        .max(0.0)
+                        .sqrt()
                 });
-                if k == 0 {
-                    spectra.push(SpectrumOverlay {
-                        speed_m_s: u,
-                        node: model.nodes[node].id,
-                        dof: ["xi", "eta", "theta"][d],
-                        time_domain: welch[3 * k + d].clone(),
-                        frequency_domain: g
-                            .n_hz
-                            .iter()
-                            .copied()
-                            .zip(spec.iter().copied())
-                            .collect(),
-                    });
+                out.push(LinePrediction {
+                    speed_m_s: u,
+                    speed_index: si,
+                    output: k,
+                    dof: d,
+                    sigma: sf,
+                    peak_factor: st.peak_factor[0],
+                    model_sigma,
+                    n_hz: n_hz.clone(),
+                    w_hz: w_hz.clone(),
+                    spectrum: b.spectra[3 * k + d].clone(),
+                    judged: plan.judged_dofs[d],
+                });
+            }
+        }
+    }
+    out
+}
+
+/// Check (a) from its records: at every speed of the plan, the frequency-domain σ, the
+/// expected record RMS and its spread (finite-record statistics), the records' mean and the
+/// verdict at the Šidák level of the whole family of judged lines, and every line's
+/// [`resolution`]. `records` may come in any order and from anywhere (a distributed campaign);
+/// they are taken in the plan's seed order, so the result is the serial run's to the last bit.
+///
+/// `setups`: [`speed_setups`] of the plan (one per buffeting speed, in the plan's order).
+pub fn buffeting_check(
+    case: &Case,
+    vs: &VerifySetup,
+    plan: &VerifyPlan,
+    setups: &[Option<SpeedSetup>],
+    records: &[RecordStats],
+) -> (Vec<RmsCheck>, Vec<SpectrumOverlay>, Vec<f64>) {
+    let model = &case.model;
+    let seeds = &plan.seeds[..];
+    let record_s = plan.record_s;
+    let no = case.analysis.output_nodes.len();
+    let lines = predict_lines(case, vs, plan, setups, true);
+    let fit_errors: Vec<f64> = setups
+        .iter()
+        .flatten()
+        .filter_map(|sp| sp.fits.modal.as_ref().map(|mf| mf.error))
+        .collect();
+    // The records of every speed, in the plan's seed order.
+    let per_speed: Vec<(Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<Vec<(f64, f64)>>)> = plan
+        .buffeting_speeds
+        .iter()
+        .map(|&u| {
+            let mut td: Vec<Vec<f64>> = vec![Vec::new(); 3 * no];
+            let mut pf: Vec<Vec<f64>> = vec![Vec::new(); 3 * no];
+            let mut welch: Vec<Vec<(f64, f64)>> = vec![Vec::new(); 3 * no];
+            for &s in seeds {
+                let Some(r) = records
+                    .iter()
+                    .find(|r| r.seed == s && r.speed_m_s.to_bits() == u.to_bits())
+                else {
+                    continue;
+                };
+                if !r.ok {
+                    continue;
+                }
+                for j in 0..3 * no {
+                    td[j].push(r.rms[j]);
+                    pf[j].push(r.peak_factor[j]);
+                }
+                for (d, sx) in r.welch.iter().enumerate() {
+                    let w = &mut welch[d];
+                    if w.is_empty() {
+                        *w = sx.iter().map(|(f, _)| (*f, 0.0)).collect();
+                    }
+                    for (a, b) in w.iter_mut().zip(sx) {
+                        a.1 += b.1 / seeds.len() as f64;
+                    }
                 }
             }
+            (td, pf, welch)
+        })
+        .collect();
+    let mut buffeting = Vec::new();
+    let mut spectra = Vec::new();
+    let mut ses = Vec::new();
+    for line in &lines {
+        let (td, pf, welch) = &per_speed[line.speed_index];
+        let sp = setups[line.speed_index].as_ref().expect("a line has a setup");
+        let j = 3 * line.output + line.dof;
+        // What one record of length T gives: the mean and the spread of its RMS about its own
+        // mean, from the spectrum (finite-record statistics, exact for a Gaussian process at
+        // any T against the correlation time).
+        let fr = line.record(record_s);
+        let se = fr.sd / (seeds.len() as f64).sqrt();
+        let rec = td[j].clone();
+        let mean = rec.iter().sum::<f64>() / rec.len().max(1) as f64;
+        ses.push(se);
+        let node = case.analysis.output_nodes[line.output];
+        buffeting.push(RmsCheck {
+            speed_m_s: line.speed_m_s,
+            node: model.nodes[node].id,
+            dof: ["xi", "eta", "theta"][line.dof],
+            frequency_domain: line.sigma,
+            expected_record_rms: fr.mean,
+            interval: 0.0,
+            start_up_s: smooth_start_up(sp.start_up_s, record_s, plan.dt_s),
+            decay_time_s: sp.decay_time_s,
+            time_domain_mean: mean,
+            records: rec,
+            peak_factor_frequency_domain: line.peak_factor,
+            peak_factor_time_domain: pf[j].iter().sum::<f64>() / pf[j].len().max(1) as f64,
+            time_domain_model: line.model_sigma,
+            judged: line.judged,
+            resolution: 0.0,
+            pass: false,
+        });
+        if line.output == 0 {
+            spectra.push(SpectrumOverlay {
+                speed_m_s: line.speed_m_s,
+                node: model.nodes[node].id,
+                dof: ["xi", "eta", "theta"][line.dof],
+                time_domain: welch[j].clone(),
+                frequency_domain: line
+                    .n_hz
+                    .iter()
+                    .copied()
+                    .zip(line.spectrum.iter().copied())
+                    .collect(),
+            });
         }
     }
     // Family-wise control: with L judged lines, each interval is the two-sided Šidák quantile
     // at 1 − (1 − 0.05)^(1/L), so that a verification whose records agree with the frequency
     // domain fails by chance in at most one run in twenty, however many lines it has.
-    let z = sidak_z(FAMILY_ALPHA, pending.len());
-    for (i, se) in &pending {
-        let r = &mut buffeting[*i];
-        r.interval = z * se;
-        r.pass = (r.time_domain_mean - r.expected_record_rms).abs() <= r.interval;
+    let judged = buffeting.iter().filter(|r| r.judged).count();
+    let z = sidak_z(FAMILY_ALPHA, judged.max(1));
+    for (r, se) in buffeting.iter_mut().zip(&ses) {
+        r.resolution = resolution(z, *se, r.expected_record_rms);
+        if r.judged {
+            r.interval = z * se;
+            r.pass = (r.time_domain_mean - r.expected_record_rms).abs() <= r.interval;
+        } else {
+            r.pass = true;
+        }
     }
     (buffeting, spectra, fit_errors)
+}
+
+/// Fewest records per speed [`resolve`] chooses: the verdict takes the mean of the records'
+/// RMS as normal, which for RMS values of a few independent records is close enough from about
+/// eight on.
+pub const MIN_RESOLVE_SEEDS: usize = 8;
+
+/// The limits within which [`resolve`] chooses seeds and record length.
+#[derive(Clone, Copy, Debug)]
+pub struct ResolveLimits {
+    pub max_seeds: usize,
+    /// The longest record (after its start-up), s.
+    pub max_record_s: f64,
+    /// Memory one record may take ([`crate::time::synth::memory_estimate_bytes`]).
+    pub max_memory_bytes: u64,
+}
+
+impl Default for ResolveLimits {
+    fn default() -> Self {
+        ResolveLimits {
+            max_seeds: 1000,
+            max_record_s: 1e6,
+            max_memory_bytes: DEFAULT_MAX_MEMORY_BYTES,
+        }
+    }
+}
+
+/// What [`resolve`] chose and why.
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
+pub struct ResolveChoice {
+    /// The resolution asked for (relative, 0.01 = 1 %).
+    pub target: f64,
+    pub seeds: usize,
+    pub record_s: f64,
+    /// Judged lines and the Šidák quantile over them.
+    pub judged_lines: usize,
+    pub sidak_z: f64,
+    /// The line that needs the most records, and its resolution with the choice.
+    pub worst_line: String,
+    pub worst_resolution: f64,
+    /// Time steps of all the buffeting records (start-ups included) and the synthesis points of
+    /// one record, to estimate the run time from.
+    pub total_steps: u64,
+    pub points: usize,
+    /// The memory estimate of the largest record, bytes.
+    pub record_memory_bytes: u64,
+    /// Every record length tried: (record s, seeds the worst line needs, total steps, memory of
+    /// the longest record in bytes).
+    pub considered: Vec<(f64, usize, u64, u64)>,
+}
+
+/// Why [`resolve`] could not reach its target.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum ResolveError {
+    #[error("resolution {0}: expected a relative resolution between 1e-4 and 1 (0.01 = 1 %)")]
+    Target(f64),
+    #[error("no buffeting line is judged (every DOF left out, or every speed at or past flutter): nothing to resolve")]
+    NoLines,
+    #[error("{line}: resolving {:.2} % needs {needed} records of {record_s:.0} s, and the longest record within the memory limit ({:.2} GiB, {points} points), {longest_s:.0} s, still needs {needed_longest}, above the limit of {max_seeds} seeds; the best resolution within the limits is {:.2} %. Expected a coarser resolution, fewer judged DOFs (--dofs), or a larger memory limit", 100.0 * target, *max_memory_bytes as f64 / (1u64 << 30) as f64, 100.0 * best)]
+    Unreachable {
+        line: String,
+        target: f64,
+        record_s: f64,
+        needed: usize,
+        longest_s: f64,
+        needed_longest: usize,
+        max_seeds: usize,
+        max_memory_bytes: u64,
+        points: usize,
+        best: f64,
+    },
+}
+
+/// The synthesis points of one buffeting record of `case` at speed `u` (as
+/// [`buffeting_record`] chooses them: App. A sub-points where the case lumps by App. A and the
+/// deck takes them, one point per node otherwise).
+pub fn record_points(case: &Case, u: f64) -> usize {
+    let model = &case.model;
+    let n_max = model
+        .modes
+        .frequencies_hz
+        .iter()
+        .cloned()
+        .fold(0.0, f64::max);
+    let app_a = case.analysis.load_lumping == LoadLumping::AppA;
+    app_a
+        .then(|| lumped_points(model, &case.site, u, n_max))
+        .flatten()
+        .map_or_else(|| points(model, &case.site, u).len(), |p| p.len())
+}
+
+/// The wall-clock time per time step of a buffeting record of `case` at the setup `sp` with
+/// the plan's time step (s), as records run in a campaign (one per thread at once): short
+/// records (100 s start-up, 200 s kept) are made and timed.
+/// For the estimate a campaign prints before it starts; nothing else depends on it.
+pub fn record_seconds_per_step(case: &Case, sp: &SpeedSetup, plan: &VerifyPlan) -> f64 {
+    let mut short = plan.clone();
+    short.record_s = 200.0f64.max(20.0 * plan.dt_s);
+    let mut s = sp.clone();
+    s.start_up_s = 100.0;
+    s.load_filters = Default::default(); // the speed's own memo keeps its full-length filters
+    let steps = (smooth_start_up(100.0, short.record_s, plan.dt_s) + short.record_s) / plan.dt_s;
+    // As the campaign runs them, a record per thread at once; twice, the faster counted: the
+    // first pays for the FFT plans and the filters, which the campaign's records share.
+    #[cfg(feature = "parallel")]
+    let at_once = rayon::current_num_threads().max(1);
+    #[cfg(not(feature = "parallel"))]
+    let at_once = 1;
+    let time = || {
+        let t0 = std::time::Instant::now();
+        #[cfg(feature = "parallel")]
+        {
+            use rayon::prelude::*;
+            (0..at_once as u64).into_par_iter().for_each(|k| {
+                let _ = buffeting_record(case, &s, k, &short);
+            });
+        }
+        #[cfg(not(feature = "parallel"))]
+        let _ = buffeting_record(case, &s, 0, &short);
+        t0.elapsed().as_secs_f64() / at_once as f64
+    };
+    time().min(time()) / steps.max(1.0)
+}
+
+/// Sizes a verification so that every judged line resolves `target` ([`resolution`]): the
+/// number of seeds and the record length, from the frequency domain's own finite-record
+/// statistics of each line ([`predict_lines`]) before any record is made. Record lengths of
+/// `plan.record_s` × 2^k, k ≤ 4, are tried; for each, the seeds the worst line needs (at least
+/// [`MIN_RESOLVE_SEEDS`]); the choice is the one with the fewest time steps in all (start-ups
+/// included) within `limits`. Returns the plan with its seeds (1..=N) and record length set.
+pub fn resolve(
+    case: &Case,
+    vs: &VerifySetup,
+    plan: &VerifyPlan,
+    setups: &[Option<SpeedSetup>],
+    target: f64,
+    limits: &ResolveLimits,
+) -> Result<(VerifyPlan, ResolveChoice), ResolveError> {
+    if !(target.is_finite() && (1e-4..=1.0).contains(&target)) {
+        return Err(ResolveError::Target(target));
+    }
+    let lines: Vec<LinePrediction> = predict_lines(case, vs, plan, setups, false)
+        .into_iter()
+        .filter(|l| l.judged)
+        .collect();
+    if lines.is_empty() {
+        return Err(ResolveError::NoLines);
+    }
+    let z = sidak_z(FAMILY_ALPHA, lines.len());
+    let points = plan
+        .buffeting_speeds
+        .iter()
+        .map(|&u| record_points(case, u))
+        .max()
+        .unwrap_or(1);
+    let starts: Vec<f64> = setups.iter().flatten().map(|sp| sp.start_up_s).collect();
+    let steps_of = |t: f64, start: f64| {
+        ((smooth_start_up(start, t, plan.dt_s) + t) / plan.dt_s).round() as u64
+    };
+    // (record length, seeds, worst line, total steps, memory of the longest record)
+    struct Option_ {
+        t: f64,
+        seeds: usize,
+        worst: usize,
+        total: u64,
+        memory: u64,
+    }
+    let mut options: Vec<Option_> = Vec::new();
+    let mut t = plan.record_s;
+    // Up to 16 × the shortest record: a longer one saves at most the share of the start-up in
+    // the steps (which at 16 × is small), and the finite-record statistics of every line cost
+    // in proportion to the record length.
+    while t <= limits.max_record_s.min(16.0 * plan.record_s) {
+        let need_of = |l: &LinePrediction| -> usize {
+                let fr = l.record(t);
+                let n = ((z + Z_POWER) * fr.sd / (target * fr.mean)).powi(2);
+                if n.is_finite() {
+                    n.ceil().min(1e12) as usize
+                } else {
+                    usize::MAX
+                }
+            };
+        #[cfg(feature = "parallel")]
+        let need: Vec<usize> = {
+            use rayon::prelude::*;
+            lines.par_iter().map(need_of).collect()
+        };
+        #[cfg(not(feature = "parallel"))]
+        let need: Vec<usize> = lines.iter().map(need_of).collect();
+        let (worst, &n) = need
+            .iter()
+            .enumerate()
+            .max_by_key(|(_, n)| **n)
+            .expect("lines");
+        let longest = starts.iter().map(|s| steps_of(t, *s)).max().unwrap_or(0);
+        let memory =
+            crate::time::synth::memory_estimate_bytes(points, longest.min(1 << 40) as usize);
+        let seeds = n.max(MIN_RESOLVE_SEEDS);
+        let total = starts
+            .iter()
+            .map(|s| steps_of(t, *s))
+            .sum::<u64>()
+            .saturating_mul(seeds as u64);
+        options.push(Option_ {
+            t,
+            seeds,
+            worst,
+            total,
+            memory,
+        });
+        // Past the memory limit nothing longer fits; at the fewest seeds a longer record only
+        // adds steps.
+        if memory > limits.max_memory_bytes || seeds == MIN_RESOLVE_SEEDS {
+            break;
+        }
+        t *= 2.0;
+    }
+    let feasible = |o: &&Option_| o.seeds <= limits.max_seeds && o.memory <= limits.max_memory_bytes;
+    let Some(best) = options.iter().filter(feasible).min_by_key(|o| o.total) else {
+        // The longest record within memory, with the most seeds allowed.
+        let first = &options[0];
+        let longest = options
+            .iter()
+            .filter(|o| o.memory <= limits.max_memory_bytes)
+            .last()
+            .unwrap_or(first);
+        let best_res = lines
+            .iter()
+            .map(|l| {
+                let fr = l.record(longest.t);
+                resolution(z, fr.sd / (limits.max_seeds as f64).sqrt(), fr.mean)
+            })
+            .fold(0.0, f64::max);
+        return Err(ResolveError::Unreachable {
+            line: lines[first.worst].label(case),
+            target,
+            record_s: first.t,
+            needed: first.seeds,
+            longest_s: longest.t,
+            needed_longest: longest.seeds,
+            max_seeds: limits.max_seeds,
+            max_memory_bytes: limits.max_memory_bytes,
+            points,
+            best: best_res,
+        });
+    };
+    let worst_resolution = lines
+        .iter()
+        .map(|l| {
+            let fr = l.record(best.t);
+            resolution(z, fr.sd / (best.seeds as f64).sqrt(), fr.mean)
+        })
+        .fold(0.0, f64::max);
+    let mut out = plan.clone();
+    out.seeds = (1..=best.seeds as u64).collect();
+    out.record_s = best.t;
+    Ok((
+        out,
+        ResolveChoice {
+            target,
+            seeds: best.seeds,
+            record_s: best.t,
+            judged_lines: lines.len(),
+            sidak_z: z,
+            worst_line: lines[best.worst].label(case),
+            worst_resolution,
+            total_steps: best.total,
+            points,
+            record_memory_bytes: best.memory,
+            considered: options
+                .iter()
+                .map(|o| (o.t, o.seeds, o.total, o.memory))
+                .collect(),
+        },
+    ))
 }
 
 /// Check (b): the frequency-domain onset (p-k to 1.3 × the top speed), then the damping of
@@ -955,6 +1426,7 @@ pub fn assemble_with(
         spectra,
         flutter,
         vortex,
+        resolve: None,
     }
 }
 
@@ -971,12 +1443,34 @@ pub fn verify(
     let mut done = 0;
     let mut records = Vec::new();
     let setups = speed_setups(case, plan);
-    for sp in setups.iter().flatten() {
-        for &s in seeds {
-            records.push(buffeting_record(case, sp, s, plan));
-            done += 1;
-            progress(done, total);
-        }
+    // The records run several at a time (each is seeded and computed the same on any thread,
+    // so the result does not depend on how they are spread); progress is counted per batch.
+    let jobs: Vec<(&SpeedSetup, u64)> = setups
+        .iter()
+        .flatten()
+        .flat_map(|sp| seeds.iter().map(move |&s| (sp, s)))
+        .collect();
+    #[cfg(feature = "parallel")]
+    let batch = 2 * rayon::current_num_threads().max(1);
+    #[cfg(not(feature = "parallel"))]
+    let batch = 1;
+    for chunk in jobs.chunks(batch) {
+        #[cfg(feature = "parallel")]
+        let made: Vec<RecordStats> = {
+            use rayon::prelude::*;
+            chunk
+                .par_iter()
+                .map(|(sp, s)| buffeting_record(case, sp, *s, plan))
+                .collect()
+        };
+        #[cfg(not(feature = "parallel"))]
+        let made: Vec<RecordStats> = chunk
+            .iter()
+            .map(|(sp, s)| buffeting_record(case, sp, *s, plan))
+            .collect();
+        done += made.len();
+        records.extend(made);
+        progress(done, total);
     }
     let flutter = flutter_check(case, &vs, plan);
     let vortex = if vs.vortex_speeds.is_empty() {
@@ -995,32 +1489,18 @@ pub fn verify(
 mod tests {
     use super::*;
 
-    /// The finite-record statistics with R(τ) by the phasor recurrence against the same
-    /// formulas with a cosine per term (the slow path), on a resonant spectrum of 400 lines.
-    #[test]
-    fn finite_record_recurrence_matches_direct_cosines() {
-        let n: Vec<f64> = (1..=400).map(|k| 0.005 * k as f64).collect();
-        let w = vec![0.005; n.len()];
-        let s: Vec<f64> = n
-            .iter()
-            .map(|f| 1.0 / ((1.0 - (f / 0.3f64).powi(2)).powi(2) + (0.02 * f / 0.3f64).powi(2)))
-            .collect();
-        let t_s = 900.0;
-        let fast = finite_record_rms(&n, &w, &s, t_s);
-        // Slow path: R(τ) by direct cosines, then the same quadratures (written out again).
-        let var: f64 = s.iter().zip(&w).map(|(a, b)| a * b).sum();
-        let pts: Vec<(f64, f64)> = n
-            .iter()
-            .zip(s.iter().zip(&w))
-            .map(|(f, (a, b))| (*f, a * b))
-            .collect();
-        let f_top = 2.0;
-        let nt = ((8.0 * t_s * f_top).ceil() as usize).clamp(1024, 400_000);
+    /// The quadratures of [`finite_record_rms`] written out again with R(τ) by a cosine per
+    /// grid point (the slow path, right where the grid is fine enough that the sum does not
+    /// recur within the record).
+    fn direct(n: &[f64], w: &[f64], s: &[f64], t_s: f64, f_top: f64) -> FiniteRecord {
+        let var: f64 = s.iter().zip(w).map(|(a, b)| a * b).sum();
+        let nt = ((8.0 * t_s * f_top).ceil() as usize).max(1024);
         let h = t_s / nt as f64;
         let r: Vec<f64> = (0..=nt)
             .map(|k| {
-                pts.iter()
-                    .map(|(f, e)| e * (2.0 * PI * f * k as f64 * h).cos())
+                n.iter()
+                    .zip(s.iter().zip(w))
+                    .map(|(f, (a, b))| a * b * (2.0 * PI * f * k as f64 * h).cos())
                     .sum()
             })
             .collect();
@@ -1038,18 +1518,74 @@ mod tests {
         let var_mean = (trap(&|k| g(k)) / t_s).clamp(0.0, var);
         let a = 4.0 / t_s * trap(&|k| (1.0 - k as f64 * h / t_s) * r[k] * r[k]);
         let cov = 4.0 / t_s * trap(&|k| g(k) * g(k));
-        let slow = rms_of_gamma(
+        rms_of_gamma(
             var - var_mean,
             (a + 2.0 * var_mean * var_mean - cov).max(0.0),
-        );
+        )
+    }
+
+    /// A resonant spectrum on a uniform grid of `step` Hz to 2 Hz.
+    fn resonant(step: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let k = (2.0 / step).round() as usize;
+        let n: Vec<f64> = (1..=k).map(|i| step * i as f64).collect();
+        let mut w = vec![step; n.len()];
+        w[n.len() - 1] = 0.5 * step;
+        let s = n
+            .iter()
+            .map(|f| 1.0 / ((1.0 - (f / 0.3f64).powi(2)).powi(2) + (0.1 * f / 0.3f64).powi(2)))
+            .collect();
+        (n, w, s)
+    }
+
+    #[test]
+    fn finite_record_statistics_equal_the_direct_cosine_sum_on_a_fine_grid() {
+        // Spacing 1/(20 T): the direct sum does not recur within the record.
+        let t_s = 300.0;
+        let (n, w, s) = resonant(1.0 / (20.0 * t_s));
+        let fast = finite_record_rms(&n, &w, &s, t_s);
+        let slow = direct(&n, &w, &s, t_s, 2.0);
+        assert!((fast.mean / slow.mean - 1.0).abs() < 1e-4, "{fast:?} vs {slow:?}");
+        assert!((fast.sd / slow.sd - 1.0).abs() < 5e-3, "{fast:?} vs {slow:?}");
+    }
+
+    #[test]
+    fn a_coarse_uniform_grid_does_not_count_its_recurrence_as_correlation() {
+        // An OU process (θ = 20 s, R(τ) = σ² e^(−τ/θ)) on a uniform 0.002 Hz grid, whose
+        // cosine sum recurs at 500 s, inside a 600 s record: Var x̄ must still be the closed
+        // form (2σ²θ/T)(1 − (θ/T)(1 − e^(−T/θ))) (the recurrence adds about half of it again),
+        // and the finer grid's result is the coarse one's.
+        let (sigma, theta, t) = (1.0f64, 20.0f64, 600.0f64);
+        let spec = |f: f64| 4.0 * sigma * sigma * theta / (1.0 + (2.0 * PI * f * theta).powi(2));
+        let grid = |step: f64| {
+            let k = (5.0 / step).round() as usize;
+            let n: Vec<f64> = (0..=k).map(|i| step * i as f64).collect();
+            let mut w = vec![step; n.len()];
+            w[0] = 0.5 * step;
+            w[k] = 0.5 * step;
+            let s: Vec<f64> = n.iter().map(|f| spec(*f)).collect();
+            (n, w, s)
+        };
+        let a = t / theta;
+        let var_mean = 2.0 * sigma * sigma / a * (1.0 - (1.0 - (-a).exp()) / a);
+        let (n, w, s) = grid(0.002);
+        let var: f64 = s.iter().zip(&w).map(|(a, w)| a * w).sum();
+        let r = finite_record_rms(&n, &w, &s, t);
+        let m = r.mean * r.mean + r.sd * r.sd;
         assert!(
-            (fast.mean - slow.mean).abs() <= 1e-10 * slow.mean,
-            "{fast:?} vs {slow:?}"
+            ((var - m) / var_mean - 1.0).abs() < 0.02,
+            "Var x̄ {} against {var_mean}",
+            var - m
         );
+        let slow = direct(&n, &w, &s, t, 5.0);
+        let ms = slow.mean * slow.mean + slow.sd * slow.sd;
         assert!(
-            (fast.sd - slow.sd).abs() <= 1e-8 * slow.sd,
-            "{fast:?} vs {slow:?}"
+            (var - ms) / var_mean > 1.2,
+            "the direct sum recurs: Var x̄ {} against {var_mean}",
+            var - ms
         );
+        let (n2, w2, s2) = grid(0.0002);
+        let fine = finite_record_rms(&n2, &w2, &s2, t);
+        assert!((fine.mean / r.mean - 1.0).abs() < 1e-3 && (fine.sd / r.sd - 1.0).abs() < 0.01);
     }
 
     #[test]

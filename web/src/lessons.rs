@@ -174,6 +174,7 @@ pub fn record(p: &RecordParams) -> Result<Value, String> {
         record_s: p.record_s,
         dt_s: dt,
         vortex_record_s: 0.0,
+        judged_dofs: [true; 3],
     };
     let vs = setup(&case, &plan);
     let Some(sp) = speed_setup(&case, u) else {

@@ -131,7 +131,7 @@ impl Chain {
             node_coef.push(idx);
         }
         let cheb = chebyshev(&abscissae(steps));
-        let fft = rustfft::FftPlanner::<f64>::new().plan_fft_inverse(steps);
+        let fft = crate::numeric::fftplan::inverse(steps);
         let mut rows: Vec<Vec<f64>> = Vec::with_capacity(p);
         let block = 16;
         // States of the block's nodes: [r][(node in block)·2·bins + c·bins + l].

@@ -9,7 +9,6 @@
 use super::Repair;
 use num_complex::Complex64;
 use rand::{RngExt, SeedableRng};
-use rustfft::FftPlanner;
 use std::f64::consts::PI;
 
 /// Chebyshev terms: 2 J_16(π) ≈ 1.3e-10 (relative to the unit phasor) is the first term left
@@ -114,7 +113,7 @@ fn add_layer(
     xr: &[f64],
     rows: &mut [Vec<f64>],
 ) {
-    let fft = FftPlanner::<f64>::new().plan_fft_inverse(steps);
+    let fft = crate::numeric::fftplan::inverse(steps);
     let work = |pair: usize,
                 chunk: &mut [Vec<f64>],
                 buf: &mut Vec<Complex64>,
