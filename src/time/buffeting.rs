@@ -218,13 +218,37 @@ pub fn modal_loads_filtered(
     field: &Field,
     filters: &LoadFilters,
 ) -> Vec<Vec<f64>> {
+    loads(model, site, field, filters, false)
+}
+
+/// [`modal_loads_filtered`] as the first-order-hold integrator is to be fed: every frequency
+/// below the Nyquist frequency scaled by [`super::integrator::hold_compensation`], so that
+/// the loads held linearly between samples carry the spectrum of the sampled loads (without
+/// it the held loads are low by sinc²(f Δt) in amplitude at frequency f). The mean load is
+/// unchanged.
+pub fn hold_compensated_loads(
+    model: &Model,
+    site: &Site,
+    field: &Field,
+    filters: &LoadFilters,
+) -> Vec<Vec<f64>> {
+    loads(model, site, field, filters, true)
+}
+
+fn loads(
+    model: &Model,
+    site: &Site,
+    field: &Field,
+    filters: &LoadFilters,
+    hold: bool,
+) -> Vec<Vec<f64>> {
     let nm = model.modes.len();
     let steps = field.u.first().map_or(0, |r| r.len());
     if nm == 0 || steps == 0 {
         return vec![vec![0.0; steps]; nm];
     }
     if !filters.matches(model, site, field) {
-        return modal_loads(model, site, field);
+        return loads(model, site, field, &LoadFilters::new(model, site, field), hold);
     }
     let mfft = filters.mfft;
     let half = mfft / 2;
@@ -311,6 +335,13 @@ pub fn modal_loads_filtered(
             *a += b;
         }
     }
+    if hold {
+        for q in qhat.iter_mut() {
+            for (k, v) in q.iter_mut().enumerate() {
+                *v *= super::integrator::hold_compensation(k as f64 / mfft as f64);
+            }
+        }
+    }
     // Two modes per inverse FFT: IFFT(Q̂_a + i Q̂_b) = q_a + i q_b for Hermitian Q̂_a, Q̂_b.
     let inv = crate::numeric::fftplan::inverse(mfft);
     let mut out = vec![Vec::new(); nm];
@@ -374,7 +405,8 @@ pub fn modal_loads_per_point(model: &Model, site: &Site, field: &Field) -> Vec<V
 }
 
 /// Simulates the modal response to the field's buffeting loads at reference speed `speed`
-/// with self-excited forces from `fits`; returns the modal displacement histories q_i(t).
+/// with self-excited forces from `fits`; returns the modal displacement histories q_i(t). The
+/// loads are compensated for the integrator's first-order hold ([`hold_compensated_loads`]).
 pub fn simulate(
     model: &Model,
     site: &Site,
@@ -394,7 +426,7 @@ pub fn simulate_filtered(
     field: &Field,
     filters: &LoadFilters,
 ) -> Vec<Vec<f64>> {
-    let loads = modal_loads_filtered(model, site, field, filters);
+    let loads = hold_compensated_loads(model, site, field, filters);
     let (a, minv) = state_matrix_with_mass(model, site, speed, fits);
     let m = model.modes.len();
     let n = a.nrows();

@@ -6,6 +6,25 @@
 
 use nalgebra::{DMatrix, DVector};
 
+/// The first-order hold's compensation at a frequency f with f·Δt = `f_dt` (|f_dt| ≤ ½, up
+/// to the Nyquist frequency): 1/sinc²(f Δt), sinc x = sin(πx)/(πx). The hold joins the
+/// samples by straight lines, which passes a sampled band-limited input's component at f
+/// with the gain sinc²(f Δt) (the triangle kernel's transform): a structure driven at
+/// resonance f_n by loads sampled at Δt answers low by (2/3)(π f_n Δt)² in variance
+/// (0.6 % at 0.3 Hz and 0.1 s), against the continuous loads the frequency domain integrates.
+/// Samples whose spectrum is scaled by this factor make the held input carry the sampled
+/// input's own spectrum below the Nyquist frequency (its images above it, where the modes
+/// do not answer, are what is left).
+pub fn hold_compensation(f_dt: f64) -> f64 {
+    let x = std::f64::consts::PI * f_dt.abs().min(0.5);
+    if x < 1e-8 {
+        1.0
+    } else {
+        let sinc = x.sin() / x;
+        1.0 / (sinc * sinc)
+    }
+}
+
 /// The discretised system.
 #[derive(Clone, Debug)]
 pub struct Discrete {
@@ -193,6 +212,43 @@ mod tests {
                 assert!((rms[s][i] - (acc[i] / 300.0).sqrt()).abs() < 1e-12);
             }
         }
+    }
+
+    /// A harmonic load sampled at Δt = T/13 near resonance: held between samples it drives
+    /// the system at the gain sinc²(fΔt) (2.2 % low here); the samples scaled by
+    /// [`hold_compensation`] give the continuous load's steady amplitude to 1e-3.
+    #[test]
+    fn hold_compensation_restores_a_sampled_harmonic() {
+        let (w, z) = (2.0 * PI * 0.3, 0.02);
+        let (a, b) = sdof(w, z);
+        let om = 0.97 * w;
+        let dt = 2.0 * PI / om / 13.0;
+        let d = Discrete::new(&a, &b, dt);
+        let want = 1.0 / ((w * w - om * om).powi(2) + (2.0 * z * w * om).powi(2)).sqrt();
+        let fdt = om / (2.0 * PI) * dt;
+        // The steady amplitude from the mean square over whole periods (13 samples a period:
+        // the mean of cos² over them is exactly ½; a sampled peak would read up to 3 % low).
+        let amplitude = |gain: f64| {
+            let mut s = DVector::zeros(2);
+            let mut sum2 = 0.0;
+            let n = 13 * ((60.0 / (z * w) / dt) as usize / 13);
+            let kept = 13 * 40;
+            for k in 0..n + kept {
+                let u0 = DVector::from_element(1, gain * (om * k as f64 * dt).cos());
+                let u1 = DVector::from_element(1, gain * (om * (k + 1) as f64 * dt).cos());
+                s = d.step(&s, &u0, &u1);
+                if k >= n {
+                    sum2 += s[0] * s[0];
+                }
+            }
+            (2.0 * sum2 / kept as f64).sqrt()
+        };
+        let raw = amplitude(1.0) / want;
+        let sinc = (PI * fdt).sin() / (PI * fdt);
+        assert!((raw / (sinc * sinc) - 1.0).abs() < 1e-3, "held raw: {raw}");
+        assert!(raw < 0.985);
+        let fixed = amplitude(hold_compensation(fdt)) / want;
+        assert!((fixed - 1.0).abs() < 1e-3, "compensated: {fixed}");
     }
 
     #[test]

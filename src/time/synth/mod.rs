@@ -154,11 +154,15 @@ pub fn points(model: &Model, site: &Site, speed: f64) -> Vec<SynthPoint> {
 
 /// Synthesis points that integrate each node's load over its loaded length (app. A in the time
 /// domain): a deck member along one lateral line gets, per node, `k` points evenly over the
-/// node's interval between the midpoints to its neighbours (k chosen so that a sub-interval is
-/// at most half the w-coherence length Ū/(c_w n_max) at the highest mode frequency `n_max_hz`,
-/// 1 to 8), each carrying 1/k of the node's load. Members that are not such lines (pylons,
-/// stays, sagging or cambered lines, where the synthesis would take the dense path) keep one
-/// point per node. `None` when nothing would be subdivided.
+/// node's interval between the midpoints to its neighbours (the deck ends' intervals end at the
+/// end nodes, as App. A's loaded lengths do), each carrying 1/k of the node's load. With
+/// a = c n_max/Ū (the larger of c_u, c_w across the wind, at the highest mode frequency
+/// `n_max_hz`) and l the interval, k points average e^(−a|Δy|) over the interval low by about
+/// (al/3)/k² against App. A's integral (Eq. A-1), so k is the larger of 2al (a sub-interval at
+/// most half the coherence length) and √(al/3 / 10⁻³), 1 to 8. A node whose interval takes one
+/// point has it at the interval's centre, which is the node itself only between equal
+/// elements. Members that are not such lines (pylons, stays, sagging or cambered lines, where
+/// the synthesis would take the dense path) keep one point per node: `None`.
 pub fn lumped_points(
     model: &Model,
     site: &Site,
@@ -202,7 +206,6 @@ pub fn lumped_points(
         zs[r - 1] + t * (zs[r] - zs[r - 1])
     };
     let mut out = Vec::new();
-    let mut any = false;
     for (r, &i) in order.iter().enumerate() {
         let k = m.nodes[i];
         let lo = if r == 0 {
@@ -215,9 +218,9 @@ pub fn lumped_points(
         } else {
             0.5 * (s[r] + s[r + 1])
         };
-        let ell = 0.5 * site.point(zs[r], speed).mean_speed / (c * n_max_hz);
-        let parts = ((hi - lo) / ell).ceil().clamp(1.0, 8.0) as usize;
-        any |= parts > 1;
+        let a = c * n_max_hz / site.point(zs[r], speed).mean_speed;
+        let al = a * (hi - lo);
+        let parts = (2.0 * al).max((al / 3.0 / 1e-3).sqrt()).ceil().clamp(1.0, 8.0) as usize;
         for j in 0..parts {
             let y = lo + (hi - lo) * (j as f64 + 0.5) / parts as f64;
             let z = height_at(y);
@@ -231,7 +234,7 @@ pub fn lumped_points(
             });
         }
     }
-    any.then_some(out)
+    Some(out)
 }
 
 /// One synthesis point per load node of the frequency domain (per member and node, in the

@@ -1,0 +1,92 @@
+//! The cross-check can fail: a frequency domain whose load spectra are 2 % high (σ 1 % high)
+//! fails `resolve` at 1 % and passes it at 5 %, on the same kind of records; the unbiased
+//! frequency domain passes both. On the flat-plate section (two modes, one point a record),
+//! at 20 and 40 m/s.
+
+use spanwind::case::load;
+use spanwind::time::verify::{
+    buffeting_check, buffeting_record, resolve, setup, speed_setups, RecordStats,
+    ResolveLimits, VerifyPlan,
+};
+use spanwind::wind::TurbulenceModel;
+use std::path::Path;
+
+fn records(
+    case: &spanwind::case::Case,
+    plan: &VerifyPlan,
+    setups: &[Option<spanwind::time::verify::SpeedSetup>],
+) -> Vec<RecordStats> {
+    use rayon::prelude::*;
+    let jobs: Vec<_> = setups
+        .iter()
+        .flatten()
+        .flat_map(|sp| plan.seeds.iter().map(move |&s| (sp, s)))
+        .collect();
+    jobs.par_iter()
+        .map(|(sp, s)| buffeting_record(case, sp, *s, plan))
+        .collect()
+}
+
+#[test]
+fn a_two_per_cent_load_spectrum_error_fails_at_1_percent_resolution_and_passes_at_5() {
+    let case = load(Path::new("data/flat-plate/case.toml")).unwrap();
+    let plan = VerifyPlan {
+        buffeting_speeds: vec![20.0, 40.0],
+        flutter: false,
+        vortex: false,
+        vortex_speeds: None,
+        seeds: vec![],
+        record_s: 600.0,
+        dt_s: 0.1,
+        vortex_record_s: 600.0,
+        judged_dofs: [true; 3],
+    };
+    let honest = setup(&case, &plan);
+    let mut biased = setup(&case, &plan);
+    // S_uu, S_ww and S_uw × 1.02 (σ_u, σ_w × √1.02): every load spectrum S_Q × 1.02 exactly,
+    // the static and aeroelastic parts untouched.
+    match &mut biased.frequency_case.site.turbulence {
+        TurbulenceModel::VonKarman { iu, iw, .. } => {
+            *iu *= 1.02f64.sqrt();
+            *iw *= 1.02f64.sqrt();
+        }
+        other => panic!("the flat plate has von Kármán turbulence, not {other:?}"),
+    }
+    let setups = speed_setups(&case, &plan);
+    for (target, biased_passes) in [(0.01, false), (0.05, true)] {
+        let (p, choice) =
+            resolve(&case, &honest, &plan, &setups, target, &ResolveLimits::default()).unwrap();
+        assert!(choice.worst_resolution <= target * (1.0 + 1e-9), "{choice:?}");
+        let recs = records(&case, &p, &setups);
+        let (h, ..) = buffeting_check(&case, &honest, &p, &setups, &recs);
+        let (b, ..) = buffeting_check(&case, &biased, &p, &setups, &recs);
+        assert_eq!(h.len(), 4); // η and θ at two speeds
+        assert!(h.iter().all(|r| r.judged && r.resolution <= target * (1.0 + 1e-9)));
+        let show = |v: &[spanwind::time::verify::RmsCheck]| {
+            v.iter()
+                .map(|r| {
+                    format!(
+                        "{} {} m/s: {:+.2} % (resolution {:.2} %) {}",
+                        r.dof,
+                        r.speed_m_s,
+                        100.0 * (r.time_domain_mean / r.expected_record_rms - 1.0),
+                        100.0 * r.resolution,
+                        r.pass
+                    )
+                })
+                .collect::<Vec<_>>()
+                .join("; ")
+        };
+        assert!(
+            h.iter().all(|r| r.pass),
+            "the honest frequency domain at {target}: {}",
+            show(&h)
+        );
+        assert_eq!(
+            b.iter().all(|r| r.pass),
+            biased_passes,
+            "the 2 % biased frequency domain at {target}: {}",
+            show(&b)
+        );
+    }
+}
