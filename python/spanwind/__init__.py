@@ -352,7 +352,10 @@ class Case:
         speeds_m_s: Sequence[float] = (),
         *,
         checks: Sequence[str] = ("buffeting", "flutter", "vortex"),
-        seeds: int = 8,
+        seeds: Optional[int] = None,
+        resolve: Optional[float] = None,
+        dofs: Sequence[str] = ("xi", "eta", "theta"),
+        max_minutes: float = 120.0,
         record_s: float = 600.0,
         dt_s: float = 0.1,
         vortex_speeds_m_s: Optional[Sequence[float]] = None,
@@ -360,9 +363,16 @@ class Case:
         progress: ProgressArg = None,
     ) -> "VerifyResult":
         """The time-domain cross-check of ``spanwind verify``: (a) buffeting RMS from seeded
-        records (seeds 1..``seeds``) against the frequency domain and its 95 % sampling
-        interval; (b) the flutter onset from simulated free decays (within 2 %); (c) vortex
-        lock-in against the fixed point of Eq. 86-91 (within 10 %)."""
+        records against the frequency domain at the Šidák level of all judged lines, every
+        line with its resolution (the smallest relative difference it detects with 80 %
+        probability); (b) the flutter onset from simulated free decays (within 2 %); (c)
+        vortex lock-in against the fixed point of Eq. 86-91 (within 10 %).
+
+        The records: ``seeds`` fixed records (seeds 1..``seeds``) of ``record_s``, or, without
+        ``seeds``, as many records (and, where the lightest-damped mode needs it, as long,
+        ``record_s`` × 2^k) as make every line of ``dofs`` resolve ``resolve`` (relative,
+        default 0.02 = 2 %, as the CLI's ``--resolve``); refused when the estimated time of the
+        records passes ``max_minutes``. ``report["resolve"]`` says what was chosen."""
         checks = tuple(checks)
         bad = [c for c in checks if c not in ("buffeting", "flutter", "vortex")]
         if bad:
@@ -380,11 +390,14 @@ class Case:
             "flutter" in checks,
             "vortex" in checks,
             None if vortex_speeds_m_s is None else [float(u) for u in vortex_speeds_m_s],
-            int(seeds),
+            None if seeds is None else int(seeds),
             float(record_s),
             float(dt_s),
             float(vortex_record_s),
             _progress(progress),
+            None if resolve is None else float(resolve),
+            [str(d) for d in dofs],
+            float(max_minutes),
         )
         return VerifyResult(h)
 

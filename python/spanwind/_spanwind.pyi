@@ -50,11 +50,14 @@ class CaseHandle:
         flutter: bool,
         vortex: bool,
         vortex_speeds_m_s: Optional[Sequence[float]],
-        seeds: int,
+        seeds: Optional[int],
         record_s: float,
         dt_s: float,
         vortex_record_s: float,
         progress: ProgressCallback = None,
+        resolve: Optional[float] = None,
+        judged_dofs: Optional[Sequence[str]] = None,
+        max_minutes: float = 120.0,
     ) -> VerifyHandle: ...
 
 class FieldHandle:

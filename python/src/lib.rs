@@ -428,8 +428,10 @@ impl CaseHandle {
     }
 
     /// The time-domain cross-check of `spanwind verify` (buffeting RMS, flutter from free
-    /// decays, vortex lock-in), seeds 1..=seeds.
-    #[pyo3(signature = (buffeting_speeds_m_s, flutter, vortex, vortex_speeds_m_s, seeds, record_s, dt_s, vortex_record_s, progress=None))]
+    /// decays, vortex lock-in): seeds 1..=seeds when `seeds` is given, otherwise the seeds and
+    /// record length that resolve `resolve` on every judged line (the library's
+    /// `size_for_resolution`, as the CLI's --resolve).
+    #[pyo3(signature = (buffeting_speeds_m_s, flutter, vortex, vortex_speeds_m_s, seeds, record_s, dt_s, vortex_record_s, progress=None, resolve=None, judged_dofs=None, max_minutes=120.0))]
     #[allow(clippy::too_many_arguments)]
     fn verify(
         &self,
@@ -438,32 +440,88 @@ impl CaseHandle {
         flutter: bool,
         vortex: bool,
         vortex_speeds_m_s: Option<Vec<f64>>,
-        seeds: u64,
+        seeds: Option<u64>,
         record_s: f64,
         dt_s: f64,
         vortex_record_s: f64,
         progress: Option<Py<PyAny>>,
+        resolve: Option<f64>,
+        judged_dofs: Option<Vec<String>>,
+        max_minutes: f64,
     ) -> PyResult<VerifyHandle> {
-        use spanwind::time::verify::verify;
+        use spanwind::time::verify::{size_for_resolution, verify, verify_prepared, ResolveLimits};
         let c = &self.case;
-        if !(2..=1000).contains(&seeds) {
-            return Err(err(format!("seeds: {seeds} is out of range; expected 2 to 1000 records per speed (the sampling interval needs at least two)")));
+        if let Some(seeds) = seeds {
+            if !(2..=1000).contains(&seeds) {
+                return Err(err(format!("seeds: {seeds} is out of range; expected 2 to 1000 records per speed (the sampling interval needs at least two)")));
+            }
         }
-        let plan = make_plan(
+        let mut judged = [true; 3];
+        if let Some(d) = &judged_dofs {
+            if d.is_empty() {
+                return Err(err("dofs: empty; expected some of 'xi', 'eta', 'theta'"));
+            }
+            judged = [false; 3];
+            for name in d {
+                match name.as_str() {
+                    "xi" => judged[0] = true,
+                    "eta" => judged[1] = true,
+                    "theta" => judged[2] = true,
+                    other => {
+                        return Err(err(format!(
+                            "dofs: '{other}'; expected 'xi', 'eta' or 'theta'"
+                        )))
+                    }
+                }
+            }
+        }
+        if !(max_minutes.is_finite() && (0.01..=1e6).contains(&max_minutes)) {
+            return Err(err(format!(
+                "max_minutes: {max_minutes}; expected 0.01 to 1e6 minutes"
+            )));
+        }
+        let mut plan = make_plan(
             c,
             buffeting_speeds_m_s,
             flutter,
             vortex,
             vortex_speeds_m_s,
-            (1..=seeds).collect(),
+            (1..=seeds.unwrap_or(8)).collect(),
             record_s,
             dt_s,
             vortex_record_s,
         )?;
-        let v = py.detach(|| {
-            let mut bar = Progress::new(progress);
-            verify(c, &plan, |i, n| bar.set("records", i, n))
-        });
+        plan.judged_dofs = judged;
+        let target = match (seeds, resolve) {
+            (Some(_), Some(_)) => {
+                return Err(err(
+                    "seeds and resolve: give one (a fixed number of records, or the resolution that sizes them)",
+                ))
+            }
+            (Some(_), None) => None,
+            (None, r) => Some(r.unwrap_or(0.02)),
+        };
+        let v = match target {
+            Some(t) if !plan.buffeting_speeds.is_empty() => {
+                let sized = py
+                    .detach(|| {
+                        size_for_resolution(c, &plan, t, &ResolveLimits::default(), 60.0 * max_minutes)
+                    })
+                    .map_err(|e| err(format!("resolve: {e}")))?;
+                let mut v = py.detach(|| {
+                    let mut bar = Progress::new(progress);
+                    verify_prepared(c, &sized.plan, &sized.setup, &sized.setups, |i, n| {
+                        bar.set("records", i, n)
+                    })
+                });
+                v.resolve = Some(sized.choice);
+                v
+            }
+            _ => py.detach(|| {
+                let mut bar = Progress::new(progress);
+                verify(c, &plan, |i, n| bar.set("records", i, n))
+            }),
+        };
         Ok(VerifyHandle {
             case: c.clone(),
             buffeting_asked: !plan.buffeting_speeds.is_empty(),

@@ -5,7 +5,7 @@ use super::say;
 use super::CliError;
 use clap::Args;
 use spanwind::time::verify::{
-    record_seconds_per_step, resolve, setup, speed_setups, verify, ResolveLimits, VerifyPlan,
+    size_for_resolution, verify, verify_prepared, ResolveLimits, VerifyPlan,
 };
 use std::path::PathBuf;
 
@@ -211,12 +211,6 @@ pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
             a.max_memory
         )));
     }
-    std::fs::create_dir_all(&a.out).map_err(|e| {
-        CliError::Input(format!(
-            "{}: cannot create the output folder ({e})",
-            a.out.display()
-        ))
-    })?;
     let seeds: Vec<u64> = (1..=a.seeds.unwrap_or(8)).collect();
     let mut bar = Progress::new();
     let plan = VerifyPlan {
@@ -230,36 +224,28 @@ pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
         vortex_record_s: a.vortex_record,
         judged_dofs: [Dof::Xi, Dof::Eta, Dof::Theta].map(|d| a.dofs.contains(&d)),
     };
-    let (plan, choice) = match target {
+    let (v, choice) = match target {
         Some(t) if !plan.buffeting_speeds.is_empty() => {
             say!("verify: sizing the records for a resolution of {:.2} % (frequency domain at every speed)", 100.0 * t);
-            let vs = setup(&c, &plan);
-            let setups = speed_setups(&c, &plan);
             let limits = ResolveLimits {
                 max_seeds: 1000,
                 max_record_s: 1e6,
                 max_memory_bytes: limit,
             };
-            let (p, ch) = resolve(&c, &vs, &plan, &setups, t, &limits)
+            let sized = size_for_resolution(&c, &plan, t, &limits, 60.0 * a.max_minutes)
                 .map_err(|e| CliError::Input(format!("--resolve: {e}")))?;
-            // The time per step from a short record at the first stationary speed.
-            let est_s = setups
-                .iter()
-                .flatten()
-                .next()
-                .map(|sp| record_seconds_per_step(&c, sp, &p) * ch.total_steps as f64)
-                .unwrap_or(0.0);
+            let ch = &sized.choice;
             say!(
-                "verify: {} seeds × records of {:.0} s at {} speeds ({} judged lines, worst {} at {:.2} %); about {} steps of {} points, estimated {:.1} min",
+                "verify: {} seeds × records of {:.0} s at {} speeds ({} judged lines, worst {} at {:.2} %); {} steps of {} points, estimated {:.1} min",
                 ch.seeds,
                 ch.record_s,
-                setups.iter().flatten().count(),
+                sized.setups.iter().flatten().count(),
                 ch.judged_lines,
                 ch.worst_line,
                 100.0 * ch.worst_resolution,
                 ch.total_steps,
                 ch.points,
-                est_s / 60.0
+                sized.estimated_s / 60.0
             );
             for (t, n, steps, mem) in &ch.considered {
                 say!(
@@ -267,17 +253,28 @@ pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
                     *mem as f64 / (1u64 << 30) as f64
                 );
             }
-            if est_s > 60.0 * a.max_minutes {
-                return Err(CliError::Input(format!(
-                    "--resolve: {:.2} % needs {} records of {:.0} s ({} steps of {} points), estimated {:.1} min, above --max-minutes {}; expected a coarser --resolve, fewer --dofs, or a larger --max-minutes",
-                    100.0 * t, ch.seeds * setups.iter().flatten().count(), ch.record_s, ch.total_steps, ch.points, est_s / 60.0, a.max_minutes
-                )));
-            }
-            (p, Some(ch))
+            std::fs::create_dir_all(&a.out).map_err(|e| {
+                CliError::Input(format!(
+                    "{}: cannot create the output folder ({e})",
+                    a.out.display()
+                ))
+            })?;
+            let v = verify_prepared(&c, &sized.plan, &sized.setup, &sized.setups, |i, n| {
+                bar.set("records", i, n)
+            });
+            (v, Some(sized.choice))
         }
-        _ => (plan, None),
+        _ => {
+            std::fs::create_dir_all(&a.out).map_err(|e| {
+                CliError::Input(format!(
+                    "{}: cannot create the output folder ({e})",
+                    a.out.display()
+                ))
+            })?;
+            (verify(&c, &plan, |i, n| bar.set("records", i, n)), None)
+        }
     };
-    let mut v = verify(&c, &plan, |i, n| bar.set("records", i, n));
+    let mut v = v;
     v.resolve = choice;
     bar.finish();
     spanwind::report::verify::write(&c, &v, !plan.buffeting_speeds.is_empty(), &a.out)

@@ -1108,6 +1108,16 @@ pub enum ResolveError {
     Target(f64),
     #[error("no buffeting line is judged (every DOF left out, or every speed at or past flutter): nothing to resolve")]
     NoLines,
+    #[error("resolving {:.2} % needs {records} records of {record_s:.0} s ({steps} steps of {points} points), estimated {:.2} min, above the limit of {:.2} min; expected a coarser resolution, fewer judged DOFs (--dofs), or a longer time limit", 100.0 * target, estimated_s / 60.0, limit_s / 60.0)]
+    TooLong {
+        target: f64,
+        records: usize,
+        record_s: f64,
+        steps: u64,
+        points: usize,
+        estimated_s: f64,
+        limit_s: f64,
+    },
     #[error("{line}: resolving {:.2} % needs {needed} records of {record_s:.0} s, and the longest record within the memory limit ({:.2} GiB, {points} points), {longest_s:.0} s, still needs {needed_longest}, above the limit of {max_seeds} seeds; the best resolution within the limits is {:.2} %. Expected a coarser resolution, fewer judged DOFs (--dofs), or a larger memory limit", 100.0 * target, *max_memory_bytes as f64 / (1u64 << 30) as f64, 100.0 * best)]
     Unreachable {
         line: String,
@@ -1435,14 +1445,80 @@ pub fn assemble_with(
 pub fn verify(
     case: &Case,
     plan: &VerifyPlan,
-    mut progress: impl FnMut(usize, usize),
+    progress: impl FnMut(usize, usize),
 ) -> Verification {
     let vs = setup(case, plan);
+    let setups = speed_setups(case, plan);
+    verify_prepared(case, plan, &vs, &setups, progress)
+}
+
+/// A verification sized for a resolution ([`size_for_resolution`]): the plan with its seeds
+/// and record length, the shared setup and the speeds' setups (reused by
+/// [`verify_prepared`]), what was chosen, and the estimated time of the buffeting records.
+pub struct SizedVerification {
+    pub plan: VerifyPlan,
+    pub setup: VerifySetup,
+    pub setups: Vec<Option<SpeedSetup>>,
+    pub choice: ResolveChoice,
+    pub estimated_s: f64,
+}
+
+/// Sizes `plan` so that every judged buffeting line resolves `target` ([`resolve`]), and
+/// estimates the records' time ([`record_seconds_per_step`] at the first stationary speed);
+/// refuses when the estimate passes `max_seconds`. The one place every front end (CLI, Python,
+/// campaigns) sizes a verification.
+pub fn size_for_resolution(
+    case: &Case,
+    plan: &VerifyPlan,
+    target: f64,
+    limits: &ResolveLimits,
+    max_seconds: f64,
+) -> Result<SizedVerification, ResolveError> {
+    if !(target.is_finite() && (1e-4..=1.0).contains(&target)) {
+        return Err(ResolveError::Target(target));
+    }
+    let vs = setup(case, plan);
+    let setups = speed_setups(case, plan);
+    let (p, choice) = resolve(case, &vs, plan, &setups, target, limits)?;
+    let estimated_s = setups
+        .iter()
+        .flatten()
+        .next()
+        .map(|sp| record_seconds_per_step(case, sp, &p) * choice.total_steps as f64)
+        .unwrap_or(0.0);
+    if estimated_s > max_seconds {
+        return Err(ResolveError::TooLong {
+            target,
+            records: choice.seeds * setups.iter().flatten().count(),
+            record_s: choice.record_s,
+            steps: choice.total_steps,
+            points: choice.points,
+            estimated_s,
+            limit_s: max_seconds,
+        });
+    }
+    Ok(SizedVerification {
+        plan: p,
+        setup: vs,
+        setups,
+        choice,
+        estimated_s,
+    })
+}
+
+/// [`verify`] with its shared setup and the speeds' setups made beforehand ([`setup`],
+/// [`speed_setups`] of the same plan).
+pub fn verify_prepared(
+    case: &Case,
+    plan: &VerifyPlan,
+    vs: &VerifySetup,
+    setups: &[Option<SpeedSetup>],
+    mut progress: impl FnMut(usize, usize),
+) -> Verification {
     let seeds = &plan.seeds[..];
     let total = (plan.buffeting_speeds.len() + vs.vortex_speeds.len()) * seeds.len() + 1;
     let mut done = 0;
     let mut records = Vec::new();
-    let setups = speed_setups(case, plan);
     // The records run several at a time (each is seeded and computed the same on any thread,
     // so the result does not depend on how they are spread); progress is counted per batch.
     let jobs: Vec<(&SpeedSetup, u64)> = setups
@@ -1472,7 +1548,7 @@ pub fn verify(
         records.extend(made);
         progress(done, total);
     }
-    let flutter = flutter_check(case, &vs, plan);
+    let flutter = flutter_check(case, vs, plan);
     let vortex = if vs.vortex_speeds.is_empty() {
         None
     } else {
@@ -1482,7 +1558,7 @@ pub fn verify(
         })
     };
     progress(total, total);
-    assemble_with(case, &vs, plan, &setups, &records, flutter, vortex)
+    assemble_with(case, vs, plan, setups, &records, flutter, vortex)
 }
 
 #[cfg(test)]
