@@ -5,7 +5,7 @@
 
 use spanwind::case::load;
 use spanwind::time::verify::{
-    buffeting_check, buffeting_record, resolve, setup, speed_setups, RecordStats,
+    buffeting_check, buffeting_record, load_check, resolve, setup, speed_setups, RecordStats,
     ResolveLimits, VerifyPlan,
 };
 use spanwind::wind::TurbulenceModel;
@@ -82,6 +82,22 @@ fn a_two_per_cent_load_spectrum_error_fails_at_1_percent_resolution_and_passes_a
             "the honest frequency domain at {target}: {}",
             show(&h)
         );
+        // The loads' part of the decomposition: the records' modal loads in the response band
+        // against ∫S_Q, within four standard errors; at 1 % the records pin them to 0.3 %
+        // (the biased frequency domain's loads are 2 % off: 7 standard errors and more).
+        if target == 0.01 {
+            for (lc, lb) in load_check(&honest, &p, &setups, &recs)
+                .iter()
+                .zip(load_check(&biased, &p, &setups, &recs))
+            {
+                let se = lc.standard_error / lc.frequency_domain;
+                let d = lc.time_domain_mean / lc.frequency_domain - 1.0;
+                assert!(se < 0.003, "mode {} at {}: se {se}", lc.mode, lc.speed_m_s);
+                assert!(d.abs() < 4.0 * se, "mode {} at {}: {d} ± {se}", lc.mode, lc.speed_m_s);
+                let db = lb.time_domain_mean / lb.frequency_domain - 1.0;
+                assert!(db.abs() > 6.0 * se, "biased mode {}: {db} ± {se}", lb.mode);
+            }
+        }
         assert_eq!(
             b.iter().all(|r| r.pass),
             biased_passes,

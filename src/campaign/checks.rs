@@ -24,6 +24,7 @@ pub const IDENTIFIER: &str =
     "the IV and output-error identifier on rig records with known derivatives";
 pub const TD_12: &str =
     "time domain against frequency domain on the 12-mode suspension bridge (slow: about 3.5 min)";
+pub const TD_RESOLUTION: &str = "time domain against frequency domain at 1 % resolution: every line of the flat plate, η and θ of the 12-mode benchmark (slow: about 30 min)";
 pub const TD_12_UNIFORM: &str = "time domain against frequency domain on the 12-mode benchmark (uniform wind, exponential coherence, App. A sub-points; slow: about 7 min)";
 
 fn case(root: &Path, rel: &str) -> Result<Case, CampaignError> {
@@ -223,9 +224,10 @@ fn verification_checks(v: &crate::time::verify::Verification) -> Vec<Check> {
             reference: r.expected_record_rms,
             source: "the frequency domain (Eq. 57-62), as a record of length T measures it".into(),
             tolerance: format!(
-                "± {:.3e} (sampling interval of the mean of {} records, Šidák level over all lines)",
+                "± {:.3e} (sampling interval of the mean of {} records, Šidák level over all lines; resolution {:.2} %)",
                 r.interval,
-                r.records.len()
+                r.records.len(),
+                100.0 * r.resolution
             ),
             pass: r.pass,
         });
@@ -290,6 +292,57 @@ pub fn timedomain_12_modes(root: &Path) -> Result<Campaign, CampaignError> {
         true,
         0.2,
     )
+}
+
+/// One case's cross-check sized for `target` on the DOFs `judged` ([`size_for_resolution`]).
+fn resolved(
+    c: &Case,
+    speeds: Vec<f64>,
+    judged: [bool; 3],
+    target: f64,
+) -> Result<crate::time::verify::Verification, CampaignError> {
+    use crate::time::verify::{size_for_resolution, verify_prepared, ResolveLimits};
+    let mut plan = verify_plan(speeds, false, false, 8, 600.0, 0.1);
+    plan.judged_dofs = judged;
+    let sized = size_for_resolution(c, &plan, target, &ResolveLimits::default(), f64::INFINITY)
+        .map_err(|e| CampaignError::Failed(e.to_string()))?;
+    let mut v = verify_prepared(c, &sized.plan, &sized.setup, &sized.setups, |_, _| ());
+    v.resolve = Some(sized.choice);
+    Ok(v)
+}
+
+/// The cross-check at 1 % resolution: every line of the flat-plate section at 20, 40, 60 m/s,
+/// and η, θ of the 12-mode benchmark (uniform wind, App. A sub-points) at 30, 45, 60 m/s (its
+/// lateral lines would need about 40 times the records; they are reported, not judged).
+pub fn timedomain_resolution(root: &Path) -> Result<Campaign, CampaignError> {
+    let plate = case(root, "data/flat-plate/case.toml")?;
+    let twelve = case(root, "data/suspension-12-modes/uniform.toml")?;
+    let a = resolved(&plate, vec![20.0, 40.0, 60.0], [true; 3], 0.01)?;
+    let b = resolved(&twelve, vec![30.0, 45.0, 60.0], [false, true, true], 0.01)?;
+    let mut checks = Vec::new();
+    for (label, v) in [("flat plate", &a), ("12-mode", &b)] {
+        for mut k in verification_checks(v) {
+            k.quantity = format!("{label}: {}", k.quantity);
+            checks.push(k);
+        }
+    }
+    let note = |label: &str, v: &crate::time::verify::Verification| {
+        v.resolve.as_ref().map_or(String::new(), |r| {
+            format!(
+                "{label}: {} seeds × {:.0} s records, worst line {} at {:.2} %",
+                r.seeds,
+                r.record_s,
+                r.worst_line,
+                100.0 * r.worst_resolution
+            )
+        })
+    };
+    Ok(Campaign {
+        name: "timedomain-resolution",
+        title: TD_RESOLUTION,
+        checks,
+        notes: vec![note("flat plate", &a), note("12-mode", &b)],
+    })
 }
 
 /// The benchmark form of the 12-mode model (`uniform.toml`): von Kármán turbulence,

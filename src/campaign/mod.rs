@@ -129,6 +129,12 @@ pub fn all() -> Vec<Entry> {
             slow: true,
             run: timedomain_12_modes_uniform,
         },
+        Entry {
+            name: "timedomain-resolution",
+            title: TD_RESOLUTION,
+            slow: true,
+            run: timedomain_resolution,
+        },
     ]
 }
 

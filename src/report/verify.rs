@@ -49,6 +49,23 @@ pub fn write(
                 if !r.judged { "not judged" } else if r.pass { "pass" } else { "FAIL" }
             );
         }
+        if !v.loads.is_empty() {
+            md += "### Where a difference comes from: the loads\n\nThe records' modal buffeting loads against the frequency domain's, before the structure: the variance of each mode's load Q_i in the band where the response takes its loads (half the lowest to 1.5 × the highest in-wind frequency), the records' periodogram against ∫S_Q,ii dn (Eq. 24-25, 42-48, App. A as the case lumps); ± is twice the standard error of the records' mean. Together with the \"model\" column (the rational fit's share) and the resolution (the sampling's), this decomposes a line's difference.\n\n| U (m/s) | mode | band (Hz) | frequency domain | time domain (mean) | difference | ± |\n|---|---|---|---|---|---|---|\n";
+            for l in &v.loads {
+                md += &format!(
+                    "| {:.2} | {} | {:.4}-{:.4} | {:.5e} | {:.5e} | {:+.2} % | {:.2} % |\n",
+                    l.speed_m_s,
+                    l.mode,
+                    l.band_hz.0,
+                    l.band_hz.1,
+                    l.frequency_domain,
+                    l.time_domain_mean,
+                    100.0 * (l.time_domain_mean / l.frequency_domain - 1.0),
+                    200.0 * l.standard_error / l.frequency_domain
+                );
+            }
+            md += "\n";
+        }
         md += "\n![RMS](rms_check.png)\n\nResponse spectra of the first output node at the highest speed: the records' Welch estimate over the frequency-domain S_x(n).\n\n![spectra](spectra_overlay.png)\n\n";
     }
     md += "## (b) Flutter onset\n\n";

@@ -426,6 +426,19 @@ pub fn simulate_filtered(
     field: &Field,
     filters: &LoadFilters,
 ) -> Vec<Vec<f64>> {
+    simulate_with_loads(model, site, speed, fits, field, filters).0
+}
+
+/// [`simulate_filtered`], returning also the loads it integrated (hold-compensated,
+/// [`hold_compensated_loads`]).
+pub fn simulate_with_loads(
+    model: &Model,
+    site: &Site,
+    speed: f64,
+    fits: &Fits,
+    field: &Field,
+    filters: &LoadFilters,
+) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
     let loads = hold_compensated_loads(model, site, field, filters);
     let (a, minv) = state_matrix_with_mass(model, site, speed, fits);
     let m = model.modes.len();
@@ -446,5 +459,5 @@ pub fn simulate_filtered(
         }
         u0 = u1;
     }
-    out
+    (out, loads)
 }

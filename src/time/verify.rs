@@ -6,7 +6,7 @@
 //! section data of `viv::section`); the frequency-domain values come from `freq/` and
 //! `viv::bridge` for the comparison.
 
-use super::buffeting::{simulate_filtered, LoadFilters};
+use super::buffeting::{simulate_with_loads, LoadFilters};
 use super::integrator::Discrete;
 use super::statespace::{state_matrix, Fits};
 use super::stats::{moments, welch_cross};
@@ -97,6 +97,23 @@ pub struct SpectrumOverlay {
     pub frequency_domain: Vec<(f64, f64)>,
 }
 
+/// The loads' part of the decomposition: one mode's buffeting load at one speed, the records'
+/// variance in the band where the response takes its loads ([`load_band_hz`]) against the
+/// frequency domain's ∫S_Q,ii dn over the band (Eq. 24-25, 42-48, App. A as the case lumps).
+/// A difference here is the field's or the loads', before the structure; the "model" column of
+/// the RMS lines is the fit's, and the resolution the sampling's.
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
+pub struct LoadCheck {
+    pub speed_m_s: f64,
+    /// 1-based.
+    pub mode: usize,
+    pub band_hz: (f64, f64),
+    pub frequency_domain: f64,
+    pub time_domain_mean: f64,
+    /// The standard error of the records' mean (their scatter).
+    pub standard_error: f64,
+}
+
 /// The flutter comparison.
 #[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct FlutterCheck {
@@ -119,6 +136,8 @@ pub struct Verification {
     /// at every buffeting speed.
     pub rfa_errors: Vec<f64>,
     pub buffeting: Vec<RmsCheck>,
+    /// The loads' part of the decomposition (informative; no verdict).
+    pub loads: Vec<LoadCheck>,
     pub spectra: Vec<SpectrumOverlay>,
     pub flutter: FlutterCheck,
     /// Vortex lock-in (none when the case has no vortex data or the check was not asked for).
@@ -693,6 +712,42 @@ pub struct RecordStats {
     pub peak_factor: Vec<f64>,
     /// (frequency Hz, one-sided S_x) of ξ, η, θ at the first output node.
     pub welch: Vec<Vec<(f64, f64)>>,
+    /// Per mode, the variance of the record's modal load Q_i in the band of
+    /// [`load_band_hz`] (after the start-up, its periodogram summed over the band, the
+    /// integrator's hold compensation divided out): what the frequency domain's ∫S_Q,ii dn over
+    /// the band predicts.
+    #[serde(default)]
+    pub load_band_variance: Vec<f64>,
+}
+
+/// The band of the loads' check at a speed: from half the lowest to 1.5 × the highest in-wind
+/// frequency (Hz), where the response takes its loads.
+pub fn load_band_hz(sp: &SpeedSetup) -> (f64, f64) {
+    let lo = sp.inwind.iter().map(|m| m.0).fold(f64::INFINITY, f64::min);
+    let hi = sp.inwind.iter().map(|m| m.0).fold(0.0, f64::max);
+    (0.5 * lo, 1.5 * hi)
+}
+
+/// The variance of `x` in the band `band` (Hz) at the step `dt_s`: its one-sided periodogram
+/// 2|X_k|²/N² summed over the bins in the band, each divided by the hold compensation² of its
+/// frequency (so that hold-compensated loads read as the sampled loads).
+fn band_variance(x: &[f64], dt_s: f64, band: (f64, f64)) -> f64 {
+    let n = x.len();
+    if n < 4 {
+        return 0.0;
+    }
+    let mean = x.iter().sum::<f64>() / n as f64;
+    let mut buf: Vec<Complex64> = x.iter().map(|v| Complex64::new(v - mean, 0.0)).collect();
+    crate::numeric::fftplan::forward(n).process(&mut buf);
+    let mut acc = 0.0;
+    for (k, v) in buf.iter().enumerate().take(n / 2).skip(1) {
+        let f = k as f64 / (n as f64 * dt_s);
+        if f >= band.0 && f < band.1 {
+            let c = super::integrator::hold_compensation(k as f64 / n as f64);
+            acc += 2.0 * v.norm_sqr() / (n as f64 * n as f64) / (c * c);
+        }
+    }
+    acc
 }
 
 /// One seeded buffeting record of check (a) at the speed of `sp`: the field synthesised
@@ -713,6 +768,7 @@ pub fn buffeting_record(case: &Case, sp: &SpeedSetup, seed: u64, plan: &VerifyPl
         rms: Vec::with_capacity(3 * no),
         peak_factor: Vec::with_capacity(3 * no),
         welch: Vec::new(),
+        load_band_variance: Vec::new(),
     };
     let opt = SynthOptions {
         duration_s: record_s + drop_s,
@@ -762,8 +818,13 @@ pub fn buffeting_record(case: &Case, sp: &SpeedSetup, seed: u64, plan: &VerifyPl
     };
     out.ok = true;
     let filters = sp.filters_for(case, &field);
-    let q = simulate_filtered(model, &case.site, u, &sp.fits, &field, &filters);
+    let (q, loads) = simulate_with_loads(model, &case.site, u, &sp.fits, &field, &filters);
     let skip = (drop_s / dt_s) as usize;
+    let band = load_band_hz(sp);
+    out.load_band_variance = loads
+        .iter()
+        .map(|l| band_variance(&l[skip.min(l.len())..], dt_s, band))
+        .collect();
     for (k, &node) in case.analysis.output_nodes.iter().enumerate() {
         for d in 0..3 {
             let x: Vec<f64> = (skip..q[0].len())
@@ -1050,6 +1111,78 @@ pub fn buffeting_check(
         }
     }
     (buffeting, spectra, fit_errors)
+}
+
+/// The loads' part of the decomposition ([`LoadCheck`]) from the records, at every stationary
+/// speed of the plan, for every mode: ∫S_Q,ii dn by the midpoint rule on 400 points of the band.
+pub fn load_check(
+    vs: &VerifySetup,
+    plan: &VerifyPlan,
+    setups: &[Option<SpeedSetup>],
+    records: &[RecordStats],
+) -> Vec<LoadCheck> {
+    let case = &vs.frequency_case;
+    let model = &case.model;
+    let m = model.modes.len();
+    let mut out = Vec::new();
+    for (&u, sp) in plan.buffeting_speeds.iter().zip(setups) {
+        let Some(sp) = sp else { continue };
+        let recs: Vec<&RecordStats> = plan
+            .seeds
+            .iter()
+            .filter_map(|&s| {
+                records.iter().find(|r| {
+                    r.seed == s
+                        && r.speed_m_s.to_bits() == u.to_bits()
+                        && r.ok
+                        && r.load_band_variance.len() == m
+                })
+            })
+            .collect();
+        if recs.is_empty() {
+            continue;
+        }
+        let band = load_band_hz(sp);
+        let twist = vec![0.0; model.nodes.len()];
+        let loads = crate::freq::loads::LoadState::with_lumping(
+            model,
+            &case.site,
+            u,
+            &twist,
+            crate::freq::loads::CoherencePath::Fast,
+            case.analysis.load_lumping,
+        );
+        let mut ws = loads.workspace();
+        let mut sq = DMatrix::<Complex64>::zeros(m, m);
+        let nf = 400;
+        let dn = (band.1 - band.0) / nf as f64;
+        let mut fd = vec![0.0; m];
+        for k in 0..nf {
+            loads.modal_spectrum(band.0 + (k as f64 + 0.5) * dn, &mut ws, &mut sq);
+            for (i, v) in fd.iter_mut().enumerate() {
+                *v += sq[(i, i)].re * dn;
+            }
+        }
+        let n = recs.len() as f64;
+        for (i, f) in fd.iter().enumerate() {
+            if !(*f > 0.0 && f.is_finite()) {
+                continue; // a mode the buffeting loads do not reach
+            }
+            let x: Vec<f64> = recs.iter().map(|r| r.load_band_variance[i]).collect();
+            let mean = x.iter().sum::<f64>() / n;
+            let sd = (x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0))
+                .sqrt();
+            out.push(LoadCheck {
+                speed_m_s: u,
+                mode: i + 1,
+                band_hz: band,
+                frequency_domain: *f,
+                time_domain_mean: mean,
+                standard_error: sd / n.sqrt(),
+            });
+        }
+    }
+    out
 }
 
 /// Fewest records per speed [`resolve`] chooses: the verdict takes the mean of the records'
@@ -1427,12 +1560,14 @@ pub fn assemble_with(
     vortex: Option<VortexVerification>,
 ) -> Verification {
     let (buffeting, spectra, rfa_errors) = buffeting_check(case, vs, plan, setups, records);
+    let loads = load_check(vs, plan, setups, records);
     Verification {
         seeds: plan.seeds.clone(),
         record_s: plan.record_s,
         dt_s: plan.dt_s,
         rfa_errors,
         buffeting,
+        loads,
         spectra,
         flutter,
         vortex,

@@ -159,7 +159,9 @@ pub fn points(model: &Model, site: &Site, speed: f64) -> Vec<SynthPoint> {
 /// a = c n_max/Ū (the larger of c_u, c_w across the wind, at the highest mode frequency
 /// `n_max_hz`) and l the interval, k points average e^(−a|Δy|) over the interval low by about
 /// (al/3)/k² against App. A's integral (Eq. A-1), so k is the larger of 2al (a sub-interval at
-/// most half the coherence length) and √(al/3 / 10⁻³), 1 to 8. A node whose interval takes one
+/// most half the coherence length) and √(al/3 / 10⁻²) (1 % of the interval's own term at the
+/// highest mode frequency, much less at the lower ones that carry most of the response), 1 to
+/// 8. A node whose interval takes one
 /// point has it at the interval's centre, which is the node itself only between equal
 /// elements. Members that are not such lines (pylons, stays, sagging or cambered lines, where
 /// the synthesis would take the dense path) keep one point per node: `None`.
@@ -220,7 +222,7 @@ pub fn lumped_points(
         };
         let a = c * n_max_hz / site.point(zs[r], speed).mean_speed;
         let al = a * (hi - lo);
-        let parts = (2.0 * al).max((al / 3.0 / 1e-3).sqrt()).ceil().clamp(1.0, 8.0) as usize;
+        let parts = (2.0 * al).max((al / 3.0 / 1e-2).sqrt()).ceil().clamp(1.0, 8.0) as usize;
         for j in 0..parts {
             let y = lo + (hi - lo) * (j as f64 + 0.5) / parts as f64;
             let z = height_at(y);
