@@ -776,22 +776,12 @@ pub fn buffeting_record(case: &Case, sp: &SpeedSetup, seed: u64, plan: &VerifyPl
         seed,
         path: SynthPath::Auto,
     };
-    // App. A in time: where the case lumps by app. A and the deck is one level line, the field
-    // is synthesised at sub-points of every node's loaded length, so the loads integrate the
-    // wind's partial coherence as the frequency domain does.
-    let n_max = model
-        .modes
-        .frequencies_hz
-        .iter()
-        .cloned()
-        .fold(0.0, f64::max);
-    // Elsewhere (ESDU coherence, pylons and stays, lines the O(N) factor does not take) the
-    // lumped turbulence of every load node is synthesised with the app. A coherences, unless
-    // the nodal field would take the O(N) factor anyway (no node is long enough to subdivide).
+    // App. A sub-points where the deck takes them ([`app_a_points`]). Elsewhere (ESDU
+    // coherence, pylons and stays, lines the O(N) factor does not take) the lumped turbulence
+    // of every load node is synthesised with the app. A coherences, unless the nodal field
+    // would take the O(N) factor anyway.
     let app_a = case.analysis.load_lumping == LoadLumping::AppA;
-    let sub = app_a
-        .then(|| lumped_points(model, &case.site, u, n_max))
-        .flatten();
+    let sub = app_a_points(case, u);
     let nodal_markov = || markov_applies(model, &case.site, &points(model, &case.site, u));
     let field = match sub {
         Some(pts) => synthesize_points(
@@ -1270,6 +1260,14 @@ pub enum ResolveError {
 /// [`buffeting_record`] chooses them: App. A sub-points where the case lumps by App. A and the
 /// deck takes them, one point per node otherwise).
 pub fn record_points(case: &Case, u: f64) -> usize {
+    app_a_points(case, u).map_or_else(|| points(&case.model, &case.site, u).len(), |p| p.len())
+}
+
+/// App. A in time: where the case lumps by app. A and the deck is one level line, the field is
+/// synthesised at sub-points of every node's loaded length ([`lumped_points`] at the highest
+/// mode frequency), so the loads integrate the wind's partial coherence as the frequency
+/// domain does; `None` elsewhere.
+fn app_a_points(case: &Case, u: f64) -> Option<Vec<super::synth::SynthPoint>> {
     let model = &case.model;
     let n_max = model
         .modes
@@ -1277,26 +1275,29 @@ pub fn record_points(case: &Case, u: f64) -> usize {
         .iter()
         .cloned()
         .fold(0.0, f64::max);
-    let app_a = case.analysis.load_lumping == LoadLumping::AppA;
-    app_a
+    (case.analysis.load_lumping == LoadLumping::AppA)
         .then(|| lumped_points(model, &case.site, u, n_max))
         .flatten()
-        .map_or_else(|| points(model, &case.site, u).len(), |p| p.len())
 }
 
 /// The wall-clock time per time step of a buffeting record of `case` at the setup `sp` with
-/// the plan's time step (s), as records run in a campaign (one per thread at once): short
-/// records (100 s start-up, 200 s kept) are made and timed.
+/// the plan's time step (s), as records run in a campaign (one per thread at once): records of
+/// the plan's length (at most 2^16 steps, a 100 s start-up) are made and timed.
 /// For the estimate a campaign prints before it starts; nothing else depends on it.
 pub fn record_seconds_per_step(case: &Case, sp: &SpeedSetup, plan: &VerifyPlan) -> f64 {
+    // Records as long as the plan's (start-up and record), up to 2^16 steps: a record's cost
+    // per step grows with its length (memory traffic), so a short one underestimates a long
+    // one (by 1.8× from 3000 to 108 000 steps on the 12-mode deck).
     let mut short = plan.clone();
-    short.record_s = 200.0f64.max(20.0 * plan.dt_s);
+    let total_s = (plan.record_s + sp.start_up_s).min(65536.0 * plan.dt_s);
+    short.record_s = (total_s - 100.0).max(20.0 * plan.dt_s);
     let mut s = sp.clone();
     s.start_up_s = 100.0;
     s.load_filters = Default::default(); // the speed's own memo keeps its full-length filters
     let steps = (smooth_start_up(100.0, short.record_s, plan.dt_s) + short.record_s) / plan.dt_s;
-    // As the campaign runs them, a record per thread at once; twice, the faster counted: the
-    // first pays for the FFT plans and the filters, which the campaign's records share.
+    // As the campaign runs them, a record per thread at once; short ones twice, the faster
+    // counted: the first pays for the FFT plans and the filters, which the campaign's records
+    // share.
     #[cfg(feature = "parallel")]
     let at_once = rayon::current_num_threads().max(1);
     #[cfg(not(feature = "parallel"))]
@@ -1314,7 +1315,9 @@ pub fn record_seconds_per_step(case: &Case, sp: &SpeedSetup, plan: &VerifyPlan) 
         let _ = buffeting_record(case, &s, 0, &short);
         t0.elapsed().as_secs_f64() / at_once as f64
     };
-    time().min(time()) / steps.max(1.0)
+    let first = time();
+    let t = if steps < 16384.0 { first.min(time()) } else { first };
+    t / steps.max(1.0)
 }
 
 /// Sizes a verification so that every judged line resolves `target` ([`resolution`]): the
