@@ -7,6 +7,15 @@ use crate::case::Case;
 use crate::time::verify::Verification;
 use std::path::Path;
 
+/// The seeds as the report names them: "1-110" for a run of consecutive seeds, else the list.
+fn seed_list(seeds: &[u64]) -> String {
+    let consecutive = seeds.windows(2).all(|w| w[1] == w[0] + 1);
+    match (seeds.first(), seeds.last()) {
+        (Some(a), Some(b)) if consecutive && seeds.len() > 2 => format!("{a}-{b}"),
+        _ => format!("{seeds:?}"),
+    }
+}
+
 /// Writes the cross-check's report into `out` (created if missing): verify.md (the tables and
 /// verdicts), verify.json (every number), rms_check.png, spectra_overlay.png,
 /// flutter_decays.png and, with vortex data, vortex_check.png and vortex_running.png. The folder
@@ -23,7 +32,7 @@ pub fn write(
         source: e,
     })?;
     super::begin_output(out, "spanwind verify")?;
-    let mut md = format!("# Time-domain cross-check: {}\n\nSeeds {:?}, records of {} s after a start-up of three decay times of the lightest-damped mode (at least 100 s; per speed in the table), Δt = {} s. Self-excited forces by Roger's form with {} lags, fitted at every speed to the frequency domain's modal forces (Eq. 17-20, 52) and weighted by the relative error of the modal impedance{}.\n\n", c.title, v.seeds, v.record_s, v.dt_s, crate::time::verify::VERIFY_LAGS, if v.rfa_errors.is_empty() { String::new() } else { format!(" (weighted relative error by buffeting speed: {})", v.rfa_errors.iter().map(|e| format!("{e:.4}")).collect::<Vec<_>>().join(", ")) });
+    let mut md = format!("# Time-domain cross-check: {}\n\nSeeds {}, records of {} s after a start-up of three decay times of the lightest-damped mode (at least 100 s; per speed in the table), Δt = {} s. Self-excited forces by Roger's form with {} lags, fitted at every speed to the frequency domain's modal forces (Eq. 17-20, 52) and weighted by the relative error of the modal impedance{}.\n\n", c.title, seed_list(&v.seeds), v.record_s, v.dt_s, crate::time::verify::VERIFY_LAGS, if v.rfa_errors.is_empty() { String::new() } else { format!(" (weighted relative error by buffeting speed: {})", v.rfa_errors.iter().map(|e| format!("{e:.4}")).collect::<Vec<_>>().join(", ")) });
     if !buffeting_asked {
         md += "## (a) Buffeting RMS\n\nNot asked for (--checks).\n\n";
     } else {
