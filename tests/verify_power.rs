@@ -106,3 +106,50 @@ fn a_two_per_cent_load_spectrum_error_fails_at_1_percent_resolution_and_passes_a
         );
     }
 }
+
+#[test]
+fn resolve_refuses_what_it_cannot_reach_and_says_what_it_could() {
+    use spanwind::time::verify::ResolveError;
+    let case = load(Path::new("data/flat-plate/case.toml")).unwrap();
+    let mut plan = VerifyPlan {
+        buffeting_speeds: vec![40.0],
+        flutter: false,
+        vortex: false,
+        vortex_speeds: None,
+        seeds: vec![],
+        record_s: 600.0,
+        dt_s: 0.1,
+        vortex_record_s: 600.0,
+        judged_dofs: [true; 3],
+    };
+    let vs = setup(&case, &plan);
+    let setups = speed_setups(&case, &plan);
+    // 0.05 % with at most 20 seeds: out of reach; the error names the worst line, what it
+    // needs and the best resolution the limits allow (which must be coarser than asked).
+    let limits = ResolveLimits {
+        max_seeds: 20,
+        ..ResolveLimits::default()
+    };
+    match resolve(&case, &vs, &plan, &setups, 5e-4, &limits) {
+        Err(e @ ResolveError::Unreachable { .. }) => {
+            let ResolveError::Unreachable { best, needed, .. } = &e else { unreachable!() };
+            assert!(*best > 5e-4 && *needed > 20, "{e}");
+            let text = e.to_string();
+            assert!(text.contains("at node 1, 40 m/s") && text.contains("best resolution"), "{text}");
+        }
+        other => panic!("expected Unreachable, got {other:?}"),
+    }
+    // With the same limits a coarse target is reached, and the choice resolves it.
+    let (_, c) = resolve(&case, &vs, &plan, &setups, 0.2, &limits).unwrap();
+    assert!(c.worst_resolution <= 0.2 && c.seeds >= 8 && c.seeds <= 20, "{c:?}");
+    // Out of range, and nothing judged.
+    assert_eq!(
+        resolve(&case, &vs, &plan, &setups, 0.0, &limits).unwrap_err(),
+        ResolveError::Target(0.0)
+    );
+    plan.judged_dofs = [false; 3];
+    assert_eq!(
+        resolve(&case, &vs, &plan, &setups, 0.02, &limits).unwrap_err(),
+        ResolveError::NoLines
+    );
+}

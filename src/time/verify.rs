@@ -1413,6 +1413,16 @@ pub fn resolve(
         }
         t *= 2.0;
     }
+    // The worst line's resolution with `seeds` records of `t` seconds.
+    let worst_at = |t: f64, seeds: usize| {
+        lines
+            .iter()
+            .map(|l| {
+                let fr = l.record(t);
+                resolution(z, fr.sd / (seeds as f64).sqrt(), fr.mean)
+            })
+            .fold(0.0, f64::max)
+    };
     let feasible = |o: &&Option_| o.seeds <= limits.max_seeds && o.memory <= limits.max_memory_bytes;
     let Some(best) = options.iter().filter(feasible).min_by_key(|o| o.total) else {
         // The longest record within memory, with the most seeds allowed.
@@ -1422,13 +1432,7 @@ pub fn resolve(
             .filter(|o| o.memory <= limits.max_memory_bytes)
             .last()
             .unwrap_or(first);
-        let best_res = lines
-            .iter()
-            .map(|l| {
-                let fr = l.record(longest.t);
-                resolution(z, fr.sd / (limits.max_seeds as f64).sqrt(), fr.mean)
-            })
-            .fold(0.0, f64::max);
+        let best_res = worst_at(longest.t, limits.max_seeds);
         return Err(ResolveError::Unreachable {
             line: lines[first.worst].label(case),
             target,
@@ -1442,13 +1446,7 @@ pub fn resolve(
             best: best_res,
         });
     };
-    let worst_resolution = lines
-        .iter()
-        .map(|l| {
-            let fr = l.record(best.t);
-            resolution(z, fr.sd / (best.seeds as f64).sqrt(), fr.mean)
-        })
-        .fold(0.0, f64::max);
+    let worst_resolution = worst_at(best.t, best.seeds);
     let mut out = plan.clone();
     out.seeds = (1..=best.seeds as u64).collect();
     out.record_s = best.t;
