@@ -78,3 +78,23 @@ def test_bad_arguments(data):
         sw.rig(data / "karkinen-rig/rig.toml", [2.0], simulator="abaqus")
     with pytest.raises(sw.SpanwindError, match="method"):
         sw.identify([], method="magic")
+
+
+def test_verify_resolution_is_sized_and_refused_as_the_cli_does(data):
+    c = sw.Case.load(data / "flat-plate/case.toml")
+    # A coarse resolution: the choice is in the report and every judged line reaches it.
+    v = c.verify([40.0], checks=["buffeting"], resolve=0.2)
+    r = v.report["resolve"]
+    assert abs(r["target"] - 0.2) < 1e-12 and r["seeds"] >= 8
+    assert all(line["resolution"] <= 0.2 + 1e-12 for line in v.report["buffeting"])
+    # Fixed seeds: no sizing, the resolution still stated.
+    v = c.verify([40.0], checks=["buffeting"], seeds=4, record_s=300.0)
+    assert v.report["resolve"] is None and all(l["resolution"] > 0 for l in v.report["buffeting"])
+    with pytest.raises(sw.SpanwindError, match="seeds and resolve"):
+        c.verify([40.0], checks=["buffeting"], seeds=4, resolve=0.02)
+    with pytest.raises(sw.SpanwindError, match="resolve: .*above the limit"):
+        c.verify([40.0], checks=["buffeting"], resolve=0.001, max_minutes=0.01)
+    with pytest.raises(sw.SpanwindError, match="resolution 5: expected"):
+        c.verify([40.0], checks=["buffeting"], resolve=5.0)
+    with pytest.raises(sw.SpanwindError, match="dofs"):
+        c.verify([40.0], checks=["buffeting"], dofs=["zeta"])
