@@ -11,6 +11,22 @@ use spanwind::time::verify::{
 use spanwind::wind::TurbulenceModel;
 use std::path::Path;
 
+/// The buffeting check alone at `speeds`, 600 s records at 0.1 s, every DOF judged (the
+/// seeds are `resolve`'s to choose).
+fn buffeting_plan(speeds: Vec<f64>) -> VerifyPlan {
+    VerifyPlan {
+        buffeting_speeds: speeds,
+        flutter: false,
+        vortex: false,
+        vortex_speeds: None,
+        seeds: vec![],
+        record_s: 600.0,
+        dt_s: 0.1,
+        vortex_record_s: 600.0,
+        judged_dofs: [true; 3],
+    }
+}
+
 fn records(
     case: &spanwind::case::Case,
     plan: &VerifyPlan,
@@ -30,17 +46,7 @@ fn records(
 #[test]
 fn a_two_per_cent_load_spectrum_error_fails_at_1_percent_resolution_and_passes_at_5() {
     let case = load(Path::new("data/flat-plate/case.toml")).unwrap();
-    let plan = VerifyPlan {
-        buffeting_speeds: vec![20.0, 40.0],
-        flutter: false,
-        vortex: false,
-        vortex_speeds: None,
-        seeds: vec![],
-        record_s: 600.0,
-        dt_s: 0.1,
-        vortex_record_s: 600.0,
-        judged_dofs: [true; 3],
-    };
+    let plan = buffeting_plan(vec![20.0, 40.0]);
     let honest = setup(&case, &plan);
     let mut biased = setup(&case, &plan);
     // S_uu, S_ww and S_uw × 1.02 (σ_u, σ_w × √1.02): every load spectrum S_Q × 1.02 exactly,
@@ -111,17 +117,7 @@ fn a_two_per_cent_load_spectrum_error_fails_at_1_percent_resolution_and_passes_a
 fn resolve_refuses_what_it_cannot_reach_and_says_what_it_could() {
     use spanwind::time::verify::ResolveError;
     let case = load(Path::new("data/flat-plate/case.toml")).unwrap();
-    let mut plan = VerifyPlan {
-        buffeting_speeds: vec![40.0],
-        flutter: false,
-        vortex: false,
-        vortex_speeds: None,
-        seeds: vec![],
-        record_s: 600.0,
-        dt_s: 0.1,
-        vortex_record_s: 600.0,
-        judged_dofs: [true; 3],
-    };
+    let mut plan = buffeting_plan(vec![40.0]);
     let vs = setup(&case, &plan);
     let setups = speed_setups(&case, &plan);
     // 0.05 % with at most 20 seeds: out of reach; the error names the worst line, what it
