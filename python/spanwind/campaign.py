@@ -83,6 +83,10 @@ class Campaign:
     vortex_record_s : vortex record length after the warm-up, s
     seeds_per_task : seeds in one ``records`` task (a task should take seconds to minutes)
     name : the campaign's name (in messages and the store's description)
+    resolve : instead of ``seeds``, the resolution every judged buffeting line must reach
+        (relative, 0.02 = 2 %): each case's seeds and record length are sized for it as
+        ``spanwind verify --resolve`` sizes them, before anything is submitted
+    max_minutes : with ``resolve``, refuse a case whose records are estimated to take longer
     """
 
     cases: List[CaseSpec]
@@ -93,7 +97,10 @@ class Campaign:
     vortex_record_s: float = 3600.0
     seeds_per_task: int = 2
     name: str = "campaign"
+    resolve: Optional[float] = None
+    max_minutes: float = 120.0
     _plans: Dict[int, str] = field(default_factory=dict, repr=False)
+    _sized: Dict[int, str] = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
         self.cases = [c if isinstance(c, CaseSpec) else CaseSpec(**c) for c in self.cases]
@@ -118,7 +125,7 @@ class Campaign:
         except tomllib.TOMLDecodeError as e:
             raise SpanwindError(f"{path}: {e}; expected a TOML campaign file") from e
         known = {"name", "seeds", "record_s", "dt_s", "checks", "vortex_record_s",
-                 "seeds_per_task", "cases"}
+                 "seeds_per_task", "cases", "resolve", "max_minutes"}
         for k in doc:
             if k not in known:
                 raise SpanwindError(f"{path}: {k}: unknown key; expected one of {sorted(known)}")
@@ -135,7 +142,8 @@ class Campaign:
             cases.append(CaseSpec(**c))
         seeds = doc.get("seeds", 8)
         kw: Dict[str, Any] = {k: doc[k] for k in ("record_s", "dt_s", "checks",
-                                                   "vortex_record_s", "seeds_per_task", "name")
+                                                   "vortex_record_s", "seeds_per_task", "name",
+                                                   "resolve", "max_minutes")
                               if k in doc}
         seeds = list(range(1, int(seeds) + 1)) if isinstance(seeds, int) else list(seeds)
         return cls(cases=cases, seeds=seeds, **kw)
@@ -171,6 +179,13 @@ class Campaign:
                 float(self.dt_s),
                 float(self.vortex_record_s),
             )
+            # Sized once per campaign object (the sizing runs the frequency domain and short
+            # calibration records); the sized plan is deterministic, so a resumed run matches.
+            if self.resolve is not None and speeds:
+                if i not in self._sized:
+                    self._sized[i] = h.sized_plan(self._plans[i], float(self.resolve),
+                                                  float(self.max_minutes))
+                self._plans[i] = self._sized[i]
             handles.append(h)
         return handles
 
@@ -178,11 +193,13 @@ class Campaign:
         """The campaign's independent tasks (validating every case first)."""
         self._validate()
         out = []
-        seeds = [int(s) for s in self.seeds]
-        blocks = [seeds[i : i + self.seeds_per_task] for i in range(0, len(seeds), self.seeds_per_task)]
         for i, c in enumerate(self.cases):
             file = os.path.abspath(c.file)
             plan = self._plans[i]
+            # The plan's seeds: the campaign's, or those its resolution chose for this case.
+            seeds = [int(s) for s in json.loads(plan)["seeds"]]
+            blocks = [seeds[k : k + self.seeds_per_task]
+                      for k in range(0, len(seeds), self.seeds_per_task)]
             base = {"case_index": i, "file": file, "plan": plan}
             if "buffeting" in self.checks:
                 for u in c.speeds_m_s:

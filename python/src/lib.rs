@@ -413,6 +413,33 @@ impl CaseHandle {
         Ok(serde_json::to_string(&plan).unwrap_or_default())
     }
 
+    /// The plan `plan_json` ([`verify_plan`]) with its seeds and record length sized so that
+    /// every judged buffeting line resolves `resolve` (the library's `size_for_resolution`,
+    /// as `verify(resolve=)` and the CLI's --resolve), as JSON; refused past `max_minutes`.
+    fn sized_plan(
+        &self,
+        py: Python<'_>,
+        plan_json: &str,
+        resolve: f64,
+        max_minutes: f64,
+    ) -> PyResult<String> {
+        use spanwind::time::verify::{size_for_resolution, ResolveLimits};
+        let plan: spanwind::time::verify::VerifyPlan = serde_json::from_str(plan_json)
+            .map_err(|e| err(format!("plan: {e}; expected the JSON of verify_plan")))?;
+        if !(max_minutes.is_finite() && (0.01..=1e6).contains(&max_minutes)) {
+            return Err(err(format!(
+                "max_minutes: {max_minutes}; expected 0.01 to 1e6 minutes"
+            )));
+        }
+        let c = &self.case;
+        let sized = py
+            .detach(|| {
+                size_for_resolution(c, &plan, resolve, &ResolveLimits::default(), 60.0 * max_minutes)
+            })
+            .map_err(|e| err(format!("resolve: {e}")))?;
+        Ok(serde_json::to_string(&sized.plan).unwrap_or_default())
+    }
+
     /// The shared part of a verification by the plan `plan_json` ([`verify_plan`]): the unit
     /// of work of a campaign runs on it.
     fn verify_setup(&self, py: Python<'_>, plan_json: &str) -> PyResult<SetupHandle> {

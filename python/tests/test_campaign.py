@@ -181,3 +181,21 @@ speeds_m_s = [6.0, 10.0]
     # A task runs the same anywhere: here, in this process.
     rec = run_task(t[0])
     assert len(rec) == 2 and json.loads(rec[0])["seed"] == 1
+
+
+def test_a_campaign_sized_by_resolution_runs_the_seeds_the_serial_sizing_chooses(data, tmp_path, client):
+    # resolve=0.2 on the flat plate at 40 m/s: the campaign's plan is the one
+    # Case.verify(resolve=0.2) sizes, and its merged lines are that run's, every one at 20 %.
+    c = Campaign(cases=[CaseSpec(file=str(data / "flat-plate/case.toml"), speeds_m_s=[40.0],
+                                 name="plate")],
+                 checks=["buffeting"], resolve=0.2, seeds_per_task=4, name="sized")
+    r = c.run(tmp_path / "store", client=client, progress=False)
+    assert not r.failures and not r.missing
+    serial = sw.Case.load(data / "flat-plate/case.toml").verify([40.0], checks=["buffeting"],
+                                                              resolve=0.2)
+    plan = json.loads(c._plans[0])
+    assert len(plan["seeds"]) == serial.report["resolve"]["seeds"] >= 8
+    assert plan["record_s"] == serial.report["resolve"]["record_s"]
+    merged = r.verifications[0].report
+    assert merged["buffeting"] == serial.report["buffeting"]
+    assert all(line["resolution"] <= 0.2 + 1e-12 for line in merged["buffeting"])
