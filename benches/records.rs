@@ -40,7 +40,12 @@ fn plan(u: f64) -> VerifyPlan {
 /// filtered point by point, the same exact integration; returns the modal RMS sum (kept).
 fn record_before(c: &Case, sp: &SpeedSetup, u: f64) -> f64 {
     let model = &c.model;
-    let n_max = model.modes.frequencies_hz.iter().cloned().fold(0.0, f64::max);
+    let n_max = model
+        .modes
+        .frequencies_hz
+        .iter()
+        .cloned()
+        .fold(0.0, f64::max);
     let pts = lumped_points(model, &c.site, u, n_max).expect("App. A points");
     let opt = SynthOptions {
         duration_s: 600.0 + sp.start_up_s,
@@ -48,9 +53,16 @@ fn record_before(c: &Case, sp: &SpeedSetup, u: f64) -> f64 {
         seed: 1,
         path: SynthPath::Auto,
     };
-    let field =
-        synthesize_points(model, &c.site, u, &opt, pts, DEFAULT_MAX_MEMORY_BYTES, |_, _| ())
-            .unwrap();
+    let field = synthesize_points(
+        model,
+        &c.site,
+        u,
+        &opt,
+        pts,
+        DEFAULT_MAX_MEMORY_BYTES,
+        |_, _| (),
+    )
+    .unwrap();
     let loads = modal_loads_per_point(model, &c.site, &field);
     let (a, minv) = state_matrix_with_mass(model, &c.site, u, &sp.fits);
     let m = model.modes.len();
@@ -80,7 +92,13 @@ fn bench(cr: &mut Criterion) {
     for (label, c) in [("71 nodes", &twelve), ("281 nodes", &refined)] {
         let sp = speed_setup(c, u).expect("stable at 45 m/s");
         let p = plan(u);
-        let n_max = c.model.modes.frequencies_hz.iter().cloned().fold(0.0, f64::max);
+        let n_max = c
+            .model
+            .modes
+            .frequencies_hz
+            .iter()
+            .cloned()
+            .fold(0.0, f64::max);
         let points = lumped_points(&c.model, &c.site, u, n_max).map_or(0, |p| p.len());
         g.bench_function(
             format!("12-mode bridge, {label} ({points} App. A points), 45 m/s, 600 s + start-up: this version"),
@@ -91,15 +109,15 @@ fn bench(cr: &mut Criterion) {
             |b| b.iter(|| record_before(c, &sp, u)),
         );
     }
-    let plate = case::load(
-        &Path::new(env!("CARGO_MANIFEST_DIR")).join("data/flat-plate/case.toml"),
-    )
-    .unwrap();
+    let plate =
+        case::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("data/flat-plate/case.toml"))
+            .unwrap();
     let sp = speed_setup(&plate, 20.0).unwrap();
     let p = plan(20.0);
-    g.bench_function("flat-plate section, 20 m/s, 600 s + start-up: this version", |b| {
-        b.iter(|| buffeting_record(&plate, &sp, 1, &p).rms[1])
-    });
+    g.bench_function(
+        "flat-plate section, 20 m/s, 600 s + start-up: this version",
+        |b| b.iter(|| buffeting_record(&plate, &sp, 1, &p).rms[1]),
+    );
     g.finish();
 }
 

@@ -868,26 +868,41 @@ fn verify_resolve_prints_its_choice_and_refuses_past_its_limits_without_an_outpu
     let o = run(&["--resolve", "0.1%", "--max-minutes", "0.01"]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("--resolve") && err.contains("above the limit of"), "{err}");
+    assert!(
+        err.contains("--resolve") && err.contains("above the limit of"),
+        "{err}"
+    );
     assert!(!out.exists());
     // A resolution that is not one.
     for bad in ["7", "abc", "0%", "-2%"] {
         let flag = format!("--resolve={bad}");
         let o = run(&[flag.as_str()]);
         assert_eq!(o.status.code(), Some(2), "{bad}");
-        assert!(String::from_utf8_lossy(&o.stderr).contains("--resolve"), "{bad}");
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains("--resolve"),
+            "{bad}"
+        );
     }
     // --seeds and --resolve together are refused by the parser.
-    assert_eq!(run(&["--resolve", "2%", "--seeds", "4"]).status.code(), Some(2));
+    assert_eq!(
+        run(&["--resolve", "2%", "--seeds", "4"]).status.code(),
+        Some(2)
+    );
     // A coarse resolution runs, says what it chose, and every judged line reaches it.
     let o = run(&["--resolve", "20%"]);
     let text = String::from_utf8_lossy(&o.stdout).to_string() + &String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.code() == Some(0) || o.status.code() == Some(1), "{text}");
+    assert!(
+        o.status.code() == Some(0) || o.status.code() == Some(1),
+        "{text}"
+    );
     assert!(text.contains("seeds × records of"), "{text}");
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("verify.json")).unwrap()).unwrap();
     assert!((v["resolve"]["target"].as_f64().unwrap() - 0.2).abs() < 1e-12);
     for line in v["buffeting"].as_array().unwrap() {
-        assert!(line["resolution"].as_f64().unwrap() <= 0.2 + 1e-12, "{line}");
+        assert!(
+            line["resolution"].as_f64().unwrap() <= 0.2 + 1e-12,
+            "{line}"
+        );
     }
 }

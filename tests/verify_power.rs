@@ -60,14 +60,26 @@ fn a_two_per_cent_load_spectrum_error_fails_at_1_percent_resolution_and_passes_a
     }
     let setups = speed_setups(&case, &plan);
     for (target, biased_passes) in [(0.01, false), (0.05, true)] {
-        let (p, choice) =
-            resolve(&case, &honest, &plan, &setups, target, &ResolveLimits::default()).unwrap();
-        assert!(choice.worst_resolution <= target * (1.0 + 1e-9), "{choice:?}");
+        let (p, choice) = resolve(
+            &case,
+            &honest,
+            &plan,
+            &setups,
+            target,
+            &ResolveLimits::default(),
+        )
+        .unwrap();
+        assert!(
+            choice.worst_resolution <= target * (1.0 + 1e-9),
+            "{choice:?}"
+        );
         let recs = records(&case, &p, &setups);
         let (h, ..) = buffeting_check(&case, &honest, &p, &setups, &recs);
         let (b, ..) = buffeting_check(&case, &biased, &p, &setups, &recs);
         assert_eq!(h.len(), 4); // η and θ at two speeds
-        assert!(h.iter().all(|r| r.judged && r.resolution <= target * (1.0 + 1e-9)));
+        assert!(h
+            .iter()
+            .all(|r| r.judged && r.resolution <= target * (1.0 + 1e-9)));
         let show = |v: &[spanwind::time::verify::RmsCheck]| {
             v.iter()
                 .map(|r| {
@@ -99,7 +111,12 @@ fn a_two_per_cent_load_spectrum_error_fails_at_1_percent_resolution_and_passes_a
                 let se = lc.standard_error / lc.frequency_domain;
                 let d = lc.time_domain_mean / lc.frequency_domain - 1.0;
                 assert!(se < 0.003, "mode {} at {}: se {se}", lc.mode, lc.speed_m_s);
-                assert!(d.abs() < 4.0 * se, "mode {} at {}: {d} ± {se}", lc.mode, lc.speed_m_s);
+                assert!(
+                    d.abs() < 4.0 * se,
+                    "mode {} at {}: {d} ± {se}",
+                    lc.mode,
+                    lc.speed_m_s
+                );
                 let db = lb.time_domain_mean / lb.frequency_domain - 1.0;
                 assert!(db.abs() > 6.0 * se, "biased mode {}: {db} ± {se}", lb.mode);
             }
@@ -128,16 +145,24 @@ fn resolve_refuses_what_it_cannot_reach_and_says_what_it_could() {
     };
     match resolve(&case, &vs, &plan, &setups, 5e-4, &limits) {
         Err(e @ ResolveError::Unreachable { .. }) => {
-            let ResolveError::Unreachable { best, needed, .. } = &e else { unreachable!() };
+            let ResolveError::Unreachable { best, needed, .. } = &e else {
+                unreachable!()
+            };
             assert!(*best > 5e-4 && *needed > 20, "{e}");
             let text = e.to_string();
-            assert!(text.contains("at node 1, 40 m/s") && text.contains("best resolution"), "{text}");
+            assert!(
+                text.contains("at node 1, 40 m/s") && text.contains("best resolution"),
+                "{text}"
+            );
         }
         other => panic!("expected Unreachable, got {other:?}"),
     }
     // With the same limits a coarse target is reached, and the choice resolves it.
     let (_, c) = resolve(&case, &vs, &plan, &setups, 0.2, &limits).unwrap();
-    assert!(c.worst_resolution <= 0.2 && c.seeds >= 8 && c.seeds <= 20, "{c:?}");
+    assert!(
+        c.worst_resolution <= 0.2 && c.seeds >= 8 && c.seeds <= 20,
+        "{c:?}"
+    );
     // Out of range, and nothing judged.
     assert_eq!(
         resolve(&case, &vs, &plan, &setups, 0.0, &limits).unwrap_err(),

@@ -156,6 +156,14 @@ class Campaign:
         bad = [c for c in self.checks if c not in _CHECKS]
         if bad:
             raise SpanwindError(f"{self.name}: checks: {bad}; expected any of {list(_CHECKS)}")
+        if self.resolve is not None and not (
+            isinstance(self.resolve, (int, float)) and not isinstance(self.resolve, bool)
+            and 1e-4 <= self.resolve <= 1.0
+        ):
+            raise SpanwindError(
+                f"{self.name}: resolve: {self.resolve!r}; expected a relative resolution from "
+                "1e-4 to 1 (0.02 = 2 %)"
+            )
         if not (isinstance(self.seeds_per_task, int) and self.seeds_per_task >= 1):
             raise SpanwindError(
                 f"{self.name}: seeds_per_task: {self.seeds_per_task!r}; expected a whole number >= 1"

@@ -434,7 +434,13 @@ impl CaseHandle {
         let c = &self.case;
         let sized = py
             .detach(|| {
-                size_for_resolution(c, &plan, resolve, &ResolveLimits::default(), 60.0 * max_minutes)
+                size_for_resolution(
+                    c,
+                    &plan,
+                    resolve,
+                    &ResolveLimits::default(),
+                    60.0 * max_minutes,
+                )
             })
             .map_err(|e| err(format!("resolve: {e}")))?;
         Ok(serde_json::to_string(&sized.plan).unwrap_or_default())
@@ -532,7 +538,13 @@ impl CaseHandle {
             Some(t) if !plan.buffeting_speeds.is_empty() => {
                 let sized = py
                     .detach(|| {
-                        size_for_resolution(c, &plan, t, &ResolveLimits::default(), 60.0 * max_minutes)
+                        size_for_resolution(
+                            c,
+                            &plan,
+                            t,
+                            &ResolveLimits::default(),
+                            60.0 * max_minutes,
+                        )
                     })
                     .map_err(|e| err(format!("resolve: {e}")))?;
                 let mut v = py.detach(|| {

@@ -199,3 +199,12 @@ def test_a_campaign_sized_by_resolution_runs_the_seeds_the_serial_sizing_chooses
     merged = r.verifications[0].report
     assert merged["buffeting"] == serial.report["buffeting"]
     assert all(line["resolution"] <= 0.2 + 1e-12 for line in merged["buffeting"])
+
+
+def test_a_bad_resolution_is_refused_before_anything_runs(data):
+    for bad in ("2%", 0.0, 5.0, True):
+        c = Campaign(cases=[CaseSpec(file=str(data / "flat-plate/case.toml"),
+                                     speeds_m_s=[40.0])],
+                     checks=["buffeting"], resolve=bad, name="bad")
+        with pytest.raises(sw.SpanwindError, match="resolve"):
+            c.tasks()

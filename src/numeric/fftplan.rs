@@ -49,10 +49,15 @@ mod tests {
             let mut a = x.clone();
             super::forward(n).process(&mut a);
             let mut b = x.clone();
-            rustfft::FftPlanner::<f64>::new().plan_fft_forward(n).process(&mut b);
+            rustfft::FftPlanner::<f64>::new()
+                .plan_fft_forward(n)
+                .process(&mut b);
             assert!(a.iter().zip(&b).all(|(p, q)| p == q));
             // The same plan the second time.
-            assert!(std::sync::Arc::ptr_eq(&super::inverse(n), &super::inverse(n)));
+            assert!(std::sync::Arc::ptr_eq(
+                &super::inverse(n),
+                &super::inverse(n)
+            ));
         }
     }
 }

@@ -84,7 +84,11 @@ struct Contribution {
 
 /// Every (point, member) pair that loads the structure, with the admittance key of each (the
 /// member and the point's mean speed: one set of bins per key).
-fn contributions(model: &Model, site: &Site, field: &Field) -> (Vec<Contribution>, Vec<(usize, f64)>) {
+fn contributions(
+    model: &Model,
+    site: &Site,
+    field: &Field,
+) -> (Vec<Contribution>, Vec<(usize, f64)>) {
     let mut keys: Vec<(usize, f64)> = Vec::new();
     let mut out = Vec::new();
     for (k, p) in field.points.iter().enumerate() {
@@ -162,7 +166,13 @@ impl LoadFilters {
             .iter()
             .map(|&(mi, ubar)| {
                 let mem = &model.members[mi];
-                admittance_bins(&mem.aero.admittance, mfft, field.dt_s, mem.aero.width_m, ubar)
+                admittance_bins(
+                    &mem.aero.admittance,
+                    mfft,
+                    field.dt_s,
+                    mem.aero.width_m,
+                    ubar,
+                )
             })
             .collect();
         LoadFilters {
@@ -176,15 +186,20 @@ impl LoadFilters {
     /// Whether these filters are `field`'s: the same filter length, time step and (member,
     /// mean speed) keys.
     pub fn matches(&self, model: &Model, site: &Site, field: &Field) -> bool {
-        let steps = field.u.first().map_or(0, |r| r.len());
         let (_, keys) = contributions(model, site, field);
+        self.fit(field, &keys)
+    }
+
+    /// [`LoadFilters::matches`] with the field's keys at hand.
+    fn fit(&self, field: &Field, keys: &[(usize, f64)]) -> bool {
+        let steps = field.u.first().map_or(0, |r| r.len());
         self.mfft == filter_len(steps)
             && self.dt_bits == field.dt_s.to_bits()
             && self.keys.len() == keys.len()
             && self
                 .keys
                 .iter()
-                .zip(&keys)
+                .zip(keys)
                 .all(|(a, b)| a.0 == b.0 && a.1 == b.1.to_bits())
     }
 }
@@ -247,12 +262,18 @@ fn loads(
     if nm == 0 || steps == 0 {
         return vec![vec![0.0; steps]; nm];
     }
-    if !filters.matches(model, site, field) {
-        return loads(model, site, field, &LoadFilters::new(model, site, field), hold);
+    let (contrib, keys) = contributions(model, site, field);
+    if !filters.fit(field, &keys) {
+        return loads(
+            model,
+            site,
+            field,
+            &LoadFilters::new(model, site, field),
+            hold,
+        );
     }
     let mfft = filters.mfft;
     let half = mfft / 2;
-    let (contrib, _) = contributions(model, site, field);
     let adm = &filters.bins;
     let shapes = &model.modes.shapes;
     let zero = Complex64::new(0.0, 0.0);
@@ -269,7 +290,10 @@ fn loads(
         let mut scratch = vec![zero; fwd.get_inplace_scratch_len()];
         let mut load = vec![zero; half + 1];
         for c in &contrib[range] {
-            for (b, (u, w)) in buf.iter_mut().zip(field.u[c.point].iter().zip(&field.w[c.point])) {
+            for (b, (u, w)) in buf
+                .iter_mut()
+                .zip(field.u[c.point].iter().zip(&field.w[c.point]))
+            {
                 *b = Complex64::new(*u, *w);
             }
             buf[steps..].fill(zero);
@@ -336,9 +360,10 @@ fn loads(
         }
     }
     if hold {
-        for q in qhat.iter_mut() {
-            for (k, v) in q.iter_mut().enumerate() {
-                *v *= super::integrator::hold_compensation(k as f64 / mfft as f64);
+        for k in 0..=half {
+            let c = super::integrator::hold_compensation(k as f64 / mfft as f64);
+            for q in qhat.iter_mut() {
+                q[k] *= c;
             }
         }
     }
@@ -350,16 +375,36 @@ fn loads(
         let b = (a + 1 < nm).then_some(a + 1);
         let im = Complex64::new(0.0, 1.0);
         for k in 0..mfft {
-            let (kk, conj) = if k <= half { (k, false) } else { (mfft - k, true) };
-            let qa = if conj { qhat[a][kk].conj() } else { qhat[a][kk] };
-            let qb = b.map_or(zero, |b| if conj { qhat[b][kk].conj() } else { qhat[b][kk] });
+            let (kk, conj) = if k <= half {
+                (k, false)
+            } else {
+                (mfft - k, true)
+            };
+            let qa = if conj {
+                qhat[a][kk].conj()
+            } else {
+                qhat[a][kk]
+            };
+            let qb = b.map_or(zero, |b| {
+                if conj {
+                    qhat[b][kk].conj()
+                } else {
+                    qhat[b][kk]
+                }
+            });
             buf[k] = qa + im * qb;
         }
         inv.process(&mut buf);
         let scale = 1.0 / mfft as f64;
-        out[a] = buf[..steps].iter().map(|v| v.re * scale + mean[a]).collect();
+        out[a] = buf[..steps]
+            .iter()
+            .map(|v| v.re * scale + mean[a])
+            .collect();
         if let Some(b) = b {
-            out[b] = buf[..steps].iter().map(|v| v.im * scale + mean[b]).collect();
+            out[b] = buf[..steps]
+                .iter()
+                .map(|v| v.im * scale + mean[b])
+                .collect();
         }
     }
     out
@@ -373,14 +418,8 @@ pub fn modal_loads_per_point(model: &Model, site: &Site, field: &Field) -> Vec<V
     let mfft = filter_len(steps);
     let mut q = vec![vec![0.0; steps]; nm];
     let mut planner = FftPlanner::<f64>::new();
-    let (contrib, keys) = contributions(model, site, field);
-    let adm: Vec<Vec<[[Complex64; 2]; 3]>> = keys
-        .iter()
-        .map(|&(mi, ubar)| {
-            let mem = &model.members[mi];
-            admittance_bins(&mem.aero.admittance, mfft, field.dt_s, mem.aero.width_m, ubar)
-        })
-        .collect();
+    let (contrib, _) = contributions(model, site, field);
+    let adm = LoadFilters::new(model, site, field).bins;
     for c in &contrib {
         let (dofs, mean_coef) = dof_factors(c);
         for (d, (cu, cw, scale, on)) in dofs.iter().enumerate() {
@@ -414,7 +453,14 @@ pub fn simulate(
     fits: &Fits,
     field: &Field,
 ) -> Vec<Vec<f64>> {
-    simulate_filtered(model, site, speed, fits, field, &LoadFilters::new(model, site, field))
+    simulate_filtered(
+        model,
+        site,
+        speed,
+        fits,
+        field,
+        &LoadFilters::new(model, site, field),
+    )
 }
 
 /// [`simulate`] with the load filters built beforehand ([`modal_loads_filtered`]).

@@ -455,7 +455,11 @@ pub fn finite_record_rms(n_hz: &[f64], w_hz: &[f64], s: &[f64], t_s: f64) -> Fin
             }
             let (a, b) = (pts[*seg], pts[*seg + 1]);
             let h = x - a.0;
-            let slope = if b.0 > a.0 { (b.1 - a.1) / (b.0 - a.0) } else { 0.0 };
+            let slope = if b.0 > a.0 {
+                (b.1 - a.1) / (b.0 - a.0)
+            } else {
+                0.0
+            };
             *acc + h * (a.1 + 0.5 * slope * h)
         };
         let mut prev = 0.0;
@@ -635,7 +639,11 @@ pub struct SpeedSetup {
 
 impl SpeedSetup {
     /// The load filters of `field` (a record at this speed), built once and shared.
-    pub fn filters_for(&self, case: &Case, field: &super::synth::Field) -> std::sync::Arc<LoadFilters> {
+    pub fn filters_for(
+        &self,
+        case: &Case,
+        field: &super::synth::Field,
+    ) -> std::sync::Arc<LoadFilters> {
         let mut memo = self.load_filters.lock().unwrap_or_else(|e| e.into_inner());
         match memo.as_ref() {
             Some(f) if f.matches(&case.model, &case.site, field) => f.clone(),
@@ -685,9 +693,9 @@ pub fn speed_setup(case: &Case, u: f64) -> Option<SpeedSetup> {
     })
 }
 
-/// The start-up a record drops (s): at least `start_up_s`, lengthened by at most a few steps'
-/// worth of per cent so that the whole record, start-up and `record_s`, has a 7-smooth number of
-/// steps of `dt_s` ([`crate::numeric::smooth_len`]): its synthesis and admittance filters then
+/// The start-up a record drops (s): at least `start_up_s`, lengthened by the few steps (well
+/// under 1 % of the record at the step counts of a verification) that give the whole record,
+/// start-up and `record_s`, a 7-smooth number of steps of `dt_s` ([`crate::numeric::smooth_len`]): its synthesis and admittance filters then
 /// take mixed-radix FFTs instead of Bluestein's (2-3× faster for a step count with a large prime
 /// factor). Only the dropped part grows; the judged record keeps its length.
 pub fn smooth_start_up(start_up_s: f64, record_s: f64, dt_s: f64) -> f64 {
@@ -1042,7 +1050,9 @@ pub fn buffeting_check(
     let mut ses = Vec::new();
     for line in &lines {
         let (td, pf, welch) = &per_speed[line.speed_index];
-        let sp = setups[line.speed_index].as_ref().expect("a line has a setup");
+        let sp = setups[line.speed_index]
+            .as_ref()
+            .expect("a line has a setup");
         let j = 3 * line.output + line.dof;
         // What one record of length T gives: the mean and the spread of its RMS about its own
         // mean, from the spectrum (finite-record statistics, exact for a Gaussian process at
@@ -1160,8 +1170,8 @@ pub fn load_check(
             }
             let x: Vec<f64> = recs.iter().map(|r| r.load_band_variance[i]).collect();
             let mean = x.iter().sum::<f64>() / n;
-            let sd = (x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0))
-                .sqrt();
+            let sd =
+                (x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0)).sqrt();
             out.push(LoadCheck {
                 speed_m_s: u,
                 mode: i + 1,
@@ -1316,7 +1326,11 @@ pub fn record_seconds_per_step(case: &Case, sp: &SpeedSetup, plan: &VerifyPlan) 
         t0.elapsed().as_secs_f64() / at_once as f64
     };
     let first = time();
-    let t = if steps < 16384.0 { first.min(time()) } else { first };
+    let t = if steps < 16384.0 {
+        first.min(time())
+    } else {
+        first
+    };
     t / steps.max(1.0)
 }
 
@@ -1370,14 +1384,14 @@ pub fn resolve(
     // in proportion to the record length.
     while t <= limits.max_record_s.min(16.0 * plan.record_s) {
         let need_of = |l: &LinePrediction| -> usize {
-                let fr = l.record(t);
-                let n = ((z + Z_POWER) * fr.sd / (target * fr.mean)).powi(2);
-                if n.is_finite() {
-                    n.ceil().min(1e12) as usize
-                } else {
-                    usize::MAX
-                }
-            };
+            let fr = l.record(t);
+            let n = ((z + Z_POWER) * fr.sd / (target * fr.mean)).powi(2);
+            if n.is_finite() {
+                n.ceil().min(1e12) as usize
+            } else {
+                usize::MAX
+            }
+        };
         #[cfg(feature = "parallel")]
         let need: Vec<usize> = {
             use rayon::prelude::*;
@@ -1423,7 +1437,8 @@ pub fn resolve(
             })
             .fold(0.0, f64::max)
     };
-    let feasible = |o: &&Option_| o.seeds <= limits.max_seeds && o.memory <= limits.max_memory_bytes;
+    let feasible =
+        |o: &&Option_| o.seeds <= limits.max_seeds && o.memory <= limits.max_memory_bytes;
     let Some(best) = options.iter().filter(feasible).min_by_key(|o| o.total) else {
         // The longest record within memory, with the most seeds allowed.
         let first = &options[0];
@@ -1578,11 +1593,7 @@ pub fn assemble_with(
 
 /// Runs the checks of `plan`; `progress(done, total)` counts records. The records of check (a)
 /// run in parallel (each is independent and seeded); the result does not depend on the order.
-pub fn verify(
-    case: &Case,
-    plan: &VerifyPlan,
-    progress: impl FnMut(usize, usize),
-) -> Verification {
+pub fn verify(case: &Case, plan: &VerifyPlan, progress: impl FnMut(usize, usize)) -> Verification {
     let vs = setup(case, plan);
     let setups = speed_setups(case, plan);
     verify_prepared(case, plan, &vs, &setups, progress)
@@ -1756,8 +1767,14 @@ mod tests {
         let (n, w, s) = resonant(1.0 / (20.0 * t_s));
         let fast = finite_record_rms(&n, &w, &s, t_s);
         let slow = direct(&n, &w, &s, t_s, 2.0);
-        assert!((fast.mean / slow.mean - 1.0).abs() < 1e-4, "{fast:?} vs {slow:?}");
-        assert!((fast.sd / slow.sd - 1.0).abs() < 5e-3, "{fast:?} vs {slow:?}");
+        assert!(
+            (fast.mean / slow.mean - 1.0).abs() < 1e-4,
+            "{fast:?} vs {slow:?}"
+        );
+        assert!(
+            (fast.sd / slow.sd - 1.0).abs() < 5e-3,
+            "{fast:?} vs {slow:?}"
+        );
     }
 
     #[test]

@@ -222,7 +222,10 @@ pub fn lumped_points(
         };
         let a = c * n_max_hz / site.point(zs[r], speed).mean_speed;
         let al = a * (hi - lo);
-        let parts = (2.0 * al).max((al / 3.0 / 1e-2).sqrt()).ceil().clamp(1.0, 8.0) as usize;
+        let parts = (2.0 * al)
+            .max((al / 3.0 / 1e-2).sqrt())
+            .ceil()
+            .clamp(1.0, 8.0) as usize;
         for j in 0..parts {
             let y = lo + (hi - lo) * (j as f64 + 0.5) / parts as f64;
             let z = height_at(y);
