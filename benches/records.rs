@@ -13,10 +13,10 @@ use spanwind::case::{self, Case};
 use spanwind::time::buffeting::modal_loads_per_point;
 use spanwind::time::integrator::Discrete;
 use spanwind::time::statespace::state_matrix_with_mass;
-use spanwind::time::synth::{
-    lumped_points, synthesize_points, SynthOptions, SynthPath, DEFAULT_MAX_MEMORY_BYTES,
+use spanwind::time::synth::{synthesize_points, SynthOptions, SynthPath, DEFAULT_MAX_MEMORY_BYTES};
+use spanwind::time::verify::{
+    app_a_points, buffeting_record, record_points, speed_setup, SpeedSetup, VerifyPlan,
 };
-use spanwind::time::verify::{buffeting_record, speed_setup, SpeedSetup, VerifyPlan};
 use std::path::Path;
 
 #[path = "common/mod.rs"]
@@ -40,13 +40,7 @@ fn plan(u: f64) -> VerifyPlan {
 /// filtered point by point, the same exact integration; returns the modal RMS sum (kept).
 fn record_before(c: &Case, sp: &SpeedSetup, u: f64) -> f64 {
     let model = &c.model;
-    let n_max = model
-        .modes
-        .frequencies_hz
-        .iter()
-        .cloned()
-        .fold(0.0, f64::max);
-    let pts = lumped_points(model, &c.site, u, n_max).expect("App. A points");
+    let pts = app_a_points(c, u).expect("App. A points");
     let opt = SynthOptions {
         duration_s: 600.0 + sp.start_up_s,
         dt_s: 0.1,
@@ -92,14 +86,7 @@ fn bench(cr: &mut Criterion) {
     for (label, c) in [("71 nodes", &twelve), ("281 nodes", &refined)] {
         let sp = speed_setup(c, u).expect("stable at 45 m/s");
         let p = plan(u);
-        let n_max = c
-            .model
-            .modes
-            .frequencies_hz
-            .iter()
-            .cloned()
-            .fold(0.0, f64::max);
-        let points = lumped_points(&c.model, &c.site, u, n_max).map_or(0, |p| p.len());
+        let points = record_points(c, u);
         g.bench_function(
             format!("12-mode bridge, {label} ({points} App. A points), 45 m/s, 600 s + start-up: this version"),
             |b| b.iter(|| buffeting_record(c, &sp, 1, &p).rms[1]),

@@ -1277,7 +1277,7 @@ pub fn record_points(case: &Case, u: f64) -> usize {
 /// synthesised at sub-points of every node's loaded length ([`lumped_points`] at the highest
 /// mode frequency), so the loads integrate the wind's partial coherence as the frequency
 /// domain does; `None` elsewhere.
-fn app_a_points(case: &Case, u: f64) -> Option<Vec<super::synth::SynthPoint>> {
+pub fn app_a_points(case: &Case, u: f64) -> Option<Vec<super::synth::SynthPoint>> {
     let model = &case.model;
     let n_max = model
         .modes
