@@ -159,8 +159,10 @@ class Case:
             (``kind``, ``nodes`` (node ids) or ``node_range``, ``width_m``, ``coefficients``,
             ``flutter``, ``admittance``, ...). A flutter-derivative table is passed as
             ``derivatives``: a pandas DataFrame or a dict of columns with
-            ``reduced_velocity`` = U/(nB) and any of P1..A6 (thesis Eq. 17-20), or an
-            (R, 19) array in the order of :data:`FLUTTER_DERIVATIVES`.
+            ``reduced_velocity`` = U/(nB) and all 18 of P1..P6, H1..H6, A1..A6 (thesis
+            Eq. 17-20; no other column), or an (R, 19) array in the order of
+            :data:`FLUTTER_DERIVATIVES`. With ``derivatives`` the member's
+            ``flutter.source`` is ``"table"`` (another source given with it is an error).
         site : dict
             The keys of ``[site]`` (latitude_deg, z0_m, reference_height_m, wind_along,
             turbulence = {...}, coherence = {...}, ...).
@@ -234,6 +236,17 @@ class Case:
                 key = f"members[{i}].derivatives"
                 tables[key] = _derivative_table(der, f"{name}: {key}")
                 fl = dict(mem.get("flutter", {}))
+                if fl.get("source", "table") != "table":
+                    raise SpanwindError(
+                        f"{name}: members[{i}].flutter.source: {fl['source']!r} given with "
+                        f"members[{i}].derivatives; expected source = \"table\" (or no "
+                        "source) with a derivative table, or no derivatives"
+                    )
+                if "file" in fl:
+                    raise SpanwindError(
+                        f"{name}: members[{i}].flutter.file: given with members[{i}].derivatives; "
+                        "expected one table: the file or the derivatives"
+                    )
                 fl["source"] = "table"
                 fl["file"] = key
                 mem["flutter"] = fl

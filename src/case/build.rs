@@ -90,6 +90,28 @@ pub fn load_with_tables(
         .collect();
     let modes = ctx.modes(&file.modes, &nodes, &members, &mut pr);
     let mut analysis = ctx.analysis(&file.analysis, &nodes, &output_ids, &mut pr);
+    // The spectral integrals (Eq. 57, 59) stop at frequency_max_hz: a mode at or near it
+    // would lose its resonant response without a word.
+    if let Some((j, fj)) = modes
+        .frequencies_hz
+        .iter()
+        .copied()
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+    {
+        if RESONANCE_HEADROOM * fj > analysis.frequency_max_hz {
+            pr.push(
+                path,
+                "analysis.frequency_max_hz",
+                format!(
+                    "{} Hz is not above the modes: mode {} is at {fj} Hz, so its resonance would be cut from the response spectra; expected at least {RESONANCE_HEADROOM} × the highest mode frequency ({} Hz), or leave the mode out (modes.select)",
+                    super::problems::fmt_value(analysis.frequency_max_hz),
+                    j + 1,
+                    super::problems::fmt_value(RESONANCE_HEADROOM * fj),
+                ),
+            );
+        }
+    }
     if file.analysis.frequency_min_hz.is_none() && pr.is_empty() {
         analysis.frequency_min_hz = automatic_frequency_min(&site, &analysis);
     }
@@ -100,12 +122,14 @@ pub fn load_with_tables(
         frame,
     };
     let title = file.title.unwrap_or_else(|| path.display().to_string());
+    let notes = std::mem::take(&mut pr.notes);
     pr.finish(Case {
         title,
         path: path.to_path_buf(),
         site,
         model,
         analysis,
+        notes,
     })
 }
 
@@ -523,11 +547,35 @@ impl Ctx<'_> {
             };
             let ids: Vec<i64> = match (&m.nodes, &m.node_range) {
                 (Some(v), None) => v.clone(),
-                (None, Some(r)) if r.len() == 2 && r[0] <= r[1] => nodes
-                    .iter()
-                    .map(|n| n.id)
-                    .filter(|id| *id >= r[0] && *id <= r[1])
-                    .collect(),
+                (None, Some(r)) if r.len() == 2 && r[0] <= r[1] => {
+                    // Both ends must be nodes: a range past the last node would silently
+                    // shorten the member.
+                    let missing: Vec<i64> = r
+                        .iter()
+                        .copied()
+                        .filter(|id| !index.contains_key(id))
+                        .collect();
+                    if !missing.is_empty() {
+                        let (lo, hi) = (
+                            nodes.iter().map(|n| n.id).min().unwrap_or(0),
+                            nodes.iter().map(|n| n.id).max().unwrap_or(0),
+                        );
+                        pr.push(
+                            f,
+                            key("node_range"),
+                            format!(
+                                "{r:?}: node {} is not defined; expected both ends to be node ids of [nodes] (they run from {lo} to {hi})",
+                                missing[0]
+                            ),
+                        );
+                        continue;
+                    }
+                    nodes
+                        .iter()
+                        .map(|n| n.id)
+                        .filter(|id| *id >= r[0] && *id <= r[1])
+                        .collect()
+                }
                 (None, Some(r)) => {
                     pr.push(
                         f,
@@ -625,6 +673,42 @@ impl Ctx<'_> {
                 continue;
             }
             let pts: Vec<[f64; 3]> = idx.iter().map(|k| nodes[*k].position).collect();
+            // Every loaded node above the ground of the wind profile (site.ground_z_m).
+            let below: Vec<usize> = (0..pts.len())
+                .filter(|&k| frame.height(&pts[k]) < -1e-6)
+                .collect();
+            if let Some(&k) = below.first() {
+                pr.push(
+                    f,
+                    key("nodes"),
+                    format!(
+                        "node {} is {} m below the ground (z = {} m, site.ground_z_m = {} m){}; expected every node of a member at or above site.ground_z_m (is ground_z_m, or the sign of z, right?)",
+                        ids[k],
+                        super::problems::fmt_value(-frame.height(&pts[k])),
+                        super::problems::fmt_value(pts[k][2]),
+                        super::problems::fmt_value(frame.ground_z_m),
+                        if below.len() > 1 { format!(" and {} more", below.len() - 1) } else { String::new() },
+                    ),
+                );
+            }
+            // A line member runs one way: consecutive segments that turn back (more than 90°)
+            // fold the member on itself and load its length twice.
+            for k in 1..pts.len().saturating_sub(1) {
+                let a: Vec<f64> = (0..3).map(|d| pts[k][d] - pts[k - 1][d]).collect();
+                let b: Vec<f64> = (0..3).map(|d| pts[k + 1][d] - pts[k][d]).collect();
+                let dot: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
+                if dot < 0.0 {
+                    pr.push(
+                        f,
+                        key("nodes"),
+                        format!(
+                            "the member turns back on itself at node {} (the segments before and after it point in opposite directions); expected the nodes in order along the member",
+                            ids[k]
+                        ),
+                    );
+                    break;
+                }
+            }
             let interference = match &m.interference_lengths_m {
                 Some(l) => {
                     if l.len() != idx.len() {
@@ -745,6 +829,39 @@ impl Ctx<'_> {
                 StaticCoefficients::default()
             }
         };
+        // A deck whose coefficients are not all given: the missing ones are zero, which
+        // removes whole terms of the buffeting loads (Eq. 25); say so.
+        if kind == MemberKind::Deck {
+            let named: [(&str, Option<f64>); 6] = if axes == "global" {
+                [
+                    ("ch", c.ch),
+                    ("dch", c.dch),
+                    ("cv", c.cv),
+                    ("dcv", c.dcv),
+                    ("cm", c.cm),
+                    ("dcm", c.dcm),
+                ]
+            } else {
+                [
+                    ("cd", c.cd),
+                    ("dcd", c.dcd),
+                    ("cl", c.cl),
+                    ("dcl", c.dcl),
+                    ("cm", c.cm),
+                    ("dcm", c.dcm),
+                ]
+            };
+            let missing: Vec<&str> = named
+                .iter()
+                .filter(|(_, v)| v.is_none())
+                .map(|(n, _)| *n)
+                .collect();
+            if missing.len() == 6 {
+                pr.note(f, key, "no static coefficients given: all six are taken as 0, so the deck carries no buffeting load (Eq. 25) and no static load; give cd, dcd, cl, dcl, cm, dcm (0 where a coefficient is truly zero)");
+            } else if !missing.is_empty() {
+                pr.note(f, key, format!("{} not given, taken as 0 (those terms of the buffeting and static loads, Eq. 25 and 65, vanish); give them as 0 where that is meant", missing.join(", ")));
+            }
+        }
         for (x, n) in [
             (s.cd, "drag"),
             (s.dcd, "dC_D/dα"),
@@ -756,6 +873,16 @@ impl Ctx<'_> {
             if !x.is_finite() || x.abs() > 50.0 {
                 pr.push(f, key, format!("{n} coefficient {x}; expected a finite coefficient per radian (|value| < 50; was a slope given per degree?)"));
             }
+        }
+        if kind == MemberKind::Deck && s.cd < 0.0 {
+            pr.push(
+                f,
+                format!("{key}.{}", if axes == "global" { "ch" } else { "cd" }),
+                format!(
+                    "drag coefficient {}; expected C_D ≥ 0 (drag acts along the wind; a negative value is a sign slip)",
+                    s.cd
+                ),
+            );
         }
         if kind != MemberKind::Deck && s.cd <= 0.0 {
             pr.push(
@@ -846,6 +973,18 @@ impl Ctx<'_> {
                     .collect();
                 if !missing.is_empty() {
                     pr.push(&p, "header", format!("missing columns {}; expected reduced_velocity, P1..P6, H1..H6, A1..A6 (U/(nB) and all 18 derivatives)", missing.join(", ")));
+                    return DerivativeSource::None;
+                }
+                // A column the table does not use is an error, not ignored: `h1` beside `H1`
+                // (names are case-sensitive) or `A7` is a slip that would otherwise go unseen.
+                let unknown: Vec<&str> = t
+                    .headers
+                    .iter()
+                    .filter(|h| !names.contains(h))
+                    .map(|h| h.as_str())
+                    .collect();
+                if !unknown.is_empty() {
+                    pr.push(&p, format!("column {}", unknown[0]), format!("unknown column{} {}; expected only reduced_velocity, P1..P6, H1..H6, A1..A6 (names are case-sensitive)", if unknown.len() > 1 { "s" } else { "" }, unknown.join(", ")));
                     return DerivativeSource::None;
                 }
                 if !all_clean(
@@ -1181,6 +1320,25 @@ impl Ctx<'_> {
                 .iter()
                 .map(|(k, spec)| (k.to_string(), parse_component(spec)))
                 .collect();
+        // Mode columns in the shapes that the case does not list: without modes.select that
+        // choice is not stated, and a shape file of another case (three modes against two
+        // frequencies) would load silently.
+        if m.select.is_none() {
+            let extra = unlisted_modes(&t.headers, &m.column, &maps, &numbers);
+            if let Some(first) = extra.first() {
+                pr.push(
+                    &sp,
+                    format!("column {}", first.1),
+                    format!(
+                        "the shapes hold mode{} {} that the case does not list (it lists {} mode{}); expected a frequency for every mode of the file, or modes.select = [...] naming the modes to use",
+                        if extra.len() > 1 { "s" } else { "" },
+                        extra.iter().map(|(n, _)| n.to_string()).collect::<Vec<_>>().join(", "),
+                        numbers.len(),
+                        if numbers.len() == 1 { "" } else { "s" },
+                    ),
+                );
+            }
+        }
         let mut shapes = DMatrix::zeros(3 * nodes.len(), keep.len());
         for (j, &mi) in keep.iter().enumerate() {
             for (d, (key, spec)) in maps.iter().enumerate() {
@@ -1372,6 +1530,11 @@ impl Ctx<'_> {
     }
 }
 
+/// How far above the highest mode frequency `frequency_max_hz` must reach: room for the
+/// resonance peak (its half-power band, with aerodynamic damping, is a few per cent wide) and
+/// for a frequency that rises in the wind.
+pub const RESONANCE_HEADROOM: f64 = 1.1;
+
 /// The largest coordinate a node may have, m (a bridge model spans a few km).
 const MAX_COORDINATE_M: f64 = 1e5;
 
@@ -1399,6 +1562,40 @@ fn all_clean(t: &NumericCsv, cols: &[usize], p: &Path, pr: &mut Problems) -> boo
         ok &= t.require(*c, p, pr);
     }
     ok
+}
+
+/// The mode numbers (and one column each) of header columns that match the shape-column
+/// pattern (`mode{mode}_{dof}` with a component the case maps) for a mode not in `numbers`.
+fn unlisted_modes(
+    headers: &[String],
+    pattern: &str,
+    maps: &[(String, Option<(String, f64)>)],
+    numbers: &[usize],
+) -> Vec<(usize, String)> {
+    let mut out: Vec<(usize, String)> = Vec::new();
+    for (_, spec) in maps {
+        let Some((comp, _)) = spec else { continue };
+        let p = pattern.replace("{dof}", comp);
+        let Some((pre, post)) = p.split_once("{mode}") else {
+            continue;
+        };
+        for h in headers {
+            let Some(mid) = h.strip_prefix(pre).and_then(|r| r.strip_suffix(post)) else {
+                continue;
+            };
+            if mid.is_empty() || !mid.bytes().all(|b| b.is_ascii_digit()) {
+                continue;
+            }
+            let Ok(n) = mid.parse::<usize>() else {
+                continue;
+            };
+            if !numbers.contains(&n) && !out.iter().any(|(k, _)| *k == n) {
+                out.push((n, h.clone()));
+            }
+        }
+    }
+    out.sort();
+    out
 }
 
 /// "uy" → ("uy", +1), "-uz" → ("uz", −1), "0" → none (the DOF is zero).

@@ -66,6 +66,9 @@ pub struct Case {
     pub site: Site,
     pub model: Model,
     pub analysis: Analysis,
+    /// What the loader chose where the file was silent (`file: field: message`), reported
+    /// first among [`warnings`].
+    pub notes: Vec<Problem>,
 }
 
 /// Loads and validates a case file.
@@ -84,7 +87,7 @@ pub fn load(path: &Path) -> Result<Case, CaseError> {
 /// a sign slip or a unit slip would cause. Each names the member and what was found; `spanwind
 /// check` prints them.
 pub fn warnings(case: &Case) -> Vec<String> {
-    let mut out = Vec::new();
+    let mut out: Vec<String> = case.notes.iter().map(|n| n.to_string()).collect();
     let file = case.path.display();
     // The explicit lower frequency limit against the spectra (the automatic one keeps 0.1 %).
     if let Some(&u) = case.analysis.wind_speeds_m_s.first() {

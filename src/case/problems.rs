@@ -60,12 +60,24 @@ impl CaseError {
 #[derive(Debug, Default)]
 pub struct Problems {
     pub list: Vec<Problem>,
+    /// Choices the loader made where the input was silent (a coefficient not given, taken as
+    /// zero): not errors, but reported with the case's warnings.
+    pub notes: Vec<Problem>,
 }
 
 impl Problems {
     /// Records a problem.
     pub fn push(&mut self, file: &Path, field: impl Into<String>, message: impl Into<String>) {
         self.list.push(Problem {
+            file: file.to_path_buf(),
+            field: field.into(),
+            message: message.into(),
+        });
+    }
+
+    /// Records a stated choice (see [`Problems::notes`]).
+    pub fn note(&mut self, file: &Path, field: impl Into<String>, message: impl Into<String>) {
+        self.notes.push(Problem {
             file: file.to_path_buf(),
             field: field.into(),
             message: message.into(),

@@ -42,6 +42,9 @@ pub fn run(a: FlutterArgs) -> Result<(), CliError> {
     let (pk, fl) = flutter(&c, &opt, |stage, i, n| bar.set(stage, i, n));
     bar.finish();
     if a.json {
+        for w in &fl.warnings {
+            eprintln!("warning: {w}");
+        }
         let obj = spanwind::report::flutter::json(&c, &pk, &fl);
         super::print_stdout(&format!("{obj}\n"));
         return Ok(());

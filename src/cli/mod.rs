@@ -159,9 +159,19 @@ pub fn flag_range(flag: &str, value: f64, lo: f64, hi: f64, what: &str) -> Resul
     }
 }
 
-/// Loads a case that must have wind speeds to sweep (`run`, `flutter`).
-pub fn load_with_speeds(path: &std::path::Path) -> Result<spanwind::case::Case, CliError> {
+/// Loads a case and prints its warnings (`case::warnings`: the loader's stated choices and
+/// data that contradict each other) to stderr.
+pub fn load_case(path: &std::path::Path) -> Result<spanwind::case::Case, CliError> {
     let c = spanwind::case::load(path)?;
+    for w in spanwind::case::warnings(&c) {
+        eprintln!("warning: {w}");
+    }
+    Ok(c)
+}
+
+/// Loads a case that must have wind speeds to sweep (`run`, `flutter`), printing its warnings.
+pub fn load_with_speeds(path: &std::path::Path) -> Result<spanwind::case::Case, CliError> {
+    let c = load_case(path)?;
     if c.analysis.wind_speeds_m_s.is_empty() {
         return Err(CliError::Input(format!(
             "{}: analysis.wind_speeds: empty; expected the speeds to sweep",

@@ -84,9 +84,6 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
         grid_refine: a.grid_refine,
         ..Default::default()
     };
-    for w in spanwind::case::warnings(&c) {
-        eprintln!("warning: {w}");
-    }
     let mut bar = Progress::new();
     let s = sweep(&c, &opt, |stage, i, n| bar.set(stage, i, n));
     let near = near_flutter_spectra(&c, &s, &opt);

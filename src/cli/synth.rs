@@ -68,7 +68,7 @@ pub struct SynthArgs {
 }
 
 pub fn run(a: SynthArgs) -> Result<i32, CliError> {
-    let c = spanwind::case::load(&a.case)?;
+    let c = super::load_case(&a.case)?;
     if !(a.speed.is_finite() && a.speed > 0.0 && a.speed <= 300.0) {
         return Err(CliError::Input(format!(
             "--speed: {} is out of range; expected a mean wind speed above 0 and at most 300 m/s",

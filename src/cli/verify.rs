@@ -126,7 +126,7 @@ pub fn parse_speeds(s: &str) -> Option<Vec<f64>> {
 }
 
 pub fn run(a: VerifyArgs) -> Result<i32, CliError> {
-    let c = spanwind::case::load(&a.case)?;
+    let c = super::load_case(&a.case)?;
     let speed_list = |flag: &str, s: &str| {
         parse_speeds(s)
             .filter(|v| {

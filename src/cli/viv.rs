@@ -39,7 +39,11 @@ pub fn run(a: VivArgs) -> Result<(), CliError> {
                 ));
             }
             if d.solutions.len() > 1 {
-                warnings.push(format!("U = {:.3} m/s, {name}: the amplitude law allows {} stable responses {:?}; the one reached from rest is reported", p.speed_m_s, d.solutions.len(), d.solutions));
+                let which = match sc.model.section.branch {
+                    spanwind::viv::Branch::Upper => "the largest (branch = \"upper\", the default; \"from_rest\" reports the smallest)",
+                    spanwind::viv::Branch::FromRest => "the smallest, reached from rest (branch = \"from_rest\")",
+                };
+                warnings.push(format!("U = {:.3} m/s, {name}: the amplitude law allows {} stable responses {:?}; {which} is reported: {}", p.speed_m_s, d.solutions.len(), d.solutions, d.vortex));
             }
         }
     }

@@ -58,7 +58,15 @@ pub struct FlutterSummary {
     /// The highest speed (m/s) both methods searched: 30 % above the case's top speed. With
     /// no onset, "none below this".
     pub searched_to_m_s: Option<f64>,
+    /// What a user must know before taking the onset: the methods disagree by more than
+    /// [`FLUTTER_AGREEMENT_PERCENT`], or only one of them found an onset.
+    pub warnings: Vec<String>,
 }
+
+/// How far (per cent) the p-k and spectral-peak onsets may differ before the summary warns.
+/// Both methods locate the zero of the same aeroelastic damping: on the bundled cases they
+/// agree to 1e-5 % or better, so a difference of 1 % means that they found different things.
+pub const FLUTTER_AGREEMENT_PERCENT: f64 = 1.0;
 
 /// The onsets found by each method (mode 1-based).
 #[derive(Clone, Debug, Serialize)]
@@ -243,6 +251,29 @@ pub fn flutter(
             ..o
         })
     };
+    let mut warnings = Vec::new();
+    match (pk_onset, sp, agreement) {
+        (Some(a), Some(b), Some(p)) if p > FLUTTER_AGREEMENT_PERCENT => warnings.push(format!(
+            "the two flutter methods disagree by {p:.1} % (p-k: {:.3} m/s, mode {}; spectral peak: {:.3} m/s, mode {}), more than the {FLUTTER_AGREEMENT_PERCENT} % they agree to on a well-posed model; the p-k onset is reported — check the model (a mode without damping, a derivative table's range) before using either",
+            a.speed_m_s,
+            a.mode + 1,
+            b.speed_m_s,
+            b.mode + 1
+        )),
+        (Some(a), None, _) if opt.spectral_peak => warnings.push(format!(
+            "only the p-k method found an onset ({:.3} m/s, mode {}); the spectral-peak search found none up to {:.1} m/s",
+            a.speed_m_s,
+            a.mode + 1,
+            grid.last().copied().unwrap_or(0.0)
+        )),
+        (None, Some(b), _) => warnings.push(format!(
+            "only the spectral-peak search found an onset ({:.3} m/s, mode {}); the p-k branches stay damped up to {:.1} m/s",
+            b.speed_m_s,
+            b.mode + 1,
+            searched_to.unwrap_or(0.0)
+        )),
+        _ => {}
+    }
     let summary = FlutterSummary {
         speed_m_s: main.map(|o| o.speed_m_s),
         frequency_hz: main.map(|o| o.frequency_hz),
@@ -253,6 +284,7 @@ pub fn flutter(
         },
         agreement_percent: agreement,
         searched_to_m_s: searched_to,
+        warnings,
     };
     (pk, summary)
 }

@@ -15,7 +15,7 @@ macro_rules! out {
 }
 
 /// The flutter result as one JSON object: title, speed_m_s, frequency_hz, mode (1-based),
-/// method (both onsets), agreement_percent, searched_to_m_s and modes (per mode the still-air
+/// method (both onsets), agreement_percent, searched_to_m_s, warnings and modes (per mode the still-air
 /// frequency, the in-wind frequency and damping ratio at each speed, and where its p-k branch
 /// ended).
 pub fn json(c: &Case, pk: &PkSweep, fl: &FlutterSummary) -> serde_json::Value {
@@ -40,6 +40,7 @@ pub fn json(c: &Case, pk: &PkSweep, fl: &FlutterSummary) -> serde_json::Value {
         "method": fl.method,
         "agreement_percent": fl.agreement_percent,
         "searched_to_m_s": fl.searched_to_m_s,
+        "warnings": fl.warnings,
         "modes": modes,
     })
 }
@@ -88,6 +89,9 @@ pub fn text(c: &Case, pk: &PkSweep, fl: &FlutterSummary) -> String {
     }
     if let Some(p) = fl.agreement_percent {
         outln!(o, "    agreement {p:.2e} %");
+    }
+    for w in &fl.warnings {
+        outln!(o, "  warning: {w}");
     }
     outln!(o, "  in-wind frequency (Hz) / damping ratio:");
     out!(o, "    {:>7}", "U m/s");

@@ -5,6 +5,10 @@ use super::{Instruments, Rig};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
+/// Samples per period of the rig's highest still-air frequency that a record must have at
+/// least (the same bound is checked on a record's metadata when it is read back).
+pub const MIN_SAMPLES_PER_PERIOD: f64 = 4.0;
+
 /// A rig file that cannot be used, with the file, the field and what was expected.
 #[derive(Debug, Clone, thiserror::Error)]
 #[error("{0}")]
@@ -249,6 +253,17 @@ pub fn load_rig(
             0.5,
             "(relative gain error)",
         )?;
+    }
+    // The free decays must be sampled well above Nyquist: below 2 × the torsion frequency the
+    // records alias and the identifier fits nonsense.
+    let f_top = rig.frequency_hz[0].max(rig.frequency_hz[1]);
+    if inst.sample_rate_hz < MIN_SAMPLES_PER_PERIOD * f_top {
+        return Err(at(format!(
+            "instruments.sample_rate_hz: {} Hz is too low for the rig's {} Hz mode; expected at least {MIN_SAMPLES_PER_PERIOD} × its frequency ({} Hz): twice it is the Nyquist limit, the rest is room for the in-wind frequency shift and the identifier's band",
+            crate::case::problems::fmt_value(inst.sample_rate_hz),
+            crate::case::problems::fmt_value(f_top),
+            crate::case::problems::fmt_value(MIN_SAMPLES_PER_PERIOD * f_top),
+        )));
     }
     if let Some(e) = &f.excitation {
         let ok = [

@@ -56,6 +56,86 @@ pub enum RecordError {
     TooShort(usize),
 }
 
+/// The sample columns of a record, by name.
+pub const COLUMNS: [&str; 3] = ["time_s", "acc_windward_m_s2", "acc_leeward_m_s2"];
+
+/// A JSON error as a person reads it: a line cut short is "ends early", not serde's "EOF".
+fn json_problem(e: &serde_json::Error) -> String {
+    if e.is_eof() {
+        format!(
+            "the metadata JSON ends early (at column {}); expected a complete '# meta: {{...}}' line as `spanwind rig` writes it",
+            e.column()
+        )
+    } else {
+        format!("{e}; expected the metadata JSON `spanwind rig` writes")
+    }
+}
+
+impl RecordMeta {
+    /// Every number of the metadata against its plausible range (the identifier divides by
+    /// them): `field: value is out of range; expected lo to hi unit`.
+    pub fn check(&self) -> Result<(), String> {
+        let r = |name: &str, v: f64, lo: f64, hi: f64, unit: &str| {
+            if v.is_finite() && v >= lo && v <= hi {
+                Ok(())
+            } else {
+                Err(format!(
+                    "{name}: {} is out of range; expected {lo:e} to {hi:e} {unit}",
+                    crate::case::problems::fmt_value(v)
+                ))
+            }
+        };
+        r("speed_m_s", self.speed_m_s, 0.0, 300.0, "m/s")?;
+        r("width_m", self.width_m, 1e-3, 100.0, "m")?;
+        r("mass_kg_m", self.mass_kg_m, 1e-3, 1e7, "kg/m")?;
+        r(
+            "inertia_kg_m2_m",
+            self.inertia_kg_m2_m,
+            1e-6,
+            1e10,
+            "kg m²/m",
+        )?;
+        r("air_density", self.air_density, 0.1, 5.0, "kg/m³")?;
+        for k in 0..2 {
+            r(
+                &format!("frequency_hz[{k}]"),
+                self.frequency_hz[k],
+                0.01,
+                200.0,
+                "Hz",
+            )?;
+            r(
+                &format!("damping[{k}]"),
+                self.damping[k],
+                0.0,
+                0.99,
+                "(ratio)",
+            )?;
+            r(
+                &format!("initial_state[{k}]"),
+                self.initial_state[k],
+                -10.0,
+                10.0,
+                "(m, rad)",
+            )?;
+        }
+        let i = &self.instruments;
+        r("instruments.offset_m", i.offset_m, 1e-3, 10.0, "m")?;
+        let top = self.frequency_hz[0].max(self.frequency_hz[1]);
+        let lo = super::file::MIN_SAMPLES_PER_PERIOD * top;
+        if !(i.sample_rate_hz.is_finite() && i.sample_rate_hz >= lo && i.sample_rate_hz <= 1e5) {
+            return Err(format!(
+                "instruments.sample_rate_hz: {} is out of range; expected {} to 1e5 Hz ({} × the highest frequency)",
+                crate::case::problems::fmt_value(i.sample_rate_hz),
+                crate::case::problems::fmt_value(lo),
+                super::file::MIN_SAMPLES_PER_PERIOD
+            ));
+        }
+        r("range_m_s2", self.range_m_s2, 1e-9, 1e9, "m/s²")?;
+        Ok(())
+    }
+}
+
 impl Record {
     /// The record as CSV text.
     pub fn to_csv(&self) -> String {
@@ -80,8 +160,35 @@ impl Record {
             .and_then(|(_, l)| l.strip_prefix("# meta: "))
             .ok_or_else(|| RecordError::Meta("line 2: expected '# meta: {json}'".into()))?;
         let meta: RecordMeta = serde_json::from_str(meta_line)
+            .map_err(|e| RecordError::Meta(format!("line 2: {}", json_problem(&e))))?;
+        meta.check()
             .map_err(|e| RecordError::Meta(format!("line 2: {e}")))?;
-        lines.next(); // header
+        // The channels by their names, in any order: a correctly labelled file with the
+        // columns swapped must not be read as the other channel.
+        let (hl, header) = lines.next().ok_or(RecordError::TooShort(0))?;
+        let names: Vec<&str> = header.split(',').map(str::trim).collect();
+        let mut at = [0usize; 3];
+        for (k, want) in COLUMNS.iter().enumerate() {
+            at[k] = names
+                .iter()
+                .position(|n| n == want)
+                .ok_or_else(|| RecordError::Row {
+                    line: hl + 1,
+                    what: format!(
+                        "header '{header}' has no column {want}; expected the columns {} (in any order)",
+                        COLUMNS.join(", ")
+                    ),
+                })?;
+        }
+        if let Some(extra) = names.iter().find(|n| !COLUMNS.contains(n)) {
+            return Err(RecordError::Row {
+                line: hl + 1,
+                what: format!(
+                    "unknown column '{extra}'; expected only {}",
+                    COLUMNS.join(", ")
+                ),
+            });
+        }
         let mut samples = Vec::new();
         let mut times = Vec::new();
         for (i, l) in lines {
@@ -102,13 +209,26 @@ impl Record {
                     what: "expected three finite numbers: time, windward, leeward".into(),
                 });
             }
-            times.push(v[0]);
-            samples.push([v[1], v[2]]);
+            times.push(v[at[0]]);
+            samples.push([v[at[1]], v[at[2]]]);
         }
         if samples.len() < 16 {
             return Err(RecordError::TooShort(samples.len()));
         }
         let dt_s = 1.0 / meta.instruments.sample_rate_hz;
+        // The time column against the metadata's sample rate (times are written to 1e-6 s).
+        let n = times.len();
+        let spacing = (times[n - 1] - times[0]) / (n - 1) as f64;
+        if !((spacing - dt_s).abs() <= 1e-3 * dt_s + 2e-6 / (n - 1) as f64) {
+            return Err(RecordError::Row {
+                line: hl + 2,
+                what: format!(
+                    "time_s runs in steps of {} s on average; expected 1/instruments.sample_rate_hz = {} s of the metadata",
+                    crate::case::problems::fmt_value(spacing),
+                    crate::case::problems::fmt_value(dt_s)
+                ),
+            });
+        }
         Ok(Record {
             meta,
             dt_s,

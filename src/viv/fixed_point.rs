@@ -22,7 +22,9 @@ pub struct FixedPoint {
 
 impl FixedPoint {
     /// The solution on the chosen branch: the largest stable one (`upper`) or the one reached
-    /// from rest.
+    /// from rest — the smallest stable root, where an amplitude growing from σ = 0 first
+    /// meets F(σ) = σ (the damped iteration, which starts at F(0), may overshoot it to a
+    /// higher root). Without a root found by the scan, the iteration's `sigma`.
     pub fn on_branch(&self, upper: bool) -> f64 {
         if upper {
             self.stable_solutions
@@ -30,7 +32,11 @@ impl FixedPoint {
                 .copied()
                 .fold(self.sigma, f64::max)
         } else {
-            self.sigma
+            self.stable_solutions
+                .iter()
+                .copied()
+                .reduce(f64::min)
+                .unwrap_or(self.sigma)
         }
     }
 
@@ -140,6 +146,23 @@ mod tests {
         assert!(fp.ambiguous());
         // From rest the iteration stays on the lower branch.
         assert!((fp.sigma - fp.solutions[0]).abs() < 1e-8);
+    }
+
+    #[test]
+    fn from_rest_is_the_smallest_stable_root_even_where_the_iteration_overshoots() {
+        // F(0) = 1.5 lies above the unstable root (≈ 1.4): the iteration, which starts at
+        // F(0), climbs to the upper root ≈ 3.3, while an amplitude growing from rest stops at
+        // the first root, σ = 0.3 + 1.2 e^(−20σ) + … ≈ 0.303.
+        let f = |s: f64| 0.3 + 1.2 * (-20.0 * s).exp() + 3.0 / (1.0 + (-(s - 1.5) * 8.0).exp());
+        let fp = solve(f, 1.0, 1e-12, 2000);
+        assert_eq!(fp.stable_solutions.len(), 2, "{fp:?}");
+        assert!(fp.sigma > 3.0, "the iteration overshoots: {fp:?}");
+        let low = fp.on_branch(false);
+        assert!(
+            (low - f(low)).abs() < 1e-9 && low > 0.29 && low < 0.32,
+            "{low}"
+        );
+        assert!((fp.on_branch(true) - fp.sigma).abs() < 1e-9);
     }
 
     #[test]

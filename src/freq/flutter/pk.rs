@@ -585,6 +585,11 @@ enum Tracking {
     Full,
 }
 
+/// The damping ratio below which a branch counts as unstable. A mode with neither structural
+/// nor aerodynamic damping (a lateral mode of a section without drag, at ζ = 0) sits at ζ ≈ 0
+/// within round-off (|ζ| ~ 1e-17); its sign is no flutter onset.
+pub const NEUTRAL_DAMPING: f64 = 1e-9;
+
 /// p-k sweep over the ascending `speeds` (m/s), tracked in steps of at most `max_step` m/s
 /// (shorter where the branches change fast, see the module notes); returns the branches at the
 /// requested speeds and the first onset, located by bisection to 1e-7 relative. `progress` is
@@ -707,9 +712,9 @@ fn sweep_with(
                 }
             }
             if onset.is_none() {
-                if let Some(i) =
-                    (0..next.len()).find(|i| next[*i].damping() < 0.0 && state[*i].damping() >= 0.0)
-                {
+                if let Some(i) = (0..next.len()).find(|i| {
+                    next[*i].damping() < -NEUTRAL_DAMPING && state[*i].damping() >= -NEUTRAL_DAMPING
+                }) {
                     onset = Some(bisect(model, site, u_prev, uk, &state, &next, i));
                 }
             }

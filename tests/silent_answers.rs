@@ -1,0 +1,417 @@
+//! Inputs that once gave a plausible-looking wrong answer with exit 0: each is now an error
+//! naming the field and what is expected, or an explicit choice among the case's warnings.
+//! Every test here failed before its fix (the value it checks was accepted silently).
+
+use spanwind::case;
+use spanwind::freq::sweep::{flutter, SweepOptions};
+use std::fs;
+use std::path::{Path, PathBuf};
+
+/// A straight deck of `n` nodes along x (ids 1..n, 20 m apart at z = 50 m), two modes (a
+/// vertical and a torsional half-sine), flat-plate derivatives.
+fn deck_case(n: usize) -> (String, String) {
+    let mut csv =
+        String::from("node,x,y,z,mode1_xi,mode1_eta,mode1_theta,mode2_xi,mode2_eta,mode2_theta\n");
+    for k in 0..n {
+        let s = (std::f64::consts::PI * (k as f64 + 0.5) / n as f64).sin();
+        csv += &format!("{},{},0,50,0,{s},0,0,0,{s}\n", k + 1, 20.0 * k as f64);
+    }
+    let toml = format!(
+        r#"title = "test deck"
+[site]
+latitude_deg = 60.0
+reference_height_m = 50.0
+wind_along = "y"
+uw_cospectrum = "none"
+[site.turbulence]
+model = "von_karman"
+iu = 0.05
+iw = 0.025
+xlu_m = 100.0
+xlw_m = 10.0
+[site.coherence]
+model = "exponential"
+cu = [0.0, 10.0, 10.0]
+cw = [0.0, 8.0, 8.0]
+[nodes]
+file = "shapes.csv"
+[[members]]
+kind = "deck"
+node_range = [1, {n}]
+width_m = 30.0
+mass_kg_m = 20000.0
+inertia_kg_m2_m = 2.5e6
+[members.coefficients]
+cd = 0.1
+dcd = 0.0
+cl = 0.0
+dcl = 6.283185307179586
+cm = 0.0
+dcm = 1.5707963267948966
+[members.flutter]
+source = "flat_plate"
+[modes]
+shapes = "shapes.csv"
+frequencies_hz = [0.15, 0.30]
+damping_ratio = 0.005
+modal_mass = "from-members"
+[analysis]
+wind_speeds = "20:60:20"
+frequency_max_hz = 1.0
+output_nodes = [1]
+"#
+    );
+    (toml, csv)
+}
+
+fn write(dir: &Path, toml: &str, csv: &str) -> PathBuf {
+    fs::write(dir.join("shapes.csv"), csv).unwrap();
+    let p = dir.join("case.toml");
+    fs::write(&p, toml).unwrap();
+    p
+}
+
+fn load(toml: &str, csv: &str) -> Result<case::Case, Vec<String>> {
+    let dir = tempfile::tempdir().unwrap();
+    case::load(&write(dir.path(), toml, csv)).map_err(|e| {
+        e.problems
+            .iter()
+            .map(|p| format!("{}: {}", p.field, p.message))
+            .collect()
+    })
+}
+
+fn errors(toml: &str, csv: &str) -> Vec<String> {
+    match load(toml, csv) {
+        Ok(_) => panic!("accepted:\n{toml}"),
+        Err(e) => e,
+    }
+}
+
+fn assert_has(list: &[String], needle: &str) {
+    assert!(
+        list.iter().any(|e| e.contains(needle)),
+        "no '{needle}' in {list:#?}"
+    );
+}
+
+#[test]
+fn the_base_case_loads_without_warnings() {
+    let (t, c) = deck_case(11);
+    let case = load(&t, &c).unwrap();
+    assert_eq!(case.model.members[0].nodes.len(), 11);
+    assert!(
+        case::warnings(&case).is_empty(),
+        "{:?}",
+        case::warnings(&case)
+    );
+}
+
+#[test]
+fn a_node_range_past_the_last_node_is_an_error_not_a_shorter_member() {
+    let (t, c) = deck_case(11);
+    let e = errors(
+        &t.replace("node_range = [1, 11]", "node_range = [5, 99]"),
+        &c,
+    );
+    assert_has(&e, "members[0].node_range: [5, 99]: node 99 is not defined");
+    assert_has(&e, "they run from 1 to 11");
+    let e = errors(
+        &t.replace("node_range = [1, 11]", "node_range = [0, 11]"),
+        &c,
+    );
+    assert_has(&e, "node 0 is not defined");
+}
+
+#[test]
+fn a_shape_file_with_modes_the_case_does_not_list_is_an_error_or_a_stated_selection() {
+    let (t, c) = deck_case(5);
+    // A third mode in the file, two frequencies in the case.
+    let mut csv = String::new();
+    for (k, line) in c.lines().enumerate() {
+        csv += line;
+        csv += if k == 0 {
+            ",mode3_xi,mode3_eta,mode3_theta\n"
+        } else {
+            ",1,0,0\n"
+        };
+    }
+    let e = errors(&t, &csv);
+    assert_has(
+        &e,
+        "column mode3_xi: the shapes hold mode 3 that the case does not list (it lists 2 modes)",
+    );
+    assert_has(&e, "modes.select");
+    // Naming the modes to use is the stated choice.
+    let chosen = t.replace(
+        "damping_ratio = 0.005",
+        "damping_ratio = 0.005\nselect = [1, 2]",
+    );
+    assert_eq!(load(&chosen, &csv).unwrap().model.modes.len(), 2);
+}
+
+#[test]
+fn missing_deck_coefficients_are_named_among_the_warnings() {
+    let (t, c) = deck_case(5);
+    let none = t.replace(
+        "[members.coefficients]\ncd = 0.1\ndcd = 0.0\ncl = 0.0\ndcl = 6.283185307179586\ncm = 0.0\ndcm = 1.5707963267948966\n",
+        "",
+    );
+    assert_ne!(none, t);
+    let w = case::warnings(&load(&none, &c).unwrap());
+    assert_has(
+        &w,
+        "members[0].coefficients: no static coefficients given: all six are taken as 0",
+    );
+    let no_dcl = t.replace("dcl = 6.283185307179586\n", "");
+    let w = case::warnings(&load(&no_dcl, &c).unwrap());
+    assert_has(&w, "members[0].coefficients: dcl not given, taken as 0");
+    assert_eq!(w.len(), 1, "{w:?}");
+}
+
+#[test]
+fn unknown_derivative_columns_are_errors() {
+    let (t, c) = deck_case(5);
+    let dir = tempfile::tempdir().unwrap();
+    let mut head = String::from("reduced_velocity");
+    for g in ["P", "H", "A"] {
+        for i in 1..=6 {
+            head += &format!(",{g}{i}");
+        }
+    }
+    let row = |u: f64| format!("{u}{}\n", ",0.1".repeat(18));
+    fs::write(
+        dir.path().join("fd.csv"),
+        format!(
+            "{head},h1\n{}{}",
+            row(2.0).trim_end().to_owned() + ",5\n",
+            row(8.0).trim_end().to_owned() + ",5\n"
+        ),
+    )
+    .unwrap();
+    let tt = t.replace(
+        "source = \"flat_plate\"",
+        "source = \"table\"\nfile = \"fd.csv\"",
+    );
+    let p = write(dir.path(), &tt, &c);
+    let e = case::load(&p).unwrap_err().to_string();
+    assert!(
+        e.contains("column h1: unknown column h1; expected only reduced_velocity, P1..P6"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_node_below_the_ground_is_an_error() {
+    let (t, c) = deck_case(5);
+    let e = errors(
+        &t.replace(
+            "wind_along = \"y\"",
+            "wind_along = \"y\"\nground_z_m = 93.0",
+        ),
+        &c,
+    );
+    assert_has(&e, "members[0].nodes: node 1 is 43 m below the ground (z = 50 m, site.ground_z_m = 93 m) and 4 more");
+}
+
+#[test]
+fn a_frequency_range_that_stops_below_a_mode_is_an_error() {
+    let (t, c) = deck_case(5);
+    let e = errors(
+        &t.replace("frequency_max_hz = 1.0", "frequency_max_hz = 0.2"),
+        &c,
+    );
+    assert_has(
+        &e,
+        "analysis.frequency_max_hz: 0.2 Hz is not above the modes: mode 2 is at 0.3 Hz",
+    );
+    // 1.1 × the highest mode is enough.
+    load(
+        &t.replace("frequency_max_hz = 1.0", "frequency_max_hz = 0.33"),
+        &c,
+    )
+    .unwrap();
+}
+
+#[test]
+fn negative_deck_drag_and_a_member_that_folds_back_are_errors() {
+    let (t, c) = deck_case(5);
+    let e = errors(&t.replace("cd = 0.1", "cd = -0.1"), &c);
+    assert_has(
+        &e,
+        "members[0].coefficients.cd: drag coefficient -0.1; expected C_D ≥ 0",
+    );
+    // Node 4 placed back between 2 and 3: the deck runs 1 → 3, back to 4, on to 5.
+    let folded = c.replace("\n4,60,", "\n4,30,");
+    assert_ne!(folded, c);
+    let e = errors(&t, &folded);
+    assert_has(
+        &e,
+        "members[0].nodes: the member turns back on itself at node 3",
+    );
+}
+
+#[test]
+fn a_neutral_mode_at_zero_damping_is_no_flutter_onset() {
+    // Zero structural damping, no drag, and a lateral mode with no aerodynamic damping at all:
+    // its ζ sits at 0 within round-off. The onset is the flat plate's coupled one, which the
+    // spectral-peak search (an independent method) finds too.
+    let (t, c) = deck_case(2);
+    let t = t
+        .replace("cd = 0.1", "cd = 0.0")
+        .replace("damping_ratio = 0.005", "damping_ratio = 0.0")
+        .replace(
+            "frequencies_hz = [0.15, 0.30]",
+            "frequencies_hz = [0.15, 0.30, 0.1]",
+        )
+        .replace("wind_speeds = \"20:60:20\"", "wind_speeds = \"10:90:5\"");
+    let mut csv = String::new();
+    for (k, line) in c.lines().enumerate() {
+        csv += line;
+        csv += if k == 0 {
+            ",mode3_xi,mode3_eta,mode3_theta\n"
+        } else {
+            ",1,0,0\n"
+        };
+    }
+    let case = load(&t, &csv).unwrap();
+    let (_, fl) = flutter(&case, &SweepOptions::default(), |_, _, _| ());
+    let pk = fl.method.pk_eigen.expect("p-k onset");
+    let sp = fl.method.spectral_peak.expect("spectral-peak onset");
+    assert!(
+        pk.speed_m_s > 50.0,
+        "p-k onset at {} m/s (mode {})",
+        pk.speed_m_s,
+        pk.mode
+    );
+    assert_ne!(pk.mode, 3);
+    assert!((pk.speed_m_s - sp.speed_m_s).abs() < 1e-3 * sp.speed_m_s);
+    assert!(fl.warnings.is_empty(), "{:?}", fl.warnings);
+}
+
+fn spanwind(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_spanwind"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap()
+}
+
+/// The record's lines with the two acceleration columns (names and values) swapped.
+fn swap_channels(text: &str) -> String {
+    text.lines()
+        .enumerate()
+        .map(|(k, l)| {
+            if k < 2 {
+                return l.to_string();
+            }
+            let c: Vec<&str> = l.split(',').collect();
+            format!("{},{},{}", c[0], c[2], c[1])
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+        + "\n"
+}
+
+#[test]
+fn record_channels_are_read_by_name_and_their_metadata_checked() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = dir.path().join("a");
+    let o = spanwind(&[
+        "rig",
+        "data/karkinen-rig/rig.toml",
+        "--speeds",
+        "10",
+        "--repeats",
+        "1",
+        "--record",
+        "3",
+        "--out",
+        a.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let name = fs::read_dir(&a)
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .file_name();
+    let text = fs::read_to_string(a.join(&name)).unwrap();
+    // The same record with its columns in the other order, correctly labelled.
+    let b = dir.path().join("b");
+    fs::create_dir(&b).unwrap();
+    fs::write(b.join(&name), swap_channels(&text)).unwrap();
+    for d in [&a, &b] {
+        let o = spanwind(&["identify", d.to_str().unwrap()]);
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    let da = fs::read_to_string(a.join("derivatives.csv")).unwrap();
+    let db = fs::read_to_string(b.join("derivatives.csv")).unwrap();
+    assert_eq!(
+        da, db,
+        "swapped, labelled columns must identify the same derivatives"
+    );
+    // A misnamed column and an absurd metadata frequency are refused, located.
+    let c = dir.path().join("c");
+    fs::create_dir(&c).unwrap();
+    let bad = |t: String| {
+        fs::write(c.join(&name), t).unwrap();
+        let o = spanwind(&["identify", c.to_str().unwrap()]);
+        assert_eq!(
+            o.status.code(),
+            Some(2),
+            "{}",
+            String::from_utf8_lossy(&o.stdout)
+        );
+        String::from_utf8_lossy(&o.stderr).to_string()
+    };
+    let e = bad(text.replacen("acc_leeward_m_s2", "acc_lee", 1));
+    assert!(
+        e.contains("line 3") && e.contains("no column acc_leeward_m_s2"),
+        "{e}"
+    );
+    let at = text.find("\"frequency_hz\":[").unwrap() + 16;
+    let e = bad(format!(
+        "{}1e20,{}",
+        &text[..at],
+        &text[at..].split_once(',').unwrap().1
+    ));
+    assert!(
+        e.contains("line 2") && e.contains("frequency_hz[0]: 1e20 is out of range"),
+        "{e}"
+    );
+    // A rig sampled below 4 × its torsion frequency (12.9 Hz) is refused before any record.
+    let rig = dir.path().join("slow.toml");
+    fs::write(
+        &rig,
+        fs::read_to_string("data/karkinen-rig/rig.toml")
+            .unwrap()
+            .replace("sample_rate_hz = 300.0", "sample_rate_hz = 20.0"),
+    )
+    .unwrap();
+    let o = spanwind(&[
+        "rig",
+        rig.to_str().unwrap(),
+        "--speeds",
+        "10",
+        "--out",
+        dir.path().join("d").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("instruments.sample_rate_hz: 20 Hz is too low"),
+        "{e}"
+    );
+    assert!(!dir.path().join("d").exists());
+}
