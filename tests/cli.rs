@@ -74,7 +74,7 @@ fn check_accepts_the_bundled_case_and_rejects_a_missing_one() {
     assert!(out.contains("0.27840 Hz") && out.contains("torsion"));
     let o = spanwind(&["check", "no/such/case.toml"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("no/such/case.toml: file: cannot be read"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no/such/case.toml: file: does not exist; expected a TOML case file"));
 }
 
 #[test]
@@ -427,12 +427,26 @@ fn rig_records_and_identify_reads_them_back() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
-    let n = std::fs::read_dir(&out).unwrap().count();
-    assert_eq!(n, 4);
+    // The records (and the folder's hidden lock and manifest of `rig`'s outputs).
+    let records = || {
+        std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| {
+                p.file_name()
+                    .unwrap()
+                    .to_string_lossy()
+                    .starts_with("record_")
+            })
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(records().len(), 4);
+    let manifest = std::fs::read_to_string(out.join(".spanwind-rig.outputs")).unwrap();
+    assert_eq!(manifest.lines().count(), 4, "{manifest}");
     // No two records share a seed (noise and excitation), across repeats and speeds alike.
-    let mut seeds: Vec<u64> = std::fs::read_dir(&out)
-        .unwrap()
-        .map(|e| std::fs::read_to_string(e.unwrap().path()).unwrap())
+    let mut seeds: Vec<u64> = records()
+        .into_iter()
+        .map(|p| std::fs::read_to_string(p).unwrap())
         .map(|t| {
             let at = t
                 .find("\"seed\":")

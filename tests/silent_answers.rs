@@ -337,10 +337,9 @@ fn record_channels_are_read_by_name_and_their_metadata_checked() {
     );
     let name = fs::read_dir(&a)
         .unwrap()
-        .next()
-        .unwrap()
-        .unwrap()
-        .file_name();
+        .map(|e| e.unwrap().file_name())
+        .find(|n| n.to_string_lossy().starts_with("record_"))
+        .unwrap();
     let text = fs::read_to_string(a.join(&name)).unwrap();
     // The same record with its columns in the other order, correctly labelled.
     let b = dir.path().join("b");
@@ -414,4 +413,226 @@ fn record_channels_are_read_by_name_and_their_metadata_checked() {
         "{e}"
     );
     assert!(!dir.path().join("d").exists());
+}
+
+#[test]
+fn an_output_folder_is_locked_and_a_run_replaces_only_its_own_earlier_files() {
+    use spanwind::report::{begin_output, finish_output, write_atomic, ReportError};
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().join("out");
+    let first = begin_output(&d, "spanwind run").unwrap();
+    match begin_output(&d, "spanwind verify") {
+        Err(e @ ReportError::Busy { .. }) => {
+            let m = e.to_string();
+            assert!(
+                m.contains("another spanwind run (`spanwind run`, process"),
+                "{m}"
+            );
+        }
+        other => panic!("a second run got {other:?}"),
+    }
+    write_atomic(&d.join("a.png"), b"a").unwrap();
+    write_atomic(&d.join("b.csv"), b"b").unwrap();
+    finish_output(first).unwrap();
+    assert!(!d.join("INCOMPLETE").exists());
+    fs::write(d.join("notes.txt"), "the user's").unwrap();
+    // The next run of the same command starts from a folder without a.png and b.csv, and
+    // leaves the user's file and another command's outputs alone.
+    let other = begin_output(&d, "spanwind viv").unwrap();
+    write_atomic(&d.join("viv.json"), b"v").unwrap();
+    finish_output(other).unwrap();
+    let again = begin_output(&d, "spanwind run").unwrap();
+    assert!(!d.join("a.png").exists() && !d.join("b.csv").exists());
+    assert!(d.join("notes.txt").exists() && d.join("viv.json").exists());
+    assert!(d.join("INCOMPLETE").exists());
+    drop(again);
+    // A failed run leaves the marker.
+    assert!(d.join("INCOMPLETE").exists());
+}
+
+#[test]
+fn a_rerun_into_a_used_folder_leaves_no_chart_of_the_earlier_case() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = spanwind(&[
+        "run",
+        "data/flat-plate/case.toml",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(out.join("spectra_near_flutter.png").is_file());
+    // The same plate swept well below flutter: no spectra near flutter to draw.
+    let low = dir.path().join("low.toml");
+    fs::write(
+        &low,
+        fs::read_to_string("data/flat-plate/case.toml")
+            .unwrap()
+            .replace("wind_speeds = \"10:90:5\"", "wind_speeds = \"10:30:10\"")
+            .replace(
+                "file = \"section.csv\"",
+                &format!(
+                    "file = \"{}/data/flat-plate/section.csv\"",
+                    env!("CARGO_MANIFEST_DIR")
+                ),
+            )
+            .replace(
+                "shapes = \"section.csv\"",
+                &format!(
+                    "shapes = \"{}/data/flat-plate/section.csv\"",
+                    env!("CARGO_MANIFEST_DIR")
+                ),
+            ),
+    )
+    .unwrap();
+    let o = spanwind(&["run", low.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        !out.join("spectra_near_flutter.png").exists(),
+        "a stale chart of the earlier run"
+    );
+    assert!(out.join("rms.csv").is_file() && !out.join("INCOMPLETE").exists());
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn output_failures_are_said_and_devices_are_never_replaced() {
+    use std::process::{Command, Stdio};
+    let bin = env!("CARGO_BIN_EXE_spanwind");
+    // stdout on a full disk: exit 2 and a message, not a silent success.
+    let o = Command::new(bin)
+        .args(["check", "data/flat-plate/case.toml"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(fs::File::create("/dev/full").unwrap())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("stdout: cannot write the output"));
+    // An error message to an unwritable stderr: the exit code still says 2, no panic (101).
+    let o = Command::new(bin)
+        .args(["check", "no-such-case.toml"])
+        .stderr(fs::File::create("/dev/full").unwrap())
+        .stdout(Stdio::null())
+        .status()
+        .unwrap();
+    assert_eq!(o.code(), Some(2));
+    // synth --out a device is refused before any work, and the device stays a device.
+    let o = spanwind(&[
+        "synth",
+        "data/flat-plate/case.toml",
+        "--speed",
+        "20",
+        "--duration",
+        "60",
+        "--out",
+        "/dev/null",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--out: /dev/null: is a device"));
+    assert!(!std::path::Path::new("/dev/null.json").exists());
+    assert_eq!(
+        spanwind::report::path_kind(std::path::Path::new("/dev/null")),
+        spanwind::report::PathKind::CharDevice
+    );
+    // The library's atomic write goes straight to a device, and says when the device is full.
+    spanwind::report::write_atomic(std::path::Path::new("/dev/null"), b"x").unwrap();
+    let e = spanwind::report::write_atomic(std::path::Path::new("/dev/full"), b"x").unwrap_err();
+    assert!(e.to_string().contains("/dev/full: cannot write"), "{e}");
+    assert_eq!(
+        spanwind::report::path_kind(std::path::Path::new("/dev/full")),
+        spanwind::report::PathKind::CharDevice
+    );
+    // --plots where no folder can be made: refused before the field is written.
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("f.csv");
+    let o = spanwind(&[
+        "synth",
+        "data/flat-plate/case.toml",
+        "--speed",
+        "20",
+        "--duration",
+        "60",
+        "--out",
+        f.to_str().unwrap(),
+        "--plots",
+        "/proc/no/such",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!f.exists());
+}
+
+#[cfg(unix)]
+#[test]
+fn special_files_and_folders_as_inputs_are_named_for_what_they_are() {
+    let (t, c) = deck_case(5);
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("fifo.csv");
+    assert!(std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
+    fs::create_dir(dir.path().join("folder.csv")).unwrap();
+    for (path, said) in [
+        (
+            "/dev/zero",
+            "is not a regular file (a device, FIFO or socket)",
+        ),
+        (fifo.to_str().unwrap(), "is not a regular file"),
+        ("folder.csv", "is a folder"),
+        ("", "empty; expected the name of a CSV file"),
+    ] {
+        // As the node table and as the derivative table: never read without bound, never
+        // "does not exist".
+        let nodes = t.replace(
+            "[nodes]\nfile = \"shapes.csv\"",
+            &format!("[nodes]\nfile = \"{path}\""),
+        );
+        let e = case::load(&write(dir.path(), &nodes, &c))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("nodes.file") && e.contains(said), "{path}: {e}");
+        let table = t.replace(
+            "source = \"flat_plate\"",
+            &format!("source = \"table\"\nfile = \"{path}\""),
+        );
+        let e = case::load(&write(dir.path(), &table, &c))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("members[0].flutter.file") && e.contains(said),
+            "{path}: {e}"
+        );
+    }
+    // The case file itself.
+    let e = case::load(Path::new("/dev/zero")).unwrap_err().to_string();
+    assert!(e.contains("/dev/zero: file: is not a regular file"), "{e}");
+    // A rig file's empty derivative table name, and a VIV curve table that is a folder.
+    let rig = dir.path().join("rig.toml");
+    fs::write(
+        &rig,
+        "preset = \"karkinen\"\n[flutter]\nsource = \"table\"\nfile = \"\"\n",
+    )
+    .unwrap();
+    let e = spanwind::rig::file::load_rig(&rig).unwrap_err().to_string();
+    assert!(e.contains("flutter.file: empty"), "{e}");
+    let sec = fs::read_to_string("data/karkinen-section/section.toml").unwrap();
+    let bad = sec.replace("[viv]\n", "[viv]\nc_theta = { table = \"/\" }\n");
+    let p = dir.path().join("section.toml");
+    fs::write(&p, bad).unwrap();
+    let e = match spanwind::case::viv::load_section(&p) {
+        Ok(_) => panic!("a folder as a curve table was accepted"),
+        Err(e) => e.to_string(),
+    };
+    assert!(e.contains("c_theta.table: '/' is a folder"), "{e}");
 }

@@ -45,6 +45,7 @@ __all__ = [
     "Identification",
     "VerifyResult",
     "SpanwindError",
+    "SpanwindWarning",
     "synth",
     "rig",
     "read_records",
@@ -68,6 +69,13 @@ FLUTTER_DERIVATIVES = tuple(
 )
 
 ProgressArg = Union[None, bool, Callable[[str, int, int], Any]]
+
+
+class SpanwindWarning(UserWarning):
+    """What the command line prints as ``warning: ...`` when it loads a case: the loader's
+    stated choices (a coefficient not given, taken as 0) and data that contradict each other.
+    Emitted once per warning when a case is loaded or built; also listed by
+    :meth:`Case.warnings`."""
 
 
 def _progress(progress: ProgressArg):
@@ -124,8 +132,18 @@ class Case:
     @classmethod
     def load(cls, path: Union[str, os.PathLike]) -> "Case":
         """Loads and validates a TOML case file (the README's "Case files"). Raises
-        :class:`SpanwindError` naming the file, the field, the value and what is expected."""
-        return cls(_core.load_case(os.fspath(path)))
+        :class:`SpanwindError` naming the file, the field, the value and what is expected.
+        Its warnings (as the command line prints them) are emitted as
+        :class:`SpanwindWarning`."""
+        return cls._warned(_core.load_case(os.fspath(path)))
+
+    @classmethod
+    def _warned(cls, handle: "_core.CaseHandle") -> "Case":
+        import warnings
+
+        for w in handle.warnings():
+            warnings.warn(w, SpanwindWarning, stacklevel=3)
+        return cls(handle)
 
     @classmethod
     def from_arrays(
@@ -261,7 +279,7 @@ class Case:
         if title is not None:
             doc["title"] = title
         text = json.dumps(_drop_none(doc), default=_json_default)
-        return cls(_core.case_from_json(text, name, tables))
+        return cls._warned(_core.case_from_json(text, name, tables))
 
     # -- what it holds -----------------------------------------------------------------------
     @property

@@ -13,7 +13,8 @@ CASES = ["typical-section/case.toml", "flat-plate/case.toml", "suspension-12-mod
 
 
 def _files(d: pathlib.Path):
-    return sorted(p.name for p in d.iterdir())
+    # The folder's lock names the process that held it: not an output.
+    return sorted(p.name for p in d.iterdir() if p.name != ".spanwind.lock")
 
 
 @pytest.mark.parametrize("case", CASES)

@@ -25,7 +25,7 @@ def test_a_bad_case_file_names_the_file_and_the_field(cli, data, tmp_path):
 
 
 def test_missing_file(tmp_path):
-    with pytest.raises(sw.SpanwindError, match="cannot be read"):
+    with pytest.raises(sw.SpanwindError, match="file: does not exist; expected a TOML case file"):
         sw.Case.load(tmp_path / "none.toml")
 
 
@@ -98,3 +98,52 @@ def test_verify_resolution_is_sized_and_refused_as_the_cli_does(data):
         c.verify([40.0], checks=["buffeting"], resolve=5.0)
     with pytest.raises(sw.SpanwindError, match="dofs"):
         c.verify([40.0], checks=["buffeting"], dofs=["zeta"])
+
+
+def _members(table, **over):
+    m = {"name": "girder", "kind": "deck", "node_range": [1, 71], "width_m": 31.0,
+         "coefficients": {"axes": "wind", "cd": 0.0463, "dcd": -0.1507, "cl": -0.2062,
+                          "dcl": 4.2284, "cm": 0.1202, "dcm": 1.2247},
+         "derivatives": table}
+    m.update(over)
+    return [m]
+
+
+def _from(data, members):
+    ids, xyz, shapes, freqs, masses, _ = twelve_mode_arrays(data)
+    return sw.Case.from_arrays(
+        nodes_xyz_m=xyz, mode_shapes=shapes, frequencies_hz=freqs, modal_masses=masses,
+        node_ids=ids, members=members, name="my FE model",
+        site={"latitude_deg": 60.0, "reference_height_m": 60.0, "wind_along": "y", "z0_m": 0.05},
+        analysis={"wind_speeds_m_s": [20.0], "output_nodes": [36], "frequency_max_hz": 1.0})
+
+
+def test_a_node_range_past_the_last_node_is_refused_not_shortened(data):
+    table = twelve_mode_arrays(data)[5]
+    with pytest.raises(sw.SpanwindError, match=r"members\[0\]\.node_range: \[30, 99\]: node 99 is not defined"):
+        _from(data, _members(table, node_range=[30, 99]))
+
+
+def test_a_derivative_table_with_another_source_or_an_extra_column_is_refused(data):
+    table = dict(twelve_mode_arrays(data)[5])
+    with pytest.raises(sw.SpanwindError, match=r"members\[0\]\.flutter\.source: 'none' given with"):
+        _from(data, _members(table, flutter={"source": "none"}))
+    extra = dict(table)
+    extra["h1"] = table["H1"]
+    with pytest.raises(sw.SpanwindError, match="unknown column h1"):
+        _from(data, _members(extra))
+
+
+def test_missing_coefficients_are_warned_about(data):
+    table = twelve_mode_arrays(data)[5]
+    c = _from(data, _members(table, coefficients={"axes": "wind", "cd": 0.05}))
+    w = c.warnings()
+    assert any("dcd, cl, dcl, cm, dcm not given, taken as 0" in x for x in w), w
+
+
+def test_case_warnings_are_emitted_on_load_as_the_cli_prints_them(data, cli):
+    with pytest.warns(sw.SpanwindWarning, match="frequency_min_hz"):
+        c = sw.Case.load(data / "flat-plate/case.toml")
+    p = cli("check", data / "flat-plate/case.toml")
+    for w in c.warnings():
+        assert w in p.stderr or w in p.stdout

@@ -191,8 +191,15 @@ impl Ctx<'_> {
             return Some((PathBuf::from(rel), t.clone()));
         }
         let p = self.resolve(rel);
-        if !p.is_file() {
-            pr.push(self.path, field, format!("file '{}' does not exist; expected a CSV file (relative paths start at the case file's folder)", p.display()));
+        if rel.trim().is_empty() {
+            pr.push(self.path, field, "empty; expected the name of a CSV file (relative paths start at the case file's folder)");
+            return None;
+        }
+        if let Some(why) = super::files::unreadable(
+            &p,
+            "a CSV file (relative paths start at the case file's folder)",
+        ) {
+            pr.push(self.path, field, format!("file '{}' {why}", p.display()));
             return None;
         }
         match read_numeric(&p) {

@@ -61,13 +61,7 @@ impl NumericCsv {
 /// Reads a CSV file whose cells are all numbers. Every cell that is not a finite number is
 /// reported as `file: row R, column NAME: ...`.
 pub fn read_numeric(path: &Path) -> Result<NumericCsv, CaseError> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        CaseError::single(
-            path,
-            "file",
-            format!("cannot be read ({e}); expected a CSV file"),
-        )
-    })?;
+    let text = super::files::read_text(path, "a CSV file")?;
     parse_numeric(&text, path)
 }
 

@@ -5,6 +5,7 @@
 //! Relative paths in a case resolve against the case file's folder.
 
 pub mod csvio;
+pub mod files;
 pub mod problems;
 pub mod schema;
 
@@ -73,13 +74,7 @@ pub struct Case {
 
 /// Loads and validates a case file.
 pub fn load(path: &Path) -> Result<Case, CaseError> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        CaseError::single(
-            path,
-            "file",
-            format!("cannot be read ({e}); expected a TOML case file"),
-        )
-    })?;
+    let text = files::read_text(path, "a TOML case file")?;
     load_str(&text, path)
 }
 

@@ -245,6 +245,24 @@ fn curve(
     } else {
         let rel = c.table.as_ref().unwrap();
         let p = base.join(rel);
+        let expected =
+            "a CSV table of reduced_velocity, value (relative paths start at the file's folder)";
+        if rel.trim().is_empty() {
+            pr.push(
+                file,
+                format!("{key}.table"),
+                format!("empty; expected {expected}"),
+            );
+            return None;
+        }
+        if let Some(why) = super::files::unreadable(&p, expected) {
+            pr.push(
+                file,
+                format!("{key}.table"),
+                format!("'{}' {why}", p.display()),
+            );
+            return None;
+        }
         let t = match read_numeric(&p) {
             Ok(t) => t,
             Err(e) => {
@@ -279,13 +297,7 @@ pub struct SectionCase {
 
 /// Loads a section-model file (see the README's "Section-model files").
 pub fn load_section(path: &Path) -> Result<SectionCase, CaseError> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        CaseError::single(
-            path,
-            "file",
-            format!("cannot be read ({e}); expected a TOML section-model file"),
-        )
-    })?;
+    let text = super::files::read_text(path, "a TOML section-model file")?;
     let mut unknown = Vec::new();
     let de = toml::Deserializer::parse(&text).map_err(|e| {
         CaseError::single(

@@ -1,6 +1,7 @@
 //! `spanwind check`: validate a case and print its summary.
 
 use super::say;
+use super::to_stderr;
 use super::CliError;
 use clap::Args;
 use spanwind::case;
@@ -72,7 +73,7 @@ pub fn run(a: CheckArgs) -> Result<(), CliError> {
     );
     let warnings = case::warnings(&c);
     for w in &warnings {
-        eprintln!("warning: {w}");
+        to_stderr!("warning: {w}");
     }
     say!("ok");
     Ok(())

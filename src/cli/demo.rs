@@ -1,5 +1,6 @@
 //! `spanwind demo`: serves the teaching page (built by `web/build.sh`) on localhost.
 
+use super::to_stderr;
 use super::CliError;
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -54,7 +55,7 @@ pub fn run(a: DemoArgs) -> Result<(), CliError> {
             a.port
         ))
     })?;
-    eprintln!(
+    to_stderr!(
         "serving {} on http://localhost:{}/ (Ctrl-C stops)",
         root.display(),
         a.port

@@ -1,6 +1,7 @@
 //! `spanwind flutter`: the flutter onset only, by both methods.
 
 use super::progress::Progress;
+use super::to_stderr;
 use super::CliError;
 use clap::Args;
 use spanwind::freq::sweep::{flutter, SweepOptions};
@@ -43,7 +44,7 @@ pub fn run(a: FlutterArgs) -> Result<(), CliError> {
     bar.finish();
     if a.json {
         for w in &fl.warnings {
-            eprintln!("warning: {w}");
+            to_stderr!("warning: {w}");
         }
         let obj = spanwind::report::flutter::json(&c, &pk, &fl);
         super::print_stdout(&format!("{obj}\n"));

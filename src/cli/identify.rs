@@ -1,5 +1,6 @@
 //! `spanwind identify`: the eight flutter derivatives from a folder of rig records.
 
+use super::to_stderr;
 use super::CliError;
 use clap::Args;
 use spanwind::ident::{identify, IdentOptions, Identified, Method};
@@ -104,17 +105,16 @@ pub fn run(a: IdentifyArgs) -> Result<(), CliError> {
     }
     let mut results: Vec<(Record, Identified)> = Vec::new();
     for f in &files {
-        let text = std::fs::read_to_string(f)
-            .map_err(|e| CliError::Input(format!("{}: {e}", f.display())))?;
+        let text = spanwind::case::files::read_text(f, "a record written by `spanwind rig`")?;
         let rec = Record::from_csv(&text)
             .map_err(|e| CliError::Input(format!("{}: {e}", f.display())))?;
         match identify(&rec, &opt) {
-            Ok(id) if !id.converged => eprintln!(
+            Ok(id) if !id.converged => to_stderr!(
                 "warning: {}: the IV iterations did not converge; left out",
                 f.display()
             ),
             Ok(id) => results.push((rec, id)),
-            Err(e) => eprintln!("warning: {}: not identified: {e}", f.display()),
+            Err(e) => to_stderr!("warning: {}: not identified: {e}", f.display()),
         }
     }
     if results.is_empty() {

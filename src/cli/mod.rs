@@ -28,15 +28,34 @@ macro_rules! say {
 }
 pub(crate) use say;
 
+/// `eprintln!` that never panics: a message to an unwritable stderr is dropped (the exit code
+/// still tells).
+macro_rules! to_stderr {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($t)*);
+    }};
+}
+pub(crate) use to_stderr;
+
 /// One line to stdout; a closed pipe ends the process with exit code 0.
 pub fn say_line(args: std::fmt::Arguments) {
     use std::io::Write;
     let mut out = std::io::stdout().lock();
-    if let Err(e) = writeln!(out, "{args}") {
-        if e.kind() == std::io::ErrorKind::BrokenPipe {
-            std::process::exit(0);
-        }
+    if let Err(e) = writeln!(out, "{args}").and_then(|_| out.flush()) {
+        stdout_failed(e);
     }
+}
+
+/// A write to stdout failed: a closed pipe (`spanwind … | head`) ends the process quietly with
+/// exit 0, as ripgrep does; any other failure (a full disk, `> /dev/full`) is said on stderr
+/// and ends it with exit 2, never as a success with nothing written.
+fn stdout_failed(e: std::io::Error) -> ! {
+    if e.kind() == std::io::ErrorKind::BrokenPipe {
+        std::process::exit(0);
+    }
+    to_stderr!("stdout: cannot write the output ({e}); expected a writable standard output");
+    std::process::exit(2);
 }
 
 /// Wind-induced vibration and aeroelastic stability of long-span bridges.
@@ -120,7 +139,7 @@ pub fn run() -> i32 {
     match result {
         Ok(()) => 0,
         Err(e) => {
-            eprintln!("{e}");
+            to_stderr!("{e}");
             2
         }
     }
@@ -140,9 +159,7 @@ pub fn print_stdout(text: &str) {
     use std::io::Write;
     let mut out = std::io::stdout().lock();
     if let Err(e) = out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
-        if e.kind() == std::io::ErrorKind::BrokenPipe {
-            std::process::exit(0);
-        }
+        stdout_failed(e);
     }
 }
 
@@ -164,7 +181,7 @@ pub fn flag_range(flag: &str, value: f64, lo: f64, hi: f64, what: &str) -> Resul
 pub fn load_case(path: &std::path::Path) -> Result<spanwind::case::Case, CliError> {
     let c = spanwind::case::load(path)?;
     for w in spanwind::case::warnings(&c) {
-        eprintln!("warning: {w}");
+        to_stderr!("warning: {w}");
     }
     Ok(c)
 }

@@ -2,6 +2,7 @@
 
 use super::progress::Progress;
 use super::say;
+use super::to_stderr;
 use super::verify::parse_speeds;
 use super::CliError;
 use clap::Args;
@@ -96,7 +97,7 @@ pub fn run(a: RigArgs) -> Result<(), CliError> {
             a.out.display()
         ))
     })?;
-    spanwind::report::begin_output(&a.out, "spanwind rig")
+    let guard = spanwind::report::begin_output(&a.out, "spanwind rig")
         .map_err(|e| CliError::Input(e.to_string()))?;
     let sim = match a.simulator {
         Sim::Rapier => Simulator::Rapier,
@@ -126,9 +127,9 @@ pub fn run(a: RigArgs) -> Result<(), CliError> {
     }
     bar.finish();
     for u in skipped {
-        eprintln!("warning: {u} m/s is at or beyond flutter of the rig: no free decay, no record");
+        to_stderr!("warning: {u} m/s is at or beyond flutter of the rig: no free decay, no record");
     }
-    spanwind::report::finish_output(&a.out).map_err(|e| CliError::Input(e.to_string()))?;
+    spanwind::report::finish_output(guard).map_err(|e| CliError::Input(e.to_string()))?;
     say!("records in {}", a.out.display());
     Ok(())
 }

@@ -2,6 +2,7 @@
 
 use super::progress::Progress;
 use super::say;
+use super::to_stderr;
 use super::CliError;
 use clap::Args;
 use spanwind::freq::loads::CoherencePath;
@@ -89,7 +90,7 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
     let near = near_flutter_spectra(&c, &s, &opt);
     bar.finish();
     for w in &s.warnings {
-        eprintln!("warning: {w}");
+        to_stderr!("warning: {w}");
     }
     // A non-finite response is never written as a result: name where it arose and stop before
     // any file is written.

@@ -2,6 +2,7 @@
 
 use super::progress::Progress;
 use super::say;
+use super::to_stderr;
 use super::{print_stdout, CliError};
 use clap::{Args, ValueEnum};
 use spanwind::report::write_atomic;
@@ -87,6 +88,8 @@ pub fn run(a: SynthArgs) -> Result<i32, CliError> {
     };
     super::flag_range("max-memory", a.max_memory, 1e-3, 1e4, "GiB")?;
     super::flag_range("ensemble", a.ensemble as f64, 1.0, 1000.0, "records")?;
+    // Every output checked, and the field's lock taken, before any work.
+    let _lock = check_outputs(&a)?;
     let max_bytes = (a.max_memory * 1024.0 * 1024.0 * 1024.0).min(u64::MAX as f64) as u64;
     let mut bar = Progress::new();
     let f = synthesize_within(&c.model, &c.site, a.speed, &opt, max_bytes, |i, n| {
@@ -102,7 +105,7 @@ pub fn run(a: SynthArgs) -> Result<i32, CliError> {
     })?;
     bar.finish();
     if f.report.repaired_bins > 0 {
-        eprintln!(
+        to_stderr!(
             "warning: {} frequency bins had a target that was not positive definite (the joint u-w matrix); repaired, largest relative change {:.3e} at {:.4} Hz",
             f.report.repaired_bins, f.report.max_repair, f.report.worst_repair_hz
         );
@@ -168,4 +171,81 @@ pub fn run(a: SynthArgs) -> Result<i32, CliError> {
         return Ok(if ok { 0 } else { 1 });
     }
     Ok(0)
+}
+
+/// The outputs of `synth` before the work: `--out` a regular file (or new) in an existing
+/// folder, never a device or a folder (its header is written beside it as OUT.json); the
+/// `--plots` folder creatable and writable. Returns the lock of the field's file
+/// (`.NAME.lock` beside it), held to the end of the run, so that two runs never mix a field
+/// and another run's header.
+fn check_outputs(a: &SynthArgs) -> Result<spanwind::report::OutputLock, CliError> {
+    use spanwind::report::{path_kind, OutputLock, PathKind};
+    let bad = |p: &std::path::Path, flag: &str, what: &str, expected: &str| {
+        CliError::Input(format!(
+            "--{flag}: {}: {what}; expected {expected}",
+            p.display()
+        ))
+    };
+    match path_kind(&a.out) {
+        PathKind::Missing | PathKind::File => {}
+        PathKind::Dir => {
+            return Err(bad(
+                &a.out,
+                "out",
+                "is a folder",
+                "a file name for the field (its header goes beside it as NAME.json)",
+            ))
+        }
+        PathKind::CharDevice | PathKind::Special => {
+            return Err(bad(
+                &a.out,
+                "out",
+                "is a device or special file",
+                "a regular file name for the field (its header goes beside it as NAME.json)",
+            ))
+        }
+    }
+    let parent = a
+        .out
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new("."));
+    if path_kind(parent) != PathKind::Dir {
+        return Err(bad(
+            &a.out,
+            "out",
+            "its folder does not exist",
+            "a file in an existing folder",
+        ));
+    }
+    let name = a
+        .out
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let lock = OutputLock::acquire(&parent.join(format!(".{name}.lock")), "`spanwind synth`")
+        .map_err(|e| CliError::Input(format!("--out: {e}")))?;
+    if let Some(dir) = &a.plots {
+        if !matches!(path_kind(dir), PathKind::Missing | PathKind::Dir) {
+            return Err(bad(
+                dir,
+                "plots",
+                "is not a folder",
+                "a folder for the charts (created if missing)",
+            ));
+        }
+        let probe = dir.join(".spanwind-probe");
+        std::fs::create_dir_all(dir)
+            .and_then(|_| std::fs::write(&probe, b""))
+            .and_then(|_| std::fs::remove_file(&probe))
+            .map_err(|e| {
+                bad(
+                    dir,
+                    "plots",
+                    &format!("cannot be written ({e})"),
+                    "a writable folder for the charts",
+                )
+            })?;
+    }
+    Ok(lock)
 }

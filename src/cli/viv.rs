@@ -1,6 +1,7 @@
 //! `spanwind viv`: a section model's vortex-induced and signature-turbulence response against
 //! flow speed (thesis Eq. 68, 78-84, 92), as in the wind-tunnel tests of thesis §4.
 
+use super::to_stderr;
 use super::{print_stdout, CliError};
 use clap::Args;
 use spanwind::case::viv::load_section;
@@ -48,7 +49,7 @@ pub fn run(a: VivArgs) -> Result<(), CliError> {
         }
     }
     for w in &warnings {
-        eprintln!("warning: {w}");
+        to_stderr!("warning: {w}");
     }
     let json = spanwind::report::viv::json(&sc.title, &pts, &warnings);
     let json_text =

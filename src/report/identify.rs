@@ -29,7 +29,7 @@ pub fn write(results: &[(Record, Identified)], dir: &Path) -> Result<String, Rep
         path: dir.display().to_string(),
         source: e,
     })?;
-    super::begin_output(dir, "spanwind identify")?;
+    let guard = super::begin_output(dir, "spanwind identify")?;
     // Every record.
     let mut csv = String::from("speed_m_s,seed,simulator,method,vr_heave,vr_torsion");
     for n in NAMES {
@@ -291,7 +291,7 @@ pub fn write(results: &[(Record, Identified)], dir: &Path) -> Result<String, Rep
             },
         )?;
     }
-    super::finish_output(dir)?;
+    super::finish_output(guard)?;
     Ok(table)
 }
 

@@ -2,6 +2,8 @@
 
 use super::ReportError;
 use plotters::prelude::*;
+#[cfg(not(target_arch = "wasm32"))]
+use std::io::Write as _;
 use std::path::Path;
 use std::sync::Once;
 
@@ -86,7 +88,8 @@ pub fn line_chart(path: &Path, _chart: &Chart) -> Result<(), ReportError> {
 #[cfg(not(target_arch = "wasm32"))]
 pub fn line_chart(path: &Path, chart: &Chart) -> Result<(), ReportError> {
     register_font();
-    let tmp = path.with_extension("tmp.png");
+    // This process's own temporary name (the bitmap backend picks the format by extension).
+    let tmp = super::temporary_beside(path).with_extension("tmp.png");
     let perr = |e: String| ReportError::Plot {
         path: path.display().to_string(),
         message: e,
@@ -106,7 +109,9 @@ pub fn line_chart(path: &Path, chart: &Chart) -> Result<(), ReportError> {
                 source: e,
             })?;
         }
-        eprintln!(
+        // A note, never a panic where stderr cannot be written.
+        let _ = writeln!(
+            std::io::stderr(),
             "note: {}: nothing to draw ({}: no finite points); chart skipped",
             path.display(),
             chart.title
@@ -191,8 +196,21 @@ pub fn line_chart(path: &Path, chart: &Chart) -> Result<(), ReportError> {
         }
         root.present().map_err(|e| perr(e.to_string()))?;
     }
-    std::fs::rename(&tmp, path).map_err(|e| ReportError::Io {
-        path: path.display().to_string(),
-        source: e,
+    if super::path_kind(path) != super::PathKind::Missing
+        && super::path_kind(path) != super::PathKind::File
+    {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(ReportError::Target {
+            path: path.display().to_string(),
+            what: "is not a regular file".into(),
+            expected: "a chart file name (PNG) to write".into(),
+        });
+    }
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        ReportError::Io {
+            path: path.display().to_string(),
+            source: e,
+        }
     })
 }

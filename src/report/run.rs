@@ -31,9 +31,9 @@ pub fn write(c: &Case, s: &Sweep, near: &[NearSpectrum], out: &Path) -> Result<(
         path: out.display().to_string(),
         source: e,
     })?;
-    super::begin_output(out, "spanwind run")?;
+    let guard = super::begin_output(out, "spanwind run")?;
     write_outputs(c, s, near, out)?;
-    super::finish_output(out)
+    super::finish_output(guard)
 }
 
 fn write_outputs(

@@ -31,7 +31,7 @@ pub fn write(
         path: out.display().to_string(),
         source: e,
     })?;
-    super::begin_output(out, "spanwind verify")?;
+    let guard = super::begin_output(out, "spanwind verify")?;
     let mut md = format!("# Time-domain cross-check: {}\n\nSeeds {}, records of {} s after a start-up of three decay times of the lightest-damped mode (at least 100 s; per speed in the table), Δt = {} s. Self-excited forces by Roger's form with {} lags, fitted at every speed to the frequency domain's modal forces (Eq. 17-20, 52) and weighted by the relative error of the modal impedance{}.\n\n", c.title, seed_list(&v.seeds), v.record_s, v.dt_s, crate::time::verify::VERIFY_LAGS, if v.rfa_errors.is_empty() { String::new() } else { format!(" (weighted relative error by buffeting speed: {})", v.rfa_errors.iter().map(|e| format!("{e:.4}")).collect::<Vec<_>>().join(", ")) });
     if !buffeting_asked {
         md += "## (a) Buffeting RMS\n\nNot asked for (--checks).\n\n";
@@ -270,5 +270,5 @@ pub fn write(
             )?;
         }
     }
-    super::finish_output(out)
+    super::finish_output(guard)
 }

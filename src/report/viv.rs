@@ -75,7 +75,7 @@ pub fn write(
         path: out.display().to_string(),
         source: e,
     })?;
-    super::begin_output(out, "spanwind viv")?;
+    let guard = super::begin_output(out, "spanwind viv")?;
     let text = serde_json::to_string_pretty(&json(title, pts, warnings)).unwrap_or_default();
     write_atomic(&out.join("viv.json"), text.as_bytes())?;
     write_atomic(&out.join("viv.csv"), csv(pts).as_bytes())?;
@@ -171,5 +171,5 @@ pub fn write(
             ],
         },
     )?;
-    super::finish_output(out)
+    super::finish_output(guard)
 }

@@ -54,6 +54,9 @@ fn read_table(
     extrapolate: crate::aero::Extrapolation,
 ) -> Result<crate::aero::DerivativeSource, RigFileError> {
     let at = |what: String| RigFileError(format!("{}: {what}", shown.display()));
+    if let Some(why) = crate::case::files::unreadable(path, "a CSV derivative table") {
+        return Err(at(why));
+    }
     let mut rd = csv::Reader::from_path(path).map_err(|e| at(format!("cannot read ({e})")))?;
     let head: Vec<String> = rd
         .headers()
@@ -117,7 +120,7 @@ pub fn load_rig(
     path: &Path,
 ) -> Result<(Rig, Instruments, Option<crate::rig::sim::Excitation>), RigFileError> {
     let at = |what: String| RigFileError(format!("{}: {what}", path.display()));
-    let text = std::fs::read_to_string(path).map_err(|e| at(format!("cannot read ({e})")))?;
+    let text = crate::case::files::read_text(path, "a TOML rig file")?;
     let (f, _unknown): (RigFile, Vec<String>) =
         crate::case::parse_toml(&text, path, "a rig file (see the README)")?;
     if f.preset != "karkinen" {
@@ -180,11 +183,16 @@ pub fn load_rig(
         let base = path.parent().unwrap_or(Path::new("."));
         let extrapolate = crate::aero::Extrapolation::from_name(fl.extrapolate.as_deref())
             .map_err(|e| at(format!("flutter.extrapolate: {e}")))?;
-        let table = |fl: &FlutterTable| match &fl.file {
+        let table = |fl: &FlutterTable| {
+            match &fl.file {
+            Some(file) if file.as_os_str().is_empty() => Err(at(
+                "flutter.file: empty; expected the derivative table (CSV; relative paths start at the rig file's folder)".into(),
+            )),
             Some(file) => read_table(&base.join(file), &base.join(file), extrapolate),
             None => Err(at(
                 "flutter.file: missing; expected the derivative table (CSV)".into(),
             )),
+        }
         };
         match fl.source.as_str() {
             "flat_plate" => {}
