@@ -74,7 +74,8 @@ fn check_accepts_the_bundled_case_and_rejects_a_missing_one() {
     assert!(out.contains("0.27840 Hz") && out.contains("torsion"));
     let o = spanwind(&["check", "no/such/case.toml"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("no/such/case.toml: file: does not exist; expected a TOML case file"));
+    assert!(String::from_utf8_lossy(&o.stderr)
+        .contains("no/such/case.toml: file: does not exist; expected a TOML case file"));
 }
 
 #[test]

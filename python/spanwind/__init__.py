@@ -36,6 +36,10 @@ import numpy as np
 from . import _spanwind as _core
 from ._spanwind import SpanwindError, __version__
 
+# Importable by the name pickle records, so an error raised in a worker process (a
+# ProcessPoolExecutor, Dask) reaches the caller with its message.
+SpanwindError.__module__ = "spanwind"
+
 __all__ = [
     "Case",
     "FlutterResult",
@@ -197,8 +201,8 @@ class Case:
         name : str
             How messages name this case (in place of a file name).
         """
-        xyz = np.asarray(nodes_xyz_m, dtype=float)
-        shapes = np.asarray(mode_shapes, dtype=float)
+        xyz = _numbers(nodes_xyz_m, f"{name}: nodes_xyz_m", "coordinates in m")
+        shapes = _numbers(mode_shapes, f"{name}: mode_shapes", "mode-shape values", finite=False)
         if xyz.ndim != 2 or xyz.shape[1] != 3:
             raise SpanwindError(f"{name}: nodes_xyz_m: shape {xyz.shape}; expected (N, 3) in m")
         n = xyz.shape[0]
@@ -208,16 +212,46 @@ class Case:
                 "in the DOFs (xi, eta, theta)"
             )
         m = shapes.shape[2]
-        freqs = np.atleast_1d(np.asarray(frequencies_hz, dtype=float))
+        freqs = np.atleast_1d(_numbers(frequencies_hz, f"{name}: frequencies_hz", "frequencies in Hz"))
         if freqs.shape != (m,):
             raise SpanwindError(
                 f"{name}: frequencies_hz: {freqs.shape[0]} values for {m} modes; expected one per mode"
             )
-        ids = np.arange(1, n + 1) if node_ids is None else np.asarray(node_ids)
+        if node_ids is None:
+            ids = np.arange(1, n + 1)
+        else:
+            ids = np.atleast_1d(_numbers(node_ids, f"{name}: node_ids", "whole-number node ids"))
+            if ids.shape == (n,) and np.any(ids != np.round(ids)):
+                k = int(np.flatnonzero(ids != np.round(ids))[0])
+                raise SpanwindError(f"{name}: node_ids[{k}]: {ids[k]}; expected whole-number node ids")
         if ids.shape != (n,):
             raise SpanwindError(
                 f"{name}: node_ids: {ids.shape[0]} ids for {n} nodes; expected one per node"
             )
+        bad = np.argwhere(~np.isfinite(shapes))
+        if len(bad):
+            i, d, j = (int(v) for v in bad[0])
+            raise SpanwindError(
+                f"{name}: mode_shapes[{i}, {d}, {j}] (node {int(ids[i])}, {DOFS[d]}, mode {j + 1}): "
+                f"{shapes[i, d, j]}; expected finite mode-shape values"
+                + (f" ({len(bad)} such cells)" if len(bad) > 1 else "")
+            )
+        if isinstance(members, (dict, str, bytes)) or not isinstance(members, Sequence):
+            raise SpanwindError(
+                f"{name}: members: a {type(members).__name__}; expected a list of dicts, one per "
+                "member (the keys of a case file's [[members]] table)"
+            )
+        for i, mem in enumerate(members):
+            if not isinstance(mem, dict):
+                raise SpanwindError(
+                    f"{name}: members[{i}]: a {type(mem).__name__}; expected a dict of the keys "
+                    "of a case file's [[members]] table"
+                )
+        for key, v in (("site", site), ("analysis", analysis)):
+            if v is not None and not isinstance(v, dict):
+                raise SpanwindError(
+                    f"{name}: {key}: a {type(v).__name__}; expected a dict of the keys of [{key}]"
+                )
         headers = ["node", "x", "y", "z"] + [
             f"mode{j + 1}_{d}" for j in range(m) for d in DOFS
         ]
@@ -241,11 +275,14 @@ class Case:
         elif isinstance(modal_masses, str):
             modes["modal_mass"] = modal_masses
         else:
-            modes["modal_mass"] = [float(v) for v in np.atleast_1d(modal_masses)]
-        if np.ndim(damping_ratio) == 0:
-            modes["damping_ratio"] = float(damping_ratio)
+            modes["modal_mass"] = np.atleast_1d(
+                _numbers(modal_masses, f"{name}: modal_masses", "modal masses in kg (kg m^2)")
+            ).tolist()
+        z = _numbers(damping_ratio, f"{name}: damping_ratio", "damping ratios (fractions of critical)")
+        if z.ndim == 0:
+            modes["damping_ratio"] = float(z)
         else:
-            modes["damping_ratios"] = [float(v) for v in damping_ratio]
+            modes["damping_ratios"] = z.tolist()
         mem_out = []
         for i, mem in enumerate(members):
             mem = dict(mem)
@@ -278,7 +315,8 @@ class Case:
         }
         if title is not None:
             doc["title"] = title
-        text = json.dumps(_drop_none(doc), default=_json_default)
+        doc = _plain(_drop_none(doc), f"{name}: ")
+        text = json.dumps(doc, allow_nan=False)
         return cls._warned(_core.case_from_json(text, name, tables))
 
     # -- what it holds -----------------------------------------------------------------------
@@ -330,7 +368,7 @@ class Case:
 
     def with_speeds(self, speeds_m_s: Sequence[float]) -> "Case":
         """The same case with another list of wind speeds (ascending), m/s."""
-        return Case(self._h.with_speeds([float(u) for u in speeds_m_s]))
+        return Case(self._h.with_speeds(_speeds(speeds_m_s, "speeds_m_s")))
 
     def __repr__(self) -> str:
         return (
@@ -352,7 +390,9 @@ class Case:
         goes to zero) and (b) p-k complex eigenvalues with all 18 derivatives (Eq. 17-20),
         searched to 1.3 x the top speed."""
         case = self if speeds_m_s is None else self.with_speeds(speeds_m_s)
-        js, text = case._h.flutter(float(pk_step_m_s), bool(pk_only), _progress(progress))
+        js, text = case._h.flutter(
+            _scalar(pk_step_m_s, "pk_step_m_s", "a speed step in m/s"), bool(pk_only), _progress(progress)
+        )
         return FlutterResult(js, text)
 
     def sweep(
@@ -374,7 +414,10 @@ class Case:
         divides the fixed grid's spacings (the adaptive grid's tolerance by its square)."""
         case = self if speeds_m_s is None else self.with_speeds(speeds_m_s)
         h = case._h.sweep(
-            bool(dense), float(grid_refine), float(max_memory_gib), _progress(progress)
+            bool(dense),
+            _scalar(grid_refine, "grid_refine", "a refinement factor"),
+            _scalar(max_memory_gib, "max_memory_gib", "a memory limit in GiB"),
+            _progress(progress),
         )
         return SweepResult(h, case)
 
@@ -410,7 +453,7 @@ class Case:
             raise SpanwindError(
                 f"checks: {bad}; expected any of 'buffeting', 'flutter', 'vortex'"
             )
-        speeds = [float(u) for u in speeds_m_s] if "buffeting" in checks else []
+        speeds = _speeds(speeds_m_s, "speeds_m_s") if "buffeting" in checks else []
         if "buffeting" in checks and not speeds:
             raise SpanwindError(
                 "speeds_m_s: empty; expected the speeds of the buffeting check (or leave "
@@ -420,29 +463,95 @@ class Case:
             speeds,
             "flutter" in checks,
             "vortex" in checks,
-            None if vortex_speeds_m_s is None else [float(u) for u in vortex_speeds_m_s],
-            None if seeds is None else int(seeds),
-            float(record_s),
-            float(dt_s),
-            float(vortex_record_s),
+            None if vortex_speeds_m_s is None else _speeds(vortex_speeds_m_s, "vortex_speeds_m_s"),
+            None if seeds is None else _scalar(seeds, "seeds", "a whole number of records ≥ 1", integer=True),
+            _scalar(record_s, "record_s", "a record length in s"),
+            _scalar(dt_s, "dt_s", "a time step in s"),
+            _scalar(vortex_record_s, "vortex_record_s", "a record length in s"),
             _progress(progress),
-            None if resolve is None else float(resolve),
+            None if resolve is None else _scalar(resolve, "resolve", "a relative resolution (0.02 = 2 %)"),
             [str(d) for d in dofs],
-            float(max_minutes),
+            _scalar(max_minutes, "max_minutes", "a time limit in minutes"),
         )
         return VerifyResult(h)
 
 
-def _json_default(o: Any) -> Any:
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    if isinstance(o, (np.integer,)):
-        return int(o)
-    if isinstance(o, (np.floating,)):
-        return float(o)
-    if isinstance(o, (np.bool_,)):
-        return bool(o)
-    raise TypeError(f"{type(o).__name__} is not a case value")
+def _numbers(value: Any, where: str, what: str, finite: bool = True) -> np.ndarray:
+    """``value`` as a float array, strictly: numbers only (a string such as ``"0.1"`` is
+    refused, as the case file refuses it), finite unless ``finite=False``; the message names
+    ``where`` and the first bad element."""
+    if isinstance(value, (str, bytes)):
+        raise SpanwindError(f"{where}: {value!r} is text; expected {what}")
+    try:
+        raw = np.asarray(value)
+    except Exception as e:  # ragged lists and the like
+        raise SpanwindError(f"{where}: cannot be read as an array ({e}); expected {what}") from None
+    if raw.dtype.kind not in "biuf":
+        raise SpanwindError(
+            f"{where}: holds {raw.dtype.kind == 'U' and 'text' or raw.dtype} values; expected {what}"
+        )
+    a = raw.astype(float)
+    if finite and not np.all(np.isfinite(a)):
+        k = tuple(int(v) for v in np.argwhere(~np.isfinite(a))[0]) if a.ndim else ()
+        at = f"[{', '.join(map(str, k))}]" if k else ""
+        raise SpanwindError(f"{where}{at}: {a[k] if k else float(a)}; expected finite {what}")
+    return a
+
+
+def _scalar(value: Any, where: str, what: str, integer: bool = False) -> Any:
+    """One number, strictly (no text, no NaN): a float, or with ``integer`` a whole number
+    ≥ 0 (a seed, an index); the message names ``where``."""
+    if isinstance(value, (bool, np.bool_)) or isinstance(value, (str, bytes)) or np.ndim(value) != 0:
+        raise SpanwindError(f"{where}: {value!r}; expected {what}")
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise SpanwindError(f"{where}: {value!r}; expected {what}") from None
+    if not np.isfinite(v):
+        raise SpanwindError(f"{where}: {v}; expected {what}")
+    if integer:
+        if v != round(v) or v < 0 or v > 2**63 - 1:
+            raise SpanwindError(f"{where}: {value!r}; expected {what}")
+        return int(v)
+    return v
+
+
+def _speeds(value: Any, where: str) -> List[float]:
+    """A list of wind speeds in m/s from a sequence (a single number is one speed)."""
+    a = np.atleast_1d(_numbers(value, where, "wind speeds in m/s"))
+    if a.ndim != 1:
+        raise SpanwindError(f"{where}: shape {a.shape}; expected a list of wind speeds in m/s")
+    return a.tolist()
+
+
+def _plain(v: Any, where: str, path: str = "") -> Any:
+    """A case document as plain JSON values: numpy scalars and arrays converted, every number
+    finite (a NaN is named by its field path, ``members[0].width_m``, before it reaches the
+    library)."""
+    if isinstance(v, dict):
+        out = {}
+        for k, x in v.items():
+            if not isinstance(k, str):
+                raise SpanwindError(f"{where}{path or 'document'}: key {k!r}; expected text keys")
+            out[k] = _plain(x, where, f"{path}.{k}" if path else k)
+        return out
+    if isinstance(v, np.ndarray):
+        v = v.tolist()
+    if isinstance(v, (list, tuple)):
+        return [_plain(x, where, f"{path}[{i}]") for i, x in enumerate(v)]
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
+    if isinstance(v, (int, np.integer)):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        if not np.isfinite(v):
+            raise SpanwindError(f"{where}{path}: {float(v)}; expected a finite number")
+        return float(v)
+    if v is None or isinstance(v, str):
+        return v
+    raise SpanwindError(
+        f"{where}{path}: a {type(v).__name__}; expected a number, text, a list or a dict"
+    )
 
 
 def _drop_none(v: Any) -> Any:
@@ -456,16 +565,18 @@ def _drop_none(v: Any) -> Any:
 def _derivative_table(der: Any, where: str) -> Tuple[List[str], np.ndarray]:
     """(headers, rows) of a flutter-derivative table given as a DataFrame, a dict of columns
     or an (R, 19) array."""
+    what = "numbers (U/(nB) and the derivatives)"
     if hasattr(der, "columns") and hasattr(der, "to_numpy"):  # a pandas DataFrame
         headers = [str(c) for c in der.columns]
-        return headers, np.ascontiguousarray(der.to_numpy(dtype=float))
+        cols = [_numbers(der[c].to_numpy(), f"{where}[{c!r}]", what, finite=False) for c in der.columns]
+        return headers, np.ascontiguousarray(np.column_stack(cols))
     if isinstance(der, dict):
         headers = [str(k) for k in der]
-        cols = [np.asarray(der[k], dtype=float) for k in der]
+        cols = [_numbers(der[k], f"{where}[{k!r}]", what, finite=False) for k in der]
         if len({c.shape for c in cols}) != 1 or cols[0].ndim != 1:
             raise SpanwindError(f"{where}: columns of different lengths; expected equal 1-D columns")
         return headers, np.ascontiguousarray(np.column_stack(cols))
-    a = np.asarray(der, dtype=float)
+    a = _numbers(der, where, what, finite=False)
     if a.ndim != 2 or a.shape[1] != 1 + len(FLUTTER_DERIVATIVES):
         raise SpanwindError(
             f"{where}: an array of shape {a.shape}; expected (R, 19): reduced_velocity, "
@@ -598,11 +709,11 @@ class SweepResult:
     def spectra(self, i: int) -> Tuple[np.ndarray, np.ndarray]:
         """(frequency grid Hz, (node, dof, frequency) displacement spectra, one-sided per Hz,
         Eq. 54-56) at speed index ``i``; the adaptive grid differs between speeds."""
-        return self._h.spectra(int(i))
+        return self._h.spectra(_scalar(i, "i", "a speed index (a whole number ≥ 0)", integer=True))
 
     def modal_correlation(self, i: int) -> np.ndarray:
         """(order, mode, mode) modal correlation coefficients mu (Eq. 60) at speed index i."""
-        return self._h.modal_correlation(int(i))
+        return self._h.modal_correlation(_scalar(i, "i", "a speed index (a whole number ≥ 0)", integer=True))
 
     @property
     def vortex_modes(self) -> List[List[Dict[str, Any]]]:
@@ -742,7 +853,12 @@ def synth(
     """The turbulence field of ``spanwind synth`` at mean speed ``speed_m_s`` (at the
     reference height): the same numbers as the command line for the same seed."""
     d, h = case._h.synth(
-        float(speed_m_s), float(duration_s), float(dt_s), int(seed), bool(dense), _progress(progress)
+        _scalar(speed_m_s, "speed_m_s", "a mean wind speed in m/s"),
+        _scalar(duration_s, "duration_s", "a duration in s"),
+        _scalar(dt_s, "dt_s", "a time step in s"),
+        _scalar(seed, "seed", "a whole number ≥ 0", integer=True),
+        bool(dense),
+        _progress(progress),
     )
     report = json.loads(d.pop("report"))
     return Field(report=report, _h=h, **d)
@@ -796,10 +912,10 @@ def rig(
 
     recs, skipped = _core.rig(
         os.fspath(rig_file),
-        [float(u) for u in speeds_m_s],
-        int(repeats),
-        float(record_s),
-        int(seed),
+        _speeds(speeds_m_s, "speeds_m_s"),
+        _scalar(repeats, "repeats", "a whole number of records per speed ≥ 1", integer=True),
+        _scalar(record_s, "record_s", "a record length in s"),
+        _scalar(seed, "seed", "a whole number ≥ 0", integer=True),
         simulator,
         _progress(progress),
     )

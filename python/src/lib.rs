@@ -79,12 +79,6 @@ fn case_from_json(
     name: &str,
     tables: HashMap<String, (Vec<String>, PyReadonlyArray2<'_, f64>)>,
 ) -> PyResult<CaseHandle> {
-    let value: serde_json::Value =
-        serde_json::from_str(json).map_err(|e| err(format!("{name}: {e}")))?;
-    let toml_value = toml::Value::try_from(value)
-        .map_err(|e| err(format!("{name}: cannot be written as a case ({e})")))?;
-    let text = toml::to_string(&toml_value)
-        .map_err(|e| err(format!("{name}: cannot be written as a case ({e})")))?;
     let mut t = HashMap::new();
     for (key, (headers, arr)) in tables {
         let a = arr.as_array();
@@ -98,7 +92,7 @@ fn case_from_json(
         let rows: Vec<Vec<f64>> = a.rows().into_iter().map(|r| r.to_vec()).collect();
         t.insert(key, NumericCsv::from_rows(headers, rows));
     }
-    spanwind::case::load_with_tables(&text, Path::new(name), &t)
+    spanwind::case::load_json_with_tables(json, Path::new(name), &t)
         .map(|case| CaseHandle { case })
         .map_err(err)
 }

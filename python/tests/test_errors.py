@@ -41,7 +41,7 @@ def test_a_nan_in_the_mode_shapes_is_located(data):
             name="my FE model",
         )
     msg = str(e.value)
-    assert "my FE model" in msg and "mode3_eta" in msg and "row 12" in msg
+    assert "my FE model: mode_shapes[10, 1, 2] (node 11, eta, mode 3): nan" in msg
 
 
 def test_array_shapes_are_checked(data):
@@ -147,3 +147,55 @@ def test_case_warnings_are_emitted_on_load_as_the_cli_prints_them(data, cli):
     p = cli("check", data / "flat-plate/case.toml")
     for w in c.warnings():
         assert w in p.stderr or w in p.stdout
+
+
+def test_bad_python_arguments_get_located_messages_not_python_internals(data):
+    ids, xyz, shapes, freqs, masses, table = twelve_mode_arrays(data)
+    ok = dict(nodes_xyz_m=xyz, mode_shapes=shapes, frequencies_hz=freqs, modal_masses=masses,
+              node_ids=ids, members=_members(table), name="my FE model",
+              site={"latitude_deg": 60.0, "reference_height_m": 60.0, "wind_along": "y", "z0_m": 0.05},
+              analysis={"wind_speeds_m_s": [20.0], "output_nodes": [36], "frequency_max_hz": 1.0})
+
+    def refused(match, **over):
+        with pytest.raises(sw.SpanwindError, match=match):
+            sw.Case.from_arrays(**{**ok, **over})
+
+    # NaN in a scalar or a list is named by its field path, not a JSON column.
+    refused(r"my FE model: members\[0\]\.width_m: nan; expected a finite number",
+            members=_members(table, width_m=float("nan")))
+    refused(r"my FE model: site\.turbulence\.iu: nan",
+            site={**ok["site"], "turbulence": {"model": "esdu85020", "iu": float("nan")}})
+    f = freqs.copy(); f[3] = np.nan
+    refused(r"frequencies_hz\[3\]: nan; expected finite frequencies in Hz", frequencies_hz=f)
+    refused(r"damping_ratio: nan", damping_ratio=float("nan"))
+    # NaN in a shape: one message at the cell, no false "zero shape" or "modal mass" after it.
+    s = shapes.copy(); s[0, 1, 0] = np.nan
+    with pytest.raises(sw.SpanwindError) as e:
+        sw.Case.from_arrays(**{**ok, "mode_shapes": s})
+    assert "mode_shapes[0, 1, 0] (node 1, eta, mode 1): nan" in str(e.value)
+    assert "zero at every node" not in str(e.value) and "modal mass" not in str(e.value)
+    # Text where numbers go, in either place, is refused alike.
+    refused(r"frequencies_hz: holds text values; expected frequencies in Hz",
+            frequencies_hz=[str(v) for v in freqs])
+    refused(r"members\[0\]\.width_m.*expected", members=_members(table, width_m="30"))
+    # Members as a dict, a member that is not a dict.
+    refused(r"members: a dict; expected a list of dicts", members={"kind": "deck"})
+    refused(r"members\[0\]: a str; expected a dict", members=["deck"])
+    # No "(line N)" of an internal document in any message.
+    with pytest.raises(sw.SpanwindError) as e:
+        sw.Case.from_arrays(**{**ok, "members": _members(table, width_m=[1, 2])})
+    assert "line" not in str(e.value) and "members[0].width_m" in str(e.value)
+    # Arguments of the analyses: a negative seed, a text index, a scalar where a list goes.
+    c = sw.Case.from_arrays(**ok)
+    with pytest.raises(sw.SpanwindError, match=r"seed: -1; expected a whole number ≥ 0"):
+        sw.synth(c, 20.0, duration_s=60.0, seed=-1)
+    assert len(c.with_speeds(30.0).wind_speeds_m_s) == 1
+    with pytest.raises(sw.SpanwindError, match=r"pk_step_m_s: 'big'"):
+        c.flutter(pk_step_m_s="big")
+
+
+def test_errors_pickle_through_a_process_pool():
+    import pickle
+    e = sw.SpanwindError("case.toml: members[0].width_m: -3 is out of range")
+    back = pickle.loads(pickle.dumps(e))
+    assert type(back) is sw.SpanwindError and str(back) == str(e)

@@ -41,6 +41,39 @@ pub fn load_with_tables(
         }
         err
     })?;
+    build_case(file, unknown, path, tables)
+}
+
+/// Loads a case from a JSON document with the keys of a case file (the front end of cases
+/// built in memory: Python's `Case.from_arrays`), and its tables as [`load_with_tables`]
+/// takes them. The same schema and validation as a TOML file; a message names the field path
+/// (`members[0].width_m`), never a line of a document the user did not write.
+pub fn load_json_with_tables(
+    json: &str,
+    path: &Path,
+    tables: &HashMap<String, NumericCsv>,
+) -> Result<Case, CaseError> {
+    let mut unknown = Vec::new();
+    let mut de = serde_json::Deserializer::from_str(json);
+    let file: CaseFile = deserialize_located(&mut de, &mut unknown).map_err(|(p, e)| {
+        let msg = e.to_string();
+        // serde_json appends " at line L column C" of its own text: not the user's.
+        let msg = msg.split(" at line ").next().unwrap_or(&msg).to_string();
+        CaseError::single(
+            path,
+            p.unwrap_or_else(|| "document".into()),
+            format!("{msg}; expected the case-file keys and types (see \"Case files\" in the user guide)"),
+        )
+    })?;
+    build_case(file, unknown, path, tables)
+}
+
+fn build_case(
+    file: CaseFile,
+    unknown: Vec<String>,
+    path: &Path,
+    tables: &HashMap<String, NumericCsv>,
+) -> Result<Case, CaseError> {
     let mut pr = Problems::default();
     for u in unknown {
         pr.push(path, &u, "unknown key; expected one of the keys documented in the README's \"Case files\" section");
@@ -135,10 +168,10 @@ pub fn load_with_tables(
 
 /// Deserialises a TOML document, collecting unknown keys into `unknown` and naming the field
 /// path (`members[0].width_m`) of a type error.
-pub(crate) fn deserialize_located<'de, T: serde::Deserialize<'de>>(
-    de: toml::Deserializer<'de>,
+pub(crate) fn deserialize_located<'de, D: serde::Deserializer<'de>, T: serde::Deserialize<'de>>(
+    de: D,
     unknown: &mut Vec<String>,
-) -> Result<T, (Option<String>, toml::de::Error)> {
+) -> Result<T, (Option<String>, D::Error)> {
     let mut track = serde_path_to_error::Track::new();
     let mut note = |p: serde_ignored::Path| unknown.push(p.to_string());
     let inner = serde_ignored::Deserializer::new(de, &mut note);
@@ -507,15 +540,29 @@ impl Ctx<'_> {
                 "expected exactly one of nodes.file (CSV with id, x, y, z) or nodes.points",
             ),
         }
-        let mut seen = HashMap::new();
+        // One message per repeated id, however often it repeats.
+        let mut count: HashMap<i64, usize> = HashMap::new();
         for n in &out {
-            if seen.insert(n.id, ()).is_some() {
-                pr.push(
-                    f,
-                    "nodes",
-                    format!("node id {} appears twice; expected unique ids", n.id),
-                );
-            }
+            *count.entry(n.id).or_default() += 1;
+        }
+        let mut repeated: Vec<(i64, usize)> = count.into_iter().filter(|(_, c)| *c > 1).collect();
+        repeated.sort_unstable();
+        for (id, c) in repeated.iter().take(10) {
+            pr.push(
+                f,
+                "nodes",
+                format!("node id {id} appears {c} times; expected unique ids"),
+            );
+        }
+        if repeated.len() > 10 {
+            pr.push(
+                f,
+                "nodes",
+                format!(
+                    "{} more node ids appear more than once; expected unique ids",
+                    repeated.len() - 10
+                ),
+            );
         }
         out
     }
@@ -600,8 +647,9 @@ impl Ctx<'_> {
                     continue;
                 }
             };
-            for (k, id) in ids.iter().enumerate() {
-                if ids[..k].contains(id) {
+            let mut seen_ids = std::collections::HashSet::new();
+            for id in ids.iter() {
+                if !seen_ids.insert(*id) {
                     pr.push(
                         f,
                         key("nodes"),
@@ -1171,6 +1219,10 @@ impl Ctx<'_> {
                 return empty;
             }
         }
+        if freqs.len() > MAX_MODES {
+            pr.push(&prop_path, "modes", format!("{} modes; expected at most {MAX_MODES} (a bridge's buffeting needs tens to hundreds; select them with modes.select)", freqs.len()));
+            return empty;
+        }
         for (k, fr) in freqs.iter().enumerate() {
             if !(fr.is_finite() && *fr >= 1e-3 && *fr <= 50.0) {
                 pr.push(&prop_path, format!("mode {} frequency_hz", numbers[k]), format!("{fr} is out of range; expected a natural frequency of 1e-3 to 50 Hz (was it given in rad/s?)"));
@@ -1258,8 +1310,9 @@ impl Ctx<'_> {
         }
         // Mode numbers must identify the modes: a duplicate would silently take another
         // mode's shape columns.
+        let mut seen_numbers = std::collections::HashSet::new();
         for (k, n) in numbers.iter().enumerate() {
-            if numbers[..k].contains(n) {
+            if !seen_numbers.insert(*n) {
                 pr.push(
                     &prop_path,
                     format!("mode {n}"),
@@ -1536,6 +1589,10 @@ impl Ctx<'_> {
         }
     }
 }
+
+/// The most modes a case may list (each adds a row and a column to every per-frequency
+/// matrix).
+pub const MAX_MODES: usize = 2000;
 
 /// How far above the highest mode frequency `frequency_max_hz` must reach: room for the
 /// resonance peak (its half-power band, with aerodynamic damping, is a few per cent wide) and

@@ -12,7 +12,7 @@ pub mod schema;
 mod build;
 pub mod viv;
 
-pub use build::{load_str, load_with_tables};
+pub use build::{load_json_with_tables, load_str, load_with_tables};
 pub use problems::{CaseError, Problem};
 
 use crate::structure::Model;
