@@ -60,6 +60,8 @@ shapes = "pylon.csv"
 frequencies_hz = [0.5]
 damping_ratio = 0.01
 modal_mass = [2.0e6]
+[analysis]
+output_nodes = [10]
 "#
     );
     load_str(&text, &dir.join("case.toml")).unwrap()

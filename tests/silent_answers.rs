@@ -636,3 +636,18 @@ fn special_files_and_folders_as_inputs_are_named_for_what_they_are() {
     };
     assert!(e.contains("c_theta.table: '/' is a folder"), "{e}");
 }
+
+#[test]
+fn an_empty_or_missing_output_node_list_is_refused_by_the_schema() {
+    let (t, c) = deck_case(5);
+    let e = errors(&t.replace("output_nodes = [1]", "output_nodes = []"), &c);
+    assert_has(
+        &e,
+        "analysis.output_nodes: empty; expected at least one node id",
+    );
+    let e = errors(&t.replace("output_nodes = [1]\n", ""), &c);
+    assert_has(
+        &e,
+        "analysis.output_nodes: missing; expected at least one node id",
+    );
+}

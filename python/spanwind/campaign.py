@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, List, Optional, Sequence, Union
 
 from . import _spanwind as _core
-from . import SpanwindError, VerifyResult
+from . import SpanwindError, VerifyResult, _scalar, _speeds
 
 __all__ = ["CaseSpec", "Campaign", "CampaignResult", "TaskFailure", "run_task"]
 
@@ -131,7 +131,12 @@ class Campaign:
                 raise SpanwindError(f"{path}: {k}: unknown key; expected one of {sorted(known)}")
         base = os.path.dirname(os.path.abspath(path))
         cases = []
-        for i, c in enumerate(doc.get("cases", [])):
+        raw_cases = doc.get("cases", [])
+        if not isinstance(raw_cases, list):
+            raise SpanwindError(f"{path}: cases: a {type(raw_cases).__name__}; expected [[cases]] tables")
+        for i, c in enumerate(raw_cases):
+            if not isinstance(c, dict):
+                raise SpanwindError(f"{path}: cases[{i}]: a {type(c).__name__}; expected a [[cases]] table")
             unknown = set(c) - {"file", "speeds_m_s", "vortex_speeds_m_s", "name"}
             if unknown:
                 raise SpanwindError(f"{path}: cases[{i}]: unknown keys {sorted(unknown)}; expected file, speeds_m_s, vortex_speeds_m_s, name")
@@ -145,7 +150,10 @@ class Campaign:
                                                    "vortex_record_s", "seeds_per_task", "name",
                                                    "resolve", "max_minutes")
                               if k in doc}
-        seeds = list(range(1, int(seeds) + 1)) if isinstance(seeds, int) else list(seeds)
+        if isinstance(seeds, bool) or not isinstance(seeds, (int, list)):
+            raise SpanwindError(f"{path}: seeds: {seeds!r}; expected a count N (seeds 1..N) or a list of seeds")
+        seeds = list(range(1, seeds + 1)) if isinstance(seeds, int) else list(seeds)
+        kw.setdefault("name", path)
         return cls(cases=cases, seeds=seeds, **kw)
 
     def _validate(self) -> List[Any]:
@@ -171,7 +179,8 @@ class Campaign:
         handles = []
         for i, c in enumerate(self.cases):
             h = _core.load_case(os.path.abspath(c.file))
-            speeds = [float(u) for u in c.speeds_m_s] if "buffeting" in self.checks else []
+            where = f"{c.file}: " if c.file else f"{self.name}: cases[{i}]."
+            speeds = _speeds(c.speeds_m_s, f"{where}speeds_m_s") if "buffeting" in self.checks else []
             if "buffeting" in self.checks and not speeds:
                 raise SpanwindError(
                     f"{c.file}: speeds_m_s: empty; expected the speeds of the buffeting check "
@@ -181,18 +190,20 @@ class Campaign:
                 speeds,
                 "flutter" in self.checks,
                 "vortex" in self.checks,
-                None if c.vortex_speeds_m_s is None else [float(u) for u in c.vortex_speeds_m_s],
-                [int(s) for s in self.seeds],
-                float(self.record_s),
-                float(self.dt_s),
-                float(self.vortex_record_s),
+                None if c.vortex_speeds_m_s is None else _speeds(c.vortex_speeds_m_s, f"{where}vortex_speeds_m_s"),
+                [_scalar(s, f"{self.name}: seeds[{k}]", "a whole-number seed ≥ 0", integer=True)
+                 for k, s in enumerate(self.seeds)],
+                _scalar(self.record_s, f"{self.name}: record_s", "a record length in s"),
+                _scalar(self.dt_s, f"{self.name}: dt_s", "a time step in s"),
+                _scalar(self.vortex_record_s, f"{self.name}: vortex_record_s", "a record length in s"),
             )
             # Sized once per campaign object (the sizing runs the frequency domain and short
             # calibration records); the sized plan is deterministic, so a resumed run matches.
             if self.resolve is not None and speeds:
                 if i not in self._sized:
-                    self._sized[i] = h.sized_plan(self._plans[i], float(self.resolve),
-                                                  float(self.max_minutes))
+                    self._sized[i] = h.sized_plan(
+                        self._plans[i], float(self.resolve),
+                        _scalar(self.max_minutes, f"{self.name}: max_minutes", "a time limit in minutes"))
                 self._plans[i] = self._sized[i]
             handles.append(h)
         return handles

@@ -208,3 +208,21 @@ def test_a_bad_resolution_is_refused_before_anything_runs(data):
                      checks=["buffeting"], resolve=bad, name="bad")
         with pytest.raises(sw.SpanwindError, match="resolve"):
             c.tasks()
+
+
+def test_a_campaign_file_with_a_bad_value_exits_2_with_a_located_message(data, tmp_path, capsys):
+    from spanwind.campaign import main
+    p = tmp_path / "campaign.toml"
+    for bad, said in (('record_s = "long"', "record_s: 'long'; expected a record length in s"),
+                      ('seeds = "x"', "seeds: 'x'; expected a count N"),
+                      ("seeds = [1, -2]", "seeds[1]: -2; expected a whole-number seed")):
+        p.write_text(f'''
+{bad}
+checks = ["buffeting"]
+[[cases]]
+file = "{data / 'typical-section/case.toml'}"
+speeds_m_s = [6.0]
+''')
+        assert main([str(p), "--store", str(tmp_path / "store")]) == 2
+        assert said in capsys.readouterr().err
+        assert not (tmp_path / "store").exists()

@@ -85,6 +85,18 @@ fn build_case(
     let nodes_all = ctx.nodes(&file.nodes, &mut pr);
     let members_raw = ctx.members(&file.members, &nodes_all, &frame, &mut pr);
     let output_ids = file.analysis.output_nodes.clone().unwrap_or_default();
+    // Every report, chart and check reads the response at the output nodes.
+    if output_ids.is_empty() {
+        pr.push(
+            path,
+            "analysis.output_nodes",
+            format!(
+                "{}; expected at least one node id whose response is reported, e.g. output_nodes = [{}]",
+                if file.analysis.output_nodes.is_some() { "empty" } else { "missing" },
+                nodes_all.first().map(|n| n.id).unwrap_or(1)
+            ),
+        );
+    }
     for (i, id) in output_ids.iter().enumerate() {
         if !nodes_all.iter().any(|n| n.id == *id) {
             pr.push(
