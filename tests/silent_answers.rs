@@ -651,3 +651,58 @@ fn an_empty_or_missing_output_node_list_is_refused_by_the_schema() {
         "analysis.output_nodes: missing; expected at least one node id",
     );
 }
+
+#[test]
+fn values_that_gave_absurd_outputs_or_endless_work_are_out_of_range() {
+    let (t, c) = deck_case(5);
+    for (from, to, said) in [
+        ("cu = [0.0, 10.0, 10.0]", "cu = [0.0, 1e300, 10.0]", "site.coherence.cu: [0.0, 1e300, 10.0]; expected three decay coefficients"),
+        ("xlu_m = 100.0", "xlu_m = 1e300", "site.turbulence.xlu_m: 1e300 is out of range; expected an integral length scale"),
+        ("xlw_m = 10.0", "xlw_m = 1e-300", "site.turbulence.xlw_m: 1e-300 is out of range"),
+        ("damping_ratio = 0.005", "damping_ratio = 1e-300", "modes.damping_ratio (mode 1): 1e-300 is out of range; expected 0 or a fraction"),
+        (
+            "frequency_max_hz = 1.0",
+            "frequency_max_hz = 1.0\nfrequency_grid = \"fixed\"\nfrequency_step_hz = 1e-6\nresonance_step_hz = 1e-6",
+            "analysis.frequency_step_hz: 1e-6 Hz (resonance_step_hz 1e-6 Hz) gives a fixed grid of about",
+        ),
+    ] {
+        let tt = t.replace(from, to);
+        assert_ne!(tt, t, "{from}");
+        assert_has(&errors(&tt, &c), said);
+    }
+    // 0 stays the idealised undamped structure.
+    load(
+        &t.replace("damping_ratio = 0.005", "damping_ratio = 0.0"),
+        &c,
+    )
+    .unwrap();
+    // A VIV section height of 1e300 m.
+    let viv = t.replace(
+        "[members.flutter]",
+        "[members.viv]\npreset = \"karkinen\"\nheight_m = 1e300\n[members.flutter]",
+    );
+    assert_has(
+        &errors(&viv, &c),
+        "members[0].viv.height_m: 1e300 is out of range; expected 1e-3 to 100 m",
+    );
+    // The wind command's frequency.
+    let o = spanwind(&[
+        "wind",
+        "--z0",
+        "0.05",
+        "--height",
+        "50",
+        "--speed",
+        "30",
+        "--latitude",
+        "60",
+        "--frequency",
+        "1e300",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("--frequency"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}

@@ -157,6 +157,34 @@ fn build_case(
             );
         }
     }
+    // The work a fixed grid implies (freq::grid: the background plus a band of up to ±0.3 n_i
+    // at resonance_step_hz around every mode, at every speed), counted before any is done.
+    if analysis.frequency_grid == super::FrequencyGrid::Fixed
+        && analysis.frequency_step_hz > 0.0
+        && analysis.resonance_step_hz > 0.0
+    {
+        let background = (analysis.frequency_max_hz - analysis.frequency_min_hz).max(0.0)
+            / analysis.frequency_step_hz;
+        let bands: f64 = modes
+            .frequencies_hz
+            .iter()
+            .map(|n| 0.6 * n / analysis.resonance_step_hz)
+            .sum();
+        let total = (background + bands) * analysis.wind_speeds_m_s.len().max(1) as f64;
+        if total > MAX_FIXED_GRID_POINTS {
+            pr.push(
+                path,
+                "analysis.frequency_step_hz",
+                format!(
+                    "{} Hz (resonance_step_hz {} Hz) gives a fixed grid of about {:.2e} frequencies over {} speed(s); expected at most {MAX_FIXED_GRID_POINTS:e} in all (hours of work): coarser steps, or frequency_grid = \"adaptive\"",
+                    super::problems::fmt_value(analysis.frequency_step_hz),
+                    super::problems::fmt_value(analysis.resonance_step_hz),
+                    total,
+                    analysis.wind_speeds_m_s.len().max(1)
+                ),
+            );
+        }
+    }
     if file.analysis.frequency_min_hz.is_none() && pr.is_empty() {
         analysis.frequency_min_hz = automatic_frequency_min(&site, &analysis);
     }
@@ -382,8 +410,15 @@ impl Ctx<'_> {
                 let intensity = "a turbulence intensity as a fraction, 0 or more (0.1 = 10 %; 0 turns the component off)";
                 let iu = need(t.iu, "iu", intensity, true);
                 let iw = need(t.iw, "iw", intensity, true);
-                let xlu_m = need(t.xlu_m, "xlu_m", "a length scale in m, above 0", false);
-                let xlw_m = need(t.xlw_m, "xlw_m", "a length scale in m, above 0", false);
+                let mut xlu_m = need(t.xlu_m, "xlu_m", "a length scale in m, above 0", false);
+                let mut xlw_m = need(t.xlw_m, "xlw_m", "a length scale in m, above 0", false);
+                // Integral length scales of the atmosphere: metres to a few kilometres.
+                for (v, k) in [(&mut xlu_m, "xlu_m"), (&mut xlw_m, "xlw_m")] {
+                    if !(MIN_LENGTH_SCALE_M..=MAX_LENGTH_SCALE_M).contains(v) {
+                        pr.push(f, format!("site.turbulence.{k}"), format!("{} is out of range; expected an integral length scale of {MIN_LENGTH_SCALE_M} to {MAX_LENGTH_SCALE_M:e} m", super::problems::fmt_value(*v)));
+                        *v = 100.0;
+                    }
+                }
                 for (v, k) in [(iu, "iu"), (iw, "iw")] {
                     if v >= 1.0 {
                         pr.push(f, format!("site.turbulence.{k}"), format!("{} is out of range; expected a fraction below 1 (was it given in per cent?)", super::problems::fmt_value(v)));
@@ -420,11 +455,15 @@ impl Ctx<'_> {
             "exponential" => {
                 let mut three = |v: &Option<Vec<f64>>, key: &str| -> [f64; 3] {
                     match v {
-                        Some(v) if v.len() == 3 && v.iter().all(|x| x.is_finite() && *x >= 0.0) => {
+                        Some(v)
+                            if v.len() == 3
+                                && v.iter()
+                                    .all(|x| x.is_finite() && (0.0..=MAX_DECAY).contains(x)) =>
+                        {
                             [v[0], v[1], v[2]]
                         }
                         Some(v) => {
-                            pr.push(f, format!("site.coherence.{key}"), format!("{v:?}; expected three non-negative decay coefficients [c_x, c_y, c_z]"));
+                            pr.push(f, format!("site.coherence.{key}"), format!("{v:?}; expected three decay coefficients [c_x, c_y, c_z] of 0 to {MAX_DECAY} (Davenport's are about 7-16)"));
                             [0.0; 3]
                         }
                         None => {
@@ -1270,8 +1309,10 @@ impl Ctx<'_> {
             }
         };
         for (k, z) in damping.iter().enumerate() {
-            if !(z.is_finite() && *z >= 0.0 && *z < 0.5) {
-                pr.push(f, format!("modes.damping_ratio (mode {})", numbers.get(k).copied().unwrap_or(k + 1)), format!("{z} is out of range; expected a fraction of critical in [0, 0.5) (was it given in per cent?)"));
+            // 0 is the idealised undamped structure; anything else below 1e-5 is a slip (the
+            // resonant and vortex responses scale with 1/ζ).
+            if !(z.is_finite() && (*z == 0.0 || (*z >= 1e-5 && *z < 0.5))) {
+                pr.push(f, format!("modes.damping_ratio (mode {})", numbers.get(k).copied().unwrap_or(k + 1)), format!("{} is out of range; expected 0 or a fraction of critical from 1e-5 to below 0.5 (was it given in per cent?)", super::problems::fmt_value(*z)));
             }
         }
         let modal = match &m.modal_mass {
@@ -1601,6 +1642,16 @@ impl Ctx<'_> {
         }
     }
 }
+
+/// The most frequencies a fixed grid may hold over all speeds of a sweep.
+pub const MAX_FIXED_GRID_POINTS: f64 = 2e6;
+
+/// The plausible range of an integral length scale of turbulence, m.
+pub const MIN_LENGTH_SCALE_M: f64 = 0.1;
+pub const MAX_LENGTH_SCALE_M: f64 = 1e4;
+
+/// The largest exponential coherence decay coefficient (Eq. 44) accepted.
+pub const MAX_DECAY: f64 = 100.0;
 
 /// The most modes a case may list (each adds a row and a column to every per-frequency
 /// matrix).

@@ -41,7 +41,14 @@ pub fn viv_section(
         }
     };
     if let Some(h) = v.height_m {
-        pr.positive(file, &k("height_m"), h, "m");
+        pr.range(
+            file,
+            &k("height_m"),
+            h,
+            1e-3,
+            100.0,
+            "m (the section depth h)",
+        );
         s.height_m = h;
     }
     let pair = |name: &str,

@@ -61,8 +61,8 @@ pub fn run(a: WindArgs) -> Result<(), CliError> {
         ));
     }
     if let Some(n) = a.frequency {
-        if !(n > 0.0 && n.is_finite()) {
-            return Err(bad("frequency", n, "a positive frequency in Hz"));
+        if !(n.is_finite() && (1e-6..=1e3).contains(&n)) {
+            return Err(bad("frequency", n, "a frequency of 1e-6 to 1000 Hz"));
         }
     }
     let site = Site {
@@ -133,9 +133,12 @@ pub fn run(a: WindArgs) -> Result<(), CliError> {
         p.zlw
     );
     if let Some(n) = a.frequency {
-        say!("  at n = {n} Hz (one-sided):");
         say!(
-            "  S_uu, S_ww, S_uw           {:10.4} {:10.4} {:10.4} m²/s",
+            "  at n = {} Hz (one-sided):",
+            spanwind::case::problems::fmt_value(n)
+        );
+        say!(
+            "  S_uu, S_ww, S_uw           {:10.4e} {:10.4e} {:10.4e} m²/s",
             p.s_uu(n),
             p.s_ww(n),
             p.s_uw(n)
