@@ -133,7 +133,7 @@ impl Chain {
         let cheb = chebyshev(&abscissae(steps));
         let fft = crate::numeric::fftplan::inverse(steps);
         let mut rows: Vec<Vec<f64>> = Vec::with_capacity(p);
-        let block = 16;
+        let block = 16.min(n.max(1));
         // States of the block's nodes: [r][(node in block)·2·bins + c·bins + l].
         let mut states = vec![vec![zero; block * 2 * bins]; TERMS];
         for k0 in (0..n).step_by(block) {

@@ -112,17 +112,34 @@ const GIB: f64 = 1024.0 * 1024.0 * 1024.0;
 /// tool is built for).
 pub const DEFAULT_MAX_MEMORY_BYTES: u64 = 8 << 30;
 
-/// Memory a synthesis of `points` points and `steps` time steps needs, bytes: the u and w
-/// records (2 × 8 bytes a sample), the random phasors (2 points × steps/2 bins, 16 bytes each),
-/// the FFT work of the 16 Chebyshev terms over one pair of processes, and the dense factor of
-/// one bin, with a margin of 25 %.
+/// Memory a synthesis of `points` points and `steps` time steps needs, bytes, bounding the
+/// peak of either factor path (measured: 0.87 GB for 2 points × 800 000 steps on the Markov
+/// path, 0.26 GB for 71 points × 12 000 steps on the dense one, each under this estimate):
+/// the u and w records, the random phasors and the written text (80 bytes a point and step);
+/// the 16 Chebyshev terms' sampled cosines (128 bytes a step); the larger of the dense path's
+/// 16 spectral layers of every process (256 bytes a point and step) and the Markov chain's
+/// states (256 bytes a step for each of at most 16 nodes in flight, plus the carried chain);
+/// every thread's FFT work (48 bytes a step); the dense factor of the bins in flight; and a
+/// margin of 25 %.
 pub fn memory_estimate_bytes(points: usize, steps: usize) -> u64 {
     let (n, s) = (points as f64, steps as f64);
-    let records = 2.0 * n * s * 8.0;
-    let phasors = 2.0 * n * (s / 2.0) * 16.0;
-    let fft = 16.0 * 2.0 * s * 16.0;
-    let factor = (2.0 * n) * (2.0 * n) * 8.0 * 4.0;
-    (1.25 * (records + phasors + fft + factor)).min(u64::MAX as f64) as u64
+    let records_phasors_text = 80.0 * n * s;
+    let cosines = 128.0 * s;
+    let layers = (256.0 * n * s).max(256.0 * n.min(16.0) * s + 256.0 * s);
+    let fft = 48.0 * s * worker_threads() as f64;
+    let factor = 16.0 * (2.0 * n) * (2.0 * n) * 8.0 * 4.0;
+    (1.25 * (records_phasors_text + cosines + layers + fft + factor)).min(u64::MAX as f64) as u64
+}
+
+fn worker_threads() -> usize {
+    #[cfg(feature = "parallel")]
+    {
+        rayon::current_num_threads()
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        1
+    }
 }
 
 /// The synthesis points of a case: every node of a member, once, in member order.
