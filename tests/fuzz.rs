@@ -1,9 +1,14 @@
 //! A mutation fuzzer over the bundled cases, tables and flags (issue: reliability).
 //!
-//! Every run copies a bundled case folder, mutates one value of the case file, of a CSV table
-//! it reads, or of a command-line flag, runs the command line and asserts what a user may rely
-//! on: no panic or signal (exit code 0, 1 or 2), a message that names the file or the flag on
-//! exit 2, no NaN or inf in what is printed, and an answer within a bounded time.
+//! Every run copies a bundled case folder and mutates one thing: a value of the case file (any
+//! key of any table, nested ones included; a key repeated, unknown, or given as text with a
+//! unit; a table header removed), a cell of a CSV table it reads, a file name it gives (empty,
+//! a folder, `/dev/zero`, `/dev/null`, a FIFO, missing), a number of a rig record's metadata
+//! (or the line cut short), or a command-line flag; it runs the command line and asserts what a
+//! user may rely on: no panic or signal (exit code 0, 1 or 2), a message that names the file or
+//! the flag on exit 2, no NaN, inf or number of more than 24 digits in what is printed, and an
+//! answer within a bounded time. The Python API's arguments have their own fuzz
+//! (`python/tests/test_fuzz.py`).
 //!
 //! The short fixed-seed run of `cargo test` takes well under two minutes. A long one:
 //! `SPANWIND_FUZZ_RUNS=5000 SPANWIND_FUZZ_SEED=7 cargo test --release --test fuzz -- --nocapture`.
@@ -125,10 +130,36 @@ fn mutate_toml(text: &str, rng: &mut ChaCha8Rng) -> (String, String) {
     }
     let i = candidates[rng.random_range(0..candidates.len())];
     let mut out: Vec<String> = lines.iter().map(|s| s.to_string()).collect();
-    let action = rng.random_range(0..10);
+    let action = rng.random_range(0..14);
     let what = if action == 0 {
         out.remove(i);
         format!("deleted line {}", i + 1)
+    } else if action == 10 {
+        // The same key twice in its table.
+        out.insert(i, lines[i].to_string());
+        format!("line {} repeated", i + 1)
+    } else if action == 11 {
+        // An unknown key in the line's table (nested tables included).
+        out.insert(i, "surprise_key = 1.0".into());
+        format!("unknown key before line {}", i + 1)
+    } else if action == 12 {
+        // A table header removed: its keys fall into the table before it.
+        match lines[..i]
+            .iter()
+            .rposition(|l| l.trim_start().starts_with('['))
+        {
+            Some(h) => {
+                out[h] = format!("# {}", lines[h]);
+                format!("table header of line {} removed", h + 1)
+            }
+            None => "none".into(),
+        }
+    } else if action == 13 {
+        // A number given with a unit, or as text.
+        let (key, v) = lines[i].split_once('=').unwrap();
+        let v = v.split('#').next().unwrap_or("").trim();
+        out[i] = format!("{key}= \"{v} m\"");
+        format!("line {}: {}= \"{v} m\"", i + 1, key.trim())
     } else {
         let (key, _) = lines[i].split_once('=').unwrap();
         let v = ODD_VALUES[rng.random_range(0..ODD_VALUES.len())];
@@ -172,6 +203,95 @@ fn csv_files(dir: &Path) -> Vec<PathBuf> {
     v
 }
 
+/// A number printed with more than 24 digits in a row (1e300 written out in full): the
+/// output must use exponent form for huge and tiny values.
+fn absurd_number(text: &str) -> bool {
+    let mut run = 0;
+    for c in text.chars() {
+        if c.is_ascii_digit() {
+            run += 1;
+            if run > 24 {
+                return true;
+            }
+        } else {
+            run = 0;
+        }
+    }
+    false
+}
+
+/// Paths a mutation puts where a case names a file: empty, a folder, devices, a FIFO, a
+/// missing file (`{fifo}` is replaced by a FIFO made for the run).
+const ODD_PATHS: [&str; 7] = [
+    "",
+    ".",
+    "/",
+    "/dev/zero",
+    "/dev/null",
+    "{fifo}",
+    "no-such.csv",
+];
+
+/// Replaces the value of one key that names a file (`file`, `shapes`, `properties`, `table`).
+fn mutate_path(text: &str, fifo: &Path, rng: &mut ChaCha8Rng) -> (String, String) {
+    let lines: Vec<&str> = text.lines().collect();
+    let keys = ["file", "shapes", "properties", "table"];
+    let candidates: Vec<usize> = lines
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| {
+            l.split_once('=')
+                .is_some_and(|(k, v)| keys.contains(&k.trim()) && v.trim_start().starts_with('"'))
+        })
+        .map(|(i, _)| i)
+        .collect();
+    if candidates.is_empty() {
+        return (text.to_string(), "none".into());
+    }
+    let i = candidates[rng.random_range(0..candidates.len())];
+    let v = ODD_PATHS[rng.random_range(0..ODD_PATHS.len())]
+        .replace("{fifo}", &fifo.display().to_string());
+    let key = lines[i].split_once('=').unwrap().0;
+    let mut out: Vec<String> = lines.iter().map(|s| s.to_string()).collect();
+    out[i] = format!("{key}= \"{v}\"");
+    (
+        out.join("\n") + "\n",
+        format!("line {}: {}= \"{v}\"", i + 1, key.trim()),
+    )
+}
+
+/// Mutates a rig record's metadata line: one number of the JSON replaced, or the line cut.
+fn mutate_meta(text: &str, rng: &mut ChaCha8Rng) -> (String, String) {
+    let mut lines: Vec<String> = text.lines().map(|s| s.to_string()).collect();
+    let meta = lines[1].clone();
+    let what;
+    if rng.random_range(0..5) == 0 {
+        let cut = rng.random_range(8..meta.len());
+        lines[1] = meta[..cut].to_string();
+        what = format!("metadata cut at column {cut}");
+    } else {
+        // The positions of the numbers after a ':' in the JSON.
+        let starts: Vec<usize> = meta
+            .match_indices(':')
+            .map(|(k, _)| k + 1)
+            .filter(|&k| meta[k..].starts_with(|c: char| c.is_ascii_digit() || c == '-'))
+            .collect();
+        if starts.is_empty() {
+            return (text.to_string(), "none".into());
+        }
+        let k = starts[rng.random_range(0..starts.len())];
+        let end = k + meta[k..]
+            .find(|c: char| c == ',' || c == '}' || c == ']')
+            .unwrap_or(meta.len() - k);
+        let v = [
+            "0", "-1", "1e300", "1e-300", "1e20", "-1e300", "\"x\"", "null", "true",
+        ][rng.random_range(0..9)];
+        lines[1] = format!("{}{v}{}", &meta[..k], &meta[end..]);
+        what = format!("metadata {} → {v}", &meta[k.saturating_sub(24)..k]);
+    }
+    (lines.join("\n") + "\n", what)
+}
+
 #[derive(Default)]
 struct Tally {
     runs: usize,
@@ -188,7 +308,9 @@ fn judge(t: &mut Tally, what: &str, args: &[String], o: &Outcome, names: &[Strin
     let printed = format!("{}{}", o.stdout, o.stderr);
     let bad_number = ["NaN", "inf,", " inf ", "inf\n"]
         .iter()
-        .any(|p| o.stdout.contains(p));
+        .any(|p| o.stdout.contains(p))
+        || absurd_number(&o.stdout)
+        || absurd_number(&o.stderr);
     let mut problem = None;
     if o.timed_out {
         problem = Some(format!("no answer within {:.0} s", o.seconds));
@@ -249,9 +371,86 @@ fn mutated_cases_tables_and_flags_never_panic_hang_or_print_nan() {
         ("karkinen-section", "section.toml", &["viv"]),
     ];
     let mut t = Tally::default();
+    // One rig record to mutate the metadata of, and a FIFO to name as a file.
+    let records = root.path().join("records");
+    let made = run(
+        &[
+            "rig",
+            "data/karkinen-rig/rig.toml",
+            "--speeds",
+            "10",
+            "--repeats",
+            "1",
+            "--record",
+            "2",
+            "--out",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .chain([records.display().to_string()])
+        .collect::<Vec<_>>(),
+        limit,
+    );
+    assert_eq!(made.code, Some(0), "{}", made.stderr);
+    let record = std::fs::read_dir(&records)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| {
+            p.file_name()
+                .unwrap()
+                .to_string_lossy()
+                .starts_with("record_")
+        })
+        .unwrap();
+    let fifo = root.path().join("fifo");
+    #[cfg(unix)]
+    let _ = Command::new("mkfifo").arg(&fifo).status();
     for k in 0..runs {
         let dir = root.path().join(format!("r{k}"));
-        let kind = rng.random_range(0..10);
+        let kind = rng.random_range(0..13);
+        if kind == 10 || kind == 11 {
+            // A file name in a case: empty, a folder, a device, a FIFO, missing.
+            let (folder, file, cmds) = cases[rng.random_range(0..cases.len())];
+            copy_dir(&Path::new("data").join(folder), &dir);
+            let case = dir.join(file);
+            let (m, what) = mutate_path(&std::fs::read_to_string(&case).unwrap(), &fifo, &mut rng);
+            std::fs::write(&case, m).unwrap();
+            let mut args = vec![cmds[0].to_string(), case.display().to_string()];
+            if cmds[0] == "rig" {
+                args.extend(
+                    ["--speeds", "10", "--repeats", "1", "--record", "1", "--out"]
+                        .iter()
+                        .map(|s| s.to_string()),
+                );
+                args.push(dir.join("out").display().to_string());
+            }
+            let o = run(&args, limit);
+            judge(
+                &mut t,
+                &format!("{folder}/{file}: {what}"),
+                &args,
+                &o,
+                &[case.display().to_string(), dir.display().to_string()],
+            );
+            continue;
+        }
+        if kind == 12 {
+            // A record's metadata, read back by identify.
+            std::fs::create_dir_all(&dir).unwrap();
+            let (m, what) = mutate_meta(&std::fs::read_to_string(&record).unwrap(), &mut rng);
+            let p = dir.join(record.file_name().unwrap());
+            std::fs::write(&p, m).unwrap();
+            let args = vec!["identify".to_string(), dir.display().to_string()];
+            let o = run(&args, limit);
+            judge(
+                &mut t,
+                &what,
+                &args,
+                &o,
+                &[p.display().to_string(), dir.display().to_string()],
+            );
+            continue;
+        }
         if kind >= 8 {
             // A flag: synth, rig or flutter with an odd value.
             copy_dir(Path::new("data/flat-plate"), &dir);

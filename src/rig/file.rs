@@ -50,10 +50,10 @@ struct FlutterTable {
 
 fn read_table(
     path: &Path,
-    shown: &Path,
+    shown: &str,
     extrapolate: crate::aero::Extrapolation,
 ) -> Result<crate::aero::DerivativeSource, RigFileError> {
-    let at = |what: String| RigFileError(format!("{}: {what}", shown.display()));
+    let at = |what: String| RigFileError(format!("{shown}: {what}"));
     if let Some(why) = crate::case::files::unreadable(path, "a CSV derivative table") {
         return Err(at(why));
     }
@@ -188,7 +188,15 @@ pub fn load_rig(
             Some(file) if file.as_os_str().is_empty() => Err(at(
                 "flutter.file: empty; expected the derivative table (CSV; relative paths start at the rig file's folder)".into(),
             )),
-            Some(file) => read_table(&base.join(file), &base.join(file), extrapolate),
+            Some(file) => read_table(
+                &base.join(file),
+                &format!(
+                    "{}: flutter.file '{}'",
+                    path.display(),
+                    base.join(file).display()
+                ),
+                extrapolate,
+            ),
             None => Err(at(
                 "flutter.file: missing; expected the derivative table (CSV)".into(),
             )),
