@@ -706,3 +706,86 @@ fn values_that_gave_absurd_outputs_or_endless_work_are_out_of_range() {
         String::from_utf8_lossy(&o.stderr)
     );
 }
+
+#[test]
+fn absurd_shape_cells_repeated_ids_and_huge_mode_tables_are_refused_once_and_quickly() {
+    let (t, c) = deck_case(5);
+    let huge = c.replacen(
+        "\n3,40,0,50,0,1,0,0,0,1\n",
+        "\n3,40,0,50,0,1e300,0,0,0,1\n",
+        1,
+    );
+    assert_ne!(huge, c);
+    assert_has(
+        &errors(&t, &huge),
+        "row 4, column mode1_eta: 1e300 is out of range; expected a mode-shape value within ±1e6",
+    );
+    // A cell that is no number: one message, no false "zero shape" or "modal mass" after it.
+    let text = c.replacen("\n3,40,0,50,0,1,0,0,0,1\n", "\n3,40,0,50,0,x,0,0,0,1\n", 1);
+    let e = errors(&t, &text);
+    assert_eq!(e.len(), 1, "{e:#?}");
+    // Every node id the same: one message for the id, not one per repeat.
+    let mut same = String::new();
+    for (k, line) in c.lines().enumerate() {
+        if k == 0 {
+            same += line;
+        } else {
+            same += &format!("1{}", &line[line.find(',').unwrap()..]);
+        }
+        same += "\n";
+    }
+    let e = errors(&t, &same);
+    let repeats: Vec<&String> = e.iter().filter(|m| m.contains("appears")).collect();
+    assert_eq!(repeats.len(), 1, "{e:#?}");
+    assert!(repeats[0].contains("node id 1 appears 5 times"), "{e:#?}");
+    // A properties table of a million modes: refused by its size (this used to take minutes in
+    // a quadratic duplicate check before the error).
+    let dir = tempfile::tempdir().unwrap();
+    let mut props = String::from("mode,frequency_hz\n");
+    for k in 1..=1_000_000 {
+        props += &format!("{k},0.5\n");
+    }
+    fs::write(dir.path().join("modes.csv"), props).unwrap();
+    let p = write(
+        dir.path(),
+        &t.replace(
+            "frequencies_hz = [0.15, 0.30]",
+            "properties = \"modes.csv\"",
+        ),
+        &c,
+    );
+    let e = case::load(&p).unwrap_err().to_string();
+    assert!(e.contains("1000000 modes; expected at most 2000"), "{e}");
+}
+
+#[test]
+fn the_viv_warning_names_the_branch_it_reports_and_from_rest_is_the_smallest() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = fs::read_to_string("data/karkinen-section/section.toml").unwrap();
+    for (branch, pick_smallest) in [("upper", false), ("from_rest", true)] {
+        let p = dir.path().join(format!("{branch}.toml"));
+        fs::write(
+            &p,
+            base.replace("[viv]\n", &format!("[viv]\nbranch = \"{branch}\"\n")),
+        )
+        .unwrap();
+        let o = spanwind(&["viv", p.to_str().unwrap()]);
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let err = String::from_utf8_lossy(&o.stderr);
+        let line = err
+            .lines()
+            .find(|l| l.contains("U = 6.350 m/s, heave") && l.contains("2 stable responses"))
+            .unwrap_or_else(|| panic!("{err}"));
+        let list = &line[line.find('[').unwrap() + 1..line.find(']').unwrap()];
+        let sols: Vec<f64> = list.split(',').map(|v| v.trim().parse().unwrap()).collect();
+        let reported: f64 = line.rsplit(": ").next().unwrap().trim().parse().unwrap();
+        let want = if pick_smallest { sols[0] } else { sols[1] };
+        assert_eq!(reported, want, "{line}");
+        assert!(line.contains(&format!("branch = \"{branch}\"")), "{line}");
+    }
+}

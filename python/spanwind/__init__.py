@@ -129,8 +129,16 @@ class Case:
     :meth:`from_arrays`.
     """
 
-    def __init__(self, handle: "_core.CaseHandle"):
+    def __init__(self, handle: "_core.CaseHandle", recipe: Optional[tuple] = None):
         self._h = handle
+        # How to build this case again (a pickled case is rebuilt, and validated, from it).
+        self._recipe = recipe
+
+    def __reduce__(self):
+        if self._recipe is None:
+            raise TypeError("this Case has no recipe to be pickled from; build it with "
+                            "Case.load or Case.from_arrays")
+        return (_rebuild_case, (self._recipe,))
 
     # -- construction ------------------------------------------------------------------------
     @classmethod
@@ -139,15 +147,16 @@ class Case:
         :class:`SpanwindError` naming the file, the field, the value and what is expected.
         Its warnings (as the command line prints them) are emitted as
         :class:`SpanwindWarning`."""
-        return cls._warned(_core.load_case(os.fspath(path)))
+        path = os.path.abspath(os.fspath(path))
+        return cls._warned(_core.load_case(path), ("load", path))
 
     @classmethod
-    def _warned(cls, handle: "_core.CaseHandle") -> "Case":
+    def _warned(cls, handle: "_core.CaseHandle", recipe: tuple) -> "Case":
         import warnings
 
         for w in handle.warnings():
             warnings.warn(w, SpanwindWarning, stacklevel=3)
-        return cls(handle)
+        return cls(handle, recipe)
 
     @classmethod
     def from_arrays(
@@ -317,7 +326,7 @@ class Case:
             doc["title"] = title
         doc = _plain(_drop_none(doc), f"{name}: ")
         text = json.dumps(doc, allow_nan=False)
-        return cls._warned(_core.case_from_json(text, name, tables))
+        return cls._warned(_core.case_from_json(text, name, tables), ("json", text, name, tables))
 
     # -- what it holds -----------------------------------------------------------------------
     @property
@@ -368,7 +377,9 @@ class Case:
 
     def with_speeds(self, speeds_m_s: Sequence[float]) -> "Case":
         """The same case with another list of wind speeds (ascending), m/s."""
-        return Case(self._h.with_speeds(_speeds(speeds_m_s, "speeds_m_s")))
+        speeds = _speeds(speeds_m_s, "speeds_m_s")
+        recipe = None if self._recipe is None else ("speeds", self._recipe, speeds)
+        return Case(self._h.with_speeds(speeds), recipe)
 
     def __repr__(self) -> str:
         return (
@@ -474,6 +485,21 @@ class Case:
             _scalar(max_minutes, "max_minutes", "a time limit in minutes"),
         )
         return VerifyResult(h)
+
+
+def _rebuild_case(recipe: tuple) -> "Case":
+    """A case from the recipe :meth:`Case.__reduce__` pickles: loaded or built again (and
+    validated) exactly as it was first."""
+    kind = recipe[0]
+    if kind == "load":
+        return Case(_core.load_case(recipe[1]), recipe)
+    if kind == "json":
+        _, text, name, tables = recipe
+        return Case(_core.case_from_json(text, name, tables), recipe)
+    if kind == "speeds":
+        base = _rebuild_case(recipe[1])
+        return Case(base._h.with_speeds(recipe[2]), recipe)
+    raise SpanwindError(f"a pickled case of unknown kind {kind!r}")
 
 
 def _numbers(value: Any, where: str, what: str, finite: bool = True) -> np.ndarray:

@@ -199,3 +199,28 @@ def test_errors_pickle_through_a_process_pool():
     e = sw.SpanwindError("case.toml: members[0].width_m: -3 is out of range")
     back = pickle.loads(pickle.dumps(e))
     assert type(back) is sw.SpanwindError and str(back) == str(e)
+
+
+def test_cases_pickle_and_work_in_a_process_pool(data):
+    import pickle
+    from concurrent.futures import ProcessPoolExecutor
+    import multiprocessing
+
+    loaded = sw.Case.load(data / "flat-plate/case.toml").with_speeds([40.0, 60.0])
+    ids, xyz, shapes, freqs, masses, table = twelve_mode_arrays(data)
+    built = _from(data, _members(table))
+    for c in (loaded, built):
+        back = pickle.loads(pickle.dumps(c))
+        assert back.title == c.title
+        np.testing.assert_array_equal(back.mode_shapes, c.mode_shapes)
+        np.testing.assert_array_equal(back.wind_speeds_m_s, c.wind_speeds_m_s)
+    # A bad value raised in a worker reaches the caller with its message.
+    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
+        onset = pool.submit(_onset, loaded).result()
+        assert onset == loaded.flutter(pk_only=True).speed_m_s
+        with pytest.raises(sw.SpanwindError, match="pk_step_m_s"):
+            pool.submit(_onset, loaded, "big").result()
+
+
+def _onset(case, step=2.0):
+    return case.flutter(pk_only=True, pk_step_m_s=step).speed_m_s

@@ -1453,6 +1453,7 @@ impl Ctx<'_> {
             }
         }
         let mut shapes = DMatrix::zeros(3 * nodes.len(), keep.len());
+        let mut unread = false;
         for (j, &mi) in keep.iter().enumerate() {
             for (d, (key, spec)) in maps.iter().enumerate() {
                 let Some((comp, sign)) = spec else { continue };
@@ -1465,15 +1466,25 @@ impl Ctx<'_> {
                     continue;
                 };
                 if !t.require(c, &sp, pr) {
+                    unread = true;
                     continue;
                 }
                 for (k, r) in &row_of {
-                    shapes[(3 * k + d, j)] = sign * t.rows[*r][c];
+                    let v = t.rows[*r][c];
+                    if v.abs() > MAX_SHAPE_VALUE {
+                        pr.push(&sp, format!("row {}, column {col_name}", r + 2), format!("{} is out of range; expected a mode-shape value within ±{MAX_SHAPE_VALUE:e} (m or rad per unit modal coordinate)", super::problems::fmt_value(v)));
+                    }
+                    shapes[(3 * k + d, j)] = sign * v;
                 }
             }
-            if shapes.column(j).iter().all(|v| *v == 0.0) && !row_of.is_empty() {
+            if !unread && shapes.column(j).iter().all(|v| *v == 0.0) && !row_of.is_empty() {
                 pr.push(&sp, format!("mode {}", numbers[mi]), "the shape is zero at every node of the members; expected a non-zero mode shape");
             }
+        }
+        // A shape with unreadable cells has been reported; its modal mass would only repeat
+        // the problem as a false second one.
+        if unread {
+            return empty;
         }
         let masses: Vec<f64> = match &modal {
             ModalMass::Given(v) => keep
@@ -1642,6 +1653,10 @@ impl Ctx<'_> {
         }
     }
 }
+
+/// The largest mode-shape value accepted (m or rad per unit modal coordinate; unit-peak shapes
+/// are 1, mass-normalised ones 1/√M).
+pub const MAX_SHAPE_VALUE: f64 = 1e6;
 
 /// The most frequencies a fixed grid may hold over all speeds of a sweep.
 pub const MAX_FIXED_GRID_POINTS: f64 = 2e6;
