@@ -297,6 +297,16 @@ fn spanwind(args: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
+/// Exit 0, or the run's stderr in the failure.
+fn assert_ok(o: &std::process::Output) {
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
 /// The record's lines with the two acceleration columns (names and values) swapped.
 fn swap_channels(text: &str) -> String {
     text.lines()
@@ -329,12 +339,7 @@ fn record_channels_are_read_by_name_and_their_metadata_checked() {
         "--out",
         a.to_str().unwrap(),
     ]);
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    assert_ok(&o);
     let name = fs::read_dir(&a)
         .unwrap()
         .map(|e| e.unwrap().file_name())
@@ -347,12 +352,7 @@ fn record_channels_are_read_by_name_and_their_metadata_checked() {
     fs::write(b.join(&name), swap_channels(&text)).unwrap();
     for d in [&a, &b] {
         let o = spanwind(&["identify", d.to_str().unwrap()]);
-        assert_eq!(
-            o.status.code(),
-            Some(0),
-            "{}",
-            String::from_utf8_lossy(&o.stderr)
-        );
+        assert_ok(&o);
     }
     let da = fs::read_to_string(a.join("derivatives.csv")).unwrap();
     let db = fs::read_to_string(b.join("derivatives.csv")).unwrap();
@@ -460,12 +460,7 @@ fn a_rerun_into_a_used_folder_leaves_no_chart_of_the_earlier_case() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    assert_ok(&o);
     assert!(out.join("spectra_near_flutter.png").is_file());
     // The same plate swept well below flutter: no spectra near flutter to draw.
     let low = dir.path().join("low.toml");
@@ -491,12 +486,7 @@ fn a_rerun_into_a_used_folder_leaves_no_chart_of_the_earlier_case() {
     )
     .unwrap();
     let o = spanwind(&["run", low.to_str().unwrap(), "--out", out.to_str().unwrap()]);
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    assert_ok(&o);
     assert!(
         !out.join("spectra_near_flutter.png").exists(),
         "a stale chart of the earlier run"
@@ -770,12 +760,7 @@ fn the_viv_warning_names_the_branch_it_reports_and_from_rest_is_the_smallest() {
         )
         .unwrap();
         let o = spanwind(&["viv", p.to_str().unwrap()]);
-        assert_eq!(
-            o.status.code(),
-            Some(0),
-            "{}",
-            String::from_utf8_lossy(&o.stderr)
-        );
+        assert_ok(&o);
         let err = String::from_utf8_lossy(&o.stderr);
         let line = err
             .lines()

@@ -1,6 +1,7 @@
 //! Section aerodynamics: Theodorsen's function, Sears and Horlock admittances, the 18 flutter
 //! derivatives (flat plate, quasi-steady, tabulated) and static coefficients (thesis §1.4.3,
-//! §2.2; SPEC-NOTES §3).
+//! §2.2) and the section's vortex-shedding data (thesis ch. 3: the exciting coefficients,
+//! bandwidths, correlation and signature spectra that `viv` evaluates).
 //!
 //! Reduced frequency K = Bω/U (Eq. 6); k = K/2 = bω/U; reduced velocity U/(nB) = 2π/K.
 
@@ -11,6 +12,7 @@ pub mod section;
 pub mod static_coeffs;
 pub mod table;
 pub mod theodorsen;
+pub mod vortex;
 
 pub use admittance::{Admittance, AdmittanceSet};
 pub use derivatives::{

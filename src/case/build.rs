@@ -1,6 +1,7 @@
 //! From the schema to the validated model.
 
 use super::csvio::{read_numeric, NumericCsv};
+use super::parse::{deserialize_located, parse_range};
 use super::problems::{CaseError, Problems};
 use super::schema::*;
 use super::{Analysis, Case};
@@ -204,25 +205,6 @@ fn build_case(
         analysis,
         notes,
     })
-}
-
-/// Deserialises a TOML document, collecting unknown keys into `unknown` and naming the field
-/// path (`members[0].width_m`) of a type error.
-pub(crate) fn deserialize_located<'de, D: serde::Deserializer<'de>, T: serde::Deserialize<'de>>(
-    de: D,
-    unknown: &mut Vec<String>,
-) -> Result<T, (Option<String>, D::Error)> {
-    let mut track = serde_path_to_error::Track::new();
-    let mut note = |p: serde_ignored::Path| unknown.push(p.to_string());
-    let inner = serde_ignored::Deserializer::new(de, &mut note);
-    let tracked = serde_path_to_error::Deserializer::new(inner, &mut track);
-    match T::deserialize(tracked) {
-        Ok(v) => Ok(v),
-        Err(e) => {
-            let p = track.path().to_string();
-            Err(((!p.is_empty() && p != ".").then_some(p), e))
-        }
-    }
 }
 
 fn toml_error(path: &Path, text: &str, e: toml::de::Error) -> CaseError {
@@ -1606,9 +1588,7 @@ impl Ctx<'_> {
         }
         let t = a.averaging_time_s.unwrap_or(600.0);
         pr.range(f, "analysis.averaging_time_s", t, 1.0, 1e6, "s");
-        let tol = a
-            .variance_tolerance
-            .unwrap_or(crate::freq::adaptive::DEFAULT_TOLERANCE);
+        let tol = a.variance_tolerance.unwrap_or(super::DEFAULT_TOLERANCE);
         pr.range(f, "analysis.variance_tolerance", tol, 1e-8, 0.1, "relative");
         let frequency_grid = match a.frequency_grid.as_deref() {
             None | Some("adaptive") => super::FrequencyGrid::Adaptive { tolerance: tol },
@@ -1758,19 +1738,4 @@ fn spec_str(spec: &Option<(String, f64)>) -> String {
         Some((c, _)) => c.clone(),
         None => "0".into(),
     }
-}
-
-/// "FROM:TO:STEP" → [FROM, FROM+STEP, …, ≤ TO].
-pub(crate) fn parse_range(s: &str) -> Option<Vec<f64>> {
-    let p: Vec<f64> = s
-        .split(':')
-        .map(|x| x.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .ok()?;
-    let [a, b, st] = p[..] else { return None };
-    if !(st > 0.0 && b >= a && a.is_finite() && b.is_finite()) || (b - a) / st > 1e5 {
-        return None;
-    }
-    let n = ((b - a) / st + 1e-9).floor() as usize;
-    Some((0..=n).map(|i| a + i as f64 * st).collect())
 }

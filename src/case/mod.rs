@@ -10,6 +10,7 @@ pub mod problems;
 pub mod schema;
 
 mod build;
+mod parse;
 pub mod viv;
 
 pub use build::{load_json_with_tables, load_str, load_with_tables};
@@ -47,6 +48,10 @@ pub struct Analysis {
     /// of `frequency_step_hz` and `resonance_step_hz` (thesis Table 3).
     pub frequency_grid: FrequencyGrid,
 }
+
+/// The default tolerance of the adaptive frequency grid on the modal variances: 1e-3 (RMS
+/// values to 0.05 %).
+pub const DEFAULT_TOLERANCE: f64 = 1e-3;
 
 /// The frequency grid of the buffeting integrals (Eq. 57, 59).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -172,7 +177,7 @@ pub fn parse_toml<T: serde::de::DeserializeOwned>(
     };
     let de = toml::Deserializer::parse(text).map_err(|e| located("syntax".into(), &e))?;
     let mut unknown = Vec::new();
-    let v = build::deserialize_located(de, &mut unknown)
+    let v = parse::deserialize_located(de, &mut unknown)
         .map_err(|(field, e)| located(field.unwrap_or_else(|| "document".into()), &e))?;
     Ok((v, unknown))
 }

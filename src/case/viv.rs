@@ -1,8 +1,8 @@
 //! `[members.viv]` and section-model files (thesis ch. 3) from the schema, with every problem
 //! named by file and field.
 
-use super::build::parse_range;
 use super::csvio::read_numeric;
+use super::parse::parse_range;
 use super::problems::{CaseError, Problems};
 use super::schema::{CurveFile, SectionModelFile, SpeedsFile, VivFile};
 use crate::aero::Table1d;
@@ -314,7 +314,7 @@ pub fn load_section(path: &Path) -> Result<SectionCase, CaseError> {
         )
     })?;
     let f: SectionModelFile =
-        super::build::deserialize_located(de, &mut unknown).map_err(|(field, e)| {
+        super::parse::deserialize_located(de, &mut unknown).map_err(|(field, e)| {
             CaseError::single(
                 path,
                 field.unwrap_or_else(|| "syntax".into()),

@@ -109,24 +109,10 @@ impl AdaptiveOptions {
 /// The most frequencies one adaptive integration evaluates (each keeps Re S_q, M × M).
 pub const MAX_POINTS: usize = 50_000;
 
-/// The default tolerance on the modal variances: 1e-3 (RMS values to 0.05 %).
-pub const DEFAULT_TOLERANCE: f64 = 1e-3;
+/// The default tolerance on the modal variances (an option of the case's analysis).
+pub use crate::case::DEFAULT_TOLERANCE;
 
-/// What the adaptive integration did.
-#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
-pub struct AdaptiveReport {
-    /// The final sum of relative error estimates (≤ tolerance when converged).
-    pub error_estimate: f64,
-    pub converged: bool,
-    pub panels: usize,
-    /// Evaluations of the modal load spectrum S_Q (the costly part; equal to the number of
-    /// frequencies when S_Q is evaluated directly).
-    pub load_evaluations: usize,
-    /// The interpolant's largest relative error estimate (0 when S_Q is evaluated directly).
-    pub load_error_estimate: f64,
-    /// Whether the interpolant met its tolerance (always true when evaluated directly).
-    pub load_converged: bool,
-}
+pub use super::response::AdaptiveReport;
 
 /// One evaluated frequency: Re S_q (M × M, column-major) and the kept DOF spectra.
 struct Sample {

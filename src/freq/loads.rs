@@ -40,31 +40,7 @@ pub enum CoherencePath {
     Hierarchical,
 }
 
-/// One loaded node of one member.
-#[derive(Clone, Debug)]
-pub struct LoadNode {
-    pub member: usize,
-    /// Index into the model's nodes.
-    pub node: usize,
-    /// Interference length l in m.
-    pub l: f64,
-    /// Position of the node in its member's node list.
-    pub pos: usize,
-    /// The parts (h⁻, h⁺) of `l` toward the previous and the next node of the member, m
-    /// ([`crate::structure::lumping::tributary_halves`]).
-    pub half: [f64; 2],
-}
-
-impl LoadNode {
-    /// How far this node's loaded interval reaches toward `other` (a node of the same member), m.
-    pub fn toward(&self, other: &LoadNode) -> f64 {
-        if other.pos > self.pos {
-            self.half[1]
-        } else {
-            self.half[0]
-        }
-    }
-}
+pub use crate::structure::lumping::LoadNode;
 
 /// A member's contiguous range of load nodes.
 #[derive(Clone, Debug)]

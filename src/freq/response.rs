@@ -19,7 +19,7 @@ pub struct Buffeting {
     /// One-sided displacement spectra S_x(n) (unit²/Hz) of the requested DOF rows, on the grid.
     pub spectra: Vec<Vec<f64>>,
     /// What the adaptive integration did (`None` on the fixed grid).
-    pub integration: Option<super::adaptive::AdaptiveReport>,
+    pub integration: Option<AdaptiveReport>,
 }
 
 /// Integrates the buffeting response over the grid (Eq. 55-59), in parallel over frequencies.
@@ -197,16 +197,7 @@ pub fn nodal_variance_eq61(phi: &[f64], cov: &DMatrix<f64>) -> f64 {
     v
 }
 
-/// Davenport's peak factor g = √(2 ln νT) + 0.5772/√(2 ln νT) (Eq. 63) for the zero
-/// up-crossing rate ν (Hz) and averaging time T (s). Below νT = e the formula loses meaning;
-/// νT is then taken as e (g ≈ 1.82).
-pub fn peak_factor(nu_hz: f64, t_s: f64) -> f64 {
-    if nu_hz.is_nan() {
-        return f64::NAN;
-    }
-    let x = (2.0 * (nu_hz * t_s).max(std::f64::consts::E).ln()).sqrt();
-    x + 0.5772 / x
-}
+pub use crate::stats::peak_factor;
 
 /// Statistics of one DOF: RMS of displacement, velocity and acceleration, their zero
 /// up-crossing rates (Rice, Eq. 64) and peak factors (Eq. 63).
@@ -249,4 +240,20 @@ pub fn dof_stats(phi: &[f64], cov: &[DMatrix<f64>; 4], t_s: f64) -> DofStats {
         s.peak[g] = s.peak_factor[g] * sig[g];
     }
     s
+}
+
+/// What the adaptive integration (`freq::adaptive`) did: the report a [`Buffeting`] carries.
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct AdaptiveReport {
+    /// The final sum of relative error estimates (≤ tolerance when converged).
+    pub error_estimate: f64,
+    pub converged: bool,
+    pub panels: usize,
+    /// Evaluations of the modal load spectrum S_Q (the costly part; equal to the number of
+    /// frequencies when S_Q is evaluated directly).
+    pub load_evaluations: usize,
+    /// The interpolant's largest relative error estimate (0 when S_Q is evaluated directly).
+    pub load_error_estimate: f64,
+    /// Whether the interpolant met its tolerance (always true when evaluated directly).
+    pub load_converged: bool,
 }

@@ -212,3 +212,31 @@ mod tests {
         assert!((j_pair(c, la, lb) - a5).abs() < 1e-12);
     }
 }
+
+/// One loaded node of one member: where the loads of Eq. 25 are lumped, with the interval
+/// they are lumped from (the geometry every representation of the coherence and the App. A
+/// correction share).
+#[derive(Clone, Debug)]
+pub struct LoadNode {
+    pub member: usize,
+    /// Index into the model's nodes.
+    pub node: usize,
+    /// Interference length l in m.
+    pub l: f64,
+    /// Position of the node in its member's node list.
+    pub pos: usize,
+    /// The parts (h⁻, h⁺) of `l` toward the previous and the next node of the member, m
+    /// ([`tributary_halves`]).
+    pub half: [f64; 2],
+}
+
+impl LoadNode {
+    /// How far this node's loaded interval reaches toward `other` (a node of the same member), m.
+    pub fn toward(&self, other: &LoadNode) -> f64 {
+        if other.pos > self.pos {
+            self.half[1]
+        } else {
+            self.half[0]
+        }
+    }
+}

@@ -41,5 +41,5 @@ pub struct Member {
     pub inertia_kg_m2_m: Option<f64>,
     pub aero: SectionAero,
     /// Vortex-shedding and signature-turbulence data (thesis ch. 3), if the member has them.
-    pub viv: Option<crate::viv::VivSection>,
+    pub viv: Option<crate::aero::vortex::VivSection>,
 }

@@ -7,8 +7,8 @@
 
 use super::band::{band_integral, bandwidth, bandwidth_at_rest, peak_factor};
 use super::fixed_point::{solve, FixedPoint};
-use super::section::{VivCorrelation, VivSection};
-use crate::freq::response::peak_factor as davenport_peak_factor;
+use crate::aero::vortex::{VivCorrelation, VivSection};
+use crate::stats::peak_factor as davenport_peak_factor;
 use crate::structure::lumping::{corrected_pair_correlation, j_self};
 use crate::structure::{MemberKind, Model};
 use crate::wind::Site;
@@ -325,7 +325,8 @@ pub fn vortex_modes(
                     2000,
                 );
                 let upper = terms_by_member.iter().any(|(mi, ..)| {
-                    model.members[*mi].viv.as_ref().map(|s| s.branch) == Some(super::Branch::Upper)
+                    model.members[*mi].viv.as_ref().map(|s| s.branch)
+                        == Some(crate::aero::vortex::Branch::Upper)
                 });
                 fp.sigma = fp.on_branch(upper);
                 fp

@@ -7,7 +7,9 @@ pub mod band;
 pub mod bridge;
 pub mod combine;
 pub mod fixed_point;
-pub mod section;
 pub mod section_model;
 
-pub use section::{Branch, CurveShape, ReducedCurve, VivCorrelation, VivSection};
+/// The section's vortex-shedding data live with the rest of its aerodynamics
+/// (`aero::vortex`), below the structure that holds them; re-exported here, where they are used.
+pub use crate::aero::vortex as section;
+pub use crate::aero::vortex::{Branch, CurveShape, ReducedCurve, VivCorrelation, VivSection};

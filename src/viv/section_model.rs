@@ -4,8 +4,8 @@
 
 use super::band::{band_ratio, bandwidth, bandwidth_at_rest, peak_factor};
 use super::fixed_point::{solve, FixedPoint};
-use super::section::VivSection;
-use crate::freq::response::peak_factor as davenport_peak_factor;
+use crate::aero::vortex::VivSection;
+use crate::stats::peak_factor as davenport_peak_factor;
 use crate::structure::lumping::j_self;
 use serde::Serialize;
 use std::f64::consts::PI;
@@ -97,7 +97,7 @@ impl SectionModel {
             1e-9,
             2000,
         );
-        fp.sigma = fp.on_branch(s.branch == super::Branch::Upper);
+        fp.sigma = fp.on_branch(s.branch == crate::aero::vortex::Branch::Upper);
         let d = delta(fp.sigma);
         (fp, d)
     }

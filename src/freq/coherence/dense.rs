@@ -6,8 +6,8 @@
 
 use super::kernel::{ExpClasses, PairKernel};
 use super::pairs::{coherence_classes, live_prefix, Pair};
-use crate::freq::loads::LoadNode;
 use crate::freq::strided::{gemm, View, ViewMut};
+use crate::structure::lumping::LoadNode;
 use crate::wind::CoherenceModel;
 use nalgebra::DMatrix;
 

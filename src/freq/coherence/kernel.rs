@@ -14,10 +14,10 @@
 #[cfg(test)]
 use super::pairs::{esdu_dead_omega, exp_dead_omega};
 use super::pairs::{EsduPair, Pair};
-use crate::freq::loads::LoadNode;
 use crate::numeric::fastexp::{exp, exp_neg, ln_pos, one_minus_exp_neg_over as g, pow_pos};
 #[cfg(test)]
 use crate::structure::lumping::tributary_gap;
+use crate::structure::lumping::LoadNode;
 use crate::structure::lumping::{corrected_pair_correlation, j_self, LoadLumping};
 use crate::wind::{CoherenceModel, Separation};
 use std::f64::consts::PI;

@@ -4,7 +4,7 @@
 //! geometry ([`coherence_classes`]) and pairs whose coherence is provably negligible at a
 //! frequency left out ([`dead_omega`]).
 
-use crate::freq::loads::LoadNode;
+use crate::structure::lumping::LoadNode;
 use crate::wind::CoherenceModel;
 use std::f64::consts::PI;
 
