@@ -1335,10 +1335,12 @@ fn the_fast_spectral_peak_search_finds_what_the_plain_search_finds() {
     let plain = PeakSearch {
         probe_stride: 1,
         warm_start: false,
+        ..PeakSearch::default()
     };
     let warm_only = PeakSearch {
         probe_stride: 1,
         warm_start: true,
+        ..PeakSearch::default()
     };
     let mut cases = vec![
         case::load(Path::new("data/suspension-12-modes/uniform.toml")).unwrap(),

@@ -774,3 +774,40 @@ fn the_viv_warning_names_the_branch_it_reports_and_from_rest_is_the_smallest() {
         assert!(line.contains(&format!("branch = \"{branch}\"")), "{line}");
     }
 }
+
+#[test]
+fn the_spectral_peak_search_takes_the_sweeps_coherence_path_and_the_cases_lumping() {
+    use spanwind::freq::flutter::{spectral_peak_onset_with, PeakSearch};
+    use spanwind::freq::loads::CoherencePath;
+    use spanwind::freq::sweep::spectral_peak_grid;
+    use spanwind::structure::lumping::LoadLumping;
+    let mut c = case::load(Path::new("data/suspension-12-modes/uniform.toml")).unwrap();
+    c.analysis.load_lumping = LoadLumping::Nodal;
+    let opt = SweepOptions {
+        path: CoherencePath::Dense,
+        ..Default::default()
+    };
+    let (_, fl) = flutter(&c, &opt, |_, _, _| ());
+    let got = fl.method.spectral_peak.expect("an onset");
+    let grid = spectral_peak_grid(&c.analysis.wind_speeds_m_s);
+    let how = PeakSearch {
+        path: CoherencePath::Dense,
+        lumping: LoadLumping::Nodal,
+        ..PeakSearch::default()
+    };
+    let want = spectral_peak_onset_with(&c.model, &c.site, &grid, how, |_| ())
+        .1
+        .unwrap();
+    assert_eq!(got.speed_m_s, want.speed_m_s);
+    assert_eq!(got.mode, want.mode + 1);
+    // The half-power width near the onset hardly depends on the loads: the default probe
+    // (fast path, App. A) finds the same onset to the search's tolerance.
+    let fast = spectral_peak_onset_with(&c.model, &c.site, &grid, PeakSearch::default(), |_| ())
+        .1
+        .unwrap();
+    assert!(
+        (fast.speed_m_s / want.speed_m_s - 1.0).abs() < 1e-4,
+        "{fast:?} {want:?}"
+    );
+    eprintln!("spectral-peak onsets: dense, nodal {want:?}; fast, App. A {fast:?}");
+}

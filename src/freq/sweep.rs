@@ -4,7 +4,7 @@
 //! both methods.
 
 use super::adaptive::{buffeting_adaptive, AdaptiveOptions};
-use super::flutter::{pk_sweep, spectral_peak_onset, Onset, PkSweep};
+use super::flutter::{pk_sweep, spectral_peak_onset_with, Onset, PeakSearch, PkSweep};
 use super::grid::{self, Grid};
 use super::impedance::Aeroelastic;
 use super::loads::{CoherencePath, LoadState};
@@ -209,7 +209,16 @@ pub fn flutter(
     };
     let spectral = || {
         (!grid.is_empty())
-            .then(|| spectral_peak_onset(model, site, &grid, |_| ()).1)
+            .then(|| {
+                // The probe loads as the sweep takes them: the case's lumping and the
+                // coherence representation asked for (`--dense`).
+                let how = PeakSearch {
+                    path: opt.path,
+                    lumping: case.analysis.load_lumping,
+                    ..PeakSearch::default()
+                };
+                spectral_peak_onset_with(model, site, &grid, how, |_| ()).1
+            })
             .flatten()
     };
     // The two methods side by side (the p-k continuation is a chain of small parallel steps,

@@ -6,6 +6,7 @@ use super::Onset;
 use crate::freq::clu::ComplexLu;
 use crate::freq::impedance::Aeroelastic;
 use crate::freq::loads::{CoherencePath, LoadState};
+use crate::structure::lumping::LoadLumping;
 use crate::structure::Model;
 use crate::wind::Site;
 use nalgebra::DMatrix;
@@ -254,12 +255,17 @@ pub const PROBE_STRIDE: usize = 10;
 /// How [`spectral_peak_onset_with`] searches: the default is fast; `probe_stride = 1,
 /// warm_start = false` is the plain search (a scan of ±15 % for every peak and the probe load
 /// spectrum at every speed) that the tests compare it with.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PeakSearch {
     /// Speeds between refreshes of a mode's probe load spectrum ([`PROBE_STRIDE`]).
     pub probe_stride: usize,
     /// Start each peak from the same mode's peak at the speed before ([`warm_peak`]).
     pub warm_start: bool,
+    /// The coherence representation of the probe loads (the sweep's `--dense` gives
+    /// [`CoherencePath::Dense`]).
+    pub path: CoherencePath,
+    /// The load lumping of the probe loads (the case's `analysis.load_lumping`).
+    pub lumping: LoadLumping,
 }
 
 impl Default for PeakSearch {
@@ -267,6 +273,8 @@ impl Default for PeakSearch {
         PeakSearch {
             probe_stride: PROBE_STRIDE,
             warm_start: true,
+            path: CoherencePath::Fast,
+            lumping: LoadLumping::AppA,
         }
     }
 }
@@ -601,7 +609,7 @@ pub fn spectral_peak_onset_with(
     let loads: Vec<LoadState> = map_indices(ns.div_ceil(stride), |p| {
         // At the middle of the block of speeds it serves (half the distance to its ends).
         let at = (p * stride + stride / 2).min(ns - 1);
-        LoadState::new(model, site, speeds[at], &zero, CoherencePath::Fast)
+        LoadState::with_lumping(model, site, speeds[at], &zero, how.path, how.lumping)
     });
     let walks = map_indices(m, |j| {
         mode_walk(model, speeds, &aero, &loads, stride, warm, j)
