@@ -756,7 +756,7 @@ fn size_guards_refuse_before_allocating() {
         "--speed",
         "20",
         "--duration",
-        "3e7",
+        "5e6",
         "--out",
         out.to_str().unwrap(),
     ]);

@@ -875,9 +875,13 @@ def synth(
     *,
     dense: bool = False,
     progress: ProgressArg = None,
+    max_memory_gib: float = 8.0,
 ) -> Field:
     """The turbulence field of ``spanwind synth`` at mean speed ``speed_m_s`` (at the
-    reference height): the same numbers as the command line for the same seed."""
+    reference height): the same numbers as the command line for the same seed. The request
+    is checked by the library as the command line's is (the same ranges and messages, with the
+    fields named as here); a field needing more than ``max_memory_gib`` is refused before any
+    allocation."""
     d, h = case._h.synth(
         _scalar(speed_m_s, "speed_m_s", "a mean wind speed in m/s"),
         _scalar(duration_s, "duration_s", "a duration in s"),
@@ -885,6 +889,7 @@ def synth(
         _scalar(seed, "seed", "a whole number ≥ 0", integer=True),
         bool(dense),
         _progress(progress),
+        _scalar(max_memory_gib, "max_memory_gib", "a memory limit in GiB"),
     )
     report = json.loads(d.pop("report"))
     return Field(report=report, _h=h, **d)

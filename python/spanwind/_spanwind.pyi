@@ -43,6 +43,7 @@ class CaseHandle:
         seed: int,
         dense: bool = False,
         progress: ProgressCallback = None,
+        max_memory_gib: float = 8.0,
     ) -> Tuple[Dict[str, object], FieldHandle]: ...
     def verify(
         self,

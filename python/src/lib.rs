@@ -296,7 +296,7 @@ impl CaseHandle {
     /// The turbulence field at the case's loaded points (thesis Eq. 42-48, spectral
     /// synthesis): (node ids, lateral_m, height_m, mean_speed_m_s, u, w, dt_s, seed, path)
     /// with u and w arrays of points × steps, m/s.
-    #[pyo3(signature = (speed_m_s, duration_s, dt_s, seed, dense=false, progress=None))]
+    #[pyo3(signature = (speed_m_s, duration_s, dt_s, seed, dense=false, progress=None, max_memory_gib=8.0))]
     #[allow(clippy::too_many_arguments, clippy::type_complexity)]
     fn synth<'py>(
         &self,
@@ -307,28 +307,24 @@ impl CaseHandle {
         seed: u64,
         dense: bool,
         progress: Option<Py<PyAny>>,
+        max_memory_gib: f64,
     ) -> PyResult<(Bound<'py, pyo3::types::PyDict>, FieldHandle)> {
-        use spanwind::time::synth::{synthesize, SynthOptions, SynthPath};
-        if !(speed_m_s.is_finite() && speed_m_s > 0.0 && speed_m_s <= 300.0) {
-            return Err(err(format!(
-                "speed_m_s: {speed_m_s} is out of range; expected a mean wind speed above 0 and at most 300 m/s"
-            )));
-        }
-        let opt = SynthOptions {
+        use spanwind::time::synth::{synthesize_within, SynthRequest};
+        // Checked by the library, as for the command line; named as Python names the fields.
+        let req = SynthRequest {
+            speed_m_s,
             duration_s,
             dt_s,
             seed,
-            path: if dense {
-                SynthPath::Dense
-            } else {
-                SynthPath::Auto
-            },
+            dense,
+            max_memory_gib,
         };
+        let (opt, max_bytes) = req.options().map_err(|p| err(p.message(p.field)))?;
         let c = &self.case;
         let f = py
             .detach(|| {
                 let mut bar = Progress::new(progress);
-                synthesize(&c.model, &c.site, speed_m_s, &opt, |i, n| {
+                synthesize_within(&c.model, &c.site, speed_m_s, &opt, max_bytes, |i, n| {
                     bar.set("synthesis", i, n)
                 })
             })

@@ -224,3 +224,30 @@ def test_cases_pickle_and_work_in_a_process_pool(data):
 
 def _onset(case, step=2.0):
     return case.flutter(pk_only=True, pk_step_m_s=step).speed_m_s
+
+
+@pytest.mark.parametrize("field,flag,value", [
+    ("speed_m_s", "--speed", 1e300), ("speed_m_s", "--speed", 0.0),
+    ("duration_s", "--duration", 1e-3), ("duration_s", "--duration", 1e30),
+    ("dt_s", "--dt", 100.0), ("dt_s", "--dt", 1e-9),
+    ("max_memory_gib", "--max-memory", 1e9),
+])
+def test_a_synthesis_request_is_checked_once_the_cli_and_python_say_the_same(cli, data, tmp_path, field, flag, value):
+    """One table of bad values for both front ends: the library checks the request, each
+    front end only names the field its own way."""
+    case = data / "flat-plate/case.toml"
+    kw = {"speed_m_s": 20.0, "duration_s": 60.0, "dt_s": 0.1, "max_memory_gib": 8.0, field: value}
+    args = {"--speed": 20.0, "--duration": 60.0, "--dt": 0.1, "--max-memory": 8.0, flag: value}
+    p = cli("synth", case, *[str(x) for kv in args.items() for x in kv], "--out", tmp_path / "f.csv",
+            check=False)
+    assert p.returncode == 2
+    line = [l for l in p.stderr.splitlines() if l.startswith(flag + ":")]
+    assert line, p.stderr
+    expected = line[0].split("; expected ", 1)[1]
+    c = sw.Case.load(case)
+    with pytest.raises(sw.SpanwindError) as e:
+        sw.synth(c, kw["speed_m_s"], kw["duration_s"], kw["dt_s"], max_memory_gib=kw["max_memory_gib"])
+    msg = str(e.value)
+    assert msg.startswith(field + ":") and msg.split("; expected ", 1)[1] == expected, (msg, line)
+    assert line[0][len(flag):] == msg[len(field):]
+    assert not (tmp_path / "f.csv").exists()

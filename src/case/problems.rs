@@ -140,22 +140,6 @@ impl Problems {
     }
 }
 
-/// A bound as a person writes it: 0.5, 100, 1e-3, 2e6.
-fn fmt_bound(v: f64) -> String {
-    let a = v.abs();
-    if v == 0.0 || (1e-2..1e5).contains(&a) {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
-    }
-}
+use crate::request::fmt_bound;
 
-/// A value as read, in exponent form when it is huge or tiny (never 300 digits).
-pub fn fmt_value(v: f64) -> String {
-    let a = v.abs();
-    if v == 0.0 || !v.is_finite() || (1e-4..1e6).contains(&a) {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
-    }
-}
+pub use crate::request::fmt_value;

@@ -7,7 +7,7 @@ use super::{print_stdout, CliError};
 use clap::{Args, ValueEnum};
 use spanwind::report::write_atomic;
 use spanwind::time::check::verify;
-use spanwind::time::synth::{synthesize, synthesize_within, SynthOptions, SynthPath};
+use spanwind::time::synth::{synthesize, synthesize_within, SynthOptions, SynthRequest};
 use std::path::PathBuf;
 
 /// Output format of the field.
@@ -70,27 +70,20 @@ pub struct SynthArgs {
 
 pub fn run(a: SynthArgs) -> Result<i32, CliError> {
     let c = super::load_case(&a.case)?;
-    if !(a.speed.is_finite() && a.speed > 0.0 && a.speed <= 300.0) {
-        return Err(CliError::Input(format!(
-            "--speed: {} is out of range; expected a mean wind speed above 0 and at most 300 m/s",
-            a.speed
-        )));
-    }
-    let opt = SynthOptions {
+    let req = SynthRequest {
+        speed_m_s: a.speed,
         duration_s: a.duration,
         dt_s: a.dt,
         seed: a.seed,
-        path: if a.dense {
-            SynthPath::Dense
-        } else {
-            SynthPath::Auto
-        },
+        dense: a.dense,
+        max_memory_gib: a.max_memory,
     };
-    super::flag_range("max-memory", a.max_memory, 1e-3, 1e4, "GiB")?;
+    let (opt, max_bytes) = req
+        .options()
+        .map_err(|p| CliError::Input(p.message(flag(p.field))))?;
     super::flag_range("ensemble", a.ensemble as f64, 1.0, 1000.0, "records")?;
     // Every output checked, and the field's lock taken, before any work.
     let _lock = check_outputs(&a)?;
-    let max_bytes = (a.max_memory * 1024.0 * 1024.0 * 1024.0).min(u64::MAX as f64) as u64;
     let mut bar = Progress::new();
     let f = synthesize_within(&c.model, &c.site, a.speed, &opt, max_bytes, |i, n| {
         bar.set("synthesis", i, n)
@@ -248,4 +241,15 @@ fn check_outputs(a: &SynthArgs) -> Result<spanwind::report::OutputLock, CliError
             })?;
     }
     Ok(lock)
+}
+
+/// The flag of a field of [`SynthRequest`].
+fn flag(field: &str) -> &str {
+    match field {
+        "speed_m_s" => "--speed",
+        "duration_s" => "--duration",
+        "dt_s" => "--dt",
+        "max_memory_gib" => "--max-memory",
+        other => other,
+    }
 }

@@ -108,6 +108,72 @@ pub enum SynthError {
 
 const GIB: f64 = 1024.0 * 1024.0 * 1024.0;
 
+/// A synthesis as a user asks for it, checked once here for the command line and Python alike
+/// (`spanwind synth`, `spanwind.synth`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SynthRequest {
+    /// Mean wind speed at the case's reference height, m/s.
+    pub speed_m_s: f64,
+    /// Record length, s.
+    pub duration_s: f64,
+    /// Time step, s (the field holds frequencies up to 1/(2 dt)).
+    pub dt_s: f64,
+    pub seed: u64,
+    /// The dense factor everywhere (the Markov factor's oracle).
+    pub dense: bool,
+    /// The memory a field may take, GiB ([`memory_estimate_bytes`]).
+    pub max_memory_gib: f64,
+}
+
+impl Default for SynthRequest {
+    fn default() -> Self {
+        SynthRequest {
+            speed_m_s: 20.0,
+            duration_s: 600.0,
+            dt_s: 0.1,
+            seed: 1,
+            dense: false,
+            max_memory_gib: DEFAULT_MAX_MEMORY_BYTES as f64 / GIB,
+        }
+    }
+}
+
+impl SynthRequest {
+    /// Every field against its plausible range.
+    pub fn check(&self) -> Result<(), crate::request::FieldProblem> {
+        use crate::request::in_range;
+        in_range(
+            "speed_m_s",
+            self.speed_m_s,
+            0.1,
+            300.0,
+            "m/s (mean wind speed)",
+        )?;
+        in_range("duration_s", self.duration_s, 1.0, 1e7, "s")?;
+        in_range("dt_s", self.dt_s, 1e-3, 10.0, "s")?;
+        in_range("max_memory_gib", self.max_memory_gib, 1e-3, 1e4, "GiB")?;
+        Ok(())
+    }
+
+    /// The options of [`synthesize`] and the memory limit in bytes, after [`SynthRequest::check`].
+    pub fn options(&self) -> Result<(SynthOptions, u64), crate::request::FieldProblem> {
+        self.check()?;
+        Ok((
+            SynthOptions {
+                duration_s: self.duration_s,
+                dt_s: self.dt_s,
+                seed: self.seed,
+                path: if self.dense {
+                    SynthPath::Dense
+                } else {
+                    SynthPath::Auto
+                },
+            },
+            (self.max_memory_gib * GIB).min(u64::MAX as f64) as u64,
+        ))
+    }
+}
+
 /// The default memory limit of a synthesis, bytes (8 GiB: a third of the 24 GiB machines this
 /// tool is built for).
 pub const DEFAULT_MAX_MEMORY_BYTES: u64 = 8 << 30;
