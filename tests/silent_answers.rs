@@ -811,3 +811,39 @@ fn the_spectral_peak_search_takes_the_sweeps_coherence_path_and_the_cases_lumpin
     );
     eprintln!("spectral-peak onsets: dense, nodal {want:?}; fast, App. A {fast:?}");
 }
+
+#[test]
+fn two_flutter_onsets_that_disagree_or_stand_alone_are_warned_about() {
+    use spanwind::freq::flutter::Onset;
+    use spanwind::freq::sweep::{flutter_warnings, FLUTTER_AGREEMENT_PERCENT};
+    let at = |u: f64, mode: usize| Onset {
+        speed_m_s: u,
+        frequency_hz: 0.2,
+        mode,
+    };
+    // 25 % apart (the zero-damped lateral mode before NEUTRAL_DAMPING was 3.7e4 %).
+    let w = flutter_warnings(Some(at(60.0, 0)), Some(at(75.0, 1)), Some(90.0), 90.0);
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].contains("disagree by 25.0 %") && w[0].contains("mode 1") && w[0].contains("mode 2"),
+        "{w:?}"
+    );
+    // Within the agreement: nothing to say.
+    let close = 60.0 * (1.0 + 0.5 * FLUTTER_AGREEMENT_PERCENT / 100.0);
+    assert!(flutter_warnings(Some(at(60.0, 0)), Some(at(close, 0)), Some(90.0), 90.0).is_empty());
+    // One method alone.
+    let w = flutter_warnings(Some(at(60.0, 2)), None, Some(90.0), 90.0);
+    assert!(
+        w.len() == 1
+            && w[0].contains("only the p-k method")
+            && w[0].contains("none up to 90.0 m/s"),
+        "{w:?}"
+    );
+    let w = flutter_warnings(None, Some(at(61.0, 2)), Some(90.0), 78.0);
+    assert!(
+        w.len() == 1 && w[0].contains("only the spectral-peak search") && w[0].contains("78.0 m/s"),
+        "{w:?}"
+    );
+    // The p-k alone, asked for (--pk-only): no warning.
+    assert!(flutter_warnings(Some(at(60.0, 0)), None, None, 90.0).is_empty());
+}

@@ -205,16 +205,12 @@ impl CaseHandle {
         progress: Option<Py<PyAny>>,
     ) -> PyResult<(String, String)> {
         check_speeds(&self.case, "sweep")?;
-        if !(pk_step_m_s.is_finite() && (1e-3..=10.0).contains(&pk_step_m_s)) {
-            return Err(err(format!(
-                "pk_step_m_s: {pk_step_m_s} is out of range; expected 0.001 to 10 m/s"
-            )));
-        }
-        let opt = SweepOptions {
+        let opt = spanwind::freq::sweep::FlutterRequest {
             pk_step_m_s,
-            spectral_peak: !pk_only,
-            ..Default::default()
-        };
+            pk_only,
+        }
+        .options()
+        .map_err(|p| err(p.message(p.field)))?;
         let c = &self.case;
         let (pk, fl) = py.detach(|| {
             let mut bar = Progress::new(progress);

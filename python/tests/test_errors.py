@@ -251,3 +251,14 @@ def test_a_synthesis_request_is_checked_once_the_cli_and_python_say_the_same(cli
     assert msg.startswith(field + ":") and msg.split("; expected ", 1)[1] == expected, (msg, line)
     assert line[0][len(flag):] == msg[len(field):]
     assert not (tmp_path / "f.csv").exists()
+
+
+@pytest.mark.parametrize("value", [0.0, -1.0, 1e300, 20.0])
+def test_a_flutter_request_is_checked_once_the_cli_and_python_say_the_same(cli, data, value):
+    case = data / "flat-plate/case.toml"
+    p = cli("flutter", case, "--pk-only", "--pk-step", str(value), check=False)
+    assert p.returncode == 2
+    line = [l for l in p.stderr.splitlines() if l.startswith("--pk-step:")][0]
+    with pytest.raises(sw.SpanwindError) as e:
+        sw.Case.load(case).flutter(pk_only=True, pk_step_m_s=value)
+    assert str(e.value) == "pk_step_m_s" + line[len("--pk-step"):]

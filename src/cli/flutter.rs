@@ -4,7 +4,7 @@ use super::progress::Progress;
 use super::to_stderr;
 use super::CliError;
 use clap::Args;
-use spanwind::freq::sweep::{flutter, SweepOptions};
+use spanwind::freq::sweep::{flutter, FlutterRequest};
 use std::path::PathBuf;
 
 /// Flutter onset of a case by two independent methods: (a) the thesis's spectral-peak method
@@ -33,12 +33,12 @@ pub struct FlutterArgs {
 
 pub fn run(a: FlutterArgs) -> Result<(), CliError> {
     let c = super::load_with_speeds(&a.case)?;
-    super::flag_range("pk-step", a.pk_step, 1e-3, 10.0, "m/s")?;
-    let opt = SweepOptions {
+    let opt = FlutterRequest {
         pk_step_m_s: a.pk_step,
-        spectral_peak: !a.pk_only,
-        ..Default::default()
-    };
+        pk_only: a.pk_only,
+    }
+    .options()
+    .map_err(|p| CliError::Input(p.message("--pk-step")))?;
     let mut bar = Progress::new();
     let (pk, fl) = flutter(&c, &opt, |stage, i, n| bar.set(stage, i, n));
     bar.finish();

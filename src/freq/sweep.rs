@@ -44,6 +44,28 @@ impl Default for SweepOptions {
     }
 }
 
+/// A flutter search as a user asks for it (`spanwind flutter`, `Case.flutter`), checked once
+/// here for every front end.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlutterRequest {
+    /// The largest p-k continuation step, m/s.
+    pub pk_step_m_s: f64,
+    /// The p-k method only (no spectral-peak search).
+    pub pk_only: bool,
+}
+
+impl FlutterRequest {
+    /// The sweep options of [`flutter`], or the field out of its range.
+    pub fn options(&self) -> Result<SweepOptions, crate::request::FieldProblem> {
+        crate::request::in_range("pk_step_m_s", self.pk_step_m_s, 1e-3, 10.0, "m/s")?;
+        Ok(SweepOptions {
+            pk_step_m_s: self.pk_step_m_s,
+            spectral_peak: !self.pk_only,
+            ..Default::default()
+        })
+    }
+}
+
 /// Both flutter methods and their agreement.
 #[derive(Clone, Debug, Serialize)]
 pub struct FlutterSummary {
@@ -260,29 +282,13 @@ pub fn flutter(
             ..o
         })
     };
-    let mut warnings = Vec::new();
-    match (pk_onset, sp, agreement) {
-        (Some(a), Some(b), Some(p)) if p > FLUTTER_AGREEMENT_PERCENT => warnings.push(format!(
-            "the two flutter methods disagree by {p:.1} % (p-k: {:.3} m/s, mode {}; spectral peak: {:.3} m/s, mode {}), more than the {FLUTTER_AGREEMENT_PERCENT} % they agree to on a well-posed model; the p-k onset is reported — check the model (a mode without damping, a derivative table's range) before using either",
-            a.speed_m_s,
-            a.mode + 1,
-            b.speed_m_s,
-            b.mode + 1
-        )),
-        (Some(a), None, _) if opt.spectral_peak => warnings.push(format!(
-            "only the p-k method found an onset ({:.3} m/s, mode {}); the spectral-peak search found none up to {:.1} m/s",
-            a.speed_m_s,
-            a.mode + 1,
-            grid.last().copied().unwrap_or(0.0)
-        )),
-        (None, Some(b), _) => warnings.push(format!(
-            "only the spectral-peak search found an onset ({:.3} m/s, mode {}); the p-k branches stay damped up to {:.1} m/s",
-            b.speed_m_s,
-            b.mode + 1,
-            searched_to.unwrap_or(0.0)
-        )),
-        _ => {}
-    }
+    let warnings = flutter_warnings(
+        pk_onset,
+        sp,
+        opt.spectral_peak
+            .then(|| grid.last().copied().unwrap_or(0.0)),
+        searched_to.unwrap_or(0.0),
+    );
     let summary = FlutterSummary {
         speed_m_s: main.map(|o| o.speed_m_s),
         frequency_hz: main.map(|o| o.frequency_hz),
@@ -296,6 +302,44 @@ pub fn flutter(
         warnings,
     };
     (pk, summary)
+}
+
+/// What a user must be told about two flutter onsets (mode indices 0-based): that they
+/// disagree by more than [`FLUTTER_AGREEMENT_PERCENT`], or that only one method found one.
+/// `spectral_to` is the top of the spectral-peak search (None: not run), `pk_to` the p-k's.
+pub fn flutter_warnings(
+    pk: Option<Onset>,
+    sp: Option<Onset>,
+    spectral_to: Option<f64>,
+    pk_to: f64,
+) -> Vec<String> {
+    let mut warnings = Vec::new();
+    let agreement = match (pk, sp) {
+        (Some(a), Some(b)) => Some(100.0 * (b.speed_m_s - a.speed_m_s).abs() / a.speed_m_s),
+        _ => None,
+    };
+    match (pk, sp, agreement) {
+        (Some(a), Some(b), Some(p)) if p > FLUTTER_AGREEMENT_PERCENT => warnings.push(format!(
+            "the two flutter methods disagree by {p:.1} % (p-k: {:.3} m/s, mode {}; spectral peak: {:.3} m/s, mode {}), more than the {FLUTTER_AGREEMENT_PERCENT} % they agree to on a well-posed model; the p-k onset is reported — check the model (a mode without damping, a derivative table's range) before using either",
+            a.speed_m_s,
+            a.mode + 1,
+            b.speed_m_s,
+            b.mode + 1
+        )),
+        (Some(a), None, _) if spectral_to.is_some() => warnings.push(format!(
+            "only the p-k method found an onset ({:.3} m/s, mode {}); the spectral-peak search found none up to {:.1} m/s",
+            a.speed_m_s,
+            a.mode + 1,
+            spectral_to.unwrap_or(0.0)
+        )),
+        (None, Some(b), _) => warnings.push(format!(
+            "only the spectral-peak search found an onset ({:.3} m/s, mode {}); the p-k branches stay damped up to {pk_to:.1} m/s",
+            b.speed_m_s,
+            b.mode + 1,
+        )),
+        _ => {}
+    }
+    warnings
 }
 
 /// The response spectra of the output DOFs at one speed near flutter (Fig. 30 style).
