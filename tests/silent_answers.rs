@@ -64,6 +64,20 @@ output_nodes = [1]
     (toml, csv)
 }
 
+/// The shapes of [`deck_case`] with a third mode, purely along-wind (ξ = 1 at every node).
+fn with_lateral_mode(csv: &str) -> String {
+    let mut out = String::new();
+    for (k, line) in csv.lines().enumerate() {
+        out += line;
+        out += if k == 0 {
+            ",mode3_xi,mode3_eta,mode3_theta\n"
+        } else {
+            ",1,0,0\n"
+        };
+    }
+    out
+}
+
 fn write(dir: &Path, toml: &str, csv: &str) -> PathBuf {
     fs::write(dir.join("shapes.csv"), csv).unwrap();
     let p = dir.join("case.toml");
@@ -127,15 +141,7 @@ fn a_node_range_past_the_last_node_is_an_error_not_a_shorter_member() {
 fn a_shape_file_with_modes_the_case_does_not_list_is_an_error_or_a_stated_selection() {
     let (t, c) = deck_case(5);
     // A third mode in the file, two frequencies in the case.
-    let mut csv = String::new();
-    for (k, line) in c.lines().enumerate() {
-        csv += line;
-        csv += if k == 0 {
-            ",mode3_xi,mode3_eta,mode3_theta\n"
-        } else {
-            ",1,0,0\n"
-        };
-    }
+    let csv = with_lateral_mode(&c);
     let e = errors(&t, &csv);
     assert_has(
         &e,
@@ -265,15 +271,7 @@ fn a_neutral_mode_at_zero_damping_is_no_flutter_onset() {
             "frequencies_hz = [0.15, 0.30, 0.1]",
         )
         .replace("wind_speeds = \"20:60:20\"", "wind_speeds = \"10:90:5\"");
-    let mut csv = String::new();
-    for (k, line) in c.lines().enumerate() {
-        csv += line;
-        csv += if k == 0 {
-            ",mode3_xi,mode3_eta,mode3_theta\n"
-        } else {
-            ",1,0,0\n"
-        };
-    }
+    let csv = with_lateral_mode(&c);
     let case = load(&t, &csv).unwrap();
     let (_, fl) = flutter(&case, &SweepOptions::default(), |_, _, _| ());
     let pk = fl.method.pk_eigen.expect("p-k onset");

@@ -625,6 +625,8 @@ class FlutterResult:
     methods : dict with ``spectral_peak`` and ``pk_eigen`` onsets
     agreement_percent : |U_a - U_b| / U_b in per cent, when both found one
     searched_to_m_s : the highest speed searched (1.3 x the top speed)
+    warnings : what ``spanwind flutter`` warns of (the two methods disagree by more than 1 %, or
+        only one found an onset)
     speeds_m_s : (S,) speeds of the p-k solution
     modal_frequency_hz, modal_damping : (S, M) in-wind frequency and damping ratio (NaN where
         a branch ended)
@@ -642,6 +644,7 @@ class FlutterResult:
         self.methods: Dict[str, Any] = d["method"]
         self.agreement_percent: Optional[float] = d["agreement_percent"]
         self.searched_to_m_s: Optional[float] = d["searched_to_m_s"]
+        self.warnings: List[str] = list(d.get("warnings", []))
         modes = d["modes"]
         self.speeds_m_s = np.asarray(modes[0]["speeds_m_s"] if modes else [], dtype=float)
         nan = float("nan")

@@ -262,3 +262,11 @@ def test_a_flutter_request_is_checked_once_the_cli_and_python_say_the_same(cli, 
     with pytest.raises(sw.SpanwindError) as e:
         sw.Case.load(case).flutter(pk_only=True, pk_step_m_s=value)
     assert str(e.value) == "pk_step_m_s" + line[len("--pk-step"):]
+
+
+def test_flutter_warnings_are_the_clis(cli, data):
+    import json as _json
+    case = data / "flat-plate/case.toml"
+    js = _json.loads(cli("flutter", case, "--json").stdout)
+    r = sw.Case.load(case).flutter()
+    assert r.warnings == js["warnings"] == []

@@ -166,14 +166,8 @@ pub fn print_stdout(text: &str) {
 /// A flag's value against its plausible range [lo, hi]:
 /// `--flag: value is out of range; expected LO to HI what`.
 pub fn flag_range(flag: &str, value: f64, lo: f64, hi: f64, what: &str) -> Result<(), CliError> {
-    if value.is_finite() && value >= lo && value <= hi {
-        Ok(())
-    } else {
-        Err(CliError::Input(format!(
-            "--{flag}: {} is out of range; expected {lo} to {hi} {what}",
-            spanwind::case::problems::fmt_value(value)
-        )))
-    }
+    spanwind::request::in_range("flag", value, lo, hi, what)
+        .map_err(|p| CliError::Input(p.message(&format!("--{flag}"))))
 }
 
 /// Loads a case and prints its warnings (`case::warnings`: the loader's stated choices and

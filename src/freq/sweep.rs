@@ -272,10 +272,7 @@ pub fn flutter(
         pk.damping.pop();
     }
     let main = pk_onset.or(sp);
-    let agreement = match (pk_onset, sp) {
-        (Some(a), Some(b)) => Some(100.0 * (b.speed_m_s - a.speed_m_s).abs() / a.speed_m_s),
-        _ => None,
-    };
+    let agreement = agreement_percent(pk_onset, sp);
     let one = |o: Option<Onset>| {
         o.map(|o| Onset {
             mode: o.mode + 1,
@@ -304,6 +301,14 @@ pub fn flutter(
     (pk, summary)
 }
 
+/// |U_sp − U_pk|/U_pk in per cent, when both methods found an onset.
+pub fn agreement_percent(pk: Option<Onset>, sp: Option<Onset>) -> Option<f64> {
+    match (pk, sp) {
+        (Some(a), Some(b)) => Some(100.0 * (b.speed_m_s - a.speed_m_s).abs() / a.speed_m_s),
+        _ => None,
+    }
+}
+
 /// What a user must be told about two flutter onsets (mode indices 0-based): that they
 /// disagree by more than [`FLUTTER_AGREEMENT_PERCENT`], or that only one method found one.
 /// `spectral_to` is the top of the spectral-peak search (None: not run), `pk_to` the p-k's.
@@ -314,11 +319,7 @@ pub fn flutter_warnings(
     pk_to: f64,
 ) -> Vec<String> {
     let mut warnings = Vec::new();
-    let agreement = match (pk, sp) {
-        (Some(a), Some(b)) => Some(100.0 * (b.speed_m_s - a.speed_m_s).abs() / a.speed_m_s),
-        _ => None,
-    };
-    match (pk, sp, agreement) {
+    match (pk, sp, agreement_percent(pk, sp)) {
         (Some(a), Some(b), Some(p)) if p > FLUTTER_AGREEMENT_PERCENT => warnings.push(format!(
             "the two flutter methods disagree by {p:.1} % (p-k: {:.3} m/s, mode {}; spectral peak: {:.3} m/s, mode {}), more than the {FLUTTER_AGREEMENT_PERCENT} % they agree to on a well-posed model; the p-k onset is reported — check the model (a mode without damping, a derivative table's range) before using either",
             a.speed_m_s,

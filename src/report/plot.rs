@@ -196,9 +196,10 @@ pub fn line_chart(path: &Path, chart: &Chart) -> Result<(), ReportError> {
         }
         root.present().map_err(|e| perr(e.to_string()))?;
     }
-    if super::path_kind(path) != super::PathKind::Missing
-        && super::path_kind(path) != super::PathKind::File
-    {
+    if !matches!(
+        super::path_kind(path),
+        super::PathKind::Missing | super::PathKind::File
+    ) {
         let _ = std::fs::remove_file(&tmp);
         return Err(ReportError::Target {
             path: path.display().to_string(),

@@ -44,14 +44,11 @@ impl CaseFiles {
 }
 
 /// Checks `v` lies in [lo, hi]; the message names the slider's field, the value and the range.
-pub fn in_range(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<f64, String> {
-    if v.is_finite() && v >= lo && v <= hi {
-        Ok(v)
-    } else {
-        Err(format!(
-            "{field}: {v} is out of range; expected {lo} to {hi} {unit}"
-        ))
-    }
+pub fn in_range(field: &'static str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<f64, String> {
+    // The library's range check and message, as the CLI and Python give them.
+    spanwind::request::in_range(field, v, lo, hi, unit)
+        .map(|_| v)
+        .map_err(|p| p.to_string())
 }
 
 /// The aerodynamics of the section.
